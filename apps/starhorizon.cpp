@@ -2,7 +2,8 @@
 // A thin composition: parse the arguments, call the library, write its formatted output.
 //
 // Exit status: 0 done; 1 bad command line; 2 bad input (deck, scenario, data files: every error
-// is listed on stderr); 3 a batch could not be solved (the report says why); 4 internal error.
+// is listed on stderr); 3 a batch could not be solved (the report says why); 4 internal error;
+// 5 solved, but a solution is suspect (the report says why).
 
 #include <cctype>
 #include <chrono>
@@ -30,7 +31,7 @@ namespace sh = starhorizon;
 
 namespace {
 
-enum Exit { ok = 0, usage = 1, bad_input = 2, not_solved = 3, internal = 4 };
+enum Exit { ok = 0, usage = 1, bad_input = 2, not_solved = 3, internal = 4, suspect = 5 };
 
 void write_output(const std::string& path, const std::string& text) {
     if (path.empty() || path == "-") {
@@ -55,6 +56,10 @@ int run_process(const ProcessArgs& a) {
     if (!result.ok()) {
         std::cerr << "starhorizon: a batch could not be solved (see the report)\n";
         return not_solved;
+    }
+    if (result.suspect()) {
+        std::cerr << "starhorizon: solved, but a solution is suspect (see the report's quality checks)\n";
+        return suspect;
     }
     return ok;
 }
@@ -245,7 +250,8 @@ int main(int argc, char** argv) try {
     CLI::App app{"starhorizon " + sh::version() +
                  ": estimates the sighted horizon altitude and the sextant trunnion bias from spacecraft\n"
                  "star-horizon sightings (the Apollo RTCC H-2 star-horizon observation processor, rebuilt).\n"
-                 "Exit status: 0 done, 1 bad command line, 2 bad input, 3 a batch not solved, 4 internal error."};
+                 "Exit status: 0 done, 1 bad command line, 2 bad input, 3 a batch not solved, 4 internal error,\n"
+                 "5 solved but suspect."};
     app.set_version_flag("--version", "starhorizon " + sh::version());
     app.require_subcommand(1);
 

@@ -16,6 +16,7 @@ add_library(starhorizon_lib
   force_model.cpp
   predictor.cpp
   estimator.cpp
+  quality.cpp
   process.cpp
   simulator.cpp
   report.cpp

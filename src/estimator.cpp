@@ -200,13 +200,59 @@ double median(std::vector<double> v) {
     return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<long>(n / 2)));
 }
 
+// "no marks used (24 of 24 rejected by the geometry, ...): there is no solution".
+std::string too_few_marks(const std::vector<ObservationResult>& obs, int used) {
+    int rejected = 0, edited = 0, zero_k = 0;
+    for (const ObservationResult& o : obs) {
+        if (!o.evaluated()) {
+            ++rejected;
+        } else if (o.edited()) {
+            ++edited;
+        } else if (!o.used) {
+            ++zero_k;
+        }
+    }
+    std::ostringstream os;
+    os << (used == 0 ? std::string("no marks used") : "only " + std::to_string(used) + " mark used") << " (of "
+       << obs.size() << ": " << rejected << " rejected by the geometry, " << zero_k << " with K = 0, " << edited
+       << " edited), fewer than the " << parameter_count << " parameters solved for (h, bT): there is no solution";
+    return os.str();
+}
+
 }  // namespace
+
+Eigen::Matrix2d information_at(const IterationRecord& record, const Apriori& apriori) {
+    Eigen::Matrix2d normal = apriori_information(apriori);
+    for (const ObservationResult& o : record.observations) {
+        if (!o.used) continue;
+        const Eigen::Vector2d a(o.dm_dh_mrad_per_km, 1.0);
+        normal += o.weight * a * a.transpose();
+    }
+    return normal;
+}
+
+std::vector<std::optional<double>> leave_one_out_residuals(const IterationRecord& record, const Apriori& apriori) {
+    std::vector<std::optional<double>> t(record.observations.size());
+    const Eigen::Matrix2d p = information_at(record, apriori).inverse();
+    if (!p.allFinite()) return t;
+    for (std::size_t j = 0; j < t.size(); ++j) {
+        const ObservationResult& o = record.observations[j];
+        if (!o.used || !(o.weight > 0.0)) continue;
+        const Eigen::Vector2d a(o.dm_dh_mrad_per_km, 1.0);
+        const double leverage = o.weight * a.dot(p * a);
+        if (!(leverage < 1.0 - 1e-9)) continue;  // no other mark checks this one
+        t[j] = o.residual_mrad * std::sqrt(o.weight) / std::sqrt(1.0 - leverage);
+    }
+    return t;
+}
 
 EstimateResult BatchEstimator::run(const Apriori& apriori) const {
     const EditingRule& rule = settings_.editing;
     if (!rule.enabled) return run_once(apriori, {});
-    if (!(std::isfinite(rule.k) && rule.k > 0.0) || rule.max_passes < 1) {
-        throw Error(ErrorCode::invalid_argument, "residual editing needs k > 0 and at least one pass");
+    if (!(std::isfinite(rule.k) && rule.k > 0.0) || rule.max_passes < 1 ||
+        !(rule.max_leave_one_out_fraction >= 0.0 && rule.max_leave_one_out_fraction <= 1.0)) {
+        throw Error(ErrorCode::invalid_argument,
+                    "residual editing needs k > 0, at least one pass and a leave-one-out fraction in [0, 1]");
     }
     std::vector<std::string> edits(marks_.size());
     std::vector<EditPass> passes;
@@ -218,6 +264,7 @@ EstimateResult BatchEstimator::run(const Apriori& apriori) const {
         EditPass p;
         p.pass = pass;
         p.robust = pass == 1;
+        p.test = p.robust ? EditTest::robust : EditTest::mu_sigma;
         if (p.robust) {
             std::vector<double> k_dm;
             for (std::size_t j = 0; j < marks_.size(); ++j) {
@@ -260,7 +307,48 @@ EstimateResult BatchEstimator::run(const Apriori& apriori) const {
         edits = std::move(next);
         if (pass == rule.max_passes) result = run_once(apriori, edits);  // the last edits' estimate
     }
+    if (!result.failure) result = edit_left_out_blunders(apriori, std::move(result), edits, passes);
     result.editing = std::move(passes);
+    return result;
+}
+
+EstimateResult BatchEstimator::edit_left_out_blunders(const Apriori& apriori, EstimateResult result,
+                                                      std::vector<std::string>& edits,
+                                                      std::vector<EditPass>& passes) const {
+    const EditingRule& rule = settings_.editing;
+    const int used_at_start = result.final_iteration().statistics.used;
+    const int budget = rule.max_leave_one_out_fraction > 0.0
+                           ? std::max(1, static_cast<int>(std::floor(rule.max_leave_one_out_fraction * used_at_start)))
+                           : 0;
+    for (int edited = 0; edited < budget && edited < rule.max_passes; ++edited) {
+        const IterationRecord& last = result.final_iteration();
+        if (last.statistics.used - 1 < parameter_count + 1) break;  // too few left to check each other
+        const std::vector<std::optional<double>> t = leave_one_out_residuals(last, apriori);
+        int worst = -1;
+        for (std::size_t j = 0; j < t.size(); ++j) {
+            if (t[j] && (worst < 0 || std::fabs(*t[j]) > std::fabs(*t[static_cast<std::size_t>(worst)]))) {
+                worst = static_cast<int>(j);
+            }
+        }
+        if (worst < 0 || !(std::fabs(*t[static_cast<std::size_t>(worst)]) > rule.k)) break;
+        const auto j = static_cast<std::size_t>(worst);
+        EditPass p;
+        p.pass = passes.empty() ? 1 : passes.back().pass + 1;
+        p.test = EditTest::leave_one_out;
+        p.largest_t = std::fabs(*t[j]);
+        p.scale_mrad = std::fabs(last.observations[j].residual_mrad) / p.largest_t;
+        p.edited.push_back(worst);
+        std::ostringstream os;
+        os.precision(4);
+        os << "edited in pass " << p.pass << " (leave-one-out): the mark is " << p.largest_t
+           << " sigma off the fit of the other marks, more than k = " << rule.k
+           << " (its sigma " << p.scale_mrad << " mrad from SC, K and its leverage): a blunder the fit had absorbed";
+        edits[j] = os.str();
+        passes.push_back(p);
+        EstimateResult next = run_once(apriori, edits);
+        if (next.failure) break;  // keep the last estimate that solved (cannot happen with >= 3 marks left)
+        result = std::move(next);
+    }
     return result;
 }
 
@@ -281,6 +369,11 @@ EstimateResult BatchEstimator::run_once(const Apriori& apriori, const std::vecto
 
     for (int i = 1; i <= settings_.iterations; ++i) {
         const std::vector<ObservationResult>& obs = result.iterations.back().observations;
+        if (const int used = result.iterations.back().statistics.used; used < parameter_count) {
+            result.failure = "iteration " + std::to_string(i) + ": " + too_few_marks(obs, used);
+            result.failure_kind = used == 0 ? FailureKind::no_marks_used : FailureKind::too_few_marks;
+            return result;
+        }
         Eigen::Matrix2d normal = information;
         Eigen::Vector2d rhs = -information * (x - x0);
         for (const ObservationResult& o : obs) {
@@ -298,10 +391,16 @@ EstimateResult BatchEstimator::run_once(const Apriori& apriori, const std::vecto
                << (hi > 0.0 ? lo / hi : 0.0) << ", " << result.iterations.back().statistics.used
                << " marks used): h and bT are not separable from these sightings; give a priori sigmas";
             result.failure = os.str();
+            result.failure_kind = FailureKind::singular;
             return result;
         }
         const Eigen::Matrix2d covariance = normal.inverse();
         const Eigen::Vector2d dx = covariance * rhs;
+        if (!(dx.allFinite() && covariance.allFinite())) {
+            result.failure = "iteration " + std::to_string(i) + ": the correction or its covariance is not finite";
+            result.failure_kind = FailureKind::non_finite;
+            return result;
+        }
         x += dx;
         IterationRecord rec;
         rec.iteration = i;
@@ -311,7 +410,13 @@ EstimateResult BatchEstimator::run_once(const Apriori& apriori, const std::vecto
             rec.observations = evaluate(x.x(), x.y(), edits);
             rec.statistics = statistics(rec.observations, marks_, x, x0, information);
         }
+        const bool finite_cost = std::isfinite(rec.statistics.cost);
         result.iterations.push_back(std::move(rec));
+        if (!finite_cost) {
+            result.failure = "iteration " + std::to_string(i) + ": the cost S of the residuals is not finite";
+            result.failure_kind = FailureKind::non_finite;
+            return result;
+        }
         result.converged = std::fabs(dx.x()) < settings_.tolerance_h_km &&
                            std::fabs(dx.y()) < settings_.tolerance_bias_mrad;
     }

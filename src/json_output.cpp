@@ -7,6 +7,7 @@
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/cdu.hpp"
+#include "starhorizon/quality.hpp"
 #include "starhorizon/report.hpp"
 #include "starhorizon/starhorizon.hpp"
 
@@ -41,6 +42,32 @@ json iteration_json(const IterationRecord& it) {
     j["correction_h_km"] = it.correction.x();
     j["correction_bias_mrad"] = it.correction.y();
     return j;
+}
+
+json checks_json(const BatchRun& run, const Verdict& v) {
+    const auto card = [&](int mark) {
+        return mark >= 0 ? json(run.marks.at(static_cast<std::size_t>(mark)).card) : json(nullptr);
+    };
+    const ResidualScaleCheck& rs = v.residual_scale;
+    const LeaveOneOutCheck& lo = v.leave_one_out;
+    const BoundsCheck& b = v.bounds;
+    return {{"residual_scale",
+             {{"tested", rs.tested}, {"S", rs.cost}, {"dof", rs.dof}, {"p", rs.p}, {"passed", rs.passed}}},
+            {"leave_one_out",
+             {{"tested", lo.tested},
+              {"card", card(lo.mark)},
+              {"largest_t", lo.largest_t},
+              {"limit", lo.limit},
+              {"passed", lo.passed}}},
+            {"bounds",
+             {{"h_range_km", {b.h_min_km, b.h_max_km}},
+              {"h_passed", b.h_passed},
+              {"max_abs_bias_mrad", b.max_abs_bias_mrad},
+              {"bias_passed", b.bias_passed},
+              {"max_range_km", b.max_range_km},
+              {"farthest_card", card(b.farthest_mark)},
+              {"farthest_km", b.farthest_km},
+              {"range_passed", b.range_passed}}}};
 }
 
 json card_time_json(const deck::CardTime& t) {
@@ -127,7 +154,7 @@ std::string format_json(const deck::Deck& deck, const ProcessResult& result, con
     root["version"] = version();
     root["deck"] = deck_json(deck);
     root["ephemeris"] = result.ephemeris_description;
-    root["ok"] = result.ok();
+    root["ok"] = result.ok() && !result.suspect();
     json batches = json::array();
     for (const BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
@@ -153,9 +180,15 @@ std::string format_json(const deck::Deck& deck, const ProcessResult& result, con
         }
         b["marks"] = marks;
         json solutions = json::array();
-        for (const EstimateResult& est : run.solutions) {
+        for (std::size_t k = 0; k < run.solutions.size(); ++k) {
+            const EstimateResult& est = run.solutions[k];
+            const Verdict& verdict = run.verdicts.at(k);
             json s;
             s["method"] = static_cast<int>(est.method);
+            s["status"] = to_string(solution_status(est, verdict));
+            s["suspect"] = verdict.suspect;
+            s["suspect_reasons"] = verdict.reasons;
+            s["checks"] = est.failure ? json(nullptr) : checks_json(run, verdict);
             s["apriori"] = solution_json(est.iterations.front().solution);
             json iterations = json::array();
             for (const auto& it : est.iterations) iterations.push_back(iteration_json(it));
@@ -188,7 +221,12 @@ std::string format_json(const deck::Deck& deck, const ProcessResult& result, con
                 for (const EditPass& pass : est.editing) {
                     json cards = json::array();
                     for (int m : pass.edited) cards.push_back(run.marks.at(static_cast<std::size_t>(m)).card);
+                    const char* test = pass.test == EditTest::robust     ? "median_mad"
+                                       : pass.test == EditTest::mu_sigma ? "mu_sigma"
+                                                                         : "leave_one_out";
                     passes.push_back({{"pass", pass.pass},
+                                      {"test", test},
+                                      {"largest_t", pass.test == EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
                                       {"robust", pass.robust},
                                       {"centre_mrad", pass.centre_mrad},
                                       {"scale_mrad", pass.scale_mrad},

@@ -64,6 +64,24 @@ void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astr
     }
 }
 
+// A consider covariance that is not finite is no result; then the verdict on every solution.
+void judge_solutions(BatchRun& run, const deck::Batch& batch) {
+    QualityContext context;
+    context.body = batch.body;
+    for (const MarkGeometry& m : run.marks) {
+        context.cards.push_back(m.card);
+        context.ranges_km.push_back(m.csm_brcs.r_km.norm());
+    }
+    for (EstimateResult& est : run.solutions) {
+        if (est.ok() && est.consider &&
+            !(est.consider->with_vector.covariance.allFinite() && est.consider->sensitivity.allFinite())) {
+            est.failure = "the consider covariance (VECSIGMA/VECCOV through the predictor) is not finite";
+            est.failure_kind = FailureKind::non_finite;
+        }
+        run.verdicts.push_back(assess(est, context));
+    }
+}
+
 }  // namespace
 
 Apriori apriori_from_card(const deck::AprioriCard& card) {
@@ -118,8 +136,16 @@ bool BatchRun::ok() const {
     return !error && std::all_of(solutions.begin(), solutions.end(), [](const auto& s) { return s.ok(); });
 }
 
+bool BatchRun::suspect() const {
+    return std::any_of(verdicts.begin(), verdicts.end(), [](const Verdict& v) { return v.suspect; });
+}
+
 bool ProcessResult::ok() const {
     return std::all_of(batches.begin(), batches.end(), [](const auto& b) { return b.ok(); });
+}
+
+bool ProcessResult::suspect() const {
+    return std::any_of(batches.begin(), batches.end(), [](const auto& b) { return b.suspect(); });
 }
 
 double deck_brcs_year(const deck::Deck& deck) {
@@ -242,6 +268,7 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
             if (deck.vector_covariance) {
                 add_consider_covariance(run, batch, vector, first, last, env, options.predictor, *deck.vector_covariance);
             }
+            judge_solutions(run, batch);
         } catch (const Error& e) {
             run.error = e.what();
         }

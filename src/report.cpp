@@ -10,6 +10,7 @@
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/cdu.hpp"
+#include "starhorizon/quality.hpp"
 #include "starhorizon/starhorizon.hpp"
 #include "text.hpp"
 
@@ -183,22 +184,28 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
     const IterationRecord& last = est.final_iteration();
     const bool method2 = est.method == Method::line_of_sight;
     p.keep(8);
-    p.line(text::format("  FINAL RESIDUALS, METHOD %d, AT ITERATION %d (H %.4f KM, BT %.6f MRAD)",
-                         static_cast<int>(est.method), last.iteration, last.solution.h_km, last.solution.bias_mrad));
+    if (est.failure) {
+        p.line(text::format("  RESIDUALS, METHOD %d, AT ITERATION %d, THE LAST BEFORE THE ESTIMATE STOPPED (H %.4f KM, BT %.6f MRAD: "
+                             "NOT A SOLUTION)",
+                             static_cast<int>(est.method), last.iteration, last.solution.h_km, last.solution.bias_mrad));
+    } else {
+        p.line(text::format("  FINAL RESIDUALS, METHOD %d, AT ITERATION %d (H %.4f KM, BT %.6f MRAD)",
+                             static_cast<int>(est.method), last.iteration, last.solution.h_km, last.solution.bias_mrad));
+    }
     p.line(text::format("  %4s  %-19s  %-14s  %-3s  %-2s %11s %15s %10s %11s %11s %11s", "CARD", "TIME", "STAR", "N/F", "FL",
                          "DM (MRAD)", "DM/DH (MR/KM)", "H (KM)", "W (1/MR2)", method2 ? "SFOV (DEG)" : "",
                          "NROT (DEG)"));
-    std::vector<std::string> rejections;
+    std::vector<std::pair<std::string, std::string>> rejections;  // lead, text
     for (std::size_t k = 0; k < last.observations.size(); ++k) {
         const ObservationResult& o = last.observations[k];
         const MarkGeometry& m = run.marks[k];
         std::string flag;
         if (!o.evaluated()) {
             flag = "R";
-            rejections.push_back(text::format("  CARD %4d REJECTED: %s", m.card, o.rejection.c_str()));
+            rejections.emplace_back(text::format("  CARD %4d REJECTED: ", m.card), o.rejection);
         } else if (o.edited()) {
             flag = "E";
-            rejections.push_back(text::format("  CARD %4d %s", m.card, o.edit.c_str()));
+            rejections.emplace_back(text::format("  CARD %4d ", m.card), o.edit);
         } else if (!o.used) {
             flag = "0";
         }
@@ -215,12 +222,50 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
         line += " " + optional_number(o.nrot_deg, "%11.4f", 11);
         p.line(line);
     }
-    for (const auto& r : rejections) print_wrapped(p, "", r);
+    for (const auto& [lead, why] : rejections) print_wrapped(p, lead, why);
     p.line();
 }
 
+// The checks of quality.hpp, one line each, then the reasons of a suspect solution.
+void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+                   const Verdict& v) {
+    const auto card = [&](int mark) {
+        return mark >= 0 ? text::format("CARD %d", run.marks.at(static_cast<std::size_t>(mark)).card) : std::string("-");
+    };
+    const auto check = [&p](const char* label, const std::string& what, std::optional<bool> passed) {
+        std::string line = text::format("    %-17s %s", label, what.c_str());
+        if (line.size() < 124) line.append(124 - line.size(), ' ');
+        p.line(line + "  " + (!passed ? "-" : *passed ? "PASS" : "FAIL"));
+    };
+    p.keep(7 + static_cast<int>(v.reasons.size()));
+    p.line("  QUALITY CHECKS (A SOLUTION THAT FAILS ONE IS SUSPECT)");
+    const ResidualScaleCheck& rs = v.residual_scale;
+    check("RESIDUAL SCALE",
+          rs.tested ? text::format("S %.4f FOR %d DEGREES OF FREEDOM: CHI-SQUARE P %.3g, FAILS BELOW 0.001", rs.cost, rs.dof, rs.p)
+                    : std::string("NOT TESTED: NO DEGREES OF FREEDOM"),
+          rs.tested ? std::optional<bool>(rs.passed) : std::nullopt);
+    const LeaveOneOutCheck& lo = v.leave_one_out;
+    check("LEAVE-ONE-OUT",
+          lo.tested ? text::format("LARGEST |T| %.2f SIGMA (%s), LIMIT %.2f SIGMA FOR %d MARKS", lo.largest_t,
+                                   card(lo.mark).c_str(), lo.limit, est.final_iteration().statistics.used)
+                    : std::string("NOT TESTED: TOO FEW MARKS TO CHECK EACH OTHER"),
+          lo.tested ? std::optional<bool>(lo.passed) : std::nullopt);
+    const BoundsCheck& b = v.bounds;
+    const Solution& s = est.final_iteration().solution;
+    check("HORIZON ALTITUDE",
+          text::format("H %.4f KM, WITHIN %g TO %g KM FOR THE %s", s.h_km, b.h_min_km, b.h_max_km, astro::to_string(batch.body)),
+          b.h_passed);
+    check("TRUNNION BIAS", text::format("|BT| %.6f MRAD, AT MOST %g MRAD", std::fabs(s.bias_mrad), b.max_abs_bias_mrad),
+          b.bias_passed);
+    check("CSM RANGE",
+          text::format("FARTHEST %.0f KM FROM THE BODY (%s), AT MOST %.0f KM", b.farthest_km, card(b.farthest_mark).c_str(),
+                       b.max_range_km),
+          b.range_passed);
+    for (const std::string& reason : v.reasons) print_wrapped(p, "  SUSPECT: ", reason);
+}
+
 void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
-                    const ReportOptions& options) {
+                    const Verdict& verdict, const ReportOptions& options) {
     p.keep(10);
     p.line(method_title(est.method));
     p.line("                   BT (MRAD)  BT (COUNTS)      H (KM)  SIG BT (MRAD) SIG BT (COUNTS)  SIG H (KM)       RHO");
@@ -237,13 +282,19 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
         for (const EditPass& pass : est.editing) {
             std::string cards;
             for (int j : pass.edited) cards += text::format(" %d", run.marks.at(static_cast<std::size_t>(j)).card);
-            print_wrapped(p, text::format("    PASS %d  %-6s %10.6f MRAD  SCALE %10.6f MRAD  EDITED CARDS:", pass.pass,
+            if (pass.test == EditTest::leave_one_out) {
+                print_wrapped(p, text::format("    PASS %d  LEAVE-ONE-OUT  LARGEST |T| %.2f SIGMA > K  EDITED CARD: ", pass.pass,
+                                               pass.largest_t),
+                              cards);
+                continue;
+            }
+            print_wrapped(p, text::format("    PASS %d  %-6s %10.6f MRAD  SCALE %10.6f MRAD  EDITED CARDS: ", pass.pass,
                                            pass.robust ? "MEDIAN" : "MU", pass.centre_mrad, pass.scale_mrad),
                           cards.empty() ? " NONE" : cards);
         }
     }
     if (est.failure) {
-        p.line("  ESTIMATE STOPPED: " + *est.failure);
+        print_wrapped(p, "  ESTIMATE STOPPED, NO SOLUTION: ", *est.failure);
     } else {
         p.line(est.converged ? "  CONVERGED: THE LAST CORRECTION IS BELOW 1E-6 KM AND 1E-6 MRAD"
                              : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS 1E-6 KM OR 1E-6 MRAD (ASK FOR MORE ITERATIONS)");
@@ -264,12 +315,50 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
         p.line(text::format("                 DBT/DR %11.4e %11.4e %11.4e MRAD/KM   DBT/DV %11.4e %11.4e %11.4e MRAD/(KM/S)",
                              k(1, 0), k(1, 1), k(1, 2), k(1, 3), k(1, 4), k(1, 5)));
     }
+    if (!est.failure) print_verdict(p, batch, run, est, verdict);
     p.line();
     print_final_table(p, batch, run, est, options);
 }
 
+// The final solutions, one line each; a solution that failed prints no numbers, and a deck with a
+// vector covariance shows the consider sigmas next to the noise-only ones.
+void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& result) {
+    const bool consider = deck.vector_covariance.has_value();
+    p.keep(4 + static_cast<int>(result.batches.size()) * 2);
+    p.rule('=');
+    p.line("SUMMARY OF SOLUTIONS");
+    p.line(std::string("  BATCH        METHOD     H (KM)  SIG H (KM)") + (consider ? "  CONSIDER" : "") +
+           "    BT (MRAD)  SIG BT (MRAD)" + (consider ? "  CONSIDER" : "") + "      RHO   ITER  STATUS");
+    for (const BatchRun& run : result.batches) {
+        const std::string& name = deck.batches.at(run.batch_index).name;
+        if (run.error) {
+            p.line(text::format("  %-12s  NOT PROCESSED", name.c_str()));
+            continue;
+        }
+        for (std::size_t k = 0; k < run.solutions.size(); ++k) {
+            const EstimateResult& est = run.solutions[k];
+            const char* status = to_string(solution_status(est, run.verdicts.at(k)));
+            const int iterations = est.final_iteration().iteration;
+            if (est.failure) {
+                p.line(text::format("  %-12s  %6d %10s %11s%s %12s %14s%s %8s %6d  %s", name.c_str(), static_cast<int>(est.method),
+                                     "-", "-", consider ? text::format(" %9s", "-").c_str() : "", "-", "-",
+                                     consider ? text::format(" %9s", "-").c_str() : "", "-", iterations, status));
+                continue;
+            }
+            const Solution& s = est.final_iteration().solution;
+            const auto consider_sigma = [&](double sigma) { return consider ? text::format(" %9.4f", sigma) : std::string(); };
+            const Solution* c = est.consider ? &est.consider->with_vector : nullptr;
+            p.line(text::format("  %-12s  %6d %10.4f %11.4f%s %12.6f %14.6f%s %8.4f %6d  %s", name.c_str(),
+                                 static_cast<int>(est.method), s.h_km, s.sigma_h_km,
+                                 consider_sigma(c ? c->sigma_h_km : 0.0).c_str(), s.bias_mrad, s.sigma_bias_mrad,
+                                 consider_sigma(c ? c->sigma_bias_mrad : 0.0).c_str(), s.rho, iterations, status));
+        }
+    }
+    if (consider) p.line("  CONSIDER: THE SIGMAS WITH THE CSM VECTOR'S UNCERTAINTY (VECSIGMA/VECCOV), NEXT TO THE SIGHTING NOISE ONLY");
+}
+
 void print_legend(Printer& p, const ReportOptions& options) {
-    p.keep(24);
+    p.keep(32);
     p.rule('=');
     p.line("LEGEND");
     const char* lines[] = {
@@ -294,6 +383,15 @@ void print_legend(Printer& p, const ReportOptions& options) {
     p.line(text::format("            *: |NROT| > %.2f DEG, THE MEASUREMENT PLANE IS TILTED FROM THE VERTICAL: METHOD 2 IS THE BETTER MODEL",
                          options.nrot_flag_deg));
     p.line("  TIMES     UTC FROM THE CARDS' GMT OR GET (GET COUNTS SI SECONDS FROM LIFTOFF)");
+    const char* checks[] = {
+        "  CHECKS    RESIDUAL SCALE: S AGAINST CHI-SQUARE WITH N + N0 - 2 DEGREES OF FREEDOM (N0 A PRIORI SIGMAS GIVEN), FAILS AT P < 0.001;",
+        "            LEAVE-ONE-OUT: EACH MARK AGAINST THE FIT OF THE OTHERS, |T| = |DM| SQRT(W) / SQRT(1 - LEVERAGE), FAILS ABOVE",
+        "            Z(1 - 0.001 / 2N) SIGMA; BOUNDS OF H (EARTH 0-100 KM, MOON -20-20 KM), |BT| (1 MRAD) AND THE CSM RANGE (1.5E6 KM)",
+        "  STATUS    CONVERGED: SOLVED, EVERY CHECK PASSED.  SUSPECT: SOLVED, A CHECK FAILED (EXIT STATUS 5).  NOT CONVERGED: THE LAST",
+        "            CORRECTION EXCEEDS THE TOLERANCE (SUSPECT).  NO MARKS USED, TOO FEW MARKS (FEWER THAN THE 2 PARAMETERS), STOPPED",
+        "            (SINGULAR NORMAL MATRIX, A NON-FINITE VALUE): NO SOLUTION (EXIT STATUS 3)",
+    };
+    for (const char* l : checks) p.line(l);
 }
 
 }  // namespace
@@ -334,27 +432,11 @@ std::string format_report(const deck::Deck& deck, const ProcessResult& result, c
             p.line();
             continue;
         }
-        for (const EstimateResult& est : run.solutions) print_estimate(p, batch, run, est, options);
-    }
-    // Summary of the final solutions.
-    p.keep(4 + static_cast<int>(result.batches.size()) * 2);
-    p.rule('=');
-    p.line("SUMMARY OF SOLUTIONS");
-    p.line("  BATCH        METHOD     H (KM)  SIG H (KM)    BT (MRAD)  SIG BT (MRAD)      RHO   ITER  STATUS");
-    for (const BatchRun& run : result.batches) {
-        const std::string& name = deck.batches.at(run.batch_index).name;
-        if (run.error) {
-            p.line(text::format("  %-12s  NOT PROCESSED", name.c_str()));
-            continue;
-        }
-        for (const EstimateResult& est : run.solutions) {
-            const Solution& s = est.final_iteration().solution;
-            const char* status = est.failure ? "STOPPED" : est.converged ? "CONVERGED" : "NOT CONVERGED";
-            p.line(text::format("  %-12s  %6d %10.4f %11.4f %12.6f %14.6f %8.4f %6d  %s", name.c_str(),
-                                 static_cast<int>(est.method), s.h_km, s.sigma_h_km, s.bias_mrad, s.sigma_bias_mrad,
-                                 s.rho, est.final_iteration().iteration, status));
+        for (std::size_t k = 0; k < run.solutions.size(); ++k) {
+            print_estimate(p, batch, run, run.solutions[k], run.verdicts.at(k), options);
         }
     }
+    print_summary(p, deck, result);
     p.line();
     print_legend(p, options);
     return p.text();

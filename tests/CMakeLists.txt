@@ -27,7 +27,7 @@ starhorizon_add_test(test_aberration geometry/test_aberration.cpp)
 target_link_libraries(test_aberration PRIVATE ERFA::erfa)
 starhorizon_add_test(test_time_frames astro/test_time.cpp astro/test_frames.cpp)
 starhorizon_add_test(test_predictor astro/test_predictor.cpp)
-starhorizon_add_test(test_estimator processor/test_estimator.cpp)
+starhorizon_add_test(test_estimator processor/test_estimator.cpp processor/test_quality.cpp)
 starhorizon_add_test(test_pipeline processor/test_pipeline.cpp)
 starhorizon_add_test(test_outputs processor/test_outputs.cpp)
 starhorizon_add_test(test_analysis processor/test_analysis.cpp)
@@ -97,6 +97,18 @@ starhorizon_cli_test(montecarlo.too_few_runs 1 ARGS montecarlo ${scenarios}/apol
 starhorizon_cli_test(plan.scenario 0 ARGS plan ${scenarios}/apollo8-translunar.json --json ${cli_out}/plan.json
   STDOUT "PLANNED.*INFORMATION")
 starhorizon_cli_test(plan.deck 0 ARGS plan ${decks}/apollo10-lunar-approach.deck STDOUT "BATCH LUNAR1.*PLANNED")
+# Verdicts (tests/decks/verdict/): damaged decks that solve, but whose answer a careful analyst
+# rejects, are never CONVERGED with exit status 0.
+set(verdict ${CMAKE_CURRENT_SOURCE_DIR}/decks/verdict)
+starhorizon_cli_test(verdict.position_in_km 5 ARGS process ${verdict}/position-in-km.deck
+  STDOUT "SUSPECT: the residuals are far above.*outside cislunar space.*STATUS.*  SUSPECT\n.*  SUSPECT\n"
+  STDERR "suspect")
+starhorizon_cli_test(verdict.no_marks_used 3 ARGS process ${verdict}/no-marks-used.deck --json ${cli_out}/no-marks-used.json
+  STDOUT "ESTIMATE STOPPED, NO SOLUTION: iteration 1: no marks used.*LUNAR1 +1 +- +- +- +- +- +0  NO MARKS USED")
+starhorizon_cli_test(verdict.small_batch_blunder 5 ARGS process ${verdict}/small-batch-blunder.deck
+  STDOUT "SUSPECT: card 19 is [0-9.e+]+ sigma off the fit of the other marks.*  SUSPECT\n")
+starhorizon_cli_test(verdict.small_batch_blunder_edited 0 ARGS process ${verdict}/small-batch-blunder-edited.deck
+  STDOUT "PASS 2  LEAVE-ONE-OUT.*EDITED CARD: 20.*CARD   20 edited in pass 2 \\(leave-one-out\\).*  CONVERGED\n")
 starhorizon_cli_test(simulate.bad_scenario 2 ARGS simulate ${CMAKE_CURRENT_SOURCE_DIR}/decks/bad-scenario.json
   STDERR "batches\\[0\\].sigma_mrad")
 

@@ -22,6 +22,9 @@
 
 namespace starhorizon {
 
+/// The parameters the estimator solves for, x = [h, bT].
+inline constexpr int parameter_count = 2;
+
 /// Estimation method: 1 = trunnion only (the horizon point from the limb conditions), 2 =
 /// sextant line of sight (the horizon point in the plane of Rv and the landmark line U').
 enum class Method { trunnion = 1, line_of_sight = 2 };
@@ -52,10 +55,20 @@ struct Apriori {
 /// the median absolute deviation of K dm over the marks used), later passes with the SPEC's mu and
 /// sigma of the marks kept. It stops when a pass edits the same marks as the one before, and
 /// edits nothing when the scale is under 1 % of SC (residuals far below the sextant's noise).
+///
+/// A small batch can absorb a blunder: the fit moves h and bT until the blunder's residual is
+/// shared among all the marks, and no mark stands out from the others' scatter. So the passes
+/// end with leave-one-out passes against the sextant's own sigma: each edits the one mark whose
+/// leave-one-out residual (leave_one_out_residuals) exceeds k sigma the most, and estimates
+/// again, until none does, fewer than parameter_count + 1 marks would be left, or a tenth of the
+/// marks (at least one) has been edited this way.
 struct EditingRule {
     bool enabled = false;
     double k = 4.0;       ///< threshold in scales, > 0
-    int max_passes = 10;  ///< passes at most (each a full estimate)
+    int max_passes = 10;  ///< passes of each kind at most (each a full estimate)
+    /// Leave-one-out edits at most: this fraction of the marks used, at least one mark; 0: no
+    /// leave-one-out passes.
+    double max_leave_one_out_fraction = 0.1;
 };
 
 struct EstimatorSettings {
@@ -140,13 +153,31 @@ ConsiderAnalysis consider_covariance(const struct EstimateResult& estimate,
                                      const std::vector<Eigen::Matrix<double, 1, 6>>& dm_dx0,
                                      const Eigen::Matrix<double, 6, 6>& vector_covariance);
 
+/// The test a pass of residual editing makes.
+enum class EditTest {
+    robust,         ///< pass 1: |K dm - median| > k 1.4826 MAD
+    mu_sigma,       ///< later passes: |K dm - mu| > k sigma
+    leave_one_out,  ///< the last passes: leave-one-out residual > k sigma (SC-based), one mark a pass
+};
+
 /// One pass of residual editing.
 struct EditPass {
     int pass = 0;             ///< 1, 2, ...
-    bool robust = false;      ///< pass 1: median and MAD; later: mu and sigma
-    double centre_mrad = 0.0; ///< of K dm
-    double scale_mrad = 0.0;  ///< the scale the threshold k multiplies
+    EditTest test = EditTest::robust;
+    bool robust = false;      ///< test == robust (pass 1: median and MAD)
+    double centre_mrad = 0.0; ///< of K dm (0 for a leave-one-out pass)
+    double scale_mrad = 0.0;  ///< the scale the threshold k multiplies (leave-one-out: the mark's)
+    double largest_t = 0.0;   ///< leave-one-out: the largest |t| of the marks used (sigma)
     std::vector<int> edited;  ///< indices (into the marks) edited by this pass
+};
+
+/// Why an estimate stopped without a solution.
+enum class FailureKind {
+    none,
+    singular,       ///< the normal matrix is (numerically) singular
+    no_marks_used,  ///< no mark is in the sums (all rejected, K = 0 or edited)
+    too_few_marks,  ///< fewer marks used than parameters solved for
+    non_finite,     ///< a correction, covariance or cost that is not finite
 };
 
 /// The estimator's result for one method over one batch.
@@ -158,6 +189,7 @@ struct EstimateResult {
     /// Set when the estimate could not go on (e.g. a singular normal matrix: "h and bT not
     /// separable from these sightings: give a priori sigmas"); the iterations done are kept.
     std::optional<std::string> failure;
+    FailureKind failure_kind = FailureKind::none;
     /// Residual editing, when enabled: the passes made; the iterations above are the last
     /// pass's, with the edited marks carried (weight 0, not in N).
     std::vector<EditPass> editing;
@@ -197,10 +229,27 @@ private:
     [[nodiscard]] EstimateResult run_once(const Apriori& apriori, const std::vector<std::string>& edits) const;
     [[nodiscard]] std::vector<ObservationResult> evaluate(double h_km, double bias_mrad,
                                                           const std::vector<std::string>& edits) const;
+    // The leave-one-out passes of residual editing (EditingRule), after the scatter passes.
+    [[nodiscard]] EstimateResult edit_left_out_blunders(const Apriori& apriori, EstimateResult result,
+                                                        std::vector<std::string>& edits,
+                                                        std::vector<EditPass>& passes) const;
     geometry::Ellipsoid reference_;
     std::vector<MarkInput> marks_;
     EstimatorSettings settings_;
 };
+
+/// The information matrix of an iterate, B0^-1 + sum_j A_j' w_j A_j over the marks it used, with
+/// the partials at that iterate (1/km^2, 1/(km mrad), 1/mrad^2).
+Eigen::Matrix2d information_at(const IterationRecord& record, const Apriori& apriori);
+
+/// Leave-one-out residuals of an iterate in units of their own sigma, for every mark it used
+/// (none for the others, and for a mark of leverage 1, which no other mark checks):
+///     t_j = dm_j sqrt(w_j) / sqrt(1 - g_j),   g_j = w_j A_j P A_j' (the mark's leverage),
+/// P = information_at(record)^-1. For a linear model t_j is the residual of mark j against the
+/// fit of the other marks, divided by that residual's sigma (the mark's SC / sqrt(K) and the
+/// other marks' covariance): N(0, 1) when the marks' noise is SC / sqrt(K), whatever the batch
+/// size, and t_j^2 is the drop in S when mark j is left out (docs/model.md, "Verdicts").
+std::vector<std::optional<double>> leave_one_out_residuals(const IterationRecord& record, const Apriori& apriori);
 
 /// B0 from the a priori sigmas and correlation, and its inverse with "0 sigma = no information"
 /// (zero rows and columns), as the estimator uses it (km, mrad).

@@ -15,6 +15,7 @@
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/deck.hpp"
 #include "starhorizon/estimator.hpp"
+#include "starhorizon/quality.hpp"
 
 namespace starhorizon {
 
@@ -41,14 +42,21 @@ struct BatchRun {
     geometry::Ellipsoid reference{1.0, 1.0, 1.0};  ///< a0, b0, c0 of the horizon body
     std::vector<MarkGeometry> marks;
     std::vector<EstimateResult> solutions;  ///< one a requested method, method 1 first
+    std::vector<Verdict> verdicts;          ///< the verdict on each solution, same order
     std::optional<std::string> error;       ///< the batch could not be processed
+    /// Processed, and every estimate solved (suspect or not).
     [[nodiscard]] bool ok() const;
+    /// Some solution is suspect (quality.hpp).
+    [[nodiscard]] bool suspect() const;
 };
 
 struct ProcessResult {
     std::string ephemeris_description;  ///< the SPK file used, for the report
     std::vector<BatchRun> batches;
+    /// Every batch processed and every estimate solved.
     [[nodiscard]] bool ok() const;
+    /// Some solution is suspect: solved, but a careful analyst would not take it as it is.
+    [[nodiscard]] bool suspect() const;
 };
 
 /// What the processor reads besides the deck.

@@ -331,3 +331,94 @@ TEST(Estimator, ConsiderCovarianceByHand) {
     EXPECT_NEAR(one.sensitivity(1, 0), -p_binv(1, 0), 1e-9);
     EXPECT_NEAR(one.with_vector.covariance(0, 0), one.noise_only.covariance(0, 0) + 4.0 * one.sensitivity(0, 0) * one.sensitivity(0, 0), 1e-12);
 }
+
+TEST(Estimator, NoMarksOrTooFewMarksIsNoSolution) {
+    // A batch none of whose marks is in the sums has no solution, a priori or not (the a priori
+    // alone would "converge" at x0); one mark is fewer than the two parameters.
+    Random rng(12);
+    Plan plan;
+    plan.marks = 6;
+    auto marks = synthetic_batch(plan, rng);
+    for (auto& m : marks) m.weight_k = 0.0;
+    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    const sh::EstimateResult none = sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    ASSERT_FALSE(none.ok());
+    EXPECT_EQ(none.failure_kind, sh::FailureKind::no_marks_used);
+    EXPECT_NE(none.failure->find("no marks used (of 6: 0 rejected by the geometry, 6 with K = 0, 0 edited)"),
+              std::string::npos)
+        << *none.failure;
+    marks[2].weight_k = 1.0;
+    const sh::EstimateResult one = sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    ASSERT_FALSE(one.ok());
+    EXPECT_EQ(one.failure_kind, sh::FailureKind::too_few_marks);
+    EXPECT_NE(one.failure->find("only 1 mark used"), std::string::npos) << *one.failure;
+    marks[4].weight_k = 1.0;
+    EXPECT_TRUE(sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori).ok());
+}
+
+TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
+    // For least squares with known weights, t_j^2 = S - S_(j): the cost falls by t_j^2 when mark
+    // j is left out and the batch re-estimated. The reference is the re-estimate itself (mark j
+    // at K = 0), which owes nothing to the leverage formula; the model's nonlinearity over the
+    // shift of the solution is far below the tolerance.
+    Random rng(13);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    plan.marks = 12;
+    const auto marks = synthetic_batch(plan, rng);
+    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    const auto est = settings(sh::Method::trunnion, 8);
+    const sh::EstimateResult full = sh::BatchEstimator(fischer, marks, est).run(apriori);
+    ASSERT_TRUE(full.ok());
+    const auto t = sh::leave_one_out_residuals(full.final_iteration(), apriori);
+    ASSERT_EQ(t.size(), marks.size());
+    for (std::size_t j = 0; j < marks.size(); ++j) {
+        ASSERT_TRUE(t[j].has_value()) << j;
+        auto without = marks;
+        without[j].weight_k = 0.0;
+        const sh::EstimateResult r = sh::BatchEstimator(fischer, without, est).run(apriori);
+        const double drop = full.final_iteration().statistics.cost - r.final_iteration().statistics.cost;
+        EXPECT_NEAR(*t[j] * *t[j], drop, 1e-6 * full.final_iteration().statistics.cost) << "mark " << j;
+    }
+}
+
+TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
+    // Six marks, one 20 mrad off (a mark keyed with the wrong star): the fit moves h and bT to
+    // share the blunder among all six, so the scatter passes see no outlier; the leave-one-out
+    // pass edits it, and the solution is the one without it.
+    Random rng(14);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    plan.marks = 6;
+    plan.min_range_km = 20000.0;
+    plan.max_range_km = 60000.0;
+    const auto marks = synthetic_batch(plan, rng);
+    auto blundered = marks;
+    blundered[3].measured_rad += 20e-3;
+    auto without = marks;
+    without.erase(without.begin() + 3);
+    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    auto edit = settings(sh::Method::trunnion, 10);
+    edit.editing.enabled = true;
+    const sh::EstimateResult edited = sh::BatchEstimator(fischer, blundered, edit).run(apriori);
+    ASSERT_TRUE(edited.ok()) << *edited.failure;
+    ASSERT_FALSE(edited.editing.empty());
+    EXPECT_EQ(edited.editing.back().test, sh::EditTest::leave_one_out);
+    EXPECT_EQ(edited.editing.back().edited, std::vector<int>{3});
+    const auto& o = edited.final_iteration().observations[3];
+    EXPECT_TRUE(o.edited());
+    EXPECT_NE(o.edit.find("(leave-one-out)"), std::string::npos) << o.edit;
+    for (std::size_t j = 0; j < blundered.size(); ++j) {
+        if (j != 3) EXPECT_FALSE(edited.final_iteration().observations[j].edited()) << j;
+    }
+    const sh::EstimateResult clean = sh::BatchEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
+    EXPECT_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, 1e-9);
+    EXPECT_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad, 1e-12);
+    // Without the leave-one-out pass, the robust pass alone leaves it in.
+    auto scatter_only = edit;
+    scatter_only.editing.max_leave_one_out_fraction = 0.0;
+    const sh::EstimateResult missed = sh::BatchEstimator(fischer, blundered, scatter_only).run(apriori);
+    ASSERT_TRUE(missed.ok());
+    EXPECT_FALSE(missed.final_iteration().observations[3].edited());
+    EXPECT_GT(std::fabs(missed.final_iteration().solution.h_km - clean.final_iteration().solution.h_km), 10.0);
+}

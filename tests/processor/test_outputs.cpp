@@ -151,6 +151,19 @@ TEST(Outputs, JsonHasTheDocumentedKeys) {
             }
         }
         EXPECT_TRUE(s.at("converged").is_boolean());
+        EXPECT_EQ(s.at("status"), "CONVERGED");
+        EXPECT_FALSE(s.at("suspect").get<bool>());
+        EXPECT_TRUE(s.at("suspect_reasons").is_array() && s.at("suspect_reasons").empty());
+        const json& checks = s.at("checks");
+        for (const char* key : {"tested", "S", "dof", "p", "passed"}) EXPECT_TRUE(checks.at("residual_scale").contains(key)) << key;
+        for (const char* key : {"tested", "card", "largest_t", "limit", "passed"}) {
+            EXPECT_TRUE(checks.at("leave_one_out").contains(key)) << key;
+        }
+        for (const char* key : {"h_range_km", "h_passed", "max_abs_bias_mrad", "bias_passed", "max_range_km", "farthest_card",
+                                "farthest_km", "range_passed"}) {
+            EXPECT_TRUE(checks.at("bounds").contains(key)) << key;
+        }
+        EXPECT_EQ(checks.at("residual_scale").at("dof"), 30);
         EXPECT_TRUE(s.at("failure").is_null());
         EXPECT_TRUE(s.at("editing").is_null());  // no EDIT card
         ASSERT_EQ(s.at("observations").size(), 30U);
@@ -173,6 +186,29 @@ TEST(Outputs, JsonHasTheDocumentedKeys) {
     const sh::Solution& final1 = bundled_deck().result.batches[0].solutions[0].final_iteration().solution;
     EXPECT_DOUBLE_EQ(batch.at("solutions")[0].at("iterations").back().at("h_km").get<double>(), final1.h_km);
     EXPECT_NEAR(batch.at("solutions")[0].at("iterations").back().at("bias_counts").get<double>(), final1.bias_mrad * 20.861, 1e-3);
+}
+
+TEST(Outputs, ASuspectSolutionIsNotOk) {
+    // The bundled deck with its SC at 0.02 mrad (the marks' noise is 0.05): solved, suspect, and
+    // the JSON says so with the report's own sentences.
+    sh::deck::Deck deck = bundled_deck().deck;
+    deck.batches[0].trunnion_sigma_mrad = 0.02;
+    const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), deck));
+    EXPECT_TRUE(result.ok());
+    EXPECT_TRUE(result.suspect());
+    const json j = json::parse(sh::report::format_json(deck, result));
+    EXPECT_FALSE(j.at("ok").get<bool>());
+    const std::string report = sh::report::format_report(deck, result);
+    for (const json& s : j.at("batches")[0].at("solutions")) {
+        EXPECT_TRUE(s.at("suspect").get<bool>());
+        EXPECT_EQ(s.at("status"), "SUSPECT");
+        EXPECT_FALSE(s.at("checks").at("residual_scale").at("passed").get<bool>());
+        ASSERT_FALSE(s.at("suspect_reasons").empty());
+        // The report prints each reason (wrapped at 132 columns: compare its first words).
+        const std::string reason = s.at("suspect_reasons")[0];
+        EXPECT_NE(report.find("SUSPECT: " + reason.substr(0, 60)), std::string::npos) << reason;
+    }
+    EXPECT_NE(report.find("SUSPECT\n"), std::string::npos);  // the SUMMARY's STATUS
 }
 
 TEST(Outputs, CsvHasOneRowAnObservationAndMethod) {
