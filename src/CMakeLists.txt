@@ -6,6 +6,7 @@ add_library(starhorizon_lib
   data_files.cpp
   star_catalog.cpp
   card_fields.cpp
+  deck_values.cpp
   deck_reader.cpp
   deck_header_cards.cpp
   deck_batch_cards.cpp

@@ -7,8 +7,25 @@
 
 namespace starhorizon::deck::detail {
 
+namespace {
+
+bool before(int card_a, std::size_t order_a, int card_b, std::size_t order_b) {
+    // Deck-level problems (card 0) after every card's.
+    const auto key = [](int card) { return card == 0 ? std::numeric_limits<int>::max() : card; };
+    return key(card_a) != key(card_b) ? key(card_a) < key(card_b) : order_a < order_b;
+}
+
+}  // namespace
+
 void Problems::add(int card, std::string text) {
-    problems_.push_back({card, std::move(text)});
+    problems_.push_back({card, count_++, std::move(text)});
+    if (problems_.size() >= 10 * max_listed) trim();
+}
+
+void Problems::trim() {
+    std::sort(problems_.begin(), problems_.end(),
+              [](const Problem& a, const Problem& b) { return before(a.card, a.order, b.card, b.order); });
+    if (problems_.size() > max_listed) problems_.resize(max_listed);
 }
 
 void Problems::deck(const std::string& what) {
@@ -31,14 +48,16 @@ void Problems::line(int card, int column, const std::string& what) {
 
 std::string Problems::message() const {
     std::vector<Problem> sorted = problems_;
-    // Deck-level problems (card 0) after every card's.
-    const auto key = [](const Problem& p) { return p.card == 0 ? std::numeric_limits<int>::max() : p.card; };
-    std::stable_sort(sorted.begin(), sorted.end(),
-                     [&](const Problem& a, const Problem& b) { return key(a) < key(b); });
+    std::sort(sorted.begin(), sorted.end(),
+              [](const Problem& a, const Problem& b) { return before(a.card, a.order, b.card, b.order); });
     std::string out;
-    for (const auto& p : sorted) {
+    for (std::size_t i = 0; i < sorted.size() && i < max_listed; ++i) {
         if (!out.empty()) out += '\n';
-        out += p.text;
+        out += sorted[i].text;
+    }
+    if (count_ > max_listed) {
+        out += "\n" + source_ + ": and " + std::to_string(count_ - max_listed) + " more problems (the first " +
+               std::to_string(max_listed) + " are listed)";
     }
     return out;
 }

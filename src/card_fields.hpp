@@ -21,7 +21,8 @@ inline constexpr std::size_t max_hour_digits = 6;
 inline constexpr double max_clock_s = 1e6 * 3600.0;
 
 /// Every problem found in a deck, turned into one message at the end: one line per problem,
-/// sorted by card number (deck-level problems last), in the order found within a card.
+/// sorted by card number (deck-level problems last), in the order found within a card; the first
+/// max_listed of them, then one line "and N more problems".
 class Problems {
 public:
     explicit Problems(std::string source) : source_(std::move(source)) {}
@@ -36,19 +37,27 @@ public:
     /// itself, before it is split into fields).
     void line(int card, int column, const std::string& what);
 
-    [[nodiscard]] bool empty() const { return problems_.empty(); }
-    [[nodiscard]] std::size_t count() const { return problems_.size(); }
+    /// The problems a message lists at most.
+    static constexpr std::size_t max_listed = 100;
+
+    [[nodiscard]] bool empty() const { return count_ == 0; }
+    [[nodiscard]] std::size_t count() const { return count_; }
     /// All problems, one a line, sorted; no trailing newline.
     [[nodiscard]] std::string message() const;
 
 private:
     struct Problem {
-        int card = 0;  // 0: the deck as a whole (sorted after every card)
+        int card = 0;       // 0: the deck as a whole (sorted after every card)
+        std::size_t order;  // when it was found
         std::string text;
     };
     void add(int card, std::string text);
+    // Keeps the max_listed first problems in message order: memory stays bounded however many
+    // problems a deck has (the dropped ones are all after those kept).
+    void trim();
     std::string source_;
     std::vector<Problem> problems_;
+    std::size_t count_ = 0;
 };
 
 /// A card split at blanks: its keyword (upper case), its fields, and the text after the keyword.
@@ -104,6 +113,9 @@ public:
 
     /// Reports "'raw' why" for field k unless `ok`; returns ok.
     bool require(bool ok, int k, std::string_view name, const std::string& why);
+    /// Reports "'raw' why" for field k unless `why` is empty (a deck_values check); returns
+    /// whether it is.
+    bool check(int k, std::string_view name, const std::string& why) { return require(why.empty(), k, name, why); }
     /// Reports "'raw' why" for field k.
     void error(int k, std::string_view name, const std::string& why);
     /// Reports "what" for the whole card.

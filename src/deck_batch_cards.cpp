@@ -77,7 +77,7 @@ void DeckReader::ellipsoid(const CardFields&, FieldReader& f) {
     for (int k = first; k <= last; ++k) {
         const char* name = sphere ? "radius" : names[k - 1];
         const auto km = f.number(k, name);
-        ok = km && f.require(*km > 0.0, k, name, "must be > 0 km") && ok;
+        ok = km && f.check(k, name, values::semi_axis_km(*km)) && ok;
         if (km) axes[k - first] = *km;
     }
     if (!ok) return;
@@ -110,15 +110,13 @@ void DeckReader::apriori(const CardFields&, FieldReader& f) {
     const auto sh = f.number(3, "sigma h");
     const auto sb = f.number(4, "sigma bT");
     const auto rho = f.number(5, "correlation rho");
-    const std::string sigma_why = "is negative: a sigma must be >= 0 (0: no a priori information)";
-    const bool sh_ok = sh && f.require(*sh >= 0.0, 3, "sigma h", sigma_why);
-    const bool sb_ok = sb && f.require(*sb >= 0.0, 4, "sigma bT", sigma_why);
-    bool rho_ok = rho && f.require(std::fabs(*rho) < 1.0, 5, "correlation rho", "is outside (-1, 1)");
-    if (rho_ok && sh_ok && sb_ok && (*sh == 0.0 || *sb == 0.0)) {
-        rho_ok = f.require(*rho == 0.0, 5, "correlation rho",
-                           "must be 0 when a sigma is 0 (no a priori information on that component)");
-    }
-    if (!(h && b && sh_ok && sb_ok && rho_ok)) return;
+    const bool h_ok = h && f.check(1, "a priori h0", values::apriori_h_km(*h));
+    const bool b_ok = b && f.check(2, "a priori bias bT0", values::apriori_bias_mrad(*b));
+    const bool sh_ok = sh && f.check(3, "sigma h", values::sigma_h_km(*sh));
+    const bool sb_ok = sb && f.check(4, "sigma bT", values::sigma_bias_mrad(*sb));
+    bool rho_ok = rho && f.check(5, "correlation rho", values::rho(*rho));
+    if (rho_ok && sh_ok && sb_ok) rho_ok = f.check(5, "correlation rho", values::rho_with_sigmas(*rho, *sh, *sb));
+    if (!(h_ok && b_ok && sh_ok && sb_ok && rho_ok)) return;
     a.h_km = *h;
     a.bias_mrad = *b;
     a.sigma_h_km = *sh;
@@ -129,7 +127,7 @@ void DeckReader::apriori(const CardFields&, FieldReader& f) {
 void DeckReader::sigma(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "SIGMA sc_mrad")) return;
     const auto sc = f.number(1, "trunnion sigma SC");
-    if (sc && f.require(*sc > 0.0, 1, "trunnion sigma SC", "must be > 0 mrad")) {
+    if (sc && f.check(1, "trunnion sigma SC", values::sigma_sc_mrad(*sc))) {
         deck_.batches.back().trunnion_sigma_mrad = *sc;
     }
 }
@@ -137,7 +135,7 @@ void DeckReader::sigma(const CardFields&, FieldReader& f) {
 void DeckReader::iterations(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "ITERATIONS n")) return;
     const auto n = f.integer(1, "iterations");
-    if (n && f.require(*n >= 1 && *n <= max_iterations, 1, "iterations", "is outside 1-100")) {
+    if (n && f.check(1, "iterations", values::iterations(static_cast<double>(*n)))) {
         deck_.batches.back().iterations = static_cast<int>(*n);
     }
 }
@@ -158,10 +156,8 @@ void DeckReader::limits(const CardFields&, FieldReader& f) {
     if (!f.expect_count({2}, "LIMITS max_observations max_span_hours")) return;
     const auto n = f.integer(1, "maximum observations");
     const auto hours = f.number(2, "maximum span");
-    const bool n_ok = n && f.require(*n > 0, 1, "maximum observations", "must be > 0") &&
-                      f.require(*n <= max_limit_observations, 1, "maximum observations",
-                                "is more than " + std::to_string(max_limit_observations));
-    const bool h_ok = hours && f.require(*hours > 0.0, 2, "maximum span", "must be > 0 hours");
+    const bool n_ok = n && f.check(1, "maximum observations", values::max_observations(static_cast<double>(*n)));
+    const bool h_ok = hours && f.check(2, "maximum span", values::max_span_hours(*hours));
     if (!(n_ok && h_ok)) return;
     deck_.batches.back().max_observations = static_cast<int>(*n);
     deck_.batches.back().max_span_hours = *hours;
@@ -171,7 +167,7 @@ void DeckReader::limits(const CardFields&, FieldReader& f) {
 void DeckReader::edit(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "EDIT k")) return;
     const auto k = f.number(1, "editing threshold k");
-    if (k && f.require(*k >= 1.0 && *k <= 100.0, 1, "editing threshold k", "is outside 1-100 scales")) {
+    if (k && f.check(1, "editing threshold k", values::edit_k(*k))) {
         deck_.batches.back().edit_k = *k;
     }
 }
@@ -199,14 +195,14 @@ void DeckReader::mark(const CardFields& card, FieldReader& f, bool machine) {
         m.star = std::string(f.raw(2));
         if (lookup_.find(m.star) == nullptr && failed_user_stars_.count(text::lower(m.star)) == 0) {
             f.error(2, "star",
-                    "is not a star of the catalog or of the deck (a DSKY code 01-45, a catalog name, or "
-                    "the name of a STAR or STARVEC card)");
+                    "is not a star of the catalog or of the deck (a DSKY star code 01-45, which is octal: no "
+                    "digit 8 or 9; a catalog name; or the name of a STAR or STARVEC card)");
         }
         if (const auto h = f.word(3, "horizon", {"N", "F"})) {
             m.horizon = *h == "N" ? geometry::Horizon::near : geometry::Horizon::far;
         }
         if (const auto k = f.number(5, "weight K")) {
-            if (f.require(*k >= 0.0, 5, "weight K", "is negative: K must be >= 0 (0: carried, not used)")) {
+            if (f.check(5, "weight K", values::weight_k(*k))) {
                 m.weight = *k;
             }
         }
@@ -223,8 +219,7 @@ void DeckReader::mark(const CardFields& card, FieldReader& f, bool machine) {
 void DeckReader::read_angles(Mark& m, FieldReader& f, bool optics_given) {
     if (const auto deg = f.number(4, "trunnion angle")) {
         const double rad = *deg * constants::deg_to_rad;
-        if (f.require(*deg >= 0.0 && *deg < 90.0 && rad < constants::pi / 2.0, 4, "trunnion angle",
-                      "is outside [0, 90) deg")) {
+        if (f.check(4, "trunnion angle", values::trunnion_deg(*deg))) {
             m.trunnion_rad = rad;
         }
     }
@@ -235,7 +230,7 @@ void DeckReader::read_angles(Mark& m, FieldReader& f, bool optics_given) {
     bool ok = true;
     for (int i = 0; i < 4; ++i) {
         const auto deg = f.number(6 + i, names[i]);
-        ok = deg && f.require(std::fabs(*deg) <= 360.0, 6 + i, names[i], "is outside [-360, 360] deg") && ok;
+        ok = deg && f.check(6 + i, names[i], values::optics_angle_deg(*deg)) && ok;
         if (deg) rad[i] = *deg * constants::deg_to_rad;
     }
     if (ok) m.optics = OpticsReadout{rad[0], {rad[1], rad[2], rad[3]}};

@@ -80,7 +80,7 @@ void DeckReader::times(const CardFields& card, FieldReader& f) {
 void DeckReader::brcs(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "BRCS year")) return;
     const auto year = f.number(1, "BRCS year");
-    if (year && f.require(*year >= 1900.0 && *year <= 2100.0, 1, "BRCS year", "is outside 1900-2100")) {
+    if (year && f.check(1, "BRCS year", values::brcs_year(*year))) {
         deck_.brcs_year = *year;
     }
 }
@@ -88,17 +88,21 @@ void DeckReader::brcs(const CardFields&, FieldReader& f) {
 void DeckReader::eradius(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "ERADIUS km")) return;
     const auto km = f.number(1, "earth-radius unit");
-    if (km && f.require(*km > 0.0, 1, "earth-radius unit", "must be > 0 km"))
+    eradius_ok_ = false;
+    if (km && f.check(1, "earth-radius unit", values::earth_radius_unit_km(*km))) {
         deck_.earth_radius_unit_km = *km;
+        eradius_ok_ = true;
+    }
 }
 
 void DeckReader::ut1utc(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "UT1UTC seconds")) return;
     const auto s = f.number(1, "UT1 - UTC");
-    if (s && f.require(std::fabs(*s) < 1.0, 1, "UT1 - UTC", "is outside (-1, 1) s")) deck_.dut1_s = *s;
+    if (s && f.check(1, "UT1 - UTC", values::ut1_utc_s(*s))) deck_.dut1_s = *s;
 }
 
 void DeckReader::ephemeris(const CardFields& card, FieldReader& f) {
+    deck_.ephemeris_card = card.number;
     if (card.rest.empty()) {
         f.card_error("no file name (EPHEMERIS path)");
         return;
@@ -131,7 +135,7 @@ void DeckReader::optics(const CardFields&, FieldReader& f) {
             f.error(1, "shaft-axis offset", "is not NOTE, FLIGHT or an angle in degrees");
             return;
     }
-    if (f.require(deg > 0.0 && deg < 90.0, 1, "shaft-axis offset", "is outside (0, 90) deg")) {
+    if (f.check(1, "shaft-axis offset", values::shaft_offset_deg(deg))) {
         deck_.shaft_offset_rad = deg * constants::deg_to_rad;
     }
 }
@@ -143,6 +147,7 @@ void DeckReader::vector(const CardFields& card, FieldReader& f) {
     vector_clock_ = f.time(1, "epoch");
     if (const auto body = f.word(2, "central body", {"EARTH", "MOON"})) {
         deck_.vector.body = *body == "MOON" ? astro::Body::moon : astro::Body::earth;
+        vector_read_ = true;
     }
 }
 
@@ -161,14 +166,20 @@ void DeckReader::position(const CardFields& card, FieldReader& f) {
     position_card_ = card.number;
     if (!f.expect_count({3}, "POSITION x y z, e.r., BRCS")) return;
     static const char* const names[3] = {"position x", "position y", "position z"};
-    if (const auto r = vector3(f, 1, names)) deck_.vector.r_er = *r;
+    if (const auto r = vector3(f, 1, names)) {
+        deck_.vector.r_er = *r;
+        position_ok_ = true;
+    }
 }
 
 void DeckReader::velocity(const CardFields& card, FieldReader& f) {
     velocity_card_ = card.number;
     if (!f.expect_count({3}, "VELOCITY vx vy vz, e.r./hour, BRCS")) return;
     static const char* const names[3] = {"velocity x", "velocity y", "velocity z"};
-    if (const auto v = vector3(f, 1, names)) deck_.vector.v_er_per_hr = *v;
+    if (const auto v = vector3(f, 1, names)) {
+        deck_.vector.v_er_per_hr = *v;
+        velocity_ok_ = true;
+    }
 }
 
 void DeckReader::refsmmat(const CardFields& card, FieldReader& f) {
@@ -198,7 +209,7 @@ void DeckReader::vecsigma(const CardFields& card, FieldReader& f) {
     bool ok = true;
     for (int k = 1; k <= static_cast<int>(f.count()); ++k) {
         const auto s = f.number(k, names[k - 1]);
-        if (s && f.require(*s >= 0.0, k, names[k - 1], k <= 3 ? "must be >= 0 km" : "must be >= 0 km/s")) {
+        if (s && f.check(k, names[k - 1], k <= 3 ? values::position_sigma_km(*s) : values::velocity_sigma_km_s(*s))) {
             cov(k - 1, k - 1) = *s * *s;
         } else {
             ok = false;
@@ -252,17 +263,8 @@ void DeckReader::finish_vector_covariance() {
     }
     Eigen::Matrix<double, 6, 6> m;
     for (long row = 1; row <= 6; ++row) m.row(row - 1) = veccov_rows_.at(row).row->transpose();
-    const std::string cards = "cards " + list_cards(veccov_cards_);
-    const double scale = m.cwiseAbs().maxCoeff();
-    if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) {
-        problems_.card(veccov_cards_.back(), "VECCOV", "the covariance of " + cards + " is not symmetric");
-        return;
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(m, Eigen::EigenvaluesOnly);
-    if (eigen.eigenvalues().minCoeff() < -1e-12 * scale) {
-        problems_.card(veccov_cards_.back(), "VECCOV",
-                       "the covariance of " + cards + " is not positive semi-definite (eigenvalue " +
-                           format_for_message(eigen.eigenvalues().minCoeff(), 3) + ")");
+    if (const std::string why = values::vector_covariance(m); !why.empty()) {
+        problems_.card(veccov_cards_.back(), "VECCOV", "the covariance of cards " + list_cards(veccov_cards_) + " " + why);
         return;
     }
     deck_.vector_covariance = m;
@@ -310,10 +312,8 @@ void DeckReader::star(const CardFields& card, FieldReader& f) {
     bool ok = user_star_name(f, star.name, card.number);
     const auto ra = f.number(2, "right ascension");
     const auto dec = f.number(3, "declination");
-    const bool ra_ok =
-        ra && f.require(*ra >= 0.0 && *ra < 360.0, 2, "right ascension", "is outside [0, 360) deg");
-    const bool dec_ok =
-        dec && f.require(std::fabs(*dec) <= 90.0, 3, "declination", "is outside [-90, 90] deg");
+    const bool ra_ok = ra && f.check(2, "right ascension", values::right_ascension_deg(*ra));
+    const bool dec_ok = dec && f.check(3, "declination", values::declination_deg(*dec));
     ok = ok && ra_ok && dec_ok;
     double pmra = 0.0, pmdec = 0.0, parallax = 0.0;
     if (f.count() == 6) {
@@ -321,10 +321,12 @@ void DeckReader::star(const CardFields& card, FieldReader& f) {
         const auto d = f.number(5, "proper motion in Dec");
         const auto p = f.number(6, "parallax");
         const bool a_ok =
-            a && f.require(!(dec_ok && std::fabs(*dec) == 90.0 && *a != 0.0), 4, "proper motion in RA",
-                           "must be 0 at a pole (dRA/dt is undefined there)");
-        const bool p_ok = p && f.require(*p >= 0.0, 6, "parallax", "is negative");
-        ok = ok && a_ok && d && p_ok;
+            a && f.check(4, "proper motion in RA", values::proper_motion_mas_per_yr(*a)) &&
+            f.require(!(dec_ok && std::fabs(*dec) == 90.0 && *a != 0.0), 4, "proper motion in RA",
+                      "must be 0 at a pole (dRA/dt is undefined there)");
+        const bool d_ok = d && f.check(5, "proper motion in Dec", values::proper_motion_mas_per_yr(*d));
+        const bool p_ok = p && f.check(6, "parallax", values::parallax_mas(*p));
+        ok = ok && a_ok && d_ok && p_ok;
         if (ok) pmra = *a, pmdec = *d, parallax = *p;
     }
     if (!ok) {
@@ -334,8 +336,8 @@ void DeckReader::star(const CardFields& card, FieldReader& f) {
     // As the catalog file: Hipparcos' mu_alpha* = dRA/dt cos(dec) on the card, ERFA's dRA/dt kept.
     star.ra_rad = *ra * constants::deg_to_rad;
     star.dec_rad = *dec * constants::deg_to_rad;
-    star.pm_ra_rad_per_year = pmra == 0.0 ? 0.0 : pmra * mas_to_rad / std::cos(star.dec_rad);
-    star.pm_dec_rad_per_year = pmdec * mas_to_rad;
+    star.pm_ra_rad_per_year = pmra == 0.0 ? 0.0 : pmra * constants::mas_to_rad / std::cos(star.dec_rad);
+    star.pm_dec_rad_per_year = pmdec * constants::mas_to_rad;
     star.parallax_arcsec = parallax / 1e3;
     add_user_star(card, std::move(star));
 }
@@ -348,10 +350,11 @@ void DeckReader::starvec(const CardFields& card, FieldReader& f) {
     bool ok = user_star_name(f, star.name, card.number);
     static const char* const names[3] = {"x", "y", "z"};
     const auto u = vector3(f, 2, names);
-    if (u && std::fabs(u->norm() - 1.0) > starvec_norm_tolerance) {
-        f.card_error("the vector is not a unit vector: |v| = " + format_for_message(u->norm(), 10) +
-                     ", | |v| - 1 | must be <= 1e-06");
-        ok = false;
+    if (u) {
+        if (const std::string why = values::star_unit_vector(*u); !why.empty()) {
+            f.card_error("the vector " + why);
+            ok = false;
+        }
     }
     if (!ok || !u) {
         failed_user_stars_.insert(key);
@@ -408,6 +411,21 @@ void DeckReader::finish_header() {
     }
     finish_refsmmat();
     finish_vector_covariance();
+    finish_vector();
+}
+
+void DeckReader::finish_vector() {
+    // Each component read and ERADIUS good: the CSM outside its central body, slower than light.
+    if (!vector_read_ || !eradius_ok_) return;
+    if (position_card_ > 0 && position_ok_) {
+        const std::string why = values::csm_position(deck_.vector.r_er * deck_.earth_radius_unit_km, deck_.vector.body);
+        if (!why.empty()) problems_.card(position_card_, "POSITION", "the position " + why);
+    }
+    if (velocity_card_ > 0 && velocity_ok_) {
+        const std::string why =
+            values::csm_velocity(deck_.vector.v_er_per_hr * (deck_.earth_radius_unit_km / 3600.0));
+        if (!why.empty()) problems_.card(velocity_card_, "VELOCITY", "the velocity " + why);
+    }
 }
 
 void DeckReader::finish_refsmmat() {
@@ -428,17 +446,8 @@ void DeckReader::finish_refsmmat() {
     }
     Eigen::Matrix3d m;
     for (long row = 1; row <= 3; ++row) m.row(row - 1) = refsmmat_rows_.at(row).row->transpose();
-    const double off = (m * m.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-    const std::string cards = "cards " + list_cards(refsmmat_cards_);
-    if (off > refsmmat_orthonormality_tolerance) {
-        problems_.card(refsmmat_cards_.back(), "REFSMMAT",
-                       "the matrix of " + cards + " is not orthonormal: max |R R' - I| is " +
-                           format_for_message(off, 3) + ", more than 1e-06");
-        return;
-    }
-    if (m.determinant() < 0.0) {
-        problems_.card(refsmmat_cards_.back(), "REFSMMAT",
-                       "the matrix of " + cards + " is a reflection (determinant -1), not a rotation");
+    if (const std::string why = values::refsmmat(m); !why.empty()) {
+        problems_.card(refsmmat_cards_.back(), "REFSMMAT", "the matrix of cards " + list_cards(refsmmat_cards_) + " " + why);
         return;
     }
     deck_.refsmmat = m;

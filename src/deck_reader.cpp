@@ -8,6 +8,8 @@
 // This file: lines, keywords and placement, the end of the deck, and the public functions.
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -58,37 +60,113 @@ const std::map<std::string, DeckReader::CardKind>& DeckReader::card_kinds() {
 // ---------------------------------------------------------------------------------------------
 // Lines and cards
 
-Deck DeckReader::read(std::string_view text) {
-    int number = 0;
-    std::size_t start = 0;
-    while (start < text.size()) {
-        const std::size_t end = text.find('\n', start);
-        std::string_view line = text.substr(start, end == std::string_view::npos ? end : end - start);
-        start = end == std::string_view::npos ? text.size() : end + 1;
-        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-        ++number;
-        deck_.cards.push_back({number, std::string(line)});
-        read_line(number, line);
+// ---------------------------------------------------------------------------------------------
+// Lines and cards
+
+void LineSplitter::bytes(std::string_view chunk) {
+    for (const char c : chunk) {
+        if (reader_.stopped()) return;
+        if (c == '\n') {
+            emit();
+            continue;
+        }
+        if (c == '\0') {  // no text file holds a NUL: hand the line over now, and the reader stops
+            nul_at_ = length_;
+            emit();
+            return;
+        }
+        if (kept_.size() <= max_card_columns) kept_.push_back(c);
+        last_ = c;
+        ++length_;
+        any_ = true;
     }
-    if (!header_done_) finish_header();
-    if (in_batch()) finish_batch();
-    finish_deck();
+}
+
+void LineSplitter::end() {
+    if (any_ && !reader_.stopped()) emit();
+}
+
+void LineSplitter::emit() {
+    // A CR before the LF is the line end of a CR LF file, not part of the card.
+    if (length_ > 0 && last_ == '\r') {
+        if (kept_.size() == length_) kept_.pop_back();
+        --length_;
+    }
+    reader_.line(kept_, length_, nul_at_);
+    kept_.clear();
+    length_ = 0;
+    nul_at_ = std::string::npos;
+    last_ = '\0';
+    any_ = false;
+}
+
+Deck DeckReader::read(std::string_view text) {
+    if (text.size() > max_deck_bytes) {
+        too_large();
+    } else {
+        LineSplitter lines(*this);
+        lines.bytes(text);
+        lines.end();
+    }
+    return finish();
+}
+
+void DeckReader::too_large() {
+    problems_.deck("the deck is larger than " + std::to_string(max_deck_bytes / 1000000) +
+                   " MB: no deck is that long (a million marks fill 50 MB); reading stopped");
+    stop();
+}
+
+Deck DeckReader::finish() {
+    if (!stopped_) {
+        if (!header_done_) finish_header();
+        if (in_batch()) finish_batch();
+        finish_deck();
+    }
     if (!problems_.empty()) throw Error(ErrorCode::bad_input, problems_.message());
     return std::move(deck_);
 }
 
-void DeckReader::read_line(int number, std::string_view line) {
-    const bool comment = !line.empty() && line.front() == '*';
-    const bool blank = text::trim(line).empty();
+void DeckReader::line(std::string_view kept, std::size_t length, std::size_t nul_at) {
+    if (stopped_) return;
+    const int number = static_cast<int>(deck_.cards.size()) + 1;
+    if (deck_.cards.size() >= max_deck_cards) {
+        problems_.deck("the deck has more than " + std::to_string(max_deck_cards) +
+                       " cards: no deck is that long; reading stopped");
+        stop();
+        return;
+    }
+    deck_.cards.push_back({number, std::string(kept.substr(0, std::min(kept.size(), max_card_columns)))});
+    if (nul_at != std::string::npos) {
+        // Text never holds a NUL: this is a binary file, and every line of it would be an error.
+        problems_.line(number, static_cast<int>(nul_at + 1),
+                       "byte 0x00 (NUL): this is not a text file, and a deck is a text file of card images; "
+                       "reading stopped");
+        stop();
+        return;
+    }
+    read_line(number, kept, length);
+}
+
+void DeckReader::read_line(int number, std::string_view line, std::size_t length) {
+    const std::string_view trimmed = text::trim(line);
+    const bool blank = trimmed.empty();
+    const bool comment = !trimmed.empty() && trimmed.front() == '*';
+    if (!any_card_ && !comment && !trimmed.empty() && trimmed.front() == '{') {
+        problems_.deck("this is JSON, not a deck of cards (its first card begins with '{'): a scenario is read by "
+                       "'starhorizon simulate', 'montecarlo' and 'plan'");
+        stop();
+        return;
+    }
     if (!comment && !blank) any_card_ = true;
     const std::size_t bad = detail::first_bad_byte(line);
-    const bool too_long = line.size() > detail::max_card_columns;
+    const bool too_long = length > detail::max_card_columns;
     if (bad != std::string_view::npos || too_long) {
         if (!comment) {
             // Remember the keyword if it can be made out, so that no "missing card" follows.
             const std::string_view head = line.substr(0, std::min(bad, line.size()));
             const std::string keyword = detail::split_card(number, head).keyword;
-            if (card_kinds().count(keyword) > 0) keywords_present_.insert(keyword);
+            if (card_kinds().count(keyword) > 0 || keyword == "END") keywords_present_.insert(keyword);
         }
         if (bad != std::string_view::npos) {
             const auto byte = static_cast<unsigned char>(line[bad]);
@@ -96,7 +174,6 @@ void DeckReader::read_line(int number, std::string_view line) {
             std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(byte));
             const std::string name = byte == '\t'   ? " (TAB)"
                                      : byte == '\r' ? " (CR)"
-                                     : byte == 0    ? " (NUL)"
                                                     : "";
             problems_.line(number, static_cast<int>(bad + 1),
                            "byte " + std::string(hex) + name +
@@ -104,14 +181,33 @@ void DeckReader::read_line(int number, std::string_view line) {
                                "separated by blanks");
         } else {
             problems_.line(number, 0,
-                           std::to_string(line.size()) + " columns, more than the " +
+                           std::to_string(length) + " columns, more than the " +
                                std::to_string(detail::max_card_columns) + " a card may have");
         }
         return;
     }
     if (comment || blank) return;
     any_readable_ = true;
-    dispatch(detail::split_card(number, line));
+    const CardFields card = detail::split_card(number, line);
+    if (end_card_ > 0) {
+        problems_.card(number, card.keyword,
+                       "a card after the END card (card " + std::to_string(end_card_) +
+                           "): END closes the deck (only comments and blank lines may follow)");
+        return;
+    }
+    if (card.keyword == "END") {
+        end(card);
+        return;
+    }
+    dispatch(card);
+}
+
+void DeckReader::end(const CardFields& card) {
+    keywords_present_.insert("END");
+    end_card_ = card.number;
+    if (!card.fields.empty()) {
+        problems_.card(card.number, "END", "END takes no fields (" + std::to_string(card.fields.size()) + " given)");
+    }
 }
 
 void DeckReader::dispatch(const CardFields& card) {
@@ -190,6 +286,9 @@ void DeckReader::finish_deck() {
             }
         }
     }
+    if (any_readable_ && !present("END")) {
+        problems_.deck("no END card: the deck may be truncated (every deck ends with an END card)");
+    }
     if (times_card_ > 0 && times_ok_ && deck_.times == TimeBase::get && !present("LIFTOFF")) {
         problems_.field(
             times_card_, 1, "time base",
@@ -211,11 +310,28 @@ Deck read_deck_file(const std::string& path, const astro::StarCatalog& catalog) 
         throw Error(ErrorCode::io, "cannot read deck '" + path + "': it is a folder");
     }
     std::ifstream in(file, std::ios::binary);
-    if (!in) throw Error(ErrorCode::io, "cannot open deck '" + path + "'");
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad()) throw Error(ErrorCode::io, "error reading deck '" + path + "'");
+    if (!in) throw Error(ErrorCode::io, "cannot open deck '" + path + "': " + std::strerror(errno));
     // The file name alone names the source, so that messages are the same on every machine.
-    return read_deck(text, file.filename().string(), catalog, file.parent_path().string());
+    detail::DeckReader reader(file.filename().string(), catalog, file.parent_path().string());
+    // Read a block at a time and keep no more of a line than a card can hold: memory stays
+    // bounded whatever the file holds (/dev/zero, a multi-gigabyte log), and reading stops at
+    // the first sign that it is no deck.
+    detail::LineSplitter lines(reader);
+    std::vector<char> block(1 << 16);
+    std::size_t total = 0;
+    while (!reader.stopped() && in) {
+        in.read(block.data(), static_cast<std::streamsize>(block.size()));
+        const auto got = static_cast<std::size_t>(in.gcount());
+        total += got;
+        if (total > detail::max_deck_bytes) {
+            reader.too_large();
+            break;
+        }
+        lines.bytes(std::string_view(block.data(), got));
+    }
+    if (in.bad()) throw Error(ErrorCode::io, "error reading deck '" + path + "': " + std::strerror(errno));
+    lines.end();
+    return reader.finish();
 }
 
 astro::StarCatalog catalog_with_user_stars(const astro::StarCatalog& base, const Deck& deck) {

@@ -17,18 +17,19 @@
 #include <Eigen/Core>
 
 #include "card_fields.hpp"
+#include "deck_values.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/deck.hpp"
 
 namespace starhorizon::deck::detail {
 
-inline constexpr double mas_to_rad = constants::arcsec_to_rad / 1e3;
-inline constexpr double refsmmat_orthonormality_tolerance = 1e-6;
-inline constexpr double starvec_norm_tolerance = 1e-6;
-inline constexpr int max_iterations = 100;
-inline constexpr long max_limit_observations = 1000000;  // LIMITS: keeps the count an int
 
 enum class Section { deck, batch };
+
+/// A deck is at most this many cards and bytes: two batches of LIMITS' million marks fit, and
+/// the reader's memory stays bounded whatever a file holds.
+inline constexpr std::size_t max_deck_cards = 2500000;
+inline constexpr std::size_t max_deck_bytes = 200000000;
 
 /// What the reader keeps about a mark besides the Mark itself.
 struct MarkState {
@@ -60,6 +61,28 @@ inline std::string list_cards(const std::vector<int>& cards) {
     return out;
 }
 
+class DeckReader;
+
+/// Splits bytes into lines for DeckReader::line, keeping at most a card's columns and one more
+/// of each (the reader reports the line's true length).
+class LineSplitter {
+public:
+    explicit LineSplitter(DeckReader& reader) : reader_(reader) {}
+    /// The next bytes of the input.
+    void bytes(std::string_view chunk);
+    /// The end of the input (its last line may lack a line end).
+    void end();
+
+private:
+    void emit();
+    DeckReader& reader_;
+    std::string kept_;
+    std::size_t length_ = 0;
+    std::size_t nul_at_ = std::string::npos;
+    char last_ = '\0';
+    bool any_ = false;
+};
+
 /// Reads one deck: read() splits the text into cards and hands each to its card's step; every
 /// problem goes to Problems, which read() throws as one Error at the end.
 class DeckReader {
@@ -69,7 +92,19 @@ public:
         deck_.source = source;
     }
 
+    /// Reads a whole deck held in memory.
     Deck read(std::string_view text);
+
+    /// One line of the deck, without its line end: its first bytes (at least a card's
+    /// columns and one more, when it has them), its length in bytes, and where in it a NUL byte
+    /// is (npos: none).
+    void line(std::string_view kept, std::size_t length, std::size_t nul_at);
+    /// The input is too large to be a deck: one message, and reading stops.
+    void too_large();
+    /// Reading has stopped: the input is plainly no deck (later lines are not read).
+    [[nodiscard]] bool stopped() const { return stopped_; }
+    /// The end of the input: the checks of the deck as a whole; throws the problems, if any.
+    Deck finish();
 
 private:
     using Handler = void (DeckReader::*)(const CardFields&, FieldReader&);
@@ -80,7 +115,9 @@ private:
     };
     static const std::map<std::string, CardKind>& card_kinds();
 
-    void read_line(int number, std::string_view line);
+    void read_line(int number, std::string_view line, std::size_t length);
+    void end(const CardFields& card);
+    void stop() { stopped_ = true; }
     void dispatch(const CardFields& card);
     bool check_placement(const CardFields& card, const CardKind& kind);
 
@@ -127,6 +164,7 @@ private:
     void finish_header();
     void finish_refsmmat();
     void finish_vector_covariance();
+    void finish_vector();
     void finish_batch();
     void check_batch_cards(Batch& batch, const BatchState& state);
     void check_batch_methods(const Batch& batch, const BatchState& state);
@@ -155,6 +193,8 @@ private:
     astro::StarCatalog lookup_;  // the catalog and the deck's valid user stars
     std::string folder_;
 
+    bool stopped_ = false;                    // the input is plainly no deck: lines are not read
+    int end_card_ = 0;                        // the END card, once read
     bool any_card_ = false;                   // a line other than a comment or a blank line
     bool any_readable_ = false;               // ... that could be split into fields
     std::set<std::string> keywords_present_;  // every known keyword on any line
@@ -169,6 +209,8 @@ private:
     int liftoff_card_ = 0;
     std::optional<double> liftoff_tt_s_;
     int vector_card_ = 0, position_card_ = 0, velocity_card_ = 0;
+    bool vector_read_ = false, position_ok_ = false, velocity_ok_ = false;  // read without a problem
+    bool eradius_ok_ = true;  // no ERADIUS card: the default
     std::optional<ClockReading> vector_clock_;
     struct RefsmmatRow {
         int card = 0;

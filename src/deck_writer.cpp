@@ -24,7 +24,7 @@ namespace starhorizon::deck {
 
 namespace {
 
-constexpr double mas_to_rad = constants::arcsec_to_rad / 1e3;
+using constants::mas_to_rad;
 constexpr int max_time_decimals = 12;  // ps: a card time round-trips to 1e-12 s
 constexpr int min_time_decimals = 3;   // ms, as hhh:mm:ss.sss, unless a card cannot fit otherwise
 // When a card must be shortened, the digits go first where they matter least: a mark's weight
@@ -501,6 +501,7 @@ std::string write_deck(const Deck& deck) {
     write_vector(deck, out);
     for (const auto& s : deck.stars) write_star(s, out);
     for (const auto& b : deck.batches) write_batch(b, out);
+    out += "END\n";  // closes the deck: a reader tells a whole deck from a truncated one
     return out;
 }
 

@@ -174,7 +174,15 @@ geometry::Ellipsoid batch_reference(const deck::Batch& batch) {
 std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::Deck& deck,
                                                                  const ProcessOptions& options) {
     if (options.ephemeris) return options.ephemeris;
-    if (deck.ephemeris_path) return std::make_shared<const astro::SolarSystemEphemeris>(*deck.ephemeris_path);
+    if (deck.ephemeris_path) {
+        try {
+            return std::make_shared<const astro::SolarSystemEphemeris>(*deck.ephemeris_path);
+        } catch (const Error& e) {
+            // The file is the deck's input: name its card (a missing or bad file is bad input).
+            throw Error(ErrorCode::bad_input,
+                        deck.source + ": card " + std::to_string(deck.ephemeris_card) + " (EPHEMERIS): " + e.what());
+        }
+    }
     return bundled_ephemeris();
 }
 

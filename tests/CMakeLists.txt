@@ -109,6 +109,29 @@ starhorizon_cli_test(verdict.small_batch_blunder 5 ARGS process ${verdict}/small
   STDOUT "SUSPECT: card 19 is [0-9.e+]+ sigma off the fit of the other marks.*  SUSPECT\n")
 starhorizon_cli_test(verdict.small_batch_blunder_edited 0 ARGS process ${verdict}/small-batch-blunder-edited.deck
   STDOUT "PASS 2  LEAVE-ONE-OUT.*EDITED CARD: 20.*CARD   20 edited in pass 2 \\(leave-one-out\\).*  CONVERGED\n")
+# Truncated, corrupted and plainly wrong inputs (tests/decks/bad/, tests/decks/cli/).
+set(bad ${CMAKE_CURRENT_SOURCE_DIR}/decks/bad)
+set(cli_decks ${CMAKE_CURRENT_SOURCE_DIR}/decks/cli)
+starhorizon_cli_test(input.truncated_deck 2 ARGS process ${bad}/truncated.deck
+  STDERR "truncated.deck: no END card: the deck may be truncated")
+starhorizon_cli_test(input.physical_values 2 ARGS process ${bad}/physical_values.deck
+  STDERR "card 5 \\(POSITION\\): the position puts the CSM inside the Earth.*card 19, field 2 \\(radius\\): '1738090'")
+starhorizon_cli_test(input.scenario_given_to_process 2 ARGS process ${scenarios}/apollo8-translunar.json
+  STDERR "this is JSON, not a deck of cards.*'starhorizon simulate'")
+starhorizon_cli_test(input.missing_ephemeris 2 ARGS process ${cli_decks}/missing-ephemeris.deck
+  STDERR "missing-ephemeris.deck: card 9 \\(EPHEMERIS\\): SPK file '.*nothere.bsp': no such file")
+starhorizon_cli_test(input.missing_ephemeris_plan 2 ARGS plan ${cli_decks}/missing-ephemeris.deck
+  STDERR "card 9 \\(EPHEMERIS\\)")
+# /dev/zero is no deck: one message at its first byte, in bounded memory (the address space is
+# capped at 256 MB where the sanitizers, which reserve terabytes, are not on).
+if(STARHORIZON_SANITIZE)
+  starhorizon_cli_test(input.dev_zero 2 ARGS process /dev/zero STDERR "byte 0x00 \\(NUL\\): this is not a text file")
+else()
+  find_program(PRLIMIT prlimit REQUIRED)
+  string(REPLACE ";" "@@" zero_command "${PRLIMIT};--as=268435456;$<TARGET_FILE:starhorizon_cli>;process;/dev/zero")
+  add_test(NAME cli.input.dev_zero_bounded COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${zero_command}" -DEXPECT_EXIT=2
+    "-DEXPECT_STDERR=byte 0x00 \\(NUL\\): this is not a text file" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
+endif()
 starhorizon_cli_test(simulate.bad_scenario 2 ARGS simulate ${CMAKE_CURRENT_SOURCE_DIR}/decks/bad-scenario.json
   STDERR "batches\\[0\\].sigma_mrad")
 

@@ -9,6 +9,7 @@ inline constexpr double pi = 3.141592653589793238462643383279502884;
 inline constexpr double deg_to_rad = pi / 180.0;
 inline constexpr double rad_to_deg = 180.0 / pi;
 inline constexpr double arcsec_to_rad = pi / 648000.0;
+inline constexpr double mas_to_rad = arcsec_to_rad / 1000.0;  ///< milliarcseconds (ERFA's ERFA_DMAS2R)
 
 /// Speed of light in vacuum, km/s (exact; SI definition, SPEC 3).
 inline constexpr double speed_of_light_km_s = 299792.458;

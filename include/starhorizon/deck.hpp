@@ -140,6 +140,7 @@ struct Deck {
     double earth_radius_unit_km = constants::earth_radius_unit_km;  ///< ERADIUS (km)
     double dut1_s = 0.0;                   ///< UT1UTC
     std::optional<std::string> ephemeris_path;  ///< EPHEMERIS, resolved against the deck's folder
+    int ephemeris_card = 0;                     ///< the EPHEMERIS card (0: none)
     /// OPTICS (eps, rad); the note's 32 deg 31' 23.15" by default.
     double shaft_offset_rad = constants::optics_shaft_offset_note_rad;
     VectorCards vector;

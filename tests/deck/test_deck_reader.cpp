@@ -39,7 +39,7 @@ std::string minimal_deck(const std::string& header_extra = "", const std::string
            "SIGMA 0.05\n"
            "ITERATIONS 5\n"
            "METHOD 1\n" +
-           batch_extra + marks;
+           batch_extra + marks + "END\n";
 }
 
 // `text` with its first `from` replaced by `to`.
@@ -60,7 +60,7 @@ constexpr double deg = constants::deg_to_rad;
 TEST(DeckReader, ReadsTheExampleDeckCardByCard) {
     const deck::Deck d = deck::read_deck_file(decks_dir + "/good/translunar-earth.deck", catalog());
     EXPECT_EQ(d.source, "translunar-earth.deck");
-    EXPECT_EQ(d.cards.size(), 37u);
+    EXPECT_EQ(d.cards.size(), 38u);
     EXPECT_EQ(d.cards[2].number, 3);
     EXPECT_EQ(d.cards[2].text, "TITLE APOLLO 8 TLC STAR-HORIZON BATCH 1 (TEST DECK)");
     EXPECT_EQ(d.title, "APOLLO 8 TLC STAR-HORIZON BATCH 1 (TEST DECK)");
@@ -312,8 +312,13 @@ TEST(DeckReader, ReadsEveryOtherCardForm) {
         "SIGMA 0.05\r\n"
         "ITERATIONS 1\r\n"
         "METHOD 1\r\n"
-        "OBS 102:30:00 15 N 31.25 1\r\n";
+        "OBS 102:30:00 15 N 31.25 1\r\n"
+        "   * an indented comment\r\n"
+        "end\r\n"
+        "* comments and blank lines may follow the END card\r\n"
+        "\r\n";
     const deck::Deck d = deck::read_deck(text, "forms.deck", catalog(), "/decks/apollo11");
+    EXPECT_EQ(d.cards.size(), 40u);
     EXPECT_EQ(d.title, "Spaced   title");
     EXPECT_EQ(d.cards.at(1).text, "title   Spaced   title  ");  // CR stripped
     EXPECT_EQ(d.liftoff->clock_s, 13 * 3600.0 + 32 * 60.0);
@@ -378,4 +383,70 @@ TEST(DeckReader, ReadsFilesWithTheirNameAsSource) {
     EXPECT_EQ(d.source, "relative.deck");
     EXPECT_EQ(*d.ephemeris_path, (folder / "ephem/de421.bsp").string());
     std::filesystem::remove_all(folder);
+}
+
+TEST(DeckReader, ACutDeckIsCaughtAnywhereInItsLastCards) {
+    // Cut a bundled deck anywhere from the start of its last mark to the end: without its END
+    // card the deck is rejected ("may be truncated"), however much of the mark survives (a cut
+    // inside a number leaves a valid number). Only the END card's own line end may go.
+    for (const char* name : {"apollo8-translunar", "apollo8-sequential", "apollo10-lunar-approach",
+                             "apollo8-machine-marks", "apollo8-uncertain-vector"}) {
+        std::ifstream in(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck", std::ios::binary);
+        const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        ASSERT_EQ(text.substr(text.size() - 4), "END\n") << name;
+        const std::size_t last_mark = text.rfind('\n', text.size() - 6) + 1;
+        for (std::size_t cut = last_mark; cut < text.size() - 1; ++cut) {
+            try {
+                (void)deck::read_deck(text.substr(0, cut), name, catalog());
+                ADD_FAILURE() << name << " cut at byte " << cut << " was read";
+            } catch (const sh::Error& e) {
+                EXPECT_NE(std::string(e.what()).find("no END card: the deck may be truncated"), std::string::npos)
+                    << name << " cut at " << cut << ": " << e.what();
+            }
+        }
+        EXPECT_NO_THROW((void)deck::read_deck(text.substr(0, text.size() - 1), name, catalog()));
+    }
+}
+
+TEST(DeckReader, StopsAtTheFirstSignThatTheInputIsNoDeck) {
+    // A NUL byte (a binary file), a JSON scenario, an endless line: one message each.
+    sh::test::expect_error([] { read(std::string("DATE 1968-12-21\n") + std::string(4096, '\0')); },
+                           sh::ErrorCode::bad_input,
+                           "test.deck: card 2, column 1: byte 0x00 (NUL): this is not a text file");
+    try {
+        read(std::string("DATE 1968-12-21\nTITLE x\0y\n", 26) + "BODY\tEARTH\n");
+    } catch (const sh::Error& e) {
+        EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one message: " << e.what();
+    }
+    sh::test::expect_error([] { read("  {\n \"title\": \"a scenario\"\n}\n"); }, sh::ErrorCode::bad_input,
+                           "test.deck: this is JSON, not a deck of cards");
+    sh::test::expect_error([] { read(std::string(10000000, 'A')); }, sh::ErrorCode::bad_input,
+                           "test.deck: card 1: 10000000 columns, more than the 80 a card may have");
+}
+
+TEST(DeckReader, ListsTheFirstHundredProblemsThenHowManyMore) {
+    std::string text = replaced(minimal_deck(), "END\n", "");
+    for (int i = 0; i < 5000; ++i) text += "FROB " + std::to_string(i) + "\n";
+    text += "END\n";
+    try {
+        read(text);
+        FAIL() << "read";
+    } catch (const sh::Error& e) {
+        const std::string message = e.what();
+        EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 100);  // 100 problems and one more line
+        EXPECT_EQ(message.rfind("test.deck: card 12 (FROB): 'FROB' is not a card keyword", 0), 0U) << message.substr(0, 200);
+        EXPECT_NE(message.find("test.deck: card 111 (FROB)"), std::string::npos);
+        EXPECT_EQ(message.find("card 112 (FROB)"), std::string::npos);
+        EXPECT_NE(message.find("test.deck: and 4900 more problems (the first 100 are listed)"), std::string::npos)
+            << message.substr(message.rfind('\n'));
+    }
+}
+
+TEST(DeckReader, EndClosesTheDeck) {
+    sh::test::expect_error([] { read(minimal_deck() + "OBS 005:40:00.000 15 N 31.25 1\n"); }, sh::ErrorCode::bad_input,
+                           "test.deck: card 13 (OBS): a card after the END card (card 12): END closes the deck");
+    sh::test::expect_error([] { read(replaced(minimal_deck(), "END\n", "END NOW\n")); }, sh::ErrorCode::bad_input,
+                           "test.deck: card 12 (END): END takes no fields (1 given)");
+    sh::test::expect_error([] { read(replaced(minimal_deck(), "END\n", "")); }, sh::ErrorCode::bad_input,
+                           "test.deck: no END card: the deck may be truncated");
 }

@@ -139,7 +139,8 @@ const char* every_card_deck_get =
     "ITERATIONS 3\n"
     "METHOD 1\n"
     "OBS 070:00:00 Plain F 12 1\n"
-    "MARK 070:10:00 45 N 25567 1\n";
+    "MARK 070:10:00 45 N 25567 1\n"
+    "END\n";
 
 }  // namespace
 
@@ -170,6 +171,7 @@ TEST(DeckWriter, WritesCanonicalCards) {
         return std::find(lines.begin(), lines.end(), card) != lines.end();
     };
     EXPECT_TRUE(has("TITLE EVERY CARD, GET"));
+    EXPECT_EQ(lines.back(), "END");  // the deck ends with its END card
     EXPECT_TRUE(has("LIFTOFF 013:32:00"));
     EXPECT_TRUE(has("OPTICS 32.523097"));
     EXPECT_TRUE(has("EPHEMERIS ../data/de421 excerpt.bsp"));

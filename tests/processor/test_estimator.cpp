@@ -409,7 +409,9 @@ TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
     EXPECT_TRUE(o.edited());
     EXPECT_NE(o.edit.find("(leave-one-out)"), std::string::npos) << o.edit;
     for (std::size_t j = 0; j < blundered.size(); ++j) {
-        if (j != 3) EXPECT_FALSE(edited.final_iteration().observations[j].edited()) << j;
+        if (j != 3) {
+            EXPECT_FALSE(edited.final_iteration().observations[j].edited()) << j;
+        }
     }
     const sh::EstimateResult clean = sh::BatchEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
     EXPECT_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, 1e-9);
