@@ -1,12 +1,14 @@
 // starhorizon: the command-line front end of the star-horizon observation processor.
 // A thin composition: parse the arguments, call the library, write its formatted output.
 //
-// Exit status: 0 done; 1 bad command line; 2 bad input (deck, scenario, data files: every error
-// is listed on stderr); 3 a batch could not be solved (the report says why); 4 internal error;
+// Exit status: 0 done; 1 bad command line (an output that would overwrite an input, ...); 2 bad
+// input (deck, scenario, data files, option values: every error is listed on stderr) or a file
+// that cannot be written; 3 a batch could not be solved (the report says why); 4 internal error;
 // 5 solved, but a solution is suspect (the report says why).
 
-#include <cctype>
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -17,29 +19,58 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_outputs.hpp"
 #include "starhorizon/analysis.hpp"
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/astro/time.hpp"
+#include "starhorizon/data_check.hpp"
+#include "starhorizon/data_files.hpp"
 #include "starhorizon/deck.hpp"
+#include "starhorizon/deck_values.hpp"
 #include "starhorizon/process.hpp"
 #include "starhorizon/report.hpp"
 #include "starhorizon/simulator.hpp"
 #include "starhorizon/starhorizon.hpp"
 
 namespace sh = starhorizon;
+using sh::cli::Outputs;
 
 namespace {
 
 enum Exit { ok = 0, usage = 1, bad_input = 2, not_solved = 3, internal = 4, suspect = 5 };
 
-void write_output(const std::string& path, const std::string& text) {
-    if (path.empty() || path == "-") {
-        std::cout << text;
-        return;
+/// The most threads a Monte Carlo takes (--threads): far beyond the machines it runs on, and
+/// within what a process may start.
+constexpr int max_threads = 64;
+
+// The bundled data files every command may read: no output may overwrite them.
+void bundled_inputs(Outputs& outputs) {
+    for (const char* name : {"stars/apollo-navigation-stars.tsv", "ephemeris/de440-1960-2040.bsp"}) {
+        try {
+            outputs.input("the bundled data file", sh::data_file(name));
+        } catch (const sh::Error&) {
+            // not found: reading it will say so
+        }
     }
-    std::ofstream out(path, std::ios::binary);
-    if (!(out << text)) throw sh::Error(sh::ErrorCode::io, "cannot write '" + path + "'");
+}
+
+// The inputs of a deck: its file and the SPK file its EPHEMERIS card names.
+void deck_inputs(Outputs& outputs, const std::string& path, const sh::deck::Deck& deck) {
+    outputs.input("the deck", path);
+    if (deck.ephemeris_path) outputs.input("the deck's EPHEMERIS file", *deck.ephemeris_path);
+    bundled_inputs(outputs);
+}
+
+// A seed: decimal digits, 0 to 2^64 - 1 (no sign, no wrapping, no rounding).
+std::uint64_t parse_seed(const std::string& text) {
+    std::uint64_t seed = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
+    const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+    if (!digits || ec != std::errc() || end != text.data() + text.size()) {
+        throw sh::cli::UsageError("--seed '" + text + "' is not a whole number from 0 to 18446744073709551615");
+    }
+    return seed;
 }
 
 struct ProcessArgs {
@@ -49,10 +80,15 @@ struct ProcessArgs {
 int run_process(const ProcessArgs& a) {
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     const sh::deck::Deck deck = sh::deck::read_deck_file(a.deck, bundled);
-    const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
-    write_output(a.report, sh::report::format_report(deck, result));
-    if (!a.json.empty()) write_output(a.json, sh::report::format_json(deck, result));
-    if (!a.csv.empty()) write_output(a.csv, sh::report::format_csv(deck, result));
+    Outputs outputs;
+    deck_inputs(outputs, a.deck, deck);
+    sh::ProcessResult result;
+    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::report::format_report(deck, result); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::report::format_json(deck, result); });
+    outputs.output("--csv", a.csv, [&](std::ostream& os) { os << sh::report::format_csv(deck, result); });
+    outputs.check();
+    result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
+    outputs.write_all();
     if (!result.ok()) {
         std::cerr << "starhorizon: a batch could not be solved (see the report)\n";
         return not_solved;
@@ -65,18 +101,26 @@ int run_process(const ProcessArgs& a) {
 }
 
 struct EphemArgs {
-    std::string deck;
-    bool json = false;
+    std::string deck, report, json;
 };
 
 // The predicted CSM state at every mark, relative to the batch's horizon body, BRCS.
 int run_ephem(const EphemArgs& a) {
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     const sh::deck::Deck deck = sh::deck::read_deck_file(a.deck, bundled);
-    const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
+    Outputs outputs;
+    deck_inputs(outputs, a.deck, deck);
+    sh::ProcessResult result;
     nlohmann::json batches = nlohmann::json::array();
     std::ostringstream text;
+    outputs.primary("--report", a.report, [&](std::ostream& os) { os << text.str(); });
+    outputs.output("--json", a.json, [&](std::ostream& os) {
+        os << nlohmann::json{{"version", sh::version()}, {"deck", deck.source}, {"batches", batches}}.dump(1) << "\n";
+    });
+    outputs.check();
+    result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     text << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
+    bool predicted = true;
     for (const sh::BatchRun& run : result.batches) {
         const sh::deck::Batch& batch = deck.batches.at(run.batch_index);
         text << "\nBATCH " << batch.name << "   BODY " << sh::astro::to_string(batch.body) << "   BRCS B" << run.brcs_year
@@ -86,6 +130,7 @@ int run_ephem(const EphemArgs& a) {
             text << "  NOT PROCESSED: " << *run.error << "\n";
             jb["error"] = *run.error;
             batches.push_back(jb);
+            predicted = false;
             continue;
         }
         text << "  CARD  TIME                 UTC                               X (KM)           Y (KM)           Z (KM)"
@@ -110,38 +155,55 @@ int run_ephem(const EphemArgs& a) {
         jb["states"] = states;
         batches.push_back(jb);
     }
-    if (a.json) {
-        std::cout << nlohmann::json{{"version", sh::version()}, {"deck", deck.source}, {"batches", batches}}.dump(1) << "\n";
-    } else {
-        std::cout << text.str();
-    }
-    return result.ok() ? ok : not_solved;
+    outputs.write_all();
+    return predicted ? ok : not_solved;
 }
 
 struct StarsArgs {
     std::optional<double> brcs_year;
-    std::string date;
-    bool json = false;
+    std::string date, report, json;
 };
 
 // The catalog's mean places (space motion to the date, barycentric, no aberration) in BRCS.
 int run_stars(const StarsArgs& a) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
-    std::optional<double> date_tt;
-    if (!a.date.empty()) {
-        int y = 0, m = 0, d = 0;
-        char c1 = 0, c2 = 0;
-        std::istringstream is(a.date);
-        if (!(is >> y >> c1 >> m >> c2 >> d) || c1 != '-' || c2 != '-' || !is.eof()) {
-            throw sh::Error(sh::ErrorCode::bad_input, "--date '" + a.date + "' is not YYYY-MM-DD");
-        }
-        date_tt = sh::astro::tt_from_utc({{y, m, d}, 0.0});
-    }
-    const double year = a.brcs_year ? *a.brcs_year : date_tt ? sh::astro::nearest_besselian_year(*date_tt) : 1970.0;
-    const double tt = date_tt ? *date_tt : sh::astro::tt_from_besselian_epoch(year);
-    const Eigen::Matrix3d brcs = sh::astro::brcs_from_gcrs(year);
+    Outputs outputs;
+    bundled_inputs(outputs);
     nlohmann::json stars = nlohmann::json::array();
     std::ostringstream text;
+    double year = 1970.0, tt = 0.0;
+    outputs.primary("--report", a.report, [&](std::ostream& os) { os << text.str(); });
+    outputs.output("--json", a.json, [&](std::ostream& os) {
+        os << nlohmann::json{{"version", sh::version()},
+                             {"brcs_year", year},
+                             {"date_utc", sh::astro::format_utc(tt)},
+                             {"stars", stars}}
+                  .dump(1)
+           << "\n";
+    });
+    outputs.check();
+    // The option values are checked as the DATE and BRCS cards are.
+    std::optional<double> date_tt;
+    if (!a.date.empty()) {
+        std::string why;
+        const auto date = sh::deck::values::parse_date(a.date, why);
+        if (!date) throw sh::Error(sh::ErrorCode::bad_input, "--date '" + a.date + "' " + why);
+        try {
+            date_tt = sh::astro::tt_from_utc(sh::astro::UtcTime{*date, 0.0});
+        } catch (const sh::Error& e) {
+            throw sh::Error(sh::ErrorCode::bad_input, "--date '" + a.date + "' cannot be converted to TT: " + e.what());
+        }
+    }
+    if (a.brcs_year) {
+        const std::string why = std::isfinite(*a.brcs_year) ? sh::deck::values::brcs_year(*a.brcs_year)
+                                                            : std::string("is not a finite number");
+        if (!why.empty()) {
+            throw sh::Error(sh::ErrorCode::bad_input, "--brcs '" + std::to_string(*a.brcs_year) + "' " + why);
+        }
+    }
+    year = a.brcs_year ? *a.brcs_year : date_tt ? sh::astro::nearest_besselian_year(*date_tt) : 1970.0;
+    tt = date_tt ? *date_tt : sh::astro::tt_from_besselian_epoch(year);
+    const Eigen::Matrix3d brcs = sh::astro::brcs_from_gcrs(year);
     text << "APOLLO NAVIGATION STARS: MEAN PLACES AT " << sh::astro::format_utc(tt) << " IN BRCS B" << year << "\n"
          << "CODE  NAME          HIP         X               Y               Z\n";
     for (const sh::astro::Star& s : catalog.stars()) {
@@ -152,33 +214,34 @@ int run_stars(const StarsArgs& a) {
         text << line;
         stars.push_back({{"code", s.code}, {"name", s.name}, {"hip", s.hip}, {"u_brcs", {u.x(), u.y(), u.z()}}});
     }
-    if (a.json) {
-        std::cout << nlohmann::json{{"version", sh::version()},
-                                    {"brcs_year", year},
-                                    {"date_utc", sh::astro::format_utc(tt)},
-                                    {"stars", stars}}
-                         .dump(1)
-                  << "\n";
-    } else {
-        std::cout << text.str();
-    }
+    outputs.write_all();
     return ok;
 }
 
 struct SimulateArgs {
-    std::string scenario, deck, truth;
-    std::uint64_t seed = 1;
+    std::string scenario, deck, truth, seed = "1";
 };
 
 int run_simulate(const SimulateArgs& a) {
+    const std::uint64_t seed = parse_seed(a.seed);
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     sh::Scenario scenario = sh::read_scenario_file(a.scenario, bundled);
     if (!a.deck.empty() && a.deck != "-") {
         const std::size_t slash = a.deck.find_last_of('/');
         scenario.deck.source = slash == std::string::npos ? a.deck : a.deck.substr(slash + 1);
     }
-    sh::Simulation sim = sh::simulate(scenario, a.seed, bundled);
-    const std::string text = sh::deck::write_deck(sim.deck);
+    Outputs outputs;
+    outputs.input("the scenario", a.scenario);
+    bundled_inputs(outputs);
+    std::string text;
+    sh::Simulation sim;
+    std::string truth_path = a.truth;
+    if (truth_path.empty() && !a.deck.empty() && a.deck != "-") truth_path = a.deck + ".truth.json";
+    outputs.primary("--deck", a.deck, [&](std::ostream& os) { os << text; });
+    outputs.output("--truth", truth_path, [&](std::ostream& os) { os << sh::truth_json(sim, seed); });
+    outputs.check();
+    sim = sh::simulate(scenario, seed, bundled);
+    text = sh::deck::write_deck(sim.deck);
     // Number the truth's marks by the cards of the deck just written.
     const sh::deck::Deck written = sh::deck::read_deck(text, sim.deck.source, bundled);
     for (std::size_t b = 0; b < sim.truth.size(); ++b) {
@@ -186,27 +249,31 @@ int run_simulate(const SimulateArgs& a) {
             sim.truth[b].marks[k].card = written.batches.at(b).marks.at(k).card;
         }
     }
-    write_output(a.deck, text);
-    std::string truth_path = a.truth;
-    if (truth_path.empty() && !a.deck.empty() && a.deck != "-") truth_path = a.deck + ".truth.json";
-    if (!truth_path.empty()) write_output(truth_path, sh::truth_json(sim, a.seed));
+    outputs.write_all();
     return ok;
 }
 
 struct MonteCarloArgs {
-    std::string scenario, json;
+    std::string scenario, report, json, seed = "1";
     int runs = 1000;
     int threads = 0;
-    std::uint64_t seed = 1;
 };
 
 int run_montecarlo(const MonteCarloArgs& a) {
+    const std::uint64_t seed = parse_seed(a.seed);
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     const sh::Scenario scenario = sh::read_scenario_file(a.scenario, bundled);
+    Outputs outputs;
+    outputs.input("the scenario", a.scenario);
+    bundled_inputs(outputs);
+    sh::MonteCarloResult result;
+    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_monte_carlo(result); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::monte_carlo_json(result); });
+    outputs.check();
     sh::MonteCarloSettings settings;
     settings.runs = a.runs;
     settings.threads = a.threads;
-    settings.seed = a.seed;
+    settings.seed = seed;
     // A progress line on standard error, only for runs that take more than two seconds.
     bool shown = false;
     const auto start = std::chrono::steady_clock::now();
@@ -215,15 +282,14 @@ int run_montecarlo(const MonteCarloArgs& a) {
         std::cerr << "\rmontecarlo: " << done << "/" << total << " runs" << std::flush;
         shown = true;
     };
-    const sh::MonteCarloResult result = sh::monte_carlo(scenario, settings, bundled);
+    result = sh::monte_carlo(scenario, settings, bundled);
     if (shown) std::cerr << "\n";
-    std::cout << sh::format_monte_carlo(result);
-    if (!a.json.empty()) write_output(a.json, sh::monte_carlo_json(result));
+    outputs.write_all();
     return ok;
 }
 
 struct PlanArgs {
-    std::string input, json;
+    std::string input, report, json;
 };
 
 // A plan of a scenario (JSON) or of a deck (card images, whose measured angles are not used).
@@ -234,14 +300,60 @@ int run_plan(const PlanArgs& a) {
     char first = ' ';
     while (in.get(first) && std::isspace(static_cast<unsigned char>(first))) {
     }
-    const sh::PlanResult plan = first == '{' ? sh::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled)
-                                             : sh::plan_deck(sh::deck::read_deck_file(a.input, bundled), bundled);
-    std::cout << sh::format_plan(plan);
-    if (!a.json.empty()) write_output(a.json, sh::plan_json(plan));
+    Outputs outputs;
+    sh::PlanResult plan;
+    const bool scenario = first == '{';
+    std::optional<sh::deck::Deck> deck;
+    if (!scenario) {
+        deck = sh::deck::read_deck_file(a.input, bundled);
+        deck_inputs(outputs, a.input, *deck);
+    } else {
+        outputs.input("the scenario", a.input);
+        bundled_inputs(outputs);
+    }
+    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_plan(plan); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::plan_json(plan); });
+    outputs.check();
+    plan = scenario ? sh::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled) : sh::plan_deck(*deck, bundled);
+    outputs.write_all();
     for (const auto& s : plan.solutions) {
         if (s.failure) return not_solved;
     }
     return ok;
+}
+
+struct CheckEphemerisArgs {
+    std::string file, report, json;
+};
+
+// Every record of an SPK file (default: the bundled excerpt), and its provenance when it has one.
+int run_check_ephemeris(const CheckEphemerisArgs& a) {
+    const std::string path = a.file.empty() ? sh::data_file("ephemeris/de440-1960-2040.bsp") : a.file;
+    Outputs outputs;
+    outputs.input("the SPK file", path);
+    bundled_inputs(outputs);
+    sh::EphemerisCheck check;
+    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_ephemeris_check(check); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::ephemeris_check_json(check); });
+    outputs.check();
+    check = sh::check_ephemeris(path);
+    outputs.write_all();
+    if (!check.provenance_matches()) {
+        std::cerr << "starhorizon: '" << path << "' is not the file its provenance (" << check.provenance->path
+                  << ") describes: size or SHA-256 differs\n";
+        return bad_input;
+    }
+    return ok;
+}
+
+// Help and version text go to standard output too: a failed write is an error there as well.
+int flushed(int status) {
+    std::cout.flush();
+    if (!std::cout) {
+        std::cerr << "starhorizon: cannot write standard output\n";
+        return bad_input;
+    }
+    return status;
 }
 
 }  // namespace
@@ -250,54 +362,70 @@ int main(int argc, char** argv) try {
     CLI::App app{"starhorizon " + sh::version() +
                  ": estimates the sighted horizon altitude and the sextant trunnion bias from spacecraft\n"
                  "star-horizon sightings (the Apollo RTCC H-2 star-horizon observation processor, rebuilt).\n"
-                 "Exit status: 0 done, 1 bad command line, 2 bad input, 3 a batch not solved, 4 internal error,\n"
-                 "5 solved but suspect."};
+                 "Every output option takes a FILE, or - for standard output; the report goes to standard output\n"
+                 "unless --report names a file or another output is -. Outputs are written whole or not at all,\n"
+                 "and never over an input or another output.\n"
+                 "Exit status: 0 done, 1 bad command line, 2 bad input or an unwritable output, 3 a batch not\n"
+                 "solved, 4 internal error, 5 solved but suspect."};
     app.set_version_flag("--version", "starhorizon " + sh::version());
     app.require_subcommand(1);
+    const char* report_help = "write the report to FILE (default: standard output)";
 
     ProcessArgs process;
     CLI::App* p = app.add_subcommand("process", "process a deck of card images and print the report");
     p->add_option("deck", process.deck, "the deck (docs/deck-format.md)")->required();
-    p->add_option("--report", process.report, "write the report to FILE instead of standard output");
+    p->add_option("--report", process.report, report_help);
     p->add_option("--json", process.json, "also write everything in the report as JSON (docs/json-schema.md)");
     p->add_option("--csv", process.csv, "also write the final residual tables as CSV");
 
     EphemArgs ephem;
     CLI::App* e = app.add_subcommand("ephem", "print the predicted CSM state at every mark of a deck");
     e->add_option("deck", ephem.deck, "the deck")->required();
-    e->add_flag("--json", ephem.json, "JSON instead of a table");
+    e->add_option("--report", ephem.report, report_help);
+    e->add_option("--json", ephem.json, "also write the states as JSON (docs/json-schema.md)");
 
     StarsArgs stars;
     CLI::App* s = app.add_subcommand("stars", "list the star catalog with each star's BRCS unit vector");
     s->add_option("--brcs", stars.brcs_year, "Besselian year of the BRCS (default: nearest --date, else 1970)");
     s->add_option("--date", stars.date, "UTC date YYYY-MM-DD of the mean places (default: the BRCS epoch)");
-    s->add_flag("--json", stars.json, "JSON instead of a table");
+    s->add_option("--report", stars.report, report_help);
+    s->add_option("--json", stars.json, "also write the list as JSON (docs/json-schema.md)");
 
     SimulateArgs simulate;
     CLI::App* m = app.add_subcommand("simulate", "write the deck a scenario's sightings would give (docs/scenario-format.md)");
     m->add_option("scenario", simulate.scenario, "the scenario (JSON)")->required();
-    m->add_option("--seed", simulate.seed, "noise seed (default 1)");
+    m->add_option("--seed", simulate.seed, "noise seed, 0 to 2^64 - 1 (default 1)");
     m->add_option("--deck", simulate.deck, "write the deck to FILE (default: standard output)");
-    m->add_option("--truth", simulate.truth, "write the truth JSON to FILE (default: DECK.truth.json with --deck)");
+    m->add_option("--truth", simulate.truth, "write the truth JSON to FILE (default: DECK.truth.json with --deck FILE)");
 
     MonteCarloArgs mc;
     CLI::App* c = app.add_subcommand("montecarlo", "estimate many simulated decks of a scenario: consistency statistics");
     c->add_option("scenario", mc.scenario, "the scenario (JSON; docs/scenario-format.md, \"dispersions\")")->required();
     c->add_option("--runs", mc.runs, "number of runs (default 1000)")->check(CLI::Range(2, 100000000));
-    c->add_option("--threads", mc.threads, "threads (default: all the machine's)")->check(CLI::Range(0, 1024));
-    c->add_option("--seed", mc.seed, "seed (default 1); the result does not depend on --threads");
+    c->add_option("--threads", mc.threads, "threads, at most 64 (default: all the machine's)")
+        ->check(CLI::Range(0, max_threads));
+    c->add_option("--seed", mc.seed, "seed, 0 to 2^64 - 1 (default 1); the result does not depend on --threads");
+    c->add_option("--report", mc.report, report_help);
     c->add_option("--json", mc.json, "also write the statistics as JSON");
 
     PlanArgs plan;
     CLI::App* n = app.add_subcommand("plan", "the covariance a set of planned marks would give, and each mark's share");
     n->add_option("input", plan.input, "a scenario (JSON) or a deck (its measured angles are not used)")->required();
+    n->add_option("--report", plan.report, report_help);
     n->add_option("--json", plan.json, "also write the plan as JSON");
+
+    CheckEphemerisArgs check;
+    CLI::App* k = app.add_subcommand("check-ephemeris",
+                                     "check every record of an SPK file, and the bundled one against its provenance");
+    k->add_option("file", check.file, "the SPK file (default: the bundled DE440 excerpt)");
+    k->add_option("--report", check.report, report_help);
+    k->add_option("--json", check.json, "also write the check as JSON (docs/json-schema.md)");
 
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& err) {
         const int code = app.exit(err);
-        return code == 0 ? ok : usage;
+        return flushed(code == 0 ? ok : usage);
     }
     if (p->parsed()) return run_process(process);
     if (e->parsed()) return run_ephem(ephem);
@@ -305,6 +433,10 @@ int main(int argc, char** argv) try {
     if (m->parsed()) return run_simulate(simulate);
     if (c->parsed()) return run_montecarlo(mc);
     if (n->parsed()) return run_plan(plan);
+    if (k->parsed()) return run_check_ephemeris(check);
+    return usage;
+} catch (const sh::cli::UsageError& e) {
+    std::cerr << "starhorizon: " << e.what() << "\n";
     return usage;
 } catch (const sh::Error& e) {
     std::cerr << e.what() << "\n";

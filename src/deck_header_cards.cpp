@@ -13,19 +13,6 @@
 
 namespace starhorizon::deck::detail {
 
-namespace {
-
-bool is_leap_year(int y) {
-    return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
-}
-
-int days_in_month(int year, int month) {
-    static constexpr int days[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
-    return month == 2 && is_leap_year(year) ? 29 : days[month - 1];
-}
-
-}  // namespace
-
 // ---------------------------------------------------------------------------------------------
 // Deck cards
 
@@ -35,23 +22,10 @@ void DeckReader::title(const CardFields& card, FieldReader&) {
 
 void DeckReader::date(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "DATE yyyy-mm-dd")) return;
-    const std::string_view s = f.raw(1);
-    const auto digits = [&](std::size_t at, std::size_t n) { return text::all_digits(s.substr(at, n)); };
-    if (s.size() != 10 || s[4] != '-' || s[7] != '-' || !digits(0, 4) || !digits(5, 2) || !digits(8, 2)) {
-        f.error(1, "date of time zero", "is not a date yyyy-mm-dd");
-        return;
-    }
-    const int year = std::stoi(std::string(s.substr(0, 4)));
-    const int month = std::stoi(std::string(s.substr(5, 2)));
-    const int day = std::stoi(std::string(s.substr(8, 2)));
-    if (!f.require(month >= 1 && month <= 12, 1, "date of time zero", "has a month outside 01-12")) return;
-    if (!f.require(day >= 1 && day <= days_in_month(year, month), 1, "date of time zero",
-                   "is not a calendar date: " + std::string(s.substr(0, 7)) + " has " +
-                       std::to_string(days_in_month(year, month)) + " days")) {
-        return;
-    }
-    if (!f.require(year >= 1960, 1, "date of time zero", "is before 1960, where GMT (UTC) begins")) return;
-    deck_.date_zero = {year, month, day};
+    std::string why;
+    const auto date = values::parse_date(f.raw(1), why);
+    if (!f.require(date.has_value(), 1, "date of time zero", why)) return;
+    deck_.date_zero = *date;
     date_ok_ = true;
 }
 

@@ -17,7 +17,7 @@
 #include <Eigen/Core>
 
 #include "card_fields.hpp"
-#include "deck_values.hpp"
+#include "starhorizon/deck_values.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/deck.hpp"
 

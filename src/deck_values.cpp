@@ -1,5 +1,6 @@
-#include "deck_values.hpp"
+#include "starhorizon/deck_values.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -7,15 +8,53 @@
 #include "card_fields.hpp"
 #include "starhorizon/constants.hpp"
 
-namespace starhorizon::deck::detail::values {
+namespace starhorizon::deck::values {
 
 namespace {
+
+using detail::format_for_message;
 
 std::string number(double v) { return format_for_message(v, 15); }
 
 bool whole(double n) { return std::isfinite(n) && n == std::floor(n); }
 
+bool is_leap_year(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
+
+int days_in_month(int year, int month) {
+    static constexpr int days[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    return month == 2 && is_leap_year(year) ? 29 : days[month - 1];
+}
+
+bool digits(std::string_view s) {
+    return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
 }  // namespace
+
+std::optional<astro::CalendarDate> parse_date(std::string_view s, std::string& why) {
+    if (s.size() != 10 || s[4] != '-' || s[7] != '-' || !digits(s.substr(0, 4)) || !digits(s.substr(5, 2)) ||
+        !digits(s.substr(8, 2))) {
+        why = "is not a date yyyy-mm-dd";
+        return std::nullopt;
+    }
+    const int year = std::stoi(std::string(s.substr(0, 4)));
+    const int month = std::stoi(std::string(s.substr(5, 2)));
+    const int day = std::stoi(std::string(s.substr(8, 2)));
+    if (month < 1 || month > 12) {
+        why = "has a month outside 01-12";
+        return std::nullopt;
+    }
+    if (day < 1 || day > days_in_month(year, month)) {
+        why = "is not a calendar date: " + std::string(s.substr(0, 7)) + " has " +
+              std::to_string(days_in_month(year, month)) + " days";
+        return std::nullopt;
+    }
+    if (year < 1960) {
+        why = "is before 1960, where GMT (UTC) begins";
+        return std::nullopt;
+    }
+    return astro::CalendarDate{year, month, day};
+}
 
 std::string brcs_year(double year) { return year >= 1900.0 && year <= 2100.0 ? "" : "is outside 1900-2100"; }
 
@@ -190,4 +229,4 @@ std::string star_unit_vector(const Eigen::Vector3d& u) {
                : "is not a unit vector: |v| = " + format_for_message(u.norm(), 10) + ", | |v| - 1 | must be <= 1e-06";
 }
 
-}  // namespace starhorizon::deck::detail::values
+}  // namespace starhorizon::deck::values

@@ -88,6 +88,13 @@ std::string number(double x) {
     return buf;
 }
 
+// A number for a sentence: 4 significant digits.
+std::string text_number(double x) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.4g", x);
+    return buf;
+}
+
 // A time for messages: the UTC date when ERFA can give one, and the TDB seconds.
 std::string describe_time(double tdb_s) {
     std::string s = "TDB " + number(tdb_s) + " s";
@@ -368,6 +375,61 @@ SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::vector<double> 
     }
     words.resize(words.size() - 4);
     words_ = std::move(words);
+    check_joins(bad);
+}
+
+namespace {
+
+// A record's position (km) and velocity (km/s) at its start (s = -1) or end (s = +1): there
+// T_k(+1) = 1, T_k(-1) = (-1)^k, T'_k(+1) = k^2, T'_k(-1) = (-1)^(k+1) k^2.
+StateVector record_end(const double* record, int coefficients, bool at_end) {
+    StateVector out;
+    for (int axis = 0; axis < 3; ++axis) {
+        const double* c = record + 2 + axis * coefficients;
+        double p = 0.0, dp = 0.0;
+        for (int k = 0; k < coefficients; ++k) {
+            const double sign = at_end || k % 2 == 0 ? 1.0 : -1.0;
+            p += sign * c[k];
+            dp += (at_end ? 1.0 : -sign) * static_cast<double>(k) * k * c[k];
+        }
+        out.r_km[axis] = p;
+        out.v_km_s[axis] = dp / record[1];
+    }
+    return out;
+}
+
+}  // namespace
+
+void SpkType2Segment::check_joins(const std::string& bad) {
+    // Consecutive records of a JPL ephemeris join in position and velocity to rounding (DE440:
+    // 0.12 mm and 2e-14 km/s at worst, tools/make_ephemeris_excerpt.py): a corrupted coefficient
+    // c_k moves the body by at most |dc_k| anywhere in its record and by exactly |dc_k| at both
+    // of its ends, so a record that moves a body by more than the tolerance breaks its joins.
+    const auto join = [&](std::size_t i) {  // record i against record i + 1
+        const StateVector end = record_end(words_.data() + i * record_size_, coefficients_per_axis_, true);
+        const StateVector start = record_end(words_.data() + (i + 1) * record_size_, coefficients_per_axis_, false);
+        return std::pair<double, double>((end.r_km - start.r_km).norm(), (end.v_km_s - start.v_km_s).norm());
+    };
+    const auto broken = [](const std::pair<double, double>& j) {
+        return !(j.first <= spk_join_tolerance_km && j.second <= spk_join_tolerance_km_s);
+    };
+    for (std::size_t i = 0; i + 1 < record_count_; ++i) {
+        const auto j = join(i);
+        if (broken(j)) {
+            // Record i + 1 is the corrupted one when its other join breaks too.
+            const std::size_t culprit = i + 2 < record_count_ && broken(join(i + 1)) ? i + 1 : i;
+            const double at = init_s_ + static_cast<double>(i + 1) * intlen_s_;
+            throw Error(ErrorCode::bad_input,
+                        bad + "record " + std::to_string(culprit + 1) + " of " + std::to_string(record_count_) +
+                            " is corrupted: records " + std::to_string(i + 1) + " and " + std::to_string(i + 2) +
+                            " do not join at " + describe_time(at) + " (position " + text_number(j.first * 1e3) +
+                            " m, velocity " + text_number(j.second * 1e3) + " m/s apart, more than " + text_number(spk_join_tolerance_km * 1e3) +
+                            " m or " + text_number(spk_join_tolerance_km_s * 1e6) +
+                            " mm/s: JPL's records join to rounding, well under a millimetre)");
+        }
+        largest_join_km_ = std::max(largest_join_km_, j.first);
+        largest_join_km_s_ = std::max(largest_join_km_s_, j.second);
+    }
 }
 
 const double* SpkType2Segment::record_at(double tdb_s) const {

@@ -82,9 +82,9 @@ starhorizon_cli_test(process.missing_deck 2 ARGS process ${cli_out}/no-such.deck
 starhorizon_cli_test(process.bad_deck 2 ARGS process ${CMAKE_CURRENT_SOURCE_DIR}/decks/bad/unknown_star.deck
   STDERR "card [0-9]+, field 2 \\(star\\)")
 starhorizon_cli_test(ephem 0 ARGS ephem ${decks}/apollo8-translunar.deck STDOUT "BATCH TLC1.*GET 004:00:00.000")
-starhorizon_cli_test(ephem.json 0 ARGS ephem ${decks}/apollo10-lunar-approach.deck --json STDOUT "\"states\"")
+starhorizon_cli_test(ephem.json 0 ARGS ephem ${decks}/apollo10-lunar-approach.deck --json - STDOUT "\"states\"")
 starhorizon_cli_test(stars 0 ARGS stars STDOUT "B1970.*45    Fomalhaut")
-starhorizon_cli_test(stars.json 0 ARGS stars --brcs 1969 --date 1968-12-21 --json STDOUT "\"u_brcs\"")
+starhorizon_cli_test(stars.json 0 ARGS stars --brcs 1969 --date 1968-12-21 --json - STDOUT "\"u_brcs\"")
 starhorizon_cli_test(stars.bad_date 2 ARGS stars --date 1968-13-45 STDERR "month")
 starhorizon_cli_test(process.consider 0 ARGS process ${decks}/apollo8-uncertain-vector.deck
   STDOUT "CONSIDER COVARIANCE.*NOISE AND CSM VECTOR.*RESIDUAL EDITING")
@@ -132,6 +132,97 @@ else()
   add_test(NAME cli.input.dev_zero_bounded COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${zero_command}" -DEXPECT_EXIT=2
     "-DEXPECT_STDERR=byte 0x00 \\(NUL\\): this is not a text file" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
 endif()
+# Outputs are never inputs, written whole or not at all, and a failed write is an error
+# (tests/cli/run_outputs.cmake runs each case in a scratch folder of its own).
+function(starhorizon_output_test name exit_status)
+  cmake_parse_arguments(T "" "STDOUT;STDERR;STDOUT_FILE" "ARGS;PREPARE;COPY;LINK;UNCHANGED;ABSENT;PRESENT" ${ARGN})
+  set(defs -DEXPECT_EXIT=${exit_status} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/outputs/${name})
+  foreach(v STDOUT STDERR)
+    if(T_${v})
+      list(APPEND defs "-DEXPECT_${v}=${T_${v}}")
+    endif()
+  endforeach()
+  if(T_STDOUT_FILE)
+    list(APPEND defs "-DSTDOUT_FILE=${T_STDOUT_FILE}")
+  endif()
+  foreach(v PREPARE COPY LINK UNCHANGED ABSENT PRESENT)
+    string(REPLACE ";" "@@" joined "${T_${v}}")
+    list(APPEND defs "-D${v}=${joined}")
+  endforeach()
+  string(REPLACE ";" "@@" command "$<TARGET_FILE:starhorizon_cli>;${T_ARGS}")
+  add_test(NAME cli.outputs.${name} COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${command}" ${defs}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_outputs.cmake)
+endfunction()
+set(deck ${decks}/apollo8-translunar.deck)
+set(scenario ${scenarios}/apollo8-translunar.json)
+foreach(option report json csv)
+  starhorizon_output_test(process_${option}_over_the_deck 1 ARGS process x.deck --${option} x.deck
+    COPY ${deck}>x.deck UNCHANGED x.deck STDERR "--${option} 'x.deck' is the deck 'x.deck', an input: refusing to overwrite it")
+endforeach()
+starhorizon_output_test(process_json_through_a_symlink_to_the_deck 1 ARGS process x.deck --json link.json
+  COPY ${deck}>x.deck LINK x.deck>link.json UNCHANGED x.deck STDERR "--json 'link.json' is the deck")
+starhorizon_output_test(process_report_and_json_one_file 1 ARGS process x.deck --report out.txt --json ./out.txt
+  COPY ${deck}>x.deck ABSENT out.txt STDERR "--report 'out.txt' and --json './out.txt' are the same file")
+# (standard output appended to the deck: the shell's >>, which execute_process cannot do)
+add_test(NAME cli.outputs.process_stdout_appended_to_the_deck COMMAND ${CMAKE_COMMAND}
+  "-DCOMMAND=sh@@-c@@'$<TARGET_FILE:starhorizon_cli>' process x.deck >> x.deck" -DEXPECT_EXIT=1
+  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/outputs/stdout_appended "-DCOPY=${deck}>x.deck" -DUNCHANGED=x.deck
+  "-DEXPECT_STDERR=--report - \\(standard output\\) is the deck" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_outputs.cmake)
+starhorizon_output_test(process_two_outputs_on_stdout 1 ARGS process x.deck --report - --json -
+  COPY ${deck}>x.deck STDERR "would mix on standard output")
+starhorizon_output_test(process_json_on_stdout_alone 0 ARGS process x.deck --json - --csv out.csv
+  COPY ${deck}>x.deck PRESENT out.csv STDOUT "^[{].*\"batches\"")
+starhorizon_output_test(process_failing_json_leaves_no_report 2 ARGS process x.deck --report out.txt --json /dev/full
+  COPY ${deck}>x.deck ABSENT out.txt STDERR "cannot write --json '/dev/full': No space left on device")
+starhorizon_output_test(process_json_in_a_missing_folder 2 ARGS process x.deck --csv out.csv --json nowhere/x.json
+  COPY ${deck}>x.deck ABSENT out.csv STDERR "cannot write --json 'nowhere/x.json': No such file or directory")
+starhorizon_output_test(process_writes_every_output 0 ARGS process x.deck --report out.txt --json out.json --csv out.csv
+  COPY ${deck}>x.deck PRESENT out.txt out.json out.csv UNCHANGED x.deck)
+starhorizon_output_test(simulate_deck_over_the_scenario 1 ARGS simulate s.json --deck s.json
+  COPY ${scenario}>s.json UNCHANGED s.json STDERR "--deck 's.json' is the scenario")
+starhorizon_output_test(simulate_truth_over_the_scenario 1 ARGS simulate s.json --deck d.deck --truth s.json
+  COPY ${scenario}>s.json UNCHANGED s.json ABSENT d.deck STDERR "--truth 's.json' is the scenario")
+starhorizon_output_test(simulate_deck_and_truth_one_file 1 ARGS simulate s.json --deck f --truth f
+  COPY ${scenario}>s.json ABSENT f STDERR "--deck 'f' and --truth 'f' are the same file")
+starhorizon_output_test(montecarlo_json_over_the_scenario 1 ARGS montecarlo s.json --runs 2 --json s.json
+  COPY ${scenario}>s.json UNCHANGED s.json STDERR "--json 's.json' is the scenario")
+starhorizon_output_test(plan_json_over_the_scenario 1 ARGS plan s.json --json s.json
+  COPY ${scenario}>s.json UNCHANGED s.json STDERR "--json 's.json' is the scenario")
+starhorizon_output_test(plan_json_over_the_deck 1 ARGS plan x.deck --json x.deck
+  COPY ${deck}>x.deck UNCHANGED x.deck STDERR "--json 'x.deck' is the deck")
+# Standard output that cannot be written is an error, for every subcommand.
+foreach(case "process;x.deck" "ephem;x.deck" "stars" "simulate;s.json" "montecarlo;s.json;--runs;2" "plan;s.json"
+    "--help" "--version")
+  list(GET case 0 first)
+  string(REGEX REPLACE "^-+" "" first "${first}")
+  starhorizon_output_test(${first}_to_dev_full 2 ARGS ${case} STDOUT_FILE /dev/full
+    COPY ${deck}>x.deck ${scenario}>s.json STDERR "cannot write")
+endforeach()
+# Corrupted ephemeris files: a copy of the bundled excerpt with one byte of a Moon coefficient
+# flipped (mid-1969, the Apollo 10 deck's days) is bad input naming the segment and the record,
+# for the processor (EPHEMERIS card) and for check-ephemeris; the bundled file passes.
+add_executable(flip_spk_byte tools/flip_spk_byte.cpp)
+target_link_libraries(flip_spk_byte PRIVATE starhorizon::starhorizon starhorizon_warnings)
+set(bundled_spk ${PROJECT_SOURCE_DIR}/data/ephemeris/de440-1960-2040.bsp)
+file(READ ${decks}/apollo10-lunar-approach.deck lunar_deck)
+string(REPLACE "OPTICS NOTE\n" "OPTICS NOTE\nEPHEMERIS flip.bsp\n" lunar_deck "${lunar_deck}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/lunar-flip.deck "${lunar_deck}")
+starhorizon_output_test(process_corrupted_ephemeris 2 ARGS process lunar.deck
+  COPY ${CMAKE_CURRENT_BINARY_DIR}/lunar-flip.deck>lunar.deck ${bundled_spk}>flip.bsp
+  PREPARE $<TARGET_FILE:flip_spk_byte> flip.bsp 301 3 -962000000 3 6
+  STDERR "lunar.deck: card [0-9]+ \\(EPHEMERIS\\): SPK file '.*flip.bsp': segment 'DE-0440LE-0440' \\(Moon \\[301\\] relative to Earth-Moon barycentre \\[3\\]\\): record [0-9]+ of 7398 is corrupted")
+starhorizon_output_test(check_corrupted_ephemeris 2 ARGS check-ephemeris flip.bsp
+  COPY ${bundled_spk}>flip.bsp PREPARE $<TARGET_FILE:flip_spk_byte> flip.bsp 301 3 -962000000 3 6
+  STDERR "record [0-9]+ of 7398 is corrupted: records [0-9]+ and [0-9]+ do not join")
+starhorizon_cli_test(check_ephemeris.bundled 0 ARGS check-ephemeris
+  STDOUT "301/3 .*7398 RECORDS.*SHA-256  d322039913abe2d8a9de96c2d55db12bd34a09913a314ed4636518253902da08  OK.*RESULT: OK")
+# A copy whose bytes are intact but whose provenance says otherwise fails the checksum.
+file(READ ${PROJECT_SOURCE_DIR}/data/ephemeris/de440-1960-2040.provenance provenance)
+string(REPLACE "d322039913" "0000000000" provenance "${provenance}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/altered.provenance "${provenance}")
+starhorizon_output_test(check_ephemeris_checksum 2 ARGS check-ephemeris de440.bsp
+  COPY ${bundled_spk}>de440.bsp ${CMAKE_CURRENT_BINARY_DIR}/altered.provenance>de440.provenance
+  STDOUT "SHA-256  d322.*DIFFERS: THE PROVENANCE SAYS 0000000000.*RESULT: THE FILE IS NOT" STDERR "size or SHA-256 differs")
 starhorizon_cli_test(simulate.bad_scenario 2 ARGS simulate ${CMAKE_CURRENT_SOURCE_DIR}/decks/bad-scenario.json
   STDERR "batches\\[0\\].sigma_mrad")
 

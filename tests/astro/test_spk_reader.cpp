@@ -2,9 +2,13 @@
 // form, both byte orders, the summary list, segment precedence, and every kind of damage the
 // reader must reject with a message that says what is wrong.
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "astro/synthetic_spk.hpp"
 #include "starhorizon/astro/spk.hpp"
+#include "starhorizon/data_check.hpp"
+#include "starhorizon/data_files.hpp"
 #include "support.hpp"
 
 namespace sh = starhorizon;
@@ -23,11 +27,13 @@ namespace {
 constexpr double day_s = 86400.0;
 const std::vector<astro::SpkBodyPair> moon_only = {{301, 3}};
 
-// Moon/EMB over 8 days in two 4-day records: a cubic series a record, different in each.
+// Moon/EMB over 8 days in two 4-day records: a cubic series a record, different in each, that
+// join in position and velocity at the shared boundary as a JPL ephemeris's records do:
 //   x(s) = c0 + c1 s + c2 (2 s^2 - 1) + c3 (4 s^3 - 3 s),  x'(s) = c1 + 4 c2 s + c3 (12 s^2 - 3)
+// (record 2's c0 and c1 solve x_2(-1) = x_1(+1), x_2'(-1) = x_1'(+1), exactly in doubles).
 const std::vector<std::vector<double>> cubic_records = {
     {300000.0, 2000.0, -30.0, 4.0, -100000.0, 500.0, 7.0, -1.0, 5000.0, -50.0, 3.0, 0.5},
-    {310000.0, -1500.0, 20.0, -3.0, -90000.0, 800.0, -6.0, 2.0, 4000.0, 60.0, -2.0, -0.25},
+    {303974.0, 2023.0, 20.0, -3.0, -99009.0, 477.0, -6.0, 2.0, 4916.0, -39.25, -2.0, -0.25},
 };
 constexpr double cubic_init_s = 100.0 * day_s;
 constexpr double cubic_intlen_s = 4.0 * day_s;
@@ -254,4 +260,86 @@ TEST(SpkReader, InconsistentSegmentDataIsRejected) {
     s = good;
     s.end_tdb_s = s.start_tdb_s - 1.0;
     expect_bad_file(write_spk(dir, {s}), "stated coverage");
+}
+
+TEST(SpkReader, RecordsThatDoNotJoinAreCorrupted) {
+    // The two cubic records join to rounding; move one coefficient of record 2 by 1 m and the
+    // file is rejected, naming the segment, the record and the join.
+    const TempDir dir;
+    const astro::SpkFile good(write_spk(dir, {cubic_moon_segment()}), moon_only);
+    EXPECT_LE(good.trajectory(301, 3).segments().front().largest_join_km(), 1e-9);
+    EXPECT_LE(good.trajectory(301, 3).segments().front().largest_join_km_s(), 1e-15);
+    auto s = cubic_moon_segment();
+    s.words[14 + 2 + 4 + 2] += 1e-3;  // record 2, y, c2: +1 m
+    expect_bad_file(write_spk(dir, {s}),
+                    "segment 'CUBIC MOON' (Moon [301] relative to Earth-Moon barycentre [3]): record 1 of 2 is "
+                    "corrupted: records 1 and 2 do not join at");
+    s = cubic_moon_segment();
+    s.words[14 + 2 + 1] += 1e-8 * cubic_intlen_s;  // record 2, x, c1: the velocity alone, by 2e-8 km/s
+    s.words[14 + 2 + 0] += 1e-8 * cubic_intlen_s;  // (c0 with it keeps the position at s = -1)
+    expect_bad_file(write_spk(dir, {s}), "do not join");
+}
+
+TEST(SpkReader, AnyFlippedByteThatMovesTheMoonIsCaught) {
+    // A copy of the bundled excerpt with one byte of one Moon coefficient flipped: either the
+    // reader rejects it, naming the segment and the record, or the Moon moves by less than the
+    // join tolerance anywhere in that record. Every byte of three coefficients of a record in
+    // 1969 (c0, c3 and c12 of x).
+    const std::string bundled = sh::data_file("ephemeris/de440-1960-2040.bsp");
+    std::ifstream in(bundled, std::ios::binary);
+    const std::vector<unsigned char> original((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const astro::SpkFile file(bundled, moon_only);
+    const astro::SpkType2Segment& moon = file.trajectory(301, 3).segments().front();
+    const double t = -30.5 * 365.25 * day_s;  // mid-1969
+    const std::size_t record = static_cast<std::size_t>(std::floor((t - moon.summary().start_tdb_s) / moon.record_span_s()));
+    const std::size_t rsize = 2 + 3 * static_cast<std::size_t>(moon.degree() + 1);
+    const TempDir dir;
+    int caught = 0, harmless = 0;
+    for (const int k : {0, 3, 12}) {
+        for (int byte = 0; byte < 8; ++byte) {
+            std::vector<unsigned char> bytes = original;
+            const std::size_t word = static_cast<std::size_t>(moon.summary().begin_address - 1) + record * rsize + 2 + k;
+            bytes[8 * word + static_cast<std::size_t>(byte)] ^= 0xFF;
+            const std::string path = dir.write("flip.bsp", bytes);
+            try {
+                const astro::SpkFile flipped(path, moon_only);
+                double moved = 0.0;
+                for (int i = 0; i <= 32; ++i) {
+                    const double ti = moon.summary().start_tdb_s + (static_cast<double>(record) + i / 32.0) * moon.record_span_s();
+                    moved = std::max(moved, (flipped.trajectory(301, 3).position_km(ti) -
+                                             file.trajectory(301, 3).position_km(ti)).norm());
+                }
+                EXPECT_LE(moved, astro::spk_join_tolerance_km) << "c" << k << " byte " << byte;
+                ++harmless;
+            } catch (const sh::Error& e) {
+                EXPECT_EQ(e.code(), ErrorCode::bad_input);
+                const std::string what = e.what();
+                EXPECT_NE(what.find("segment '"), std::string::npos) << what;
+                EXPECT_NE(what.find("record "), std::string::npos) << what;
+                ++caught;
+            }
+        }
+    }
+    EXPECT_GE(caught, 10);  // the exponent and high mantissa bytes
+    EXPECT_EQ(caught + harmless, 24);
+}
+
+TEST(EphemerisCheck, Sha256AndTheBundledFilesProvenance) {
+    // FIPS 180-2, appendix B.1: SHA-256("abc").
+    const TempDir dir;
+    const std::string abc = dir.write("abc.txt", {'a', 'b', 'c'});
+    EXPECT_EQ(sh::sha256_of_file(abc), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    EXPECT_FALSE(sh::provenance_of(abc));
+    const sh::EphemerisCheck c = sh::check_ephemeris(sh::data_file("ephemeris/de440-1960-2040.bsp"));
+    ASSERT_EQ(c.segments.size(), 4U);
+    std::size_t records = 0;
+    for (const auto& s : c.segments) {
+        records += s.records;
+        EXPECT_LE(s.largest_join_km, 1e-6);  // DE440 joins to a millimetre at worst
+    }
+    EXPECT_EQ(records, 1850U + 1850U + 7398U + 7398U);  // the provenance file's segment list
+    ASSERT_TRUE(c.provenance);
+    EXPECT_EQ(c.provenance->size_bytes, 6042528U);
+    EXPECT_EQ(c.sha256, c.provenance->sha256);
+    EXPECT_TRUE(c.provenance_matches());
 }

@@ -37,7 +37,12 @@
 /// truncated file (shorter than FREE - 1 words, or a record or segment past its end), a broken
 /// summary list, a requested segment that is missing, is not of type 2, is not in frame J2000,
 /// has a directory inconsistent with its length (N RSIZE + 4 words), records that do not tile
-/// INIT + i INTLEN, or a coefficient that is not finite.
+/// INIT + i INTLEN, a coefficient that is not finite, or records that do not join: consecutive
+/// records of a JPL ephemeris agree in position and velocity at their shared boundary to rounding
+/// (DE440: 0.12 mm, 2e-14 km/s), so a record whose position or velocity there is more than
+/// spk_join_tolerance_km or spk_join_tolerance_km_s off its neighbour's is corrupted. A changed
+/// coefficient moves the body by at most as much inside its record as at its ends, so any
+/// corruption of a coefficient that moves a body by more than 0.5 m is caught.
 ///
 /// Only the segments asked for are read, whole, into memory (vectors of doubles); an SpkFile is
 /// immutable once built, holds no caches, and may be shared between threads.
@@ -63,6 +68,11 @@ inline constexpr int earth = 399;
 
 /// NAIF frame id of J2000 (for the JPL DE files, the ICRF).
 inline constexpr int naif_frame_j2000 = 1;
+
+/// How far apart (km, km/s) two consecutive Chebyshev records may be at their shared boundary:
+/// far above DE440's rounding (0.12 mm, 2e-14 km/s), far below a metre and a mm/s.
+inline constexpr double spk_join_tolerance_km = 5e-4;
+inline constexpr double spk_join_tolerance_km_s = 1e-9;
 
 /// "Moon [301]", "Earth-Moon barycentre [3]", ... ("NAIF body 499" for bodies it does not name).
 std::string naif_body_name(int naif_id);
@@ -100,6 +110,10 @@ public:
     [[nodiscard]] int degree() const { return coefficients_per_axis_ - 1; }
     [[nodiscard]] double record_span_s() const { return intlen_s_; }
     [[nodiscard]] std::size_t record_count() const { return record_count_; }
+    /// The largest distance (km) and speed difference (km/s) of consecutive records at their
+    /// shared boundaries (0 for a segment of one record).
+    [[nodiscard]] double largest_join_km() const { return largest_join_km_; }
+    [[nodiscard]] double largest_join_km_s() const { return largest_join_km_s_; }
 
     /// Whether the summary's coverage [start_tdb_s, end_tdb_s] holds tdb_s.
     [[nodiscard]] bool covers(double tdb_s) const {
@@ -118,6 +132,7 @@ public:
 
 private:
     const double* record_at(double tdb_s) const;
+    void check_joins(const std::string& bad);
 
     SpkSegmentSummary summary_;
     std::vector<double> words_;  // the N records, directory dropped
@@ -126,6 +141,8 @@ private:
     std::size_t record_size_ = 0;
     std::size_t record_count_ = 0;
     int coefficients_per_axis_ = 0;
+    double largest_join_km_ = 0.0;
+    double largest_join_km_s_ = 0.0;
 };
 
 /// The motion of one target relative to one center: the file's type-2 segments for that pair.

@@ -1,18 +1,22 @@
 #pragma once
-// Internal: what a deck value may be, checked alike by the deck reader (cards) and the scenario
-// reader (JSON keys), so that both front ends accept exactly the same values
-// (docs/deck-format.md, "Ranges"). Every check returns "" for a good value, else what is wrong
-// with it, phrased to follow the quoted value: "'0' must be > 0 mrad" is `"'" + raw + "' " +
-// sigma_sc(0)`. Not installed.
+/// @file deck_values.hpp
+/// What a deck value may be (docs/deck-format.md, "Ranges"): checked alike by the deck reader
+/// (cards), the scenario reader (JSON keys) and the CLI (option values), so that every front end
+/// accepts exactly the same values. Every check returns "" for a good value, else what is wrong
+/// with it, phrased to follow the quoted value: "'0' must be > 0 mrad" is
+/// `"'" + raw + "' " + sigma_sc_mrad(0)`.
 
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
 #include "starhorizon/astro/frames.hpp"
+#include "starhorizon/astro/time.hpp"
 #include "starhorizon/geometry/ellipsoid.hpp"
 
-namespace starhorizon::deck::detail::values {
+namespace starhorizon::deck::values {
 
 // The physical ranges, each with its reason.
 /// A horizon body's semi-axis: from a small moon to well beyond the Sun (km).
@@ -39,6 +43,9 @@ inline constexpr int max_iterations = 100;
 inline constexpr long max_limit_observations = 1000000;  // LIMITS: keeps the count an int
 
 // Deck cards.
+/// A DATE: "yyyy-mm-dd", a Gregorian calendar date, 1960 or later (UTC begins in 1960). On
+/// failure returns nullopt and sets `why` (to follow the quoted text).
+std::optional<astro::CalendarDate> parse_date(std::string_view text, std::string& why);
 std::string brcs_year(double year);
 std::string earth_radius_unit_km(double km);
 std::string ut1_utc_s(double s);
@@ -84,4 +91,4 @@ std::string star_unit_vector(const Eigen::Vector3d& u);
 /// 1738.09 km sphere.
 geometry::Ellipsoid default_reference(astro::Body body);
 
-}  // namespace starhorizon::deck::detail::values
+}  // namespace starhorizon::deck::values
