@@ -38,23 +38,29 @@ sanitize: deps
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ctest --output-on-failure -j $(JOBS)
 
-# The deck reader's libFuzzer target, in its own clang build (ASan + UBSan, no tests or
-# benchmarks), seeded from the test decks, for FUZZ_SECONDS. New inputs it finds are kept in
-# build-fuzz/corpus and its output in build-fuzz/fuzz.log; a finding stops it with the input
-# saved as build-fuzz/crash-* (or leak-*, timeout-*) and the end of the log printed.
+# The readers' libFuzzer targets (deck and scenario), in their own clang build (ASan + UBSan, no
+# tests or benchmarks), each seeded from the test inputs and run for FUZZ_SECONDS. New inputs are
+# kept in build-fuzz/corpus-NAME and the output in build-fuzz/NAME.log; a finding stops it with the
+# input saved as build-fuzz/crash-* (or leak-*, timeout-*) and the end of the log printed.
 fuzz: deps
 	@tools/install-deps.sh --fuzz
 	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTARHORIZON_FUZZ=ON \
 		-DSTARHORIZON_BUILD_TESTS=OFF -DSTARHORIZON_BUILD_BENCH=OFF >/dev/null
-	@cmake --build build-fuzz -j $(JOBS) --target fuzz_deck
-	@rm -rf build-fuzz/seeds && mkdir -p build-fuzz/seeds build-fuzz/corpus
-	@cp tests/decks/good/*.deck tests/decks/bad/*.deck build-fuzz/seeds/
-	@cd build-fuzz && if tests/fuzz/fuzz_deck -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -timeout=10 \
-		-dict=../tests/fuzz/deck.dict -print_final_stats=1 corpus seeds >fuzz.log 2>&1; then \
-		grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' fuzz.log; \
-	else \
-		tail -n 60 fuzz.log; echo "fuzz: a finding; the input is in build-fuzz/ (crash-*, leak-*, timeout-*)"; exit 1; \
-	fi
+	@cmake --build build-fuzz -j $(JOBS) --target fuzz_deck fuzz_scenario >build-fuzz/build.log 2>&1 || \
+		{ tail -n 40 build-fuzz/build.log; exit 1; }
+	@rm -rf build-fuzz/seeds-deck build-fuzz/seeds-scenario
+	@mkdir -p build-fuzz/seeds-deck build-fuzz/seeds-scenario build-fuzz/corpus-deck build-fuzz/corpus-scenario
+	@cp tests/decks/good/*.deck tests/decks/bad/*.deck build-fuzz/seeds-deck/
+	@cp data/scenarios/*.json tests/scenarios/bad/*.json build-fuzz/seeds-scenario/
+	@for name in deck scenario; do \
+		cd build-fuzz && if tests/fuzz/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -timeout=10 \
+			-dict=../tests/fuzz/$$name.dict -print_final_stats=1 corpus-$$name seeds-$$name >$$name.log 2>&1; then \
+			echo "fuzz_$$name:"; grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' $$name.log; \
+		else \
+			tail -n 60 $$name.log; echo "fuzz: a finding in fuzz_$$name; the input is in build-fuzz/ (crash-*, leak-*, timeout-*)"; \
+			exit 1; \
+		fi; cd ..; \
+	done
 
 # clang-tidy over the project's sources (needs the clang-tidy package).
 tidy: configure

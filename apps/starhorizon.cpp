@@ -202,6 +202,11 @@ int run_stars(const StarsArgs& a) {
         }
     }
     year = a.brcs_year ? *a.brcs_year : date_tt ? sh::astro::nearest_besselian_year(*date_tt) : 1970.0;
+    if (const std::string why = sh::deck::values::brcs_year(year); !a.brcs_year && !why.empty()) {
+        throw sh::Error(sh::ErrorCode::bad_input, "--date '" + a.date + "': the BRCS of its Besselian year " +
+                                                      std::to_string(static_cast<int>(year)) + " " + why +
+                                                      " (as a BRCS card): give --brcs");
+    }
     tt = date_tt ? *date_tt : sh::astro::tt_from_besselian_epoch(year);
     const Eigen::Matrix3d brcs = sh::astro::brcs_from_gcrs(year);
     text << "APOLLO NAVIGATION STARS: MEAN PLACES AT " << sh::astro::format_utc(tt) << " IN BRCS B" << year << "\n"

@@ -21,6 +21,7 @@ add_library(starhorizon_lib
   quality.cpp
   process.cpp
   simulator.cpp
+  scenario_reader.cpp
   report.cpp
   json_output.cpp
   csv_output.cpp

@@ -154,8 +154,8 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
                     bias = deck.batches.front().apriori.bias_mrad + truth_offset.y();
                 }
             } else if (disp.truth == ScenarioDispersions::Truth::sigmas) {
-                h += disp.h_km * truth_offset.x();
-                bias += disp.bias_mrad * truth_offset.y();
+                h += disp.sigma_h_km * truth_offset.x();
+                bias += disp.sigma_bias_mrad * truth_offset.y();
             }
             std::optional<astro::CsmEphemeris> truth_csm;
             if (true_vector) truth_csm.emplace(*true_vector, m.first_tt_s, m.last_tt_s, env, options.predictor);
@@ -380,15 +380,29 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
     const astro::CsmVector vector = deck_vector(deck);
     std::vector<std::pair<Method, Solution>> previous;  // the previous batch's planned solutions
     for (const deck::Batch& batch : deck.batches) {
-        const astro::CsmEphemeris csm(vector, batch.marks.front().time.tt_s, batch.marks.back().time.tt_s, env,
-                                      options.predictor);
         std::vector<MarkGeometry> marks;
         std::vector<MarkInput> inputs;
-        for (const auto& mark : batch.marks) {
-            marks.push_back(mark_geometry(deck, batch, mark, csm, all_stars));
-            inputs.push_back(marks.back().input);
-        }
         std::vector<PlannedSolution> current;
+        try {
+            const astro::CsmEphemeris csm(vector, batch.marks.front().time.tt_s, batch.marks.back().time.tt_s, env,
+                                          options.predictor);
+            for (const auto& mark : batch.marks) {
+                marks.push_back(mark_geometry(deck, batch, mark, csm, all_stars));
+                inputs.push_back(marks.back().input);
+            }
+        } catch (const Error& e) {
+            // As the processor: a batch that cannot be predicted is not planned, and says why.
+            for (const Method method : batch_methods(batch)) {
+                PlannedSolution ps;
+                ps.batch = batch.name;
+                ps.method = method;
+                ps.failure = std::string("the batch could not be processed: ") + e.what();
+                current.push_back(ps);
+            }
+            plan.solutions.insert(plan.solutions.end(), current.begin(), current.end());
+            previous.clear();
+            continue;
+        }
         for (const Method method : batch_methods(batch)) {
             PlannedSolution ps;
             ps.batch = batch.name;
@@ -431,7 +445,8 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
                 PlannedMark m;
                 m.card = marks[j].card;
                 m.tt_s = marks[j].tt_s;
-                m.star = marks[j].star_code.empty() ? marks[j].star_name : marks[j].star_code + " " + marks[j].star_name;
+                m.star = marks[j].star_code.empty() ? marks[j].star_name : marks[j].star_code;
+                m.star_name = marks[j].star_name;
                 m.horizon = marks[j].horizon;
                 m.range_km = marks[j].csm_brcs.r_km.norm();
                 m.rejection = obs[j].rejection;
@@ -458,7 +473,9 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
 PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& catalog, const ProcessOptions& options) {
     Scenario quiet = scenario;
     for (auto& b : quiet.batches) b.noise_mrad = 0.0;
-    PlanResult plan = plan_deck(simulate(quiet, 1, catalog, options).deck, catalog, options);
+    // Through its cards, so that each planned mark has the card it would have in the deck.
+    const deck::Deck simulated = simulate(quiet, 1, catalog, options).deck;
+    PlanResult plan = plan_deck(deck::read_deck(deck::write_deck(simulated), simulated.source, catalog), catalog, options);
     plan.source = scenario.source;
     return plan;
 }
@@ -480,8 +497,9 @@ std::string format_plan(const PlanResult& plan) {
                              s.planned->rho);
         out << "\n  CARD  TIME (UTC)                   STAR               N/F  RANGE (KM)  DM/DH (MRAD/KM)  INFORMATION (DROP IN DET P)\n";
         for (const PlannedMark& m : s.marks) {
+            const std::string star = m.star == m.star_name ? m.star : m.star + " " + m.star_name;
             std::string line = text::format("  %4d  %-27s  %-18s %s  %11.1f ", m.card, astro::format_utc(m.tt_s).c_str(),
-                                             m.star.c_str(), (std::string(" ") + geometry::to_string(m.horizon) + " ").c_str(),
+                                             star.c_str(), (std::string(" ") + geometry::to_string(m.horizon) + " ").c_str(),
                                              m.range_km);
             if (!m.rejection.empty()) {
                 line += " REJECTED: " + m.rejection;
@@ -505,6 +523,7 @@ std::string plan_json(const PlanResult& plan) {
                              {"time_utc", astro::format_utc(m.tt_s)},
                              {"tt_s", m.tt_s},
                              {"star", m.star},
+                             {"star_name", m.star_name},
                              {"horizon", geometry::to_string(m.horizon)},
                              {"range_km", m.range_km},
                              {"dm_dh_mrad_per_km", m.rejection.empty() ? json(m.dm_dh_mrad_per_km) : json(nullptr)},

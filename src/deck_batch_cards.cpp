@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include <GeographicLib/Constants.hpp>
-
 #include "deck_reader.hpp"
 #include "starhorizon/error.hpp"
 #include "starhorizon/geometry/cdu.hpp"
@@ -49,16 +47,9 @@ void DeckReader::ellipsoid(const CardFields&, FieldReader& f) {
     EllipsoidSpec& e = deck_.batches.back().ellipsoid;
     BatchState& state = batch_states_.back();
     const std::string word = text::upper(f.raw(1));
-    if (word == "FISCHER" || word == "WGS84") {
+    if (const auto named = named_ellipsoid(word)) {
         if (!f.expect_count({1}, usage)) return;
-        if (word == "FISCHER") {
-            e = {"FISCHER", constants::fischer1960_equatorial_km, constants::fischer1960_equatorial_km,
-                 constants::fischer1960_polar_km};
-        } else {
-            const double a_km = GeographicLib::Constants::WGS84_a() / 1e3;
-            const double c_km = a_km * (1.0 - GeographicLib::Constants::WGS84_f());
-            e = {"WGS84", a_km, a_km, c_km};
-        }
+        e = *named;
         state.ellipsoid_word = word;
         return;
     }

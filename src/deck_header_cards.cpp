@@ -245,16 +245,7 @@ void DeckReader::finish_vector_covariance() {
 }
 
 bool DeckReader::user_star_name(FieldReader& f, const std::string& name, int card) {
-    if (!f.require(!text::all_digits(name), 1, "star name",
-                   "is all digits: it would read as a DSKY star code")) {
-        return false;
-    }
-    if (const astro::Star* s = catalog_.find(name)) {
-        f.error(
-            1, "star name",
-            "is the name of a catalog star (" + s->name + (s->code.empty() ? "" : ", code " + s->code) + ")");
-        return false;
-    }
+    if (!f.check(1, "star name", values::user_star_name(name, catalog_))) return false;
     const auto [it, added] = user_star_cards_.emplace(text::lower(name), card);
     if (!added) {
         f.error(1, "star name", "is the name of the star of card " + std::to_string(it->second) + " too");

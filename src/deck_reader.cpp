@@ -15,6 +15,8 @@
 #include <fstream>
 #include <iterator>
 
+#include <GeographicLib/Constants.hpp>
+
 #include "deck_reader.hpp"
 #include "starhorizon/error.hpp"
 #include "text.hpp"
@@ -332,6 +334,23 @@ Deck read_deck_file(const std::string& path, const astro::StarCatalog& catalog) 
     if (in.bad()) throw Error(ErrorCode::io, "error reading deck '" + path + "': " + std::strerror(errno));
     lines.end();
     return reader.finish();
+}
+
+double tt_of_clock(const Deck& deck, double clock_s) {
+    return deck.times == TimeBase::get ? astro::tt_from_get(deck.liftoff.value().tt_s, clock_s)
+                                       : astro::tt_from_gmt_clock(deck.date_zero, clock_s);
+}
+
+std::optional<EllipsoidSpec> named_ellipsoid(const std::string& name) {
+    if (name == "FISCHER") {
+        return EllipsoidSpec{"FISCHER", constants::fischer1960_equatorial_km, constants::fischer1960_equatorial_km,
+                             constants::fischer1960_polar_km};
+    }
+    if (name == "WGS84") {
+        const double a_km = GeographicLib::Constants::WGS84_a() / 1e3;
+        return EllipsoidSpec{"WGS84", a_km, a_km, a_km * (1.0 - GeographicLib::Constants::WGS84_f())};
+    }
+    return std::nullopt;
 }
 
 astro::StarCatalog catalog_with_user_stars(const astro::StarCatalog& base, const Deck& deck) {

@@ -223,6 +223,14 @@ std::string csm_velocity(const Eigen::Vector3d& v_km_s) {
                : "is faster than light: |V| = " + format_for_message(v_km_s.norm(), 7) + " km/s (c = 299792.458 km/s)";
 }
 
+std::string user_star_name(const std::string& name, const astro::StarCatalog& catalog) {
+    if (digits(name)) return "is all digits: it would read as a DSKY star code";
+    if (const astro::Star* s = catalog.find(name)) {
+        return "is the name of a catalog star (" + s->name + (s->code.empty() ? "" : ", code " + s->code) + ")";
+    }
+    return "";
+}
+
 std::string star_unit_vector(const Eigen::Vector3d& u) {
     return std::fabs(u.norm() - 1.0) <= starvec_norm_tolerance
                ? ""

@@ -28,7 +28,7 @@ target_link_libraries(test_aberration PRIVATE ERFA::erfa)
 starhorizon_add_test(test_time_frames astro/test_time.cpp astro/test_frames.cpp)
 starhorizon_add_test(test_predictor astro/test_predictor.cpp)
 starhorizon_add_test(test_estimator processor/test_estimator.cpp processor/test_quality.cpp)
-starhorizon_add_test(test_pipeline processor/test_pipeline.cpp)
+starhorizon_add_test(test_pipeline processor/test_pipeline.cpp processor/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs processor/test_outputs.cpp)
 starhorizon_add_test(test_analysis processor/test_analysis.cpp)
 target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
@@ -223,8 +223,33 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/altered.provenance "${provenance}")
 starhorizon_output_test(check_ephemeris_checksum 2 ARGS check-ephemeris de440.bsp
   COPY ${bundled_spk}>de440.bsp ${CMAKE_CURRENT_BINARY_DIR}/altered.provenance>de440.provenance
   STDOUT "SHA-256  d322.*DIFFERS: THE PROVENANCE SAYS 0000000000.*RESULT: THE FILE IS NOT" STDERR "size or SHA-256 differs")
-starhorizon_cli_test(simulate.bad_scenario 2 ARGS simulate ${CMAKE_CURRENT_SOURCE_DIR}/decks/bad-scenario.json
+# Bad scenarios (tests/scenarios/bad/): exit status 2 and the key path, from every subcommand
+# that reads a scenario, never a raw library message or exit status 4.
+set(bad_scenarios ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/bad)
+starhorizon_cli_test(simulate.bad_scenario 2 ARGS simulate ${bad_scenarios}/wrong_types.json
   STDERR "batches\\[0\\].sigma_mrad")
+foreach(command simulate montecarlo plan)
+  starhorizon_cli_test(${command}.same_times 2 ARGS ${command} ${bad_scenarios}/same_times.json
+    STDERR "batches\\[0\\]: sightings 1 and 2 are both at 004:00:00.000")
+  starhorizon_cli_test(${command}.number_overflow 2 ARGS ${command} ${bad_scenarios}/number_overflow.json
+    STDERR "^number_overflow.json: line 4, column [0-9]+: number overflow parsing '1e400'")
+  starhorizon_cli_test(${command}.coercion 2 ARGS ${command} ${bad_scenarios}/coercion.json
+    STDERR "'2.7' is not a whole number.*'1.9' is not 1, 2 or BOTH.*machine_marks: expected true or false")
+  starhorizon_cli_test(${command}.stars_not_an_array 2 ARGS ${command} ${bad_scenarios}/stars_not_an_array.json
+    STDERR "stars: expected an array, got 5")
+  starhorizon_cli_test(${command}.vector_inside_the_earth 2 ARGS ${command} ${bad_scenarios}/vector_inside_the_earth.json
+    STDERR "vector: the position puts the CSM inside the Earth")
+endforeach()
+starhorizon_cli_test(plan.count_too_large 2 ARGS plan ${bad_scenarios}/plan_count_too_large.json
+  STDERR "plan.count: '1e\\+08' makes more sightings than the batch's limit of 60")
+starhorizon_cli_test(simulate.seed_negative 1 ARGS simulate ${scenarios}/apollo8-translunar.json --seed -1
+  STDERR "--seed '-1' is not a whole number from 0 to 18446744073709551615")
+starhorizon_cli_test(simulate.seed_too_large 1 ARGS simulate ${scenarios}/apollo8-translunar.json --seed 18446744073709551616
+  STDERR "--seed '18446744073709551616' is not a whole number")
+foreach(year 3000 nan inf)
+  starhorizon_cli_test(stars.brcs_${year} 2 ARGS stars --brcs ${year} STDERR "--brcs '.*' is")
+endforeach()
+starhorizon_cli_test(stars.date_3000 2 ARGS stars --date 3000-01-01 STDERR "--date '3000-01-01': the BRCS of its Besselian year 3000 is outside 1900-2100")
 
 # find_package(starhorizon) works from an installed tree: install this build into a scratch
 # prefix, then configure, build and run a tiny consumer project against it.

@@ -86,7 +86,8 @@ std::string monte_carlo_json(const MonteCarloResult& result);
 struct PlannedMark {
     int card = 0;
     double tt_s = 0.0;
-    std::string star;
+    std::string star;       ///< DSKY code, or the user star's name
+    std::string star_name;  ///< the star's name
     geometry::Horizon horizon = geometry::Horizon::near;
     double range_km = 0.0;
     double dm_dh_mrad_per_km = 0.0;

@@ -183,6 +183,15 @@ Deck read_deck_file(const std::string& path, const astro::StarCatalog& catalog);
 ///     a CDU count. Everything else round-trips to 1e-12, most of it exactly.
 std::string write_deck(const Deck& deck);
 
+/// The TT instant (s since J2000.0) of a clock reading on a deck's time base: GMT from DATE, or
+/// GET from LIFTOFF (docs/deck-format.md, "Times"). The deck's date (and liftoff, for GET) must
+/// be set. @throws Error as astro::tt_from_gmt_clock.
+double tt_of_clock(const Deck& deck, double clock_s);
+
+/// The reference ellipsoid an ELLIPSOID card names: "FISCHER" (Fischer 1960) or "WGS84"
+/// (GeographicLib's constants); none for another name.
+std::optional<EllipsoidSpec> named_ellipsoid(const std::string& name);
+
 /// The star catalog a deck's marks are resolved against: `base` plus the deck's STAR/STARVEC
 /// stars.
 astro::StarCatalog catalog_with_user_stars(const astro::StarCatalog& base, const Deck& deck);

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "starhorizon/astro/frames.hpp"
+#include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/geometry/ellipsoid.hpp"
 
@@ -86,6 +87,8 @@ std::string csm_position(const Eigen::Vector3d& r_km, astro::Body central_body);
 std::string csm_velocity(const Eigen::Vector3d& v_km_s);
 /// A STARVEC: a unit vector.
 std::string star_unit_vector(const Eigen::Vector3d& u);
+/// A user star's name: not all digits (it would read as a DSKY code), not a catalog star's name.
+std::string user_star_name(const std::string& name, const astro::StarCatalog& catalog);
 
 /// The reference ellipsoid of a body when a batch gives none: Earth Fischer 1960, Moon the
 /// 1738.09 km sphere.

@@ -46,11 +46,11 @@ struct ScenarioDispersions {
     enum class Truth {
         fixed,    ///< every run has the batches' truth (the default)
         apriori,  ///< (h, bT) ~ N(x0, B0) of the first batch's a priori, for every batch of the run
-        sigmas,   ///< (h, bT) = each batch's truth + N(0, diag(h_km^2, bias_mrad^2))
+        sigmas,   ///< (h, bT) = each batch's truth + N(0, diag(sigma_h_km^2, sigma_bias_mrad^2))
     };
     Truth truth = Truth::fixed;
-    double h_km = 0.0;
-    double bias_mrad = 0.0;
+    double sigma_h_km = 0.0;       ///< Truth::sigmas: the 1-sigma dispersion of h (km)
+    double sigma_bias_mrad = 0.0;  ///< Truth::sigmas: the 1-sigma dispersion of bT (mrad)
     bool vector = false;  ///< the CSM vector ~ N(nominal, the deck's vector covariance)
 };
 
@@ -63,8 +63,10 @@ struct Scenario {
     ScenarioDispersions dispersions;  ///< used by monte_carlo only
 };
 
-/// Reads a scenario (JSON, docs/scenario-format.md).
-/// @throws Error(bad_input) naming the scenario and the JSON path of what is wrong; Error(io).
+/// Reads a scenario (JSON, docs/scenario-format.md). Strict, as the deck reader: every value is
+/// checked with the deck's own checks (deck_values.hpp), every problem is collected, and one
+/// Error(bad_input) lists them, each naming the scenario and the JSON key path of what is wrong.
+/// @throws Error(bad_input); Error(io) when the file cannot be read.
 Scenario read_scenario(const std::string& json_text, const std::string& source,
                        const astro::StarCatalog& catalog);
 Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog);

@@ -1,4 +1,6 @@
-# The deck reader's libFuzzer target (STARHORIZON_FUZZ, clang only; `make fuzz` runs it).
-add_executable(fuzz_deck fuzz_deck.cpp)
-target_link_libraries(fuzz_deck PRIVATE starhorizon::starhorizon starhorizon_warnings)
-target_link_options(fuzz_deck PRIVATE -fsanitize=fuzzer,address,undefined)
+# The readers' libFuzzer targets (STARHORIZON_FUZZ, clang only; `make fuzz` runs both).
+foreach(target fuzz_deck fuzz_scenario)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE starhorizon::starhorizon starhorizon_warnings)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()
