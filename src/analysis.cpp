@@ -487,10 +487,12 @@ std::string format_plan(const PlanResult& plan) {
     for (const PlannedSolution& s : plan.solutions) {
         out << "\n" << text::format("BATCH %s   METHOD %d\n", s.batch.c_str(), static_cast<int>(s.method));
         out << "                 SIG H (KM)  SIG BT (MRAD)       RHO\n";
-        out << text::format("  A PRIORI      %11.4f %14.6f %9.5f\n", s.apriori.sigma_h_km, s.apriori.sigma_bias_mrad,
-                             s.apriori.rho);
+        if (s.apriori) {
+            out << text::format("  A PRIORI      %11.4f %14.6f %9.5f\n", s.apriori->sigma_h_km, s.apriori->sigma_bias_mrad,
+                                 s.apriori->rho);
+        }
         if (s.failure) {
-            out << "  " << *s.failure << "\n";
+            out << "  NO PLAN: " << *s.failure << "\n";
             continue;
         }
         out << text::format("  PLANNED       %11.4f %14.6f %9.5f\n", s.planned->sigma_h_km, s.planned->sigma_bias_mrad,
@@ -541,7 +543,7 @@ std::string plan_json(const PlanResult& plan) {
         };
         solutions.push_back({{"batch", s.batch},
                              {"method", static_cast<int>(s.method)},
-                             {"apriori", sol(s.apriori)},
+                             {"apriori", s.apriori ? sol(*s.apriori) : json(nullptr)},
                              {"planned", s.planned ? sol(*s.planned) : json(nullptr)},
                              {"failure", s.failure ? json(*s.failure) : json(nullptr)},
                              {"marks", marks}});

@@ -120,6 +120,11 @@ starhorizon_cli_test(input.scenario_given_to_process 2 ARGS process ${scenarios}
   STDERR "this is JSON, not a deck of cards.*'starhorizon simulate'")
 starhorizon_cli_test(input.missing_ephemeris 2 ARGS process ${cli_decks}/missing-ephemeris.deck
   STDERR "missing-ephemeris.deck: card 9 \\(EPHEMERIS\\): SPK file '.*nothere.bsp': no such file")
+# A deck beyond the ephemeris: process cannot solve it, and plan cannot plan it: status 3 both.
+starhorizon_cli_test(input.outside_ephemeris 3 ARGS process ${cli_decks}/outside-ephemeris.deck
+  STDOUT "BATCH NOT PROCESSED: predictor span 2045-12-21")
+starhorizon_cli_test(input.outside_ephemeris_plan 3 ARGS plan ${cli_decks}/outside-ephemeris.deck
+  STDOUT "NO PLAN: the batch could not be processed: predictor span 2045-12-21")
 starhorizon_cli_test(input.missing_ephemeris_plan 2 ARGS plan ${cli_decks}/missing-ephemeris.deck
   STDERR "card 9 \\(EPHEMERIS\\)")
 # /dev/zero is no deck: one message at its first byte, in bounded memory (the address space is

@@ -101,7 +101,7 @@ struct PlannedMark {
 struct PlannedSolution {
     std::string batch;
     Method method = Method::trunnion;
-    Solution apriori;
+    std::optional<Solution> apriori;     ///< none when the batch could not be processed
     std::optional<Solution> planned;     ///< x0 with the a posteriori covariance P
     std::optional<std::string> failure;  ///< e.g. a singular normal matrix
     std::vector<PlannedMark> marks;
