@@ -28,9 +28,11 @@ test: build
 golden: build
 	@STARHORIZON_UPDATE_GOLDEN=1 $(BUILD_DIR)/tests/test_outputs --gtest_filter=Outputs.GoldenReport
 
+# Every benchmark of bench/ (README, "Benchmarks").
 bench: build
-	@$(BUILD_DIR)/bench/bench_geometry --benchmark_min_time=0.5
-	@$(BUILD_DIR)/bench/bench_ephemeris --benchmark_min_time=0.5
+	@for b in geometry ephemeris predictor processor analysis; do \
+		$(BUILD_DIR)/bench/bench_$$b --benchmark_min_time=0.5 || exit 1; \
+	done
 
 # Debug build with AddressSanitizer + UndefinedBehaviorSanitizer, all tests.
 sanitize: deps

@@ -83,8 +83,8 @@ int run_process(const ProcessArgs& a) {
     Outputs outputs;
     deck_inputs(outputs, a.deck, deck);
     sh::ProcessResult result;
-    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::report::format_report(deck, result); });
-    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::report::format_json(deck, result); });
+    outputs.primary("--report", a.report, [&](std::ostream& os) { sh::report::write_report(os, deck, result); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { sh::report::write_json(os, deck, result); });
     outputs.output("--csv", a.csv, [&](std::ostream& os) { os << sh::report::format_csv(deck, result); });
     outputs.check();
     result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <mutex>
+#include <system_error>
 #include <thread>
 
 #include <Eigen/Cholesky>
@@ -60,6 +62,52 @@ struct RunOutcome {
 double chi_square_quantile(double dof, double p) {
     return boost::math::quantile(boost::math::chi_squared_distribution<double>(dof), p);
 }
+
+// The statistics of one batch and method, accumulated run by run (Welford's update for the
+// mean and the sample covariance), so that no run is kept.
+struct StreamingStatistics {
+    std::optional<Eigen::Matrix2d> consider;  // with a dispersed vector: the NEES's covariance
+    int n = 0;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d m2 = Eigen::Matrix2d::Zero();  // sum (e - mean)(e - mean)'
+    Eigen::Matrix2d formal_sum = Eigen::Matrix2d::Zero();
+    double nees_sum = 0.0;
+    std::array<int, 3> inside{};
+
+    void add(const RunOutcome& o) {
+        if (!o.ok) return;
+        ++n;
+        const Eigen::Vector2d d = o.error - mean;
+        mean += d / n;
+        m2 += d * (o.error - mean).transpose();
+        formal_sum += o.covariance;
+        const Eigen::Matrix2d& p = consider ? *consider : o.covariance;
+        const double nees = o.error.dot(p.inverse() * o.error);
+        nees_sum += nees;
+        for (int k = 0; k < 3; ++k) inside[static_cast<std::size_t>(k)] += nees <= (k + 1) * (k + 1);
+    }
+
+    [[nodiscard]] MonteCarloSolution solution(int runs) const {
+        MonteCarloSolution s;
+        s.consider_covariance = consider;
+        s.runs = n;
+        s.failed = runs - n;
+        if (n < 2) return s;
+        const double count = n;
+        s.mean_error = mean;
+        s.formal_covariance = formal_sum / count;
+        s.sample_covariance = 0.5 * (m2 + m2.transpose()) / (count - 1.0);
+        s.standard_error = (s.sample_covariance.diagonal() / count).cwiseSqrt();
+        s.nees_mean = nees_sum / count;
+        s.nees_lower = chi_square_quantile(2.0 * count, 0.025) / count;
+        s.nees_upper = chi_square_quantile(2.0 * count, 0.975) / count;
+        for (int k = 0; k < 3; ++k) {
+            s.inside[static_cast<std::size_t>(k)] = inside[static_cast<std::size_t>(k)] / count;
+            s.expected[static_cast<std::size_t>(k)] = 1.0 - std::exp(-0.5 * (k + 1) * (k + 1));
+        }
+        return s;
+    }
+};
 
 }  // namespace
 
@@ -127,9 +175,8 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
 
     std::size_t slots = 0;
     for (const auto& m : models) slots += m.methods.size();
-    std::vector<std::vector<RunOutcome>> outcomes(static_cast<std::size_t>(settings.runs), std::vector<RunOutcome>(slots));
-
-    const auto one_run = [&](int r) {
+    // One run into its row of outcomes (a slot a batch and method).
+    const auto one_run = [&](int r, std::vector<RunOutcome>& row) {
         detail::StandardNormal normal(settings.seed, static_cast<std::uint64_t>(r));
         Eigen::Vector2d truth_offset(normal(), normal());
         Eigen::Matrix<double, 6, 1> vector_offset;
@@ -186,7 +233,8 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
             }
             std::vector<std::pair<Method, Solution>> solutions;
             for (const Method method : m.methods) {
-                RunOutcome& out = outcomes[static_cast<std::size_t>(r)][slot++];
+                RunOutcome& out = row[slot++];
+                out = RunOutcome{};
                 if (!ok || (m.batch->apriori.from_previous && previous.empty())) continue;
                 const Apriori apriori = batch_apriori(*m.batch, previous);
                 const EstimateResult est =
@@ -202,42 +250,67 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
         }
     };
 
-    const int threads = settings.threads > 0 ? settings.threads
-                                             : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-    std::atomic<int> next{0}, done{0};
-    std::atomic<bool> failed{false};
-    std::vector<std::string> errors(static_cast<std::size_t>(threads));  // each thread its own
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(threads));
-    for (int t = 0; t < threads; ++t) {
-        pool.emplace_back([&, t] {
+    // The runs go in rounds of at most `round_runs`: the threads share a round's runs, then the
+    // calling thread folds its outcomes into the statistics in run order. The sums are the same
+    // whatever the threads, and memory does not grow with the run count.
+    const int wanted = settings.threads > 0 ? settings.threads
+                                            : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+    constexpr int round_runs = 4096;
+    std::vector<std::vector<RunOutcome>> rows(static_cast<std::size_t>(std::min(settings.runs, round_runs)),
+                                              std::vector<RunOutcome>(slots));
+    std::vector<StreamingStatistics> statistics(slots);
+    for (std::size_t slot = 0; slot < slots; ++slot) {
+        if (disp.vector && slot < consider.size()) statistics[slot].consider = consider[slot];
+    }
+    std::atomic<int> done{0};
+    int threads_used = 1;
+    auto last_progress = std::chrono::steady_clock::now();
+    for (int begin = 0; begin < settings.runs; begin += round_runs) {
+        const int end = std::min(settings.runs, begin + round_runs);
+        std::atomic<int> next{begin};
+        std::atomic<bool> failed{false};
+        std::mutex error_mutex;
+        std::string error;
+        const auto work = [&](bool caller) {
             try {
-                for (int r = next++; r < settings.runs && !failed; r = next++) {
-                    one_run(r);
+                for (int r = next++; r < end && !failed; r = next++) {
+                    one_run(r, rows[static_cast<std::size_t>(r - begin)]);
                     ++done;
+                    // The calling thread works too, and says how far it has come.
+                    if (caller && settings.progress &&
+                        std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(500)) {
+                        settings.progress(done.load(), settings.runs);
+                        last_progress = std::chrono::steady_clock::now();
+                    }
                 }
             } catch (const std::exception& e) {
-                errors[static_cast<std::size_t>(t)] = e.what();
+                const std::lock_guard<std::mutex> lock(error_mutex);
+                if (error.empty()) error = e.what();
                 failed = true;
             }
-        });
-    }
-    if (settings.progress) {
-        while (done < settings.runs && !failed) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(500));
-            settings.progress(done.load(), settings.runs);
+        };
+        std::vector<std::thread> pool;
+        for (int t = 1; t < wanted; ++t) {
+            try {
+                pool.emplace_back(work, false);
+            } catch (const std::system_error&) {
+                break;  // the system starts no more threads: the ones started share the runs
+            }
+        }
+        threads_used = std::max(threads_used, 1 + static_cast<int>(pool.size()));
+        work(true);
+        for (auto& th : pool) th.join();
+        if (!error.empty()) throw Error(ErrorCode::bad_input, "Monte Carlo run failed: " + error);
+        for (int r = begin; r < end; ++r) {
+            const std::vector<RunOutcome>& row = rows[static_cast<std::size_t>(r - begin)];
+            for (std::size_t slot = 0; slot < slots; ++slot) statistics[slot].add(row[slot]);
         }
     }
-    for (auto& th : pool) th.join();
-    for (const auto& e : errors) {
-        if (!e.empty()) throw Error(ErrorCode::bad_input, "Monte Carlo run failed: " + e);
-    }
 
-    // Statistics, reduced in run order (the same sums whatever the threads).
     MonteCarloResult result;
     result.scenario = scenario.source;
     result.runs = settings.runs;
-    result.threads = threads;
+    result.threads = threads_used;
     result.seed = settings.seed;
     result.vector_dispersed = disp.vector;
     result.truth_dispersion = disp.truth == ScenarioDispersions::Truth::fixed     ? "fixed truth"
@@ -246,46 +319,9 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
     std::size_t slot = 0;
     for (const BatchModel& model : models) {
         for (const Method method : model.methods) {
-            MonteCarloSolution s;
+            MonteCarloSolution s = statistics[slot].solution(settings.runs);
             s.batch = model.batch->name;
             s.method = method;
-            if (disp.vector && slot < consider.size()) s.consider_covariance = consider[slot];
-            std::vector<const RunOutcome*> good;
-            for (const auto& run : outcomes) {
-                if (run[slot].ok) good.push_back(&run[slot]);
-            }
-            s.runs = static_cast<int>(good.size());
-            s.failed = settings.runs - s.runs;
-            if (s.runs >= 2) {
-                const double n = s.runs;
-                for (const RunOutcome* o : good) {
-                    s.mean_error += o->error;
-                    s.formal_covariance += o->covariance;
-                }
-                s.mean_error /= n;
-                s.formal_covariance /= n;
-                for (const RunOutcome* o : good) {
-                    const Eigen::Vector2d d = o->error - s.mean_error;
-                    s.sample_covariance += d * d.transpose();
-                }
-                s.sample_covariance /= n - 1.0;
-                s.standard_error = (s.sample_covariance.diagonal() / n).cwiseSqrt();
-                std::array<int, 3> inside{};
-                double nees_sum = 0.0;
-                for (const RunOutcome* o : good) {
-                    const Eigen::Matrix2d& p = s.consider_covariance ? *s.consider_covariance : o->covariance;
-                    const double nees = o->error.dot(p.inverse() * o->error);
-                    nees_sum += nees;
-                    for (int k = 0; k < 3; ++k) inside[static_cast<std::size_t>(k)] += nees <= (k + 1) * (k + 1);
-                }
-                s.nees_mean = nees_sum / n;
-                s.nees_lower = chi_square_quantile(2.0 * n, 0.025) / n;
-                s.nees_upper = chi_square_quantile(2.0 * n, 0.975) / n;
-                for (int k = 0; k < 3; ++k) {
-                    s.inside[static_cast<std::size_t>(k)] = inside[static_cast<std::size_t>(k)] / n;
-                    s.expected[static_cast<std::size_t>(k)] = 1.0 - std::exp(-0.5 * (k + 1) * (k + 1));
-                }
-            }
             result.solutions.push_back(s);
             ++slot;
         }

@@ -412,6 +412,9 @@ EstimateResult BatchEstimator::run_once(const Apriori& apriori, const std::vecto
         }
         const bool finite_cost = std::isfinite(rec.statistics.cost);
         result.iterations.push_back(std::move(rec));
+        // Only the a priori block's and the last iteration's residuals are kept (the report prints
+        // no others): memory is two tables of the batch, whatever the iteration count.
+        if (i >= 2) std::vector<ObservationResult>().swap(result.iterations[static_cast<std::size_t>(i) - 1].observations);
         if (!finite_cost) {
             result.failure = "iteration " + std::to_string(i) + ": the cost S of the residuals is not finite";
             result.failure_kind = FailureKind::non_finite;

@@ -1,6 +1,7 @@
 // The JSON copy of the report (docs/json-schema.md).
 
 #include <cmath>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -10,6 +11,7 @@
 #include "starhorizon/quality.hpp"
 #include "starhorizon/report.hpp"
 #include "starhorizon/starhorizon.hpp"
+#include "json_stream.hpp"
 
 namespace starhorizon::report {
 
@@ -74,52 +76,46 @@ json card_time_json(const deck::CardTime& t) {
     return {{"time", format_card_time(t)}, {"time_utc", astro::format_utc(t.tt_s)}, {"tt_s", t.tt_s}};
 }
 
-json observations_json(const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
-                       const ReportOptions& options) {
-    json out = json::array();
+// One mark's row of the final table.
+json observation_json(const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+                      const ReportOptions& options, std::size_t k) {
     const IterationRecord& prefit = est.iterations.front();
     const IterationRecord& last = est.final_iteration();
-    for (std::size_t k = 0; k < last.observations.size(); ++k) {
-        const deck::Mark& mark = batch.marks[k];
-        const MarkGeometry& m = run.marks[k];
-        const ObservationResult& o = last.observations[k];
-        const ObservationResult& o0 = prefit.observations[k];
-        json j = card_time_json(mark.time);
-        j["card"] = mark.card;
-        j["star"] = m.star_code.empty() ? m.star_name : m.star_code;
-        j["star_name"] = m.star_name;
-        j["horizon"] = geometry::to_string(mark.horizon);
-        j["trunnion_deg"] = mark.trunnion_rad * constants::rad_to_deg;
-        j["weight_k"] = mark.weight;
-        j["prefit_residual_mrad"] = o0.evaluated() ? json(o0.residual_mrad) : json(nullptr);
-        j["residual_mrad"] = o.evaluated() ? json(o.residual_mrad) : json(nullptr);
-        j["computed_mrad"] = o.evaluated() ? json(o.computed_mrad) : json(nullptr);
-        j["dm_dh_mrad_per_km"] = o.evaluated() ? json(o.dm_dh_mrad_per_km) : json(nullptr);
-        j["effective_height_km"] = o.evaluated() ? json(o.effective_height_km) : json(nullptr);
-        j["weight"] = o.weight;
-        j["used"] = o.used;
-        j["rejection"] = o.evaluated() ? json(nullptr) : json(o.rejection);
-        j["edit"] = o.edited() ? json(o.edit) : json(nullptr);
-        j["r_horizon_km"] = o.evaluated() ? vector3(o.r_horizon_km) : json(nullptr);
-        j["range_km"] = m.csm_brcs.r_km.norm();
-        if (est.method == Method::line_of_sight || o.sfov_deg) {
-            j["sfov_deg"] = optional_value(o.sfov_deg);
-            j["nrot_deg"] = optional_value(o.nrot_deg);
-        }
-        j["nrot_flag"] = o.nrot_deg && std::fabs(*o.nrot_deg) > options.nrot_flag_deg;
-        out.push_back(j);
+    const deck::Mark& mark = batch.marks[k];
+    const MarkGeometry& m = run.marks[k];
+    const ObservationResult& o = last.observations[k];
+    const ObservationResult& o0 = prefit.observations[k];
+    json j = card_time_json(mark.time);
+    j["card"] = mark.card;
+    j["star"] = m.star_code.empty() ? m.star_name : m.star_code;
+    j["star_name"] = m.star_name;
+    j["horizon"] = geometry::to_string(mark.horizon);
+    j["trunnion_deg"] = mark.trunnion_rad * constants::rad_to_deg;
+    j["weight_k"] = mark.weight;
+    j["prefit_residual_mrad"] = o0.evaluated() ? json(o0.residual_mrad) : json(nullptr);
+    j["residual_mrad"] = o.evaluated() ? json(o.residual_mrad) : json(nullptr);
+    j["computed_mrad"] = o.evaluated() ? json(o.computed_mrad) : json(nullptr);
+    j["dm_dh_mrad_per_km"] = o.evaluated() ? json(o.dm_dh_mrad_per_km) : json(nullptr);
+    j["effective_height_km"] = o.evaluated() ? json(o.effective_height_km) : json(nullptr);
+    j["weight"] = o.weight;
+    j["used"] = o.used;
+    j["rejection"] = o.evaluated() ? json(nullptr) : json(o.rejection);
+    j["edit"] = o.edited() ? json(o.edit) : json(nullptr);
+    j["r_horizon_km"] = o.evaluated() ? vector3(o.r_horizon_km) : json(nullptr);
+    j["range_km"] = m.csm_brcs.r_km.norm();
+    if (est.method == Method::line_of_sight || o.sfov_deg) {
+        j["sfov_deg"] = optional_value(o.sfov_deg);
+        j["nrot_deg"] = optional_value(o.nrot_deg);
     }
-    return out;
+    j["nrot_flag"] = o.nrot_deg && std::fabs(*o.nrot_deg) > options.nrot_flag_deg;
+    return j;
 }
 
 json deck_json(const deck::Deck& deck) {
-    json cards = json::array();
-    for (const auto& c : deck.cards) cards.push_back({{"number", c.number}, {"text", c.text}});
     json notes = json::array();
     for (const auto& n : deck.notes) notes.push_back({{"card", n.card}, {"text", n.text}});
     json j{{"source", deck.source},
            {"title", deck.title},
-           {"cards", cards},
            {"notes", notes},
            {"date_zero", std::to_string(deck.date_zero.year) + "-" + (deck.date_zero.month < 10 ? "0" : "") +
                              std::to_string(deck.date_zero.month) + "-" + (deck.date_zero.day < 10 ? "0" : "") +
@@ -147,103 +143,132 @@ json deck_json(const deck::Deck& deck) {
     return j;
 }
 
+// A solution's members but its final table (`observations`, streamed after them).
+json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+                           const Verdict& verdict) {
+    json s;
+    s["method"] = static_cast<int>(est.method);
+    s["status"] = to_string(solution_status(est, verdict));
+    s["suspect"] = verdict.suspect;
+    s["suspect_reasons"] = verdict.reasons;
+    s["checks"] = est.failure ? json(nullptr) : checks_json(run, verdict);
+    s["apriori"] = solution_json(est.iterations.front().solution);
+    json iterations = json::array();
+    for (const auto& it : est.iterations) iterations.push_back(iteration_json(it));
+    s["iterations"] = iterations;
+    s["converged"] = est.converged;
+    s["failure"] = est.failure ? json(*est.failure) : json(nullptr);
+    if (est.consider) {
+        const ConsiderAnalysis& c = *est.consider;
+        json cov = json::array();
+        for (int i = 0; i < 6; ++i) {
+            json row = json::array();
+            for (int k = 0; k < 6; ++k) row.push_back(c.vector_covariance(i, k));
+            cov.push_back(row);
+        }
+        json sh = json::array(), sb = json::array();
+        for (int k = 0; k < 6; ++k) {
+            sh.push_back(c.sensitivity(0, k));
+            sb.push_back(c.sensitivity(1, k));
+        }
+        s["consider"] = {{"noise_only", solution_json(c.noise_only)},
+                         {"with_vector", solution_json(c.with_vector)},
+                         {"dh_dx0", sh},
+                         {"dbias_dx0", sb},
+                         {"vector_covariance", cov}};
+    } else {
+        s["consider"] = nullptr;
+    }
+    if (batch.edit_k) {
+        json passes = json::array();
+        for (const EditPass& pass : est.editing) {
+            json cards = json::array();
+            for (int m : pass.edited) cards.push_back(run.marks.at(static_cast<std::size_t>(m)).card);
+            const char* test = pass.test == EditTest::robust     ? "median_mad"
+                               : pass.test == EditTest::mu_sigma ? "mu_sigma"
+                                                                 : "leave_one_out";
+            passes.push_back({{"pass", pass.pass},
+                              {"test", test},
+                              {"largest_t", pass.test == EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
+                              {"robust", pass.robust},
+                              {"centre_mrad", pass.centre_mrad},
+                              {"scale_mrad", pass.scale_mrad},
+                              {"edited_cards", cards}});
+        }
+        s["editing"] = {{"k", *batch.edit_k}, {"passes", passes}};
+    } else {
+        s["editing"] = nullptr;
+    }
+    return s;
+}
+
 }  // namespace
 
-std::string format_json(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
-    json root;
-    root["version"] = version();
-    root["deck"] = deck_json(deck);
-    root["ephemeris"] = result.ephemeris_description;
-    root["ok"] = result.ok() && !result.suspect();
-    json batches = json::array();
-    for (const BatchRun& run : result.batches) {
+void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
+    using Stream = detail::JsonStream;
+    Stream out(os);
+    const json root{{"version", version()}, {"ephemeris", result.ephemeris_description}, {"ok", result.ok() && !result.suspect()}};
+    const auto write_deck = [&](Stream& s) {
+        s.write_object(deck_json(deck), {{"cards", [&](Stream& c) {
+                                              c.begin_array();
+                                              for (const auto& card : deck.cards) c.value({{"number", card.number}, {"text", card.text}});
+                                              c.end_array();
+                                          }}});
+    };
+    const auto write_batch = [&](Stream& s, const BatchRun& run) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
-        json b{{"name", batch.name},
-               {"card", batch.card},
-               {"body", astro::to_string(batch.body)},
-               {"ellipsoid",
-                {{"name", batch.ellipsoid.name}, {"a_km", batch.ellipsoid.a_km}, {"b_km", batch.ellipsoid.b_km},
-                 {"c_km", batch.ellipsoid.c_km}}},
-               {"brcs_year", run.brcs_year},
-               {"trunnion_sigma_mrad", batch.trunnion_sigma_mrad},
-               {"iterations_requested", batch.iterations},
-               {"apriori_from_previous", batch.apriori.from_previous},
-               {"error", run.error ? json(*run.error) : json(nullptr)}};
-        json marks = json::array();
-        for (const MarkGeometry& m : run.marks) {
-            marks.push_back({{"card", m.card},
-                             {"tt_s", m.tt_s},
-                             {"star", m.star_code.empty() ? m.star_name : m.star_code},
-                             {"r_brcs_km", vector3(m.csm_brcs.r_km)},
-                             {"v_brcs_km_s", vector3(m.csm_brcs.v_km_s)},
-                             {"u_star_brcs", vector3(m.u_star_brcs)}});
-        }
-        b["marks"] = marks;
-        json solutions = json::array();
-        for (std::size_t k = 0; k < run.solutions.size(); ++k) {
-            const EstimateResult& est = run.solutions[k];
-            const Verdict& verdict = run.verdicts.at(k);
-            json s;
-            s["method"] = static_cast<int>(est.method);
-            s["status"] = to_string(solution_status(est, verdict));
-            s["suspect"] = verdict.suspect;
-            s["suspect_reasons"] = verdict.reasons;
-            s["checks"] = est.failure ? json(nullptr) : checks_json(run, verdict);
-            s["apriori"] = solution_json(est.iterations.front().solution);
-            json iterations = json::array();
-            for (const auto& it : est.iterations) iterations.push_back(iteration_json(it));
-            s["iterations"] = iterations;
-            s["converged"] = est.converged;
-            s["failure"] = est.failure ? json(*est.failure) : json(nullptr);
-            if (est.consider) {
-                const ConsiderAnalysis& c = *est.consider;
-                json cov = json::array();
-                for (int i = 0; i < 6; ++i) {
-                    json row = json::array();
-                    for (int k = 0; k < 6; ++k) row.push_back(c.vector_covariance(i, k));
-                    cov.push_back(row);
-                }
-                json sh = json::array(), sb = json::array();
-                for (int k = 0; k < 6; ++k) {
-                    sh.push_back(c.sensitivity(0, k));
-                    sb.push_back(c.sensitivity(1, k));
-                }
-                s["consider"] = {{"noise_only", solution_json(c.noise_only)},
-                                 {"with_vector", solution_json(c.with_vector)},
-                                 {"dh_dx0", sh},
-                                 {"dbias_dx0", sb},
-                                 {"vector_covariance", cov}};
-            } else {
-                s["consider"] = nullptr;
+        const json b{{"name", batch.name},
+                     {"card", batch.card},
+                     {"body", astro::to_string(batch.body)},
+                     {"ellipsoid",
+                      {{"name", batch.ellipsoid.name}, {"a_km", batch.ellipsoid.a_km}, {"b_km", batch.ellipsoid.b_km},
+                       {"c_km", batch.ellipsoid.c_km}}},
+                     {"brcs_year", run.brcs_year},
+                     {"trunnion_sigma_mrad", batch.trunnion_sigma_mrad},
+                     {"iterations_requested", batch.iterations},
+                     {"apriori_from_previous", batch.apriori.from_previous},
+                     {"error", run.error ? json(*run.error) : json(nullptr)}};
+        const auto write_marks = [&](Stream& m) {
+            m.begin_array();
+            for (const MarkGeometry& g : run.marks) {
+                m.value({{"card", g.card},
+                         {"tt_s", g.tt_s},
+                         {"star", g.star_code.empty() ? g.star_name : g.star_code},
+                         {"r_brcs_km", vector3(g.csm_brcs.r_km)},
+                         {"v_brcs_km_s", vector3(g.csm_brcs.v_km_s)},
+                         {"u_star_brcs", vector3(g.u_star_brcs)}});
             }
-            if (batch.edit_k) {
-                json passes = json::array();
-                for (const EditPass& pass : est.editing) {
-                    json cards = json::array();
-                    for (int m : pass.edited) cards.push_back(run.marks.at(static_cast<std::size_t>(m)).card);
-                    const char* test = pass.test == EditTest::robust     ? "median_mad"
-                                       : pass.test == EditTest::mu_sigma ? "mu_sigma"
-                                                                         : "leave_one_out";
-                    passes.push_back({{"pass", pass.pass},
-                                      {"test", test},
-                                      {"largest_t", pass.test == EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
-                                      {"robust", pass.robust},
-                                      {"centre_mrad", pass.centre_mrad},
-                                      {"scale_mrad", pass.scale_mrad},
-                                      {"edited_cards", cards}});
-                }
-                s["editing"] = {{"k", *batch.edit_k}, {"passes", passes}};
-            } else {
-                s["editing"] = nullptr;
+            m.end_array();
+        };
+        const auto write_solutions = [&](Stream& list) {
+            list.begin_array();
+            for (std::size_t k = 0; k < run.solutions.size(); ++k) {
+                const EstimateResult& est = run.solutions[k];
+                list.write_object(solution_summary_json(batch, run, est, run.verdicts.at(k)),
+                                  {{"observations", [&](Stream& o) {
+                                        o.begin_array();
+                                        for (std::size_t j = 0; j < est.final_iteration().observations.size(); ++j) {
+                                            o.value(observation_json(batch, run, est, options, j));
+                                        }
+                                        o.end_array();
+                                    }}});
             }
-            s["observations"] = observations_json(batch, run, est, options);
-            solutions.push_back(s);
-        }
-        b["solutions"] = solutions;
-        batches.push_back(b);
-    }
-    root["batches"] = batches;
-    return root.dump(1) + "\n";
+            list.end_array();
+        };
+        s.write_object(b, {{"marks", write_marks}, {"solutions", write_solutions}});
+    };
+    out.write_object(root, {{"deck", write_deck}, {"batches", [&](Stream& s) {
+                                 s.begin_array();
+                                 for (const BatchRun& run : result.batches) write_batch(s, run);
+                                 s.end_array();
+                             }}});
+    os << "\n";
+}
+
+std::string format_json(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
+    std::ostringstream out;
+    write_json(out, deck, result, options);
+    return out.str();
 }
 
 }  // namespace starhorizon::report

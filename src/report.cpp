@@ -23,7 +23,8 @@ constexpr int width = 132;
 // Collects lines and cuts them into pages, each headed by the page line.
 class Printer {
 public:
-    Printer(std::string heading, int page_lines) : heading_(std::move(heading)), page_lines_(page_lines) {}
+    Printer(std::ostream& out, std::string heading, int page_lines)
+        : heading_(std::move(heading)), page_lines_(page_lines), out_(out) {}
 
     void line(const std::string& text = "") {
         if (used_ == 0 || used_ >= page_lines_) start_page();
@@ -36,7 +37,6 @@ public:
         if (used_ > 0 && used_ + lines > page_lines_) used_ = page_lines_;
     }
     void rule(char c = '-') { line(std::string(width, c)); }
-    [[nodiscard]] std::string text() const { return out_.str(); }
 
 private:
     void start_page() {
@@ -52,7 +52,7 @@ private:
     int page_lines_;
     int page_ = 0;
     int used_ = 0;
-    std::ostringstream out_;
+    std::ostream& out_;
 };
 
 const char* method_title(Method m) {
@@ -409,7 +409,13 @@ std::string format_card_time(const deck::CardTime& time) {
 }
 
 std::string format_report(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
-    Printer p("STARHORIZON " + version() + "   STAR-HORIZON OBSERVATION PROCESSOR   " + deck.title, options.page_lines);
+    std::ostringstream out;
+    write_report(out, deck, result, options);
+    return out.str();
+}
+
+void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
+    Printer p(out, "STARHORIZON " + version() + "   STAR-HORIZON OBSERVATION PROCESSOR   " + deck.title, options.page_lines);
     print_cards(p, deck);
     print_deck_summary(p, deck, result);
     for (const BatchRun& run : result.batches) {
@@ -439,7 +445,6 @@ std::string format_report(const deck::Deck& deck, const ProcessResult& result, c
     print_summary(p, deck, result);
     p.line();
     print_legend(p, options);
-    return p.text();
 }
 
 }  // namespace starhorizon::report

@@ -132,7 +132,9 @@ struct IterationRecord {
     Solution solution;
     Eigen::Vector2d correction = Eigen::Vector2d::Zero();  ///< dx_i (km, mrad); 0 for iteration 0
     ResidualStatistics statistics;
-    std::vector<ObservationResult> observations;  ///< in mark order
+    /// In mark order: kept for the a priori block (iteration 0) and the last iteration only (the
+    /// others are empty: the report prints no other residual table).
+    std::vector<ObservationResult> observations;
 };
 
 /// The consider covariance of (h, bT) for an uncertain CSM vector (the estimator itself takes

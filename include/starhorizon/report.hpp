@@ -4,6 +4,7 @@
 /// machine-readable JSON copy of everything in it (docs/json-schema.md), and a CSV of the final
 /// residual table.
 
+#include <iosfwd>
 #include <string>
 
 #include "starhorizon/deck.hpp"
@@ -21,8 +22,14 @@ struct ReportOptions {
 /// and statistics, and the final per-observation table; a legend of the symbols at the end.
 /// At most 132 columns; pages of `page_lines` lines, each starting with a header line.
 std::string format_report(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options = {});
+/// The same, written to a stream as it is made.
+void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult& result,
+                  const ReportOptions& options = {});
 
-/// Everything in the report as JSON (docs/json-schema.md).
+/// Everything in the report as JSON (docs/json-schema.md), streamed: memory stays one mark's row
+/// whatever the batch size. format_json returns the same text.
+void write_json(std::ostream& out, const deck::Deck& deck, const ProcessResult& result,
+                const ReportOptions& options = {});
 std::string format_json(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options = {});
 
 /// The final residual table of every batch and method, one row an observation, with a header row.

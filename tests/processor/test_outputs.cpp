@@ -231,3 +231,16 @@ TEST(Outputs, ClockFormatting) {
     EXPECT_EQ(sh::report::format_clock(-90.0), "-000:01:30.000");
     EXPECT_EQ(sh::report::format_clock(123 * 3600.0), "123:00:00.000");
 }
+
+TEST(Outputs, StreamedJsonIsWhatOneTreeWouldDump) {
+    // The JSON is streamed (json_stream.hpp) but must be nlohmann's own dump(1) of the same
+    // document: parsing it and dumping it again gives the same bytes, sorted keys included.
+    for (const char* name : {"apollo8-translunar", "apollo8-uncertain-vector", "apollo8-sequential"}) {
+        const sh::astro::StarCatalog& catalog = sh::test::bundled_catalog();
+        const sh::deck::Deck deck =
+            sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck", catalog);
+        const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const std::string text = sh::report::format_json(deck, result);
+        EXPECT_EQ(json::parse(text).dump(1) + "\n", text) << name;
+    }
+}
