@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+option(BUILD_SHARED_LIBS "Build the library as a shared library (it then finds its data beside itself)" ON)
 option(STARHORIZON_BUILD_TESTS "Build the tests" ON)
 option(STARHORIZON_BUILD_BENCH "Build the benchmarks" ON)
 option(STARHORIZON_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -22,6 +23,19 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+# The build tree mirrors the install layout (bin/, lib/, share/starhorizon/ -> data/), so that
+# the library finds its data by the same relative path built and installed (data_files.cpp).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}")
+if(NOT EXISTS "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/starhorizon")
+  file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/data" "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/starhorizon" SYMBOLIC)
+endif()
+# An installed executable finds the installed library relative to itself.
+file(RELATIVE_PATH lib_from_bin "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}")
+set(STARHORIZON_INSTALL_RPATH "$ORIGIN/${lib_from_bin}")
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(ERFA REQUIRED)
 find_package(GeographicLib REQUIRED)
@@ -32,7 +46,9 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the bundled data
 
 # Warnings and sanitizers for the project's own targets (not exported to consumers).
 add_library(starhorizon_warnings INTERFACE)
-target_compile_options(starhorizon_warnings INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(starhorizon_warnings INTERFACE -Wall -Wextra -Wpedantic
+  # no path of the build machine in what is built (debug information, file names)
+  "-ffile-prefix-map=${CMAKE_BINARY_DIR}=build" "-ffile-prefix-map=${CMAKE_SOURCE_DIR}=.")
 if(STARHORIZON_SANITIZE)
   target_compile_options(starhorizon_warnings INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -79,19 +95,30 @@ if(STARHORIZON_BUILD_BENCH)
   endif()
 endif()
 
-# Install and export: find_package(starhorizon) gives starhorizon::geometry and
-# starhorizon::starhorizon.
+# Install and export: find_package(starhorizon [COMPONENTS geometry library]) gives
+# starhorizon::geometry (header-only, Eigen only) and starhorizon::starhorizon, each from its own
+# export set, so that a geometry-only consumer needs nothing but Eigen. No installed file holds
+# an absolute path: the targets are relative to the package's prefix, the library finds its data
+# beside itself, and the CLI its library (README, "Installing").
 install(DIRECTORY include/starhorizon DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/starhorizon PATTERN README.md EXCLUDE)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/generated/starhorizon/version.hpp"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/starhorizon)
-install(TARGETS starhorizon_geometry starhorizon_lib EXPORT starhorizonTargets
+install(TARGETS starhorizon_geometry EXPORT starhorizonGeometryTargets)
+install(TARGETS starhorizon_lib EXPORT starhorizonTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS starhorizon_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set(STARHORIZON_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/starhorizon)
+install(EXPORT starhorizonGeometryTargets NAMESPACE starhorizon:: DESTINATION ${STARHORIZON_CMAKE_DIR})
 install(EXPORT starhorizonTargets NAMESPACE starhorizon:: DESTINATION ${STARHORIZON_CMAKE_DIR})
+# A static library carries its private dependencies to its consumers; a shared one does not.
+if(BUILD_SHARED_LIBS)
+  set(STARHORIZON_STATIC_LIBRARY OFF)
+else()
+  set(STARHORIZON_STATIC_LIBRARY ON)
+endif()
 configure_package_config_file(cmake/starhorizonConfig.cmake.in
   "${CMAKE_CURRENT_BINARY_DIR}/starhorizonConfig.cmake"
   INSTALL_DESTINATION ${STARHORIZON_CMAKE_DIR})

@@ -18,20 +18,24 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-run: build
-	@$(BUILD_DIR)/apps/starhorizon process data/decks/apollo8-translunar.deck
+# Builds only the CLI, quietly (the build's output is in BUILD_DIR/run-build.log, shown on failure),
+# then prints the report.
+run: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target starhorizon_cli >$(BUILD_DIR)/run-build.log 2>&1 || \
+		{ tail -n 40 $(BUILD_DIR)/run-build.log; echo "make run: the build failed (all of it: $(BUILD_DIR)/run-build.log)"; exit 1; }
+	@$(BUILD_DIR)/bin/starhorizon process data/decks/apollo8-translunar.deck
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 # Rewrite the golden report (tests/golden/) on purpose, after a deliberate change of the report.
 golden: build
-	@STARHORIZON_UPDATE_GOLDEN=1 $(BUILD_DIR)/tests/test_outputs --gtest_filter=Outputs.GoldenReport
+	@STARHORIZON_UPDATE_GOLDEN=1 $(BUILD_DIR)/bin/test_outputs --gtest_filter=Outputs.GoldenReport
 
 # Every benchmark of bench/ (README, "Benchmarks").
 bench: build
 	@for b in geometry ephemeris predictor processor analysis; do \
-		$(BUILD_DIR)/bench/bench_$$b --benchmark_min_time=0.5 || exit 1; \
+		$(BUILD_DIR)/bin/bench_$$b --benchmark_min_time=0.5 || exit 1; \
 	done
 
 # Debug build with AddressSanitizer + UndefinedBehaviorSanitizer, all tests.
@@ -55,7 +59,7 @@ fuzz: deps
 	@cp tests/decks/good/*.deck tests/decks/bad/*.deck build-fuzz/seeds-deck/
 	@cp data/scenarios/*.json tests/scenarios/bad/*.json build-fuzz/seeds-scenario/
 	@for name in deck scenario; do \
-		cd build-fuzz && if tests/fuzz/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -timeout=10 \
+		cd build-fuzz && if bin/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -timeout=10 \
 			-dict=../tests/fuzz/$$name.dict -print_final_stats=1 corpus-$$name seeds-$$name >$$name.log 2>&1; then \
 			echo "fuzz_$$name:"; grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' $$name.log; \
 		else \

@@ -1,7 +1,7 @@
 // Ephemeris benchmarks on the bundled DE440 excerpt: the predictor's hot path position(moon,
 // earth, t) (position-only Clenshaw, two segments), the Sun from the Earth (three segments), and
 // state() with velocities.
-// Run: make bench   (or build/bench/bench_ephemeris)
+// Run: make bench   (or build/bin/bench_ephemeris)
 #include <random>
 #include <vector>
 

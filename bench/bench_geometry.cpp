@@ -1,6 +1,6 @@
 // Geometry-core benchmarks: method-1 horizon solve, method-2 solve, and the full computed
 // observation with its exact partial. Goal: < 2 microseconds a method-1 observation.
-// Run: make bench   (or build/bench/bench_geometry)
+// Run: make bench   (or build/bin/bench_geometry)
 #include <random>
 #include <vector>
 

@@ -1,6 +1,6 @@
 // Predictor benchmark: a 30-hour translunar span, ephemeris ready for 60 observations (the
 // propagation plus 60 state look-ups relative to the horizon body). Goal: under 5 ms.
-// Run: make bench   (or build/bench/bench_predictor)
+// Run: make bench   (or build/bin/bench_predictor)
 #include <memory>
 
 #include <benchmark/benchmark.h>

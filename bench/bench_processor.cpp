@@ -1,5 +1,5 @@
 // The processor end to end: a 60-mark deck through parse, predict, 10 iterations of both methods
-// and the report. Goal: under 20 ms.  Run: make bench (or build/bench/bench_processor)
+// and the report. Goal: under 20 ms.  Run: make bench (or build/bin/bench_processor)
 #include <benchmark/benchmark.h>
 
 #include "starhorizon/deck.hpp"

@@ -31,6 +31,8 @@ add_library(starhorizon::starhorizon ALIAS starhorizon_lib)
 set_target_properties(starhorizon_lib PROPERTIES
   OUTPUT_NAME starhorizon
   EXPORT_NAME starhorizon
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(starhorizon_lib
   PUBLIC starhorizon::geometry
@@ -38,6 +40,11 @@ target_link_libraries(starhorizon_lib
     # header-only, used only inside the library: not part of its link interface
     $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:starhorizon_warnings>)
 target_compile_features(starhorizon_lib PUBLIC cxx_std_17)
+# The data folder relative to the library's and the executables' folders (data_files.cpp): the
+# same in the build tree, which mirrors the install layout, and in a moved installed prefix.
+file(RELATIVE_PATH data_from_lib "${CMAKE_INSTALL_FULL_LIBDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/starhorizon")
+file(RELATIVE_PATH data_from_bin "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/starhorizon")
 target_compile_definitions(starhorizon_lib PRIVATE
-  STARHORIZON_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  STARHORIZON_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/starhorizon")
+  STARHORIZON_DATA_FROM_LIB_DIR="${data_from_lib}"
+  STARHORIZON_DATA_FROM_BIN_DIR="${data_from_bin}")
+target_link_libraries(starhorizon_lib PRIVATE ${CMAKE_DL_LIBS})

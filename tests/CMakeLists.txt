@@ -256,14 +256,16 @@ foreach(year 3000 nan inf)
 endforeach()
 starhorizon_cli_test(stars.date_3000 2 ARGS stars --date 3000-01-01 STDERR "--date '3000-01-01': the BRCS of its Besselian year 3000 is outside 1900-2100")
 
-# find_package(starhorizon) works from an installed tree: install this build into a scratch
-# prefix, then configure, build and run a tiny consumer project against it.
+# find_package(starhorizon) works from an installed tree, moved: install this build into a
+# scratch prefix, move it, then check it and run the CLI and two consumer projects against it
+# (tests/consumer/run_consumer_test.cmake).
 if(STARHORIZON_SANITIZE)
   set(consumer_flags "-fsanitize=address,undefined")
 endif()
 add_test(NAME install.find_package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${CMAKE_BINARY_DIR}
+    -DSOURCE_ROOT=${PROJECT_SOURCE_DIR}
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}

@@ -1,8 +1,10 @@
-// Links the installed library and uses the geometry core: the near-horizon angle of a sphere
-// must equal its closed form, alpha - asin(r / |Rv|).
+// Links the installed library and uses it: the near-horizon angle of a sphere must equal its
+// closed form, alpha - asin(r / |Rv|); the bundled data must be found in the installed tree (the
+// test moves it first: the path printed must be under the moved prefix).
 #include <cmath>
 #include <iostream>
 
+#include <starhorizon/data_files.hpp>
 #include <starhorizon/starhorizon.hpp>
 #include <starhorizon/version.hpp>
 
@@ -17,5 +19,6 @@ int main() {
     const double expected = starhorizon::constants::pi / 4.0 - std::asin(1738.09 / 10000.0);
     std::cout << "starhorizon " << starhorizon::version() << " (" << STARHORIZON_VERSION
               << "): m = " << obs.m_rad << " rad, closed form " << expected << " rad\n";
+    std::cout << "ephemeris: " << starhorizon::data_file("ephemeris/de440-1960-2040.bsp") << "\n";
     return std::fabs(obs.m_rad - expected) < 1e-12 ? 0 : 1;
 }

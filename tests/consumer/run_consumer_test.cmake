@@ -1,17 +1,69 @@
-# Installs BUILD_DIR into a scratch prefix and builds/runs the consumer project against it.
+# Installs BUILD_DIR into a scratch prefix, moves the prefix, and checks that the moved copy
+# works on its own: no installed file names the source or build tree or the first prefix; the
+# installed CLI finds its library and its data in the moved tree; a consumer project configured
+# against it builds, runs, and finds the data there too; and a geometry-only consumer configures
+# with nothing but Eigen.
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(prefix "${WORK_DIR}/prefix")
+set(moved "${WORK_DIR}/moved")
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   message("${out}")
   if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${err}")
+    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
   endif()
+  set(run_output "${out}" PARENT_SCOPE)
 endfunction()
+set(ENV{STARHORIZON_DATA_DIR} "")
 run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
+file(RENAME "${prefix}" "${moved}")
+
+# No installed file holds a path of the machine that built it.
+function(regex_of path out)
+  string(REGEX REPLACE "([][+.*()^$?|\\\\])" "\\\\\\1" escaped "${path}")
+  set(${out} "${escaped}" PARENT_SCOPE)
+endfunction()
+regex_of("${SOURCE_ROOT}" source_regex)
+regex_of("${BUILD_DIR}" build_regex)
+regex_of("${prefix}" prefix_regex)
+file(GLOB_RECURSE installed LIST_DIRECTORIES false "${moved}/*")
+set(checked 0)
+foreach(f IN LISTS installed)
+  if(IS_SYMLINK "${f}")
+    continue()
+  endif()
+  file(STRINGS "${f}" hits REGEX "${source_regex}|${build_regex}|${prefix_regex}")
+  if(hits)
+    message(FATAL_ERROR "${f} holds a path of the build machine: ${hits}")
+  endif()
+  math(EXPR checked "${checked} + 1")
+endforeach()
+message("no absolute build path in ${checked} installed files")
+
+# The moved CLI: its library and its data from the moved tree.
+run("${moved}/bin/starhorizon" check-ephemeris)
+if(NOT run_output MATCHES "CHECK OF THE SPK FILE ${moved}/share/starhorizon/ephemeris/")
+  message(FATAL_ERROR "the moved CLI did not read the moved tree's ephemeris:\n${run_output}")
+endif()
+run("${moved}/bin/starhorizon" process "${moved}/share/starhorizon/decks/apollo8-translunar.deck")
+
+# A consumer of the moved package.
 run(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build"
-  "-DCMAKE_PREFIX_PATH=${prefix}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
+  "-DCMAKE_PREFIX_PATH=${moved}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
   "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}" "-DCMAKE_CXX_FLAGS=${EXTRA_FLAGS}"
   "-DCMAKE_EXE_LINKER_FLAGS=${EXTRA_FLAGS}")
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 run("${WORK_DIR}/build/consumer")
+if(NOT run_output MATCHES "ephemeris: ${moved}/share/starhorizon/ephemeris/de440-1960-2040.bsp")
+  message(FATAL_ERROR "the consumer did not find the moved tree's data:\n${run_output}")
+endif()
+
+# Geometry only: configures and builds with ERFA, GeographicLib and OpenSSL out of reach.
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/geometry" -B "${WORK_DIR}/geometry-build"
+  "-DCMAKE_PREFIX_PATH=${moved}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
+  "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}" "-DCMAKE_CXX_FLAGS=${EXTRA_FLAGS}"
+  "-DCMAKE_EXE_LINKER_FLAGS=${EXTRA_FLAGS}"
+  -DCMAKE_DISABLE_FIND_PACKAGE_ERFA=ON -DCMAKE_DISABLE_FIND_PACKAGE_GeographicLib=ON
+  -DCMAKE_DISABLE_FIND_PACKAGE_OpenSSL=ON)
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/geometry-build")
+run("${WORK_DIR}/geometry-build/geometry_consumer")

@@ -138,7 +138,7 @@ TEST(Pipeline, BundledDecksAreWhatTheirScenariosMake) {
         s.deck.source = std::string(name) + ".deck";
         const std::string made = sh::deck::write_deck(sh::simulate(s, 1, catalog()).deck);
         EXPECT_EQ(made, read_text(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck"))
-            << "regenerate with: build/apps/starhorizon simulate data/scenarios/" << name
+            << "regenerate with: build/bin/starhorizon simulate data/scenarios/" << name
             << ".json --deck data/decks/" << name << ".deck";
     }
 }
