@@ -98,7 +98,7 @@ SolarSystemEphemeris::SolarSystemEphemeris(const std::string& spk_path)
         if (nodes[i].parent < 0) continue;
         const SpkTrajectory& t = spk_->trajectory(nodes[i].naif_id, nodes[nodes[i].parent].naif_id);
         links_[static_cast<std::size_t>(i)] = &t;
-        start_tt_s_ = std::max(start_tt_s_, t.start_tdb_s());  // TDB = TT (SPEC 3)
+        start_tt_s_ = std::max(start_tt_s_, t.start_tdb_s());  // TDB = TT (docs/model.md §3)
         end_tt_s_ = std::min(end_tt_s_, t.end_tdb_s());
     }
     if (!(start_tt_s_ <= end_tt_s_)) {

@@ -221,7 +221,7 @@ MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, con
     g.input.measured_rad = mark.trunnion_rad;
     g.input.weight_k = mark.weight;
 
-    // Sextant lines of sight: v_brcs = refsmmat' * nb_from_sm' * v_nb (SPEC 5).
+    // Sextant lines of sight: v_brcs = refsmmat' * nb_from_sm' * v_nb (docs/model.md §5).
     if (mark.optics && deck.refsmmat) {
         const Eigen::Matrix3d brcs_from_nb = deck.refsmmat->transpose() * geometry::nb_from_sm(mark.optics->gimbals).transpose();
         const double eps = deck.shaft_offset_rad;

@@ -1,4 +1,4 @@
-// The 132-column line-printer report (SPEC 8).
+// The 132-column line-printer report (docs/model.md §8).
 
 #include "starhorizon/report.hpp"
 

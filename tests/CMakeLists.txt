@@ -127,6 +127,9 @@ starhorizon_cli_test(input.outside_ephemeris_plan 3 ARGS plan ${cli_decks}/outsi
   STDOUT "NO PLAN: the batch could not be processed: predictor span 2045-12-21")
 starhorizon_cli_test(input.missing_ephemeris_plan 2 ARGS plan ${cli_decks}/missing-ephemeris.deck
   STDERR "card 9 \\(EPHEMERIS\\)")
+# Threads beyond the documented limit are a bad command line (not an abort).
+starhorizon_cli_test(montecarlo.too_many_threads 1 ARGS montecarlo ${scenarios}/apollo8-translunar.json --runs 10
+  --threads 300 STDERR "--threads: Value 300 not in range 0 to 64")
 # /dev/zero is no deck: one message at its first byte, in bounded memory (the address space is
 # capped at 256 MB where the sanitizers, which reserve terabytes, are not on).
 if(STARHORIZON_SANITIZE)
@@ -136,6 +139,13 @@ else()
   string(REPLACE ";" "@@" zero_command "${PRLIMIT};--as=268435456;$<TARGET_FILE:starhorizon_cli>;process;/dev/zero")
   add_test(NAME cli.input.dev_zero_bounded COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${zero_command}" -DEXPECT_EXIT=2
     "-DEXPECT_STDERR=byte 0x00 \\(NUL\\): this is not a text file" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
+  # A hundred million Monte Carlo runs start in the same 256 MB (they would need 5 GB kept): still
+  # running after 4 s, and killed by the timeout (status 124), not out of memory.
+  find_program(TIMEOUT timeout REQUIRED)
+  string(REPLACE ";" "@@" runs_command
+    "${TIMEOUT};4;${PRLIMIT};--as=268435456;$<TARGET_FILE:starhorizon_cli>;montecarlo;${scenarios}/apollo8-translunar.json;--runs;100000000;--threads;2")
+  add_test(NAME cli.montecarlo.hundred_million_runs_bounded COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${runs_command}"
+    -DEXPECT_EXIT=124 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
 endif()
 # Outputs are never inputs, written whole or not at all, and a failed write is an error
 # (tests/cli/run_outputs.cmake runs each case in a scratch folder of its own).
@@ -270,6 +280,7 @@ add_test(NAME install.find_package_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -DEXTRA_FLAGS=${consumer_flags}
+    -DSANITIZED=${STARHORIZON_SANITIZE}
     -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 300)

@@ -17,7 +17,7 @@ namespace starhorizon::test {
 
 /// Tolerances, named once (no magic epsilons in the tests).
 namespace tol {
-inline constexpr double limb_conditions = 1e-12;   // normalised method-1 conditions (SPEC 5)
+inline constexpr double limb_conditions = 1e-12;   // normalised method-1 conditions (docs/model.md §5)
 inline constexpr double reference_point = 1e-12;   // reference horizon points and m, relative
 inline constexpr double reference_partial = 1e-9;  // reference dm/dh, relative
 inline constexpr double finite_difference = 1e-6;  // exact dm/dh against central differences
@@ -28,7 +28,7 @@ inline constexpr double first_order = 1e-5;        // an effect against its firs
 /// vectors differ from Hipparcos mean places by up to 1.8 arcsec (shared data README).
 inline constexpr double onboard_star_catalog_rad = 5.0 * constants::arcsec_to_rad;
 
-// Ephemerides (SPEC 3). Against jplephem on the full DE440 file: the same Chebyshev records,
+// Ephemerides (docs/model.md §3). Against jplephem on the full DE440 file: the same Chebyshev records,
 // so only rounding separates the two.
 inline constexpr double ephemeris_position_km = 1e-6;    // 1 mm
 inline constexpr double ephemeris_velocity_km_s = 1e-9;  // 1 micrometre/s
@@ -113,7 +113,7 @@ private:
     std::mt19937_64 engine_;
 };
 
-/// Whether the star direction u is visible (not occulted) from Rv on the ellipsoid (SPEC 5).
+/// Whether the star direction u is visible (not occulted) from Rv on the ellipsoid (docs/model.md §5).
 inline bool star_visible(const geometry::Ellipsoid& body, const Eigen::Vector3d& rv,
                          const Eigen::Vector3d& u) {
     const double g = body.bilinear(rv, u);

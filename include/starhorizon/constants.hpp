@@ -11,18 +11,18 @@ inline constexpr double rad_to_deg = 180.0 / pi;
 inline constexpr double arcsec_to_rad = pi / 648000.0;
 inline constexpr double mas_to_rad = arcsec_to_rad / 1000.0;  ///< milliarcseconds (ERFA's ERFA_DMAS2R)
 
-/// Speed of light in vacuum, km/s (exact; SI definition, SPEC 3).
+/// Speed of light in vacuum, km/s (exact; SI definition, docs/model.md §3).
 inline constexpr double speed_of_light_km_s = 299792.458;
 
-/// The deck's unit of length: 1 earth radius (e.r.), km (69-FM-326 sec. 4; SPEC 3). A deck may
+/// The deck's unit of length: 1 earth radius (e.r.), km (69-FM-326 sec. 4; docs/model.md §3). A deck may
 /// override it.
 inline constexpr double earth_radius_unit_km = 6378.166;
 
-/// Fischer 1960 ellipsoid, the flight software's Earth horizon model, km (SPEC 3).
+/// Fischer 1960 ellipsoid, the flight software's Earth horizon model, km (docs/model.md §3).
 inline constexpr double fischer1960_equatorial_km = 6378.166;
 inline constexpr double fischer1960_polar_km = 6356.784;
 
-/// Mean lunar radius used as the Moon's horizon sphere, km (SPEC 3).
+/// Mean lunar radius used as the Moon's horizon sphere, km (docs/model.md §3).
 inline constexpr double moon_radius_km = 1738.09;
 
 /// Offset of the optics shaft axis from +Z_NB toward +X_NB, rad. The note's value,
@@ -32,12 +32,12 @@ inline constexpr double optics_shaft_offset_note_rad =
 /// The same offset as coded in the flight program (Comanche055), 32.523 deg, rad.
 inline constexpr double optics_shaft_offset_flight_rad = 32.523 * deg_to_rad;
 
-/// Trunnion CDU: 2^17 counts a revolution, rad per count (SPEC 3; 0.047937 mrad a count).
+/// Trunnion CDU: 2^17 counts a revolution, rad per count (docs/model.md §3; 0.047937 mrad a count).
 inline constexpr double trunnion_rad_per_count = 2.0 * pi / 131072.0;
-/// Shaft and IMU gimbal CDUs: 2^15 counts a revolution, rad per count (SPEC 3).
+/// Shaft and IMU gimbal CDUs: 2^15 counts a revolution, rad per count (docs/model.md §3).
 inline constexpr double shaft_rad_per_count = 2.0 * pi / 32768.0;
 inline constexpr double gimbal_rad_per_count = 2.0 * pi / 32768.0;
-/// The trunnion CDU reads -7200 counts at TA = 0: its zero is 7200 counts = 19.775 deg (SPEC 5).
+/// The trunnion CDU reads -7200 counts at TA = 0: its zero is 7200 counts = 19.775 deg (docs/model.md §5).
 inline constexpr long trunnion_zero_counts = 7200;
 
 /// The flight program's gimbal-lock alarm threshold on the middle gimbal, rad (60 deg).

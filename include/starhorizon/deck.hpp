@@ -1,6 +1,6 @@
 #pragma once
 /// @file deck.hpp
-/// The card-image deck (SPEC 7; syntax in docs/deck-format.md): its parsed form as plain
+/// The card-image deck (docs/model.md §7; syntax in docs/deck-format.md): its parsed form as plain
 /// structs, the strict reader, and the writer the simulator uses.
 ///
 /// Units in the structs are the library's (km, km/s-derived, rad, TT seconds since J2000.0)

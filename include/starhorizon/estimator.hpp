@@ -1,7 +1,7 @@
 #pragma once
 /// @file estimator.hpp
 /// The iterative Bayes (weighted least squares with a priori) estimate of x = [h, bT] over a
-/// batch of marks (SPEC 6; 69-FM-326 eq. 1):
+/// batch of marks (docs/model.md §6; 69-FM-326 eq. 1):
 ///
 ///     dx_i = (sum_j A_j' w_j A_j + B0^-1)^-1 [ sum_j A_j' w_j dm_j - B0^-1 (x_{i-1} - x0) ]
 ///     x_i  = x_{i-1} + dx_i,     P_i = (sum_j A_j' w_j A_j + B0^-1)^-1
@@ -52,7 +52,7 @@ struct Apriori {
 /// Residual editing (off by default: the 1970 processor edits nothing). Each pass estimates with
 /// the marks kept, then edits every mark (kept or not) whose K dm at the solution lies more than
 /// k scales from the centre: pass 1 with a robust centre and scale (the median and 1.4826 times
-/// the median absolute deviation of K dm over the marks used), later passes with the SPEC's mu and
+/// the median absolute deviation of K dm over the marks used), later passes with docs/model.md §8's mu and
 /// sigma of the marks kept. It stops when a pass edits the same marks as the one before, and
 /// edits nothing when the scale is under 1 % of SC (residuals far below the sextant's noise).
 ///
@@ -115,7 +115,7 @@ struct ObservationResult {
     [[nodiscard]] bool edited() const { return !edit.empty(); }
 };
 
-/// Residual statistics of an iterate (SPEC 8): with N the marks used,
+/// Residual statistics of an iterate (docs/model.md §8): with N the marks used,
 ///     mu = (1/N) sum K dm,  sigma = sqrt((sum (K dm)^2 - N mu^2) / (N - 1)),
 ///     S = sum w dm^2 + (x - x0)' B0^-1 (x - x0).
 struct ResidualStatistics {

@@ -1,6 +1,6 @@
 #pragma once
 /// @file process.hpp
-/// The processor (SPEC 2): deck -> batches -> CSM ephemeris -> each mark's body-fixed geometry
+/// The processor (docs/model.md §2): deck -> batches -> CSM ephemeris -> each mark's body-fixed geometry
 /// -> the estimator for each requested method -> results the report and JSON writers read.
 
 #include <memory>

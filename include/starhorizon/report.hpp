@@ -1,6 +1,6 @@
 #pragma once
 /// @file report.hpp
-/// The processor's outputs (SPEC 8): the 132-column line-printer report an analyst reads, the
+/// The processor's outputs (docs/model.md §8): the 132-column line-printer report an analyst reads, the
 /// machine-readable JSON copy of everything in it (docs/json-schema.md), and a CSV of the final
 /// residual table.
 
@@ -14,7 +14,7 @@ namespace starhorizon::report {
 
 struct ReportOptions {
     int page_lines = 60;         ///< lines a page, header line included
-    double nrot_flag_deg = 0.3;  ///< marks with |NROT| above this are flagged (SPEC 8)
+    double nrot_flag_deg = 0.3;  ///< marks with |NROT| above this are flagged (docs/model.md §8)
 };
 
 /// The line-printer report: every input card echoed and numbered, the deck summary, and for each

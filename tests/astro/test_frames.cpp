@@ -51,7 +51,7 @@ TEST(Frames, PrecessionOfThePoleToB1970ByHand) {
     EXPECT_NEAR(angle_between(pole_j2000_in_brcs, Eigen::Vector3d::UnitZ()) / arcsec,
                 std::fabs(theta_a_arcsec), 0.03);
     EXPECT_NEAR(std::fabs(theta_a_arcsec), 601.31, 0.01);
-    // Half a year of precession is about 25 arcsec (SPEC 3): BRCS 1969 vs 1970 x axes.
+    // Half a year of precession is about 25 arcsec (docs/model.md §3): BRCS 1969 vs 1970 x axes.
     const Eigen::Vector3d x69 = a::brcs_from_gcrs(1969.0).row(0).transpose();
     const Eigen::Vector3d x70 = a::brcs_from_gcrs(1970.0).row(0).transpose();
     EXPECT_NEAR(angle_between(x69, x70) / arcsec, 50.3, 0.5);  // general precession, a year

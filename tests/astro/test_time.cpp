@@ -93,7 +93,7 @@ TEST(Time, BesselianEpochs) {
     // B1970.0 = JD 2415020.31352 + 70 * 365.242198781 (Lieske 1979) = JD 2440587.267434 TT.
     EXPECT_NEAR(a::tt_from_besselian_epoch(1970.0) / 86400.0 + 2451545.0, 2440587.26743, 2e-5);
     EXPECT_NEAR(a::besselian_epoch(a::tt_from_besselian_epoch(1969.54)), 1969.54, 1e-12);
-    // The flight software's BRCS choices (SPEC 3).
+    // The flight software's BRCS choices (docs/model.md §3).
     EXPECT_EQ(a::nearest_besselian_year(a::tt_from_utc({{1968, 12, 21}, 12 * 3600.0})), 1969);  // Apollo 8
     EXPECT_EQ(a::nearest_besselian_year(a::tt_from_utc({{1969, 5, 18}, 16 * 3600.0})), 1969);   // Apollo 10
     EXPECT_EQ(a::nearest_besselian_year(a::tt_from_utc({{1969, 7, 16}, 13 * 3600.0})), 1970);   // Apollo 11

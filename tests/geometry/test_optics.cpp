@@ -50,7 +50,7 @@ TEST(Optics, GimbalMatrixIsARotationAndRoundTrips) {
 }
 
 TEST(Optics, GimbalFactorsByHand) {
-    // One gimbal at a time: inner about Y, middle about Z, outer about X (SPEC 5).
+    // One gimbal at a time: inner about Y, middle about Z, outer about X (docs/model.md §5).
     const double t = 0.3;
     const Eigen::Vector3d x_sm = Eigen::Vector3d::UnitX();
     EXPECT_LE((g::nb_from_sm({t, 0, 0}) * x_sm - Eigen::Vector3d(std::cos(t), 0, std::sin(t))).norm(), 1e-15);

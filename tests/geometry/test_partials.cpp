@@ -1,5 +1,5 @@
 // dm/dh: the exact (implicit-differentiation) partial against central differences of m for both
-// methods, against the SPEC's closed form for method 1, and its sign (near < 0 < far).
+// methods, against docs/model.md §5's closed form for method 1, and its sign (near < 0 < far).
 #include "support.hpp"
 
 namespace sh = starhorizon;
@@ -80,7 +80,7 @@ TEST(Partials, Method2ExactAgainstCentralDifferences) {
 }
 
 namespace {
-// SPEC 5: dm/dh = -(U.n)(dp/dh) / (|L| sin m'),  n = unit(N(Rs)),
+// docs/model.md §5: dm/dh = -(U.n)(dp/dh) / (|L| sin m'),  n = unit(N(Rs)),
 //         dp/dh = (a nx^2 + b ny^2 + c nz^2) / sqrt(a^2 nx^2 + b^2 ny^2 + c^2 nz^2)
 double closed_form_dm_dh(const g::Ellipsoid& body, const Eigen::Vector3d& rs,
                          const g::Sighting& s, double m_prime) {
@@ -119,7 +119,7 @@ TEST(Partials, Method1AgainstClosedForm) {
 }
 
 TEST(Partials, EarthLimbAt45DegreesLatitude) {
-    // SPEC 5: 1 - |dm/dh| |L| is about 1.4e-6 for an Earth limb at 45 deg latitude. Build the
+    // docs/model.md §5: 1 - |dm/dh| |L| is about 1.4e-6 for an Earth limb at 45 deg latitude. Build the
     // sighting backwards from a limb point Rs at geodetic latitude 45 deg on the Fischer
     // ellipsoid + 24 km: L tangent there, the star in the plane of L and the normal, above the
     // horizon by m'. Method 1 must recover Rs, and then 1 - |dm/dh||L| = 1 - dp/dh.

@@ -92,6 +92,23 @@ TEST(Plan, MatchesTheMonteCarloSampleCovariance) {
     }
 }
 
+TEST(Plan, MarksOfAScenarioCarryTheCardsOfItsDeck) {
+    // The planned marks are numbered as the deck simulate writes numbers them, and the star's
+    // code and name are apart, as in process's JSON.
+    const sh::Scenario s = scenario("apollo8-translunar.json");
+    const sh::PlanResult plan = sh::plan_scenario(s, catalog());
+    const sh::deck::Deck deck = sh::deck::read_deck(sh::deck::write_deck(sh::simulate(s, 1, catalog()).deck), "d", catalog());
+    ASSERT_FALSE(plan.solutions.empty());
+    const auto& marks = plan.solutions[0].marks;
+    ASSERT_EQ(marks.size(), deck.batches[0].marks.size());
+    for (std::size_t k = 0; k < marks.size(); ++k) {
+        EXPECT_EQ(marks[k].card, deck.batches[0].marks[k].card);
+        EXPECT_GT(marks[k].card, 0);
+        EXPECT_EQ(marks[k].star.find(' '), std::string::npos) << marks[k].star;
+        EXPECT_FALSE(marks[k].star_name.empty());
+    }
+}
+
 TEST(Plan, InformationFractionsByHand) {
     // Without a priori, sum_j w_j a_j' P a_j = trace(P N) = 2; and leaving the mark with the most
     // information out multiplies det P by 1 / (1 - f_j).

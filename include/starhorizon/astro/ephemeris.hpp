@@ -1,9 +1,9 @@
 #pragma once
 /// @file ephemeris.hpp
-/// Sun, Earth and Moon from a JPL Development Ephemeris in SPK format (SPEC 3).
+/// Sun, Earth and Moon from a JPL Development Ephemeris in SPK format (docs/model.md §3).
 ///
 /// Positions in km, velocities in km/s, ICRF axes (the DE files' frame J2000 = ICRF), at
-/// TDB = TT seconds since J2000.0 (TDB - TT < 1.7 ms is neglected, SPEC 3).
+/// TDB = TT seconds since J2000.0 (TDB - TT < 1.7 ms is neglected, docs/model.md §3).
 /// Objects are immutable once built and safe to share between threads.
 
 #include <array>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file force_model.hpp
-/// The cislunar-coast force model of the predictor (SPEC 4): the central body's point mass and
+/// The cislunar-coast force model of the predictor (docs/model.md §4): the central body's point mass and
 /// zonal harmonics, and the Sun and the other of Earth/Moon as point-mass third bodies (with the
 /// indirect term: the acceleration is that of the CSM relative to the central body).
 ///

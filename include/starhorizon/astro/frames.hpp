@@ -1,6 +1,6 @@
 #pragma once
 /// @file frames.hpp
-/// Reference frames (SPEC 3): the BRCS of a Besselian year, and theta(t) from BRCS to Earth- and
+/// Reference frames (docs/model.md §3): the BRCS of a Besselian year, and theta(t) from BRCS to Earth- and
 /// Moon-fixed axes. Rotations are named to_from_from: v_to = to_from_from * v_from.
 ///
 /// GCRS/ICRS axes are those of the JPL ephemeris and the Hipparcos catalog.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file predictor.hpp
-/// The predictor (SPEC 4): propagates the CSM state vector from its epoch across a batch and
+/// The predictor (docs/model.md §4): propagates the CSM state vector from its epoch across a batch and
 /// holds the result as an ephemeris that gives the CSM's position and velocity relative to the
 /// horizon body at any time of the span, in BRCS and in body-fixed axes.
 ///
@@ -78,7 +78,7 @@ public:
 
     /// CSM relative to `body`, body-fixed axes: r_bf = theta(t) r_brcs, v_bf = theta(t) v_brcs.
     /// v_bf is the inertial velocity relative to the body rotated into body-fixed axes, as the
-    /// aberration of the measurement model needs it (SPEC 5), not the velocity in the rotating
+    /// aberration of the measurement model needs it (docs/model.md §5), not the velocity in the rotating
     /// frame.
     [[nodiscard]] StateVector state_body_fixed(Body body, double tt_s) const;
 

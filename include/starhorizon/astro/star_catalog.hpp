@@ -1,6 +1,6 @@
 #pragma once
 /// @file star_catalog.hpp
-/// The Apollo navigation-star catalog and user stars (SPEC 3, 5, 7): Hipparcos (new reduction)
+/// The Apollo navigation-star catalog and user stars (docs/model.md §3, §5, §7): Hipparcos (new reduction)
 /// ICRS positions at epoch J2000.0 with proper motion, parallax and radial velocity, brought to
 /// a date by ERFA's space-motion routines.
 ///
@@ -84,7 +84,7 @@ private:
 /// @throws Error(non_finite_input) for a non-finite time or observer position;
 ///     Error(invalid_argument) for a zero or non-finite BRCS vector.
 /// Notes: no aberration and no light deflection: aberration is applied by the geometry core
-///     (SPEC 5, eq. 19) after rotation into BRCS, v_brcs = brcs_from_gcrs * u_gcrs.
+///     (docs/model.md §5, eq. 19) after rotation into BRCS, v_brcs = brcs_from_gcrs * u_gcrs.
 ///     Parallax is px |pob| sin(angle), at most 0.38 arcsec (Sirius) at 1 au for the bundled
 ///     stars. eraPmpx also corrects the time for the light time across the observer's offset.
 ///     An unknown radial velocity (0) omits perspective acceleration: for the bundled stars

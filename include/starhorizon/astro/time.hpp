@@ -1,6 +1,6 @@
 #pragma once
 /// @file time.hpp
-/// Time scales (SPEC 3): UTC (GMT on the cards) -> TAI -> TT, UT1, and ground elapsed time.
+/// Time scales (docs/model.md §3): UTC (GMT on the cards) -> TAI -> TT, UT1, and ground elapsed time.
 ///
 /// Every instant inside the library is a double `tt_s`: TT seconds since J2000.0
 /// (JD 2451545.0 TT). Its resolution, about 1e-7 s over this century, moves a CSM by 1 mm.

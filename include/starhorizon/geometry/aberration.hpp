@@ -1,7 +1,7 @@
 #pragma once
 /// @file aberration.hpp
 /// Classical first-order stellar aberration of the star and of the horizon line of sight
-/// (SPEC 5; 69-FM-326 eqs. 17 and 19).
+/// (docs/model.md §5; 69-FM-326 eqs. 17 and 19).
 
 #include <Eigen/Core>
 
@@ -43,7 +43,7 @@ inline Eigen::Vector3d apparent_star_direction(const Eigen::Vector3d& u_catalog_
 ///     Uc = unit( unit(Rs - Rv) + V / c )
 /// @param[in] los_km  Rs - Rv, body-fixed (km)
 /// @param[in] v_vehicle_km_s  V: CSM inertial velocity relative to the body, rotated into
-///     body-fixed axes (km/s) (not the velocity in the rotating frame; SPEC 5)
+///     body-fixed axes (km/s) (not the velocity in the rotating frame; docs/model.md §5)
 inline Eigen::Vector3d apparent_horizon_los(const Eigen::Vector3d& los_km,
                                             const Eigen::Vector3d& v_vehicle_km_s) {
     return apparent_direction(los_km, v_vehicle_km_s);

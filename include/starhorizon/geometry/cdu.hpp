@@ -1,7 +1,7 @@
 #pragma once
 /// @file cdu.hpp
 /// Raw coupling-data-unit (CDU) counts of the optics and the IMU, the telemetered "machine
-/// marks" (SPEC 3, 5): trunnion 2 pi / 2^17 rad a count with its zero at 7200 counts
+/// marks" (docs/model.md §3, §5): trunnion 2 pi / 2^17 rad a count with its zero at 7200 counts
 /// (19.775 deg), shaft and gimbals 2 pi / 2^15 rad a count.
 
 #include <cmath>

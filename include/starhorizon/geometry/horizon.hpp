@@ -2,7 +2,7 @@
 /// @file horizon.hpp
 /// The sighted horizon point: method 1 (trunnion only, damped Newton on the limb conditions) and
 /// method 2 (sextant line of sight, closed form), and how each point moves with the horizon
-/// altitude h (SPEC 5; 69-FM-326 secs. 8.1, 8.2, eqs. 4-16).
+/// altitude h (docs/model.md §5; 69-FM-326 secs. 8.1, 8.2, eqs. 4-16).
 ///
 /// All vectors are in body-fixed axes; positions in km, directions unit.
 
@@ -109,7 +109,7 @@ inline double cross_m(const Ellipsoid& body, const Eigen::Vector3d& x, const Eig
 /// Checks the preconditions shared by both methods and throws a typed Error when one fails:
 /// F(Rv) > 1 (vehicle outside the ellipsoid), direction not parallel to Rv, and, when
 /// `reject_occultation`, the direction not passing through the body. With g = N(Rv).U the
-/// direction is occulted iff g < 0 and g^2 >= F(U) (F(Rv) - 1) (SPEC 5).
+/// direction is occulted iff g < 0 and g^2 >= F(U) (F(Rv) - 1) (docs/model.md §5).
 /// @param[in] body  horizon ellipsoid (augmented by h)
 /// @param[in] r_vehicle_km  Rv, body-fixed (km)
 /// @param[in] u  unit direction (star, or method 2's landmark line of sight), body-fixed

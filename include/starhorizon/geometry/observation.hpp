@@ -2,7 +2,7 @@
 /// @file observation.hpp
 /// The computed star-horizon observation m = bT + angle(Uc, U), its exact partial dm/dh for
 /// both methods, the effective height H_j, and the method-2 diagnostics SFOV and NROT
-/// (SPEC 5 and 8; 69-FM-326 eqs. 17-22, sec. 10).
+/// (docs/model.md §5 and §8; 69-FM-326 eqs. 17-22, sec. 10).
 ///
 /// All vectors in body-fixed axes; km, km/s, rad.
 
@@ -124,7 +124,7 @@ inline ComputedObservation computed_observation_method2(const Ellipsoid& referen
     return detail::observation_from_point(rs, drs_dh, sighting, bias_rad);
 }
 
-/// Effective height of an observation (SPEC 8): the altitude that zeroes its residual to first
+/// Effective height of an observation (docs/model.md §8): the altitude that zeroes its residual to first
 /// order, H_j = h + dm_j / (dm_j/dh), all at the same iterate.
 /// @param[in] h_km  iterate h (km); @param[in] residual_rad  dm_j = Tr_j - m_j (rad)
 /// @param[in] dm_dh_rad_per_km  partial at the iterate (rad/km)
@@ -140,7 +140,7 @@ inline double clamped_asin(double x) { return std::asin(std::fmax(-1.0, std::fmi
 }  // namespace detail
 
 /// Star field-of-view error SFOV = asin(U . un) (rad): how far the star lies out of the
-/// sextant's measurement plane, > 0 on the +un side (SPEC 8).
+/// sextant's measurement plane, > 0 on the +un side (docs/model.md §8).
 /// @param[in] u_star  apparent star U (unit); @param[in] u_plane_normal  un = unit(S x L) (unit);
 ///     both in the same axes (body-fixed).
 inline double star_fov_error_rad(const Eigen::Vector3d& u_star,
@@ -149,7 +149,7 @@ inline double star_fov_error_rad(const Eigen::Vector3d& u_star,
 }
 
 /// Normal rotation error NROT = asin(un . [U x unit(Rv x U)]) (rad): the right-handed rotation of
-/// the measurement plane about the star away from the vertical plane through Rv (SPEC 8).
+/// the measurement plane about the star away from the vertical plane through Rv (docs/model.md §8).
 /// @param[in] u_star  U (unit); @param[in] r_vehicle_km  Rv (km);
 /// @param[in] u_plane_normal  un (unit); all body-fixed.
 /// @throws Error(star_along_radius) when U is parallel to Rv (no vertical plane).

@@ -1,6 +1,6 @@
 #pragma once
 /// @file optics.hpp
-/// The command-module sextant and IMU chain (SPEC 5; Apollo CM conventions of the Comanche055
+/// The command-module sextant and IMU chain (docs/model.md §5; Apollo CM conventions of the Comanche055
 /// flight program): sextant lines of sight in navigation-base (NB) axes from the shaft (SA) and
 /// trunnion (TA) angles, NB <- SM from the gimbal angles, and the inverses the flight program
 /// computes (CALCGA: gimbal angles; CALCSXA: sextant angles).
@@ -20,7 +20,7 @@
 
 namespace starhorizon::geometry {
 
-/// IMU gimbal angles (rad): inner about Y, middle about Z, outer about X (SPEC 5). Any real
+/// IMU gimbal angles (rad): inner about Y, middle about Z, outer about X (docs/model.md §5). Any real
 /// value is accepted (a CDU shows [0, 2 pi)).
 struct GimbalAngles {
     double inner_rad = 0.0;
@@ -78,7 +78,7 @@ inline Eigen::Vector3d landmark_los_nb(double shaft_offset_rad = constants::opti
 }
 
 /// Unit normal of the measurement plane, un = unit(S x L) with S the star and L the landmark
-/// line of sight; in NB: un = nb_from_sxt * (sin SA, -cos SA, 0)' (SPEC 8).
+/// line of sight; in NB: un = nb_from_sxt * (sin SA, -cos SA, 0)' (docs/model.md §8).
 inline Eigen::Vector3d measurement_plane_normal_nb(
     double shaft_rad, double shaft_offset_rad = constants::optics_shaft_offset_note_rad) {
     detail::require_finite(shaft_rad, "shaft angle");
