@@ -87,7 +87,7 @@ starhorizon_cli_test(stars 0 ARGS stars STDOUT "B1970.*45    Fomalhaut")
 starhorizon_cli_test(stars.json 0 ARGS stars --brcs 1969 --date 1968-12-21 --json - STDOUT "\"u_brcs\"")
 starhorizon_cli_test(stars.bad_date 2 ARGS stars --date 1968-13-45 STDERR "month")
 starhorizon_cli_test(process.consider 0 ARGS process ${decks}/apollo8-uncertain-vector.deck
-  STDOUT "CONSIDER COVARIANCE.*NOISE AND CSM VECTOR.*RESIDUAL EDITING")
+  STDOUT "CONSIDER COVARIANCE.*NOISE AND CSM VECTOR.*RESIDUAL EDITING.*SIG H \\(KM\\)  CONSIDER    BT \\(MRAD\\)  SIG BT \\(MRAD\\)  CONSIDER")
 starhorizon_cli_test(montecarlo 0 ARGS montecarlo ${scenarios}/apollo8-translunar.json --runs 100 --threads 2
   --json ${cli_out}/montecarlo.json STDOUT "NEES MEAN.*CONSISTENT.*INSIDE THE 1-, 2-, 3-SIGMA")
 starhorizon_cli_test(montecarlo.vector 0 ARGS montecarlo ${scenarios}/apollo8-uncertain-vector.json --runs 60
