@@ -22,6 +22,7 @@ void DeckReader::batch(const CardFields& card, FieldReader& f) {
     b.card = card.number;
     if (!f.expect_count({1}, "BATCH name")) return;
     b.name = std::string(f.raw(1));
+    if (!f.check(1, "batch name", values::name(b.name))) return;
     const auto [it, added] = batch_names_.emplace(text::lower(b.name), card.number);
     if (!added) {
         f.error(1, "batch name", "is the name of the batch of card " + std::to_string(it->second) + " too");

@@ -223,7 +223,24 @@ std::string csm_velocity(const Eigen::Vector3d& v_km_s) {
                : "is faster than light: |V| = " + format_for_message(v_km_s.norm(), 7) + " km/s (c = 299792.458 km/s)";
 }
 
+std::string name(const std::string& name) {
+    if (name.empty() || name.find(' ') != std::string::npos || detail::first_bad_byte(name) != std::string::npos) {
+        return "is not one token of printable ASCII characters";
+    }
+    return name.size() <= max_name_chars ? ""
+                                         : "is longer than " + std::to_string(max_name_chars) +
+                                               " characters (every card that carries it must fit in 80 columns)";
+}
+
+std::string title(const std::string& title) {
+    if (detail::first_bad_byte(title) != std::string::npos) return "holds a character that is not printable ASCII";
+    return title.size() <= max_title_chars ? ""
+                                           : "is longer than " + std::to_string(max_title_chars) +
+                                                 " characters (the TITLE card has 80 columns)";
+}
+
 std::string user_star_name(const std::string& name, const astro::StarCatalog& catalog) {
+    if (const std::string why = values::name(name); !why.empty()) return why;
     if (digits(name)) return "is all digits: it would read as a DSKY star code";
     if (const astro::Star* s = catalog.find(name)) {
         return "is the name of a catalog star (" + s->name + (s->code.empty() ? "" : ", code " + s->code) + ")";

@@ -268,9 +268,7 @@ Scenario ScenarioReader::read(const std::string& json_text) {
 void ScenarioReader::read_header(const json& root) {
     deck::Deck& d = sc_.deck;
     if (const auto title = text(root, "", "title", false)) {
-        if (deck::detail::first_bad_byte(*title) != std::string::npos) {
-            fail("title", "holds a character a card cannot (printable ASCII only)");
-        }
+        check("title", root.at("title"), values::title(*title));
         d.title = *title;
     }
     if (const json* date = member(root, "", "date")) {
@@ -483,11 +481,7 @@ void ScenarioReader::read_stars(const json& root) {
         bool ok = true;
         if (const auto name = text(s, p, "name")) {
             card.star.name = *name;
-            if (name->empty() || name->find(' ') != std::string::npos ||
-                deck::detail::first_bad_byte(*name) != std::string::npos) {
-                fail(key_path(p, "name"), "'" + *name + "' is not one token of printable characters");
-                ok = false;
-            } else if (!check(key_path(p, "name"), s.at("name"), values::user_star_name(*name, catalog_))) {
+            if (!check(key_path(p, "name"), s.at("name"), values::user_star_name(*name, catalog_))) {
                 ok = false;
             } else if (!names.insert(text::lower(*name)).second) {
                 fail(key_path(p, "name"), "'" + *name + "' is the name of another star of the scenario too");
@@ -653,10 +647,7 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
     deck::Batch& batch = sb.batch;
     bool ok = true;
     if (const auto name = text(j, p, "name")) {
-        if (name->empty() || name->find(' ') != std::string::npos || deck::detail::first_bad_byte(*name) != std::string::npos) {
-            fail(key_path(p, "name"), "'" + *name + "' is not one token of printable characters");
-            ok = false;
-        }
+        ok = check(key_path(p, "name"), j.at("name"), values::name(*name)) && ok;
         batch.name = *name;
     } else {
         ok = false;

@@ -1,8 +1,12 @@
 #pragma once
 // Shared test helpers: named tolerances, relative comparisons, fixed-seed random geometry.
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <vector>
 #include <random>
 #include <string>
 
@@ -84,6 +88,24 @@ void expect_error(F&& f, ErrorCode code, const std::string& fragment) {
         EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
             << "message '" << e.what() << "' lacks '" << fragment << "'";
     }
+}
+
+/// A file's bytes.
+inline std::string slurp(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+/// The names (file stems) of the files with this extension in a folder, sorted.
+inline std::vector<std::string> stems(const std::filesystem::path& folder, const std::string& extension) {
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+        if (entry.path().extension() == extension) names.push_back(entry.path().stem().string());
+    }
+    std::sort(names.begin(), names.end());
+    return names;
 }
 
 /// The bundled star catalog, read once for the whole test executable.

@@ -87,8 +87,17 @@ std::string csm_position(const Eigen::Vector3d& r_km, astro::Body central_body);
 std::string csm_velocity(const Eigen::Vector3d& v_km_s);
 /// A STARVEC: a unit vector.
 std::string star_unit_vector(const Eigen::Vector3d& u);
-/// A user star's name: not all digits (it would read as a DSKY code), not a catalog star's name.
+/// A name (a batch's, a user star's): one token of printable ASCII, at most max_name_chars, so
+/// that every card that carries it (a nine-field OBS card with a GET of six hour digits) fits in
+/// 80 columns.
+inline constexpr std::size_t max_name_chars = 16;
+std::string name(const std::string& name);
+/// A user star's name: a name, not all digits (it would read as a DSKY code), not a catalog
+/// star's name.
 std::string user_star_name(const std::string& name, const astro::StarCatalog& catalog);
+/// A TITLE: printable ASCII that fits on the card (74 characters after "TITLE ").
+inline constexpr std::size_t max_title_chars = 74;
+std::string title(const std::string& title);
 
 /// The reference ellipsoid of a body when a batch gives none: Earth Fischer 1960, Moon the
 /// 1738.09 km sphere.

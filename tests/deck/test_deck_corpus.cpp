@@ -24,22 +24,8 @@ const fs::path decks_dir = STARHORIZON_TEST_DECKS_DIR;
 
 const auto& catalog = sh::test::bundled_catalog;
 
-// The names (file stems) of the files with this extension in a folder, sorted.
-std::vector<std::string> stems(const fs::path& folder, const std::string& extension) {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(folder)) {
-        if (entry.path().extension() == extension) names.push_back(entry.path().stem().string());
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-}
-
-std::string slurp(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
+using sh::test::slurp;
+using sh::test::stems;
 
 // A gtest name from a file stem ('-' is not allowed there).
 std::string test_name(const ::testing::TestParamInfo<std::string>& info) {

@@ -20,21 +20,8 @@ const auto& catalog = sh::test::bundled_catalog;
 const fs::path scenarios_dir = fs::path(STARHORIZON_SOURCE_DIR) / "tests" / "scenarios" / "bad";
 const fs::path bundled_dir = fs::path(STARHORIZON_SOURCE_DIR) / "data" / "scenarios";
 
-std::string slurp(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-std::vector<std::string> stems(const fs::path& folder, const std::string& extension) {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(folder)) {
-        if (entry.path().extension() == extension) names.push_back(entry.path().stem().string());
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-}
+using sh::test::slurp;
+using sh::test::stems;
 
 class BadScenario : public ::testing::TestWithParam<std::string> {};
 
