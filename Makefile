@@ -28,9 +28,11 @@ run: configure
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# Rewrite the golden report (tests/golden/) on purpose, after a deliberate change of the report.
+# Rewrite the golden outputs (tests/golden/: reports, JSON, Monte Carlo, plans) on purpose, after
+# a deliberate change of the results.
 golden: build
-	@STARHORIZON_UPDATE_GOLDEN=1 $(BUILD_DIR)/bin/test_outputs --gtest_filter=Outputs.GoldenReport
+	@STARHORIZON_UPDATE_GOLDEN=1 $(BUILD_DIR)/bin/test_outputs --gtest_filter='Regression.*' >/dev/null
+	@echo "golden: tests/golden/ rewritten; git diff shows what changed"
 
 # Every benchmark of bench/ (README, "Benchmarks").
 bench: build

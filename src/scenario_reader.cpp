@@ -75,7 +75,10 @@ std::string index_path(const std::string& path, std::size_t k) { return path + "
 // else as JSON.
 std::string raw(const json& j) {
     if (j.is_string()) return j.get<std::string>();
-    if (j.is_number() && std::isfinite(j.get<double>())) return text::format_round_trip(j.get<double>());
+    if (j.is_number() && std::isfinite(j.get<double>())) {
+        const double v = j.get<double>();
+        return v == std::floor(v) && std::fabs(v) < 1e15 ? text::format("%.0f", v) : text::format_round_trip(v);
+    }
     return j.dump();
 }
 
@@ -673,8 +676,11 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
         ok = false;
     }
     if (const auto n = number(j, p, "iterations")) {
-        ok = check(key_path(p, "iterations"), j.at("iterations"), values::iterations(*n)) && ok;
-        batch.iterations = static_cast<int>(*n);
+        if (check(key_path(p, "iterations"), j.at("iterations"), values::iterations(*n))) {
+            batch.iterations = static_cast<int>(*n);  // (a whole number in 1-100: no overflow)
+        } else {
+            ok = false;
+        }
     } else {
         ok = false;
     }
@@ -923,6 +929,9 @@ void ScenarioReader::check_sighting_times(const ScenarioBatch& sb, const std::st
         }
         first = std::min(first, t);
         last = std::max(last, t);
+    }
+    if (!(std::fabs(last) < deck::detail::max_clock_s && std::fabs(first) < deck::detail::max_clock_s)) {
+        fail(path, "a sighting falls 1000000 hours or more from time zero, beyond what a card time holds");
     }
     if (sb.sightings.size() > static_cast<std::size_t>(sb.batch.max_observations)) {
         fail(path, std::to_string(sb.sightings.size()) + " sightings, more than the batch's limit of " +

@@ -29,7 +29,7 @@ starhorizon_add_test(test_time_frames astro/test_time.cpp astro/test_frames.cpp)
 starhorizon_add_test(test_predictor astro/test_predictor.cpp)
 starhorizon_add_test(test_estimator processor/test_estimator.cpp processor/test_quality.cpp)
 starhorizon_add_test(test_pipeline processor/test_pipeline.cpp processor/test_scenario_reader.cpp)
-starhorizon_add_test(test_outputs processor/test_outputs.cpp)
+starhorizon_add_test(test_outputs processor/test_outputs.cpp processor/test_regression.cpp)
 starhorizon_add_test(test_analysis processor/test_analysis.cpp)
 target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
 starhorizon_add_test(test_star_catalog astro/test_star_catalog.cpp)
@@ -256,7 +256,7 @@ foreach(command simulate montecarlo plan)
     STDERR "vector: the position puts the CSM inside the Earth")
 endforeach()
 starhorizon_cli_test(plan.count_too_large 2 ARGS plan ${bad_scenarios}/plan_count_too_large.json
-  STDERR "plan.count: '1e\\+08' makes more sightings than the batch's limit of 60")
+  STDERR "plan.count: '100000000' makes more sightings than the batch's limit of 60")
 starhorizon_cli_test(simulate.seed_negative 1 ARGS simulate ${scenarios}/apollo8-translunar.json --seed -1
   STDERR "--seed '-1' is not a whole number from 0 to 18446744073709551615")
 starhorizon_cli_test(simulate.seed_too_large 1 ARGS simulate ${scenarios}/apollo8-translunar.json --seed 18446744073709551616

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <vector>
 #include <random>
+#include <regex>
 #include <string>
 
 #include <Eigen/Core>
@@ -106,6 +107,70 @@ inline std::vector<std::string> stems(const std::filesystem::path& folder, const
     }
     std::sort(names.begin(), names.end());
     return names;
+}
+
+/// The lines of a text.
+inline std::vector<std::string> lines_of(const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    return lines;
+}
+
+/// Two report lines match when their words match, numbers allowed to differ by one unit in
+/// their last printed digit (compilers and optimisation levels round the 16th digit apart).
+inline bool same_report_line(const std::string& a, const std::string& b) {
+    std::istringstream wa(a), wb(b);
+    std::string x, y;
+    const std::regex number(R"(^-?\d+\.(\d+)$)");
+    while (true) {
+        const bool more_a = static_cast<bool>(wa >> x), more_b = static_cast<bool>(wb >> y);
+        if (!more_a || !more_b) return more_a == more_b;
+        if (x == y) continue;
+        std::smatch mx, my;
+        if (!std::regex_match(x, mx, number) || !std::regex_match(y, my, number) || mx[1].length() != my[1].length()) {
+            return false;
+        }
+        if (std::fabs(std::stod(x) - std::stod(y)) > 1.01 * std::pow(10.0, -static_cast<double>(mx[1].length()))) {
+            return false;
+        }
+    }
+}
+
+/// Differences of two JSON documents (the "version" key aside): strings, booleans and nulls
+/// exactly, numbers to `relative` of the larger of the two and 1; each difference as "path:
+/// what", into `out`.
+inline void compare_json(const nlohmann::json& want, const nlohmann::json& got, const std::string& path,
+                         double relative, std::vector<std::string>& out) {
+    if (want.is_number() && got.is_number()) {
+        const double a = want.get<double>(), b = got.get<double>();
+        if (!(std::fabs(a - b) <= relative * std::fmax(1.0, std::fmax(std::fabs(a), std::fabs(b))))) {
+            out.push_back(path + ": " + want.dump() + " became " + got.dump());
+        }
+        return;
+    }
+    if (want.type() != got.type() || want.size() != got.size()) {
+        out.push_back(path + ": " + want.dump().substr(0, 80) + " became " + got.dump().substr(0, 80));
+        return;
+    }
+    if (want.is_object()) {
+        for (auto it = want.begin(); it != want.end(); ++it) {
+            if (it.key() == "version") continue;
+            if (!got.contains(it.key())) {
+                out.push_back(path + "." + it.key() + ": missing");
+                continue;
+            }
+            compare_json(it.value(), got.at(it.key()), path + "." + it.key(), relative, out);
+        }
+        return;
+    }
+    if (want.is_array()) {
+        for (std::size_t i = 0; i < want.size(); ++i) {
+            compare_json(want[i], got[i], path + "[" + std::to_string(i) + "]", relative, out);
+        }
+        return;
+    }
+    if (want != got) out.push_back(path + ": " + want.dump() + " became " + got.dump());
 }
 
 /// The bundled star catalog, read once for the whole test executable.

@@ -35,57 +35,9 @@ const Processed& bundled_deck() {
     return p;
 }
 
-std::vector<std::string> lines_of(const std::string& text) {
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) lines.push_back(line);
-    return lines;
-}
-
-// Two report lines match when their words match, numbers allowed to differ by one unit in
-// their last printed digit (compilers and optimisation levels round the 16th digit apart).
-bool same_line(const std::string& a, const std::string& b) {
-    std::istringstream wa(a), wb(b);
-    std::string x, y;
-    const std::regex number(R"(^-?\d+\.(\d+)$)");
-    while (true) {
-        const bool more_a = static_cast<bool>(wa >> x), more_b = static_cast<bool>(wb >> y);
-        if (!more_a || !more_b) return more_a == more_b;
-        if (x == y) continue;
-        std::smatch mx, my;
-        if (!std::regex_match(x, mx, number) || !std::regex_match(y, my, number) || mx[1].length() != my[1].length()) {
-            return false;
-        }
-        if (std::fabs(std::stod(x) - std::stod(y)) > 1.01 * std::pow(10.0, -static_cast<double>(mx[1].length()))) {
-            return false;
-        }
-    }
-}
+using sh::test::lines_of;
 
 }  // namespace
-
-TEST(Outputs, GoldenReport) {
-    const std::string golden_path = std::string(STARHORIZON_SOURCE_DIR) + "/tests/golden/apollo8-translunar.report";
-    const std::string report = sh::report::format_report(bundled_deck().deck, bundled_deck().result);
-    if (const char* update = std::getenv("STARHORIZON_UPDATE_GOLDEN"); update != nullptr && *update == '1') {
-        std::ofstream(golden_path, std::ios::binary) << report;
-        GTEST_SKIP() << "golden report rewritten: " << golden_path;
-    }
-    std::ifstream in(golden_path, std::ios::binary);
-    ASSERT_TRUE(in) << "missing " << golden_path << " (make golden writes it)";
-    std::ostringstream golden;
-    golden << in.rdbuf();
-    const auto want = lines_of(golden.str()), got = lines_of(report);
-    ASSERT_EQ(got.size(), want.size()) << "the report's length changed; if on purpose: make golden";
-    int differences = 0;
-    for (std::size_t i = 0; i < want.size() && differences < 10; ++i) {
-        if (!same_line(got[i], want[i])) {
-            ++differences;
-            ADD_FAILURE() << "line " << i + 1 << "\n  golden: " << want[i] << "\n  now:    " << got[i];
-        }
-    }
-    EXPECT_EQ(differences, 0) << "if the change is on purpose: make golden";
-}
 
 TEST(Outputs, ReportFitsTheLinePrinter) {
     const std::string report = sh::report::format_report(bundled_deck().deck, bundled_deck().result);
