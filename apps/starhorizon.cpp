@@ -20,17 +20,17 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_outputs.hpp"
-#include "starhorizon/analysis.hpp"
+#include "starhorizon/analysis/analysis.hpp"
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/astro/time.hpp"
-#include "starhorizon/data_check.hpp"
-#include "starhorizon/data_files.hpp"
-#include "starhorizon/deck.hpp"
-#include "starhorizon/deck_values.hpp"
-#include "starhorizon/process.hpp"
-#include "starhorizon/report.hpp"
-#include "starhorizon/simulator.hpp"
+#include "starhorizon/astro/data_check.hpp"
+#include "starhorizon/astro/data_files.hpp"
+#include "starhorizon/deck/deck.hpp"
+#include "starhorizon/deck/values.hpp"
+#include "starhorizon/processing/process.hpp"
+#include "starhorizon/output/report.hpp"
+#include "starhorizon/analysis/simulator.hpp"
 #include "starhorizon/starhorizon.hpp"
 
 namespace sh = starhorizon;

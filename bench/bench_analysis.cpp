@@ -2,7 +2,7 @@
 // 5 iterations. Goal: 10,000 a second.  Run: make bench (or build/bin/bench_analysis)
 #include <benchmark/benchmark.h>
 
-#include "starhorizon/analysis.hpp"
+#include "starhorizon/analysis/analysis.hpp"
 #include "sixty_marks.hpp"
 
 namespace sh = starhorizon;

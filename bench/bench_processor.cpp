@@ -2,10 +2,10 @@
 // and the report. Goal: under 20 ms.  Run: make bench (or build/bin/bench_processor)
 #include <benchmark/benchmark.h>
 
-#include "starhorizon/deck.hpp"
-#include "starhorizon/process.hpp"
-#include "starhorizon/report.hpp"
-#include "starhorizon/simulator.hpp"
+#include "starhorizon/deck/deck.hpp"
+#include "starhorizon/processing/process.hpp"
+#include "starhorizon/output/report.hpp"
+#include "starhorizon/analysis/simulator.hpp"
 #include "sixty_marks.hpp"
 
 namespace sh = starhorizon;

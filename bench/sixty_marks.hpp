@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "starhorizon/simulator.hpp"
+#include "starhorizon/analysis/simulator.hpp"
 
 namespace starhorizon::bench {
 

@@ -1,31 +1,37 @@
 # starhorizon::starhorizon -- the compiled library: astronomy, predictor, estimator, deck, report.
 add_library(starhorizon_lib
   version.cpp
-  time.cpp
-  frames.cpp
-  data_files.cpp
-  data_check.cpp
-  star_catalog.cpp
-  card_fields.cpp
-  deck_values.cpp
-  deck_reader.cpp
-  deck_header_cards.cpp
-  deck_batch_cards.cpp
-  deck_batch_checks.cpp
-  deck_writer.cpp
-  spk.cpp
-  ephemeris.cpp
-  force_model.cpp
-  predictor.cpp
-  estimator.cpp
-  quality.cpp
-  process.cpp
-  simulator.cpp
-  scenario_reader.cpp
-  report.cpp
-  json_output.cpp
-  csv_output.cpp
-  analysis.cpp
+  # astronomy: time scales, frames, the star catalog, the JPL ephemeris, the predictor, data files
+  astro/time.cpp
+  astro/frames.cpp
+  astro/data_files.cpp
+  astro/data_check.cpp
+  astro/star_catalog.cpp
+  astro/spk.cpp
+  astro/ephemeris.cpp
+  astro/force_model.cpp
+  astro/predictor.cpp
+  # the inputs: card-image decks and scenarios
+  deck/card_fields.cpp
+  deck/values.cpp
+  deck/deck_reader.cpp
+  deck/deck_header_cards.cpp
+  deck/deck_batch_cards.cpp
+  deck/deck_batch_checks.cpp
+  deck/deck_writer.cpp
+  deck/scenario_reader.cpp
+  # the estimator
+  estimation/estimator.cpp
+  # the processor: deck -> marks -> estimates -> verdicts
+  processing/process.cpp
+  processing/quality.cpp
+  # beyond the 1970 processor: the simulator, Monte Carlo, plans
+  analysis/simulator.cpp
+  analysis/analysis.cpp
+  # the outputs: report, JSON, CSV
+  output/report.cpp
+  output/json_output.cpp
+  output/csv_output.cpp
 )
 add_library(starhorizon::starhorizon ALIAS starhorizon_lib)
 set_target_properties(starhorizon_lib PROPERTIES
@@ -40,6 +46,8 @@ target_link_libraries(starhorizon_lib
     # header-only, used only inside the library: not part of its link interface
     $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:starhorizon_warnings>)
 target_compile_features(starhorizon_lib PUBLIC cxx_std_17)
+# The library's internal headers (util/, deck/card_fields.hpp, ...), by their path under src/.
+target_include_directories(starhorizon_lib PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The data folder relative to the library's and the executables' folders (data_files.cpp): the
 # same in the build tree, which mirrors the install layout, and in a moved installed prefix.
 file(RELATIVE_PATH data_from_lib "${CMAKE_INSTALL_FULL_LIBDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/starhorizon")

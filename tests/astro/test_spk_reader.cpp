@@ -7,8 +7,8 @@
 
 #include "astro/synthetic_spk.hpp"
 #include "starhorizon/astro/spk.hpp"
-#include "starhorizon/data_check.hpp"
-#include "starhorizon/data_files.hpp"
+#include "starhorizon/astro/data_check.hpp"
+#include "starhorizon/astro/data_files.hpp"
 #include "support.hpp"
 
 namespace sh = starhorizon;

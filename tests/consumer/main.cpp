@@ -4,7 +4,7 @@
 #include <cmath>
 #include <iostream>
 
-#include <starhorizon/data_files.hpp>
+#include <starhorizon/astro/data_files.hpp>
 #include <starhorizon/starhorizon.hpp>
 #include <starhorizon/version.hpp>
 

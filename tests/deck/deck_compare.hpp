@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "starhorizon/deck.hpp"
+#include "starhorizon/deck/deck.hpp"
 
 namespace starhorizon::test {
 

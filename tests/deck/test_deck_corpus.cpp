@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "deck_compare.hpp"
-#include "starhorizon/deck.hpp"
+#include "starhorizon/deck/deck.hpp"
 #include "starhorizon/error.hpp"
 #include "support.hpp"
 

@@ -10,7 +10,7 @@
 
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
-#include "starhorizon/deck.hpp"
+#include "starhorizon/deck/deck.hpp"
 #include "starhorizon/error.hpp"
 #include "support.hpp"
 

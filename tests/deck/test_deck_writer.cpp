@@ -12,7 +12,7 @@
 #include "deck_compare.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
-#include "starhorizon/deck.hpp"
+#include "starhorizon/deck/deck.hpp"
 #include "starhorizon/error.hpp"
 #include "starhorizon/geometry/cdu.hpp"
 #include "support.hpp"

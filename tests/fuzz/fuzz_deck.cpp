@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "starhorizon/deck.hpp"
+#include "starhorizon/deck/deck.hpp"
 #include "starhorizon/error.hpp"
 
 namespace {

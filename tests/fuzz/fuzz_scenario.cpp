@@ -11,9 +11,9 @@
 #include <algorithm>
 #include <string>
 
-#include "starhorizon/deck.hpp"
+#include "starhorizon/deck/deck.hpp"
 #include "starhorizon/error.hpp"
-#include "starhorizon/simulator.hpp"
+#include "starhorizon/analysis/simulator.hpp"
 
 namespace {
 

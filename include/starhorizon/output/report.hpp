@@ -1,0 +1,44 @@
+#pragma once
+/// @file report.hpp
+/// The processor's outputs (docs/model.md §8): the 132-column line-printer report an analyst reads, the
+/// machine-readable JSON copy of everything in it (docs/json-schema.md), and a CSV of the final
+/// residual table.
+
+#include <iosfwd>
+#include <string>
+
+#include "starhorizon/deck/deck.hpp"
+#include "starhorizon/processing/process.hpp"
+
+namespace starhorizon::report {
+
+struct ReportOptions {
+    int page_lines = 60;         ///< lines a page, header line included
+    double nrot_flag_deg = 0.3;  ///< marks with |NROT| above this are flagged (docs/model.md §8)
+};
+
+/// The line-printer report: every input card echoed and numbered, the deck summary, and for each
+/// batch and method the a priori block with the prefit statistics, every iteration's solution
+/// and statistics, and the final per-observation table; a legend of the symbols at the end.
+/// At most 132 columns; pages of `page_lines` lines, each starting with a header line.
+std::string format_report(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options = {});
+/// The same, written to a stream as it is made.
+void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult& result,
+                  const ReportOptions& options = {});
+
+/// Everything in the report as JSON (docs/json-schema.md), streamed: memory stays one mark's row
+/// whatever the batch size. format_json returns the same text.
+void write_json(std::ostream& out, const deck::Deck& deck, const ProcessResult& result,
+                const ReportOptions& options = {});
+std::string format_json(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options = {});
+
+/// The final residual table of every batch and method, one row an observation, with a header row.
+std::string format_csv(const deck::Deck& deck, const ProcessResult& result);
+
+/// "hhh:mm:ss.sss" of a clock reading in seconds (a leading '-' when negative).
+std::string format_clock(double clock_s);
+
+/// A card time as the report prints it: "GET 003:30:00.000" or "GMT 012:51:00.000".
+std::string format_card_time(const deck::CardTime& time);
+
+}  // namespace starhorizon::report

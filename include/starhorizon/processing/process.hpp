@@ -1,0 +1,116 @@
+#pragma once
+/// @file process.hpp
+/// The processor (docs/model.md §2): deck -> batches -> CSM ephemeris -> each mark's body-fixed geometry
+/// -> the estimator for each requested method -> results the report and JSON writers read.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "starhorizon/astro/ephemeris.hpp"
+#include "starhorizon/astro/predictor.hpp"
+#include "starhorizon/astro/star_catalog.hpp"
+#include "starhorizon/deck/deck.hpp"
+#include "starhorizon/estimation/estimator.hpp"
+#include "starhorizon/processing/quality.hpp"
+
+namespace starhorizon {
+
+/// One mark's geometry, assembled from the deck, the catalog and the ephemerides.
+struct MarkGeometry {
+    int card = 0;                 ///< the OBS/MARK card
+    double tt_s = 0.0;            ///< TT seconds since J2000.0
+    std::string star_code;        ///< DSKY octal code ("45"), "" for a user star
+    std::string star_name;
+    geometry::Horizon horizon = geometry::Horizon::near;
+    astro::StateVector csm_brcs;  ///< CSM relative to the horizon body, BRCS (km, km/s)
+    Eigen::Vector3d u_star_brcs = Eigen::Vector3d::Zero();  ///< apparent star, BRCS (unit)
+    /// Sextant lines of sight in BRCS (unit), when the mark has shaft and gimbal angles and the
+    /// deck a REFSMMAT: v_brcs = refsmmat' * nb_from_sm' * v_nb.
+    std::optional<Eigen::Vector3d> star_los_brcs, landmark_los_brcs;
+    MarkInput input;              ///< body-fixed, what the estimator reads
+    Eigen::Matrix3d body_fixed_from_brcs = Eigen::Matrix3d::Identity();  ///< theta(t) of the mark
+};
+
+/// Everything computed for one batch.
+struct BatchRun {
+    std::size_t batch_index = 0;  ///< into Deck::batches
+    double brcs_year = 0.0;       ///< the Besselian year of the BRCS used
+    geometry::Ellipsoid reference{1.0, 1.0, 1.0};  ///< a0, b0, c0 of the horizon body
+    std::vector<MarkGeometry> marks;
+    std::vector<EstimateResult> solutions;  ///< one a requested method, method 1 first
+    std::vector<Verdict> verdicts;          ///< the verdict on each solution, same order
+    std::optional<std::string> error;       ///< the batch could not be processed
+    /// Processed, and every estimate solved (suspect or not).
+    [[nodiscard]] bool ok() const;
+    /// Some solution is suspect (quality.hpp).
+    [[nodiscard]] bool suspect() const;
+};
+
+struct ProcessResult {
+    std::string ephemeris_description;  ///< the SPK file used, for the report
+    std::vector<BatchRun> batches;
+    /// Every batch processed and every estimate solved.
+    [[nodiscard]] bool ok() const;
+    /// Some solution is suspect: solved, but a careful analyst would not take it as it is.
+    [[nodiscard]] bool suspect() const;
+};
+
+/// What the processor reads besides the deck.
+struct ProcessOptions {
+    /// The solar-system ephemeris; null: the deck's EPHEMERIS file, else the bundled excerpt.
+    std::shared_ptr<const astro::SolarSystemEphemeris> ephemeris;
+    astro::PredictorSettings predictor;
+};
+
+/// The BRCS year of a deck: its BRCS card, else the Besselian year nearest its first mark.
+double deck_brcs_year(const deck::Deck& deck);
+
+/// The CSM vector of a deck in library units (km, km/s; e.r. and e.r./hour converted with the
+/// deck's ERADIUS).
+astro::CsmVector deck_vector(const deck::Deck& deck);
+
+/// The reference ellipsoid of a batch.
+geometry::Ellipsoid batch_reference(const deck::Batch& batch);
+
+/// The solar-system ephemeris for a deck: options.ephemeris, else its EPHEMERIS file, else the
+/// bundled excerpt.
+std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::Deck& deck,
+                                                                 const ProcessOptions& options);
+
+/// What the predictor reads for a deck: its ephemeris, its BRCS (deck_brcs_year) and UT1 - UTC.
+astro::PredictorEnvironment deck_environment(const deck::Deck& deck, const ProcessOptions& options);
+
+/// The methods a batch runs, method 1 first.
+std::vector<Method> batch_methods(const deck::Batch& batch);
+
+/// The estimator settings of a batch for one method (iterations, SC, EDIT).
+EstimatorSettings batch_estimator_settings(const deck::Batch& batch, Method method);
+
+/// The a priori of an APRIORI card (not PREVIOUS), or of a solution (for APRIORI PREVIOUS).
+Apriori apriori_from_card(const deck::AprioriCard& card);
+Apriori apriori_from_solution(const Solution& solution);
+
+/// A batch's a priori: its APRIORI card, or for APRIORI PREVIOUS the previous batch's final
+/// solution of the method the card names (the last method run when it names none).
+/// @param[in] previous  the previous batch's final solutions, in the order its methods ran
+/// @throws Error(bad_input) for APRIORI PREVIOUS without such a solution.
+Apriori batch_apriori(const deck::Batch& batch, const std::vector<std::pair<Method, Solution>>& previous);
+
+/// A mark's geometry at its time: the CSM relative to the horizon body from the ephemeris; the
+/// star's direction at the date with parallax for the CSM's barycentric position, aberrated by
+/// the CSM's barycentric velocity (Vsp + V), in BRCS; the sextant lines of sight from the
+/// REFSMMAT and the gimbal angles; all rotated to body-fixed axes by theta(t).
+MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, const deck::Mark& mark,
+                           const astro::CsmEphemeris& csm, const astro::StarCatalog& catalog);
+
+/// Processes every batch of a deck. A batch that cannot be processed (e.g. a singular normal
+/// matrix, a time outside the ephemeris) is reported in its BatchRun and the others go on.
+/// @param[in] catalog  the catalog with the deck's user stars (deck::catalog_with_user_stars)
+ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
+                           const ProcessOptions& options = {});
+
+}  // namespace starhorizon

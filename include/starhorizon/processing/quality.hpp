@@ -1,0 +1,115 @@
+#pragma once
+/// @file quality.hpp
+/// The verdict on a solution (docs/model.md, "Verdicts"): the checks a careful analyst makes
+/// before trusting an estimate, so that the word CONVERGED, `ok: true` and exit status 0 are
+/// never given to an answer that fails one of them.
+///
+/// - **Residual scale**: S, the cost minimised, is chi-square with N + n0 - 2 degrees of freedom
+///   when the marks' noise is SC / sqrt(K) (N marks used, n0 a priori components with a sigma,
+///   2 parameters). The check fails when P(chi-square > S) < p_min: residuals far above SC.
+/// - **Leave-one-out**: every mark used against the fit of the others (leave_one_out_residuals,
+///   estimator.hpp). The largest |t_j| of N marks fails above the two-sided Bonferroni limit
+///   z(1 - p_min / (2 N)): a blunder the fit absorbed (3.9 sigma for 6 marks, 4.1 for 30).
+/// - **Bounds**: h within the body's range of sighted horizons, |bT| within what a working
+///   sextant can have, and every mark's CSM range within cislunar space.
+/// - **Convergence**: the last correction below the estimator's tolerance.
+///
+/// A solution that fails a check is *suspect*: it is printed, with the reasons, and the CLI exits
+/// with status 5. An estimate that stopped (no marks used, too few marks, a singular normal
+/// matrix, a non-finite value) is not a solution at all.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "starhorizon/astro/frames.hpp"
+#include "starhorizon/estimation/estimator.hpp"
+
+namespace starhorizon {
+
+/// The limits of the checks, with their reasons (docs/model.md, "Verdicts").
+struct QualityLimits {
+    /// Level of the residual-scale and leave-one-out tests: a check fails when its p-value is
+    /// below this (1 in 1000 good batches is flagged).
+    double p_min = 1e-3;
+    /// Earth: the sighted horizon is the top of the visible atmosphere, 18-40 km in Apollo
+    /// practice; below the ellipsoid or above the Karman line (100 km) is no horizon.
+    double earth_h_min_km = 0.0, earth_h_max_km = 100.0;
+    /// Moon: no atmosphere, the limb is the terrain, within about 11 km of the 1738.09 km sphere.
+    double moon_h_min_km = -20.0, moon_h_max_km = 20.0;
+    /// The trunnion bias of a working sextant is of order 0.01-0.1 mrad; 1 mrad (21 CDU counts,
+    /// 3.4 arcmin) would be a broken instrument or a wrong model.
+    double max_abs_bias_mrad = 1.0;
+    /// Cislunar space: the Earth's Hill sphere, 1.5 million km; a CSM farther from the horizon
+    /// body is a keying error (a POSITION in km read as e.r. is 6378 times too far).
+    double max_range_km = 1.5e6;
+};
+
+/// The residual-scale (chi-square) check.
+struct ResidualScaleCheck {
+    bool tested = false;  ///< false with no degrees of freedom
+    double cost = 0.0;    ///< S at the solution
+    int dof = 0;          ///< N + n0 - 2
+    double p = 1.0;       ///< P(chi-square_dof > S)
+    bool passed = true;
+};
+
+/// The leave-one-out check.
+struct LeaveOneOutCheck {
+    bool tested = false;     ///< false when no mark could be checked against the others
+    int mark = -1;           ///< the mark (index) with the largest |t|
+    double largest_t = 0.0;  ///< |t| of that mark (sigma)
+    double limit = 0.0;      ///< z(1 - p_min / (2 N)) (sigma)
+    bool passed = true;
+};
+
+/// The bounds check.
+struct BoundsCheck {
+    double h_min_km = 0.0, h_max_km = 0.0;
+    bool h_passed = true;
+    double max_abs_bias_mrad = 0.0;
+    bool bias_passed = true;
+    double max_range_km = 0.0;  ///< the limit
+    int farthest_mark = -1;     ///< the mark (index) whose CSM is farthest from the body
+    double farthest_km = 0.0;
+    bool range_passed = true;
+    [[nodiscard]] bool passed() const { return h_passed && bias_passed && range_passed; }
+};
+
+/// The verdict on one solution.
+struct Verdict {
+    bool suspect = false;
+    /// One sentence a failed check (also the JSON's suspect_reasons).
+    std::vector<std::string> reasons;
+    ResidualScaleCheck residual_scale;
+    LeaveOneOutCheck leave_one_out;
+    BoundsCheck bounds;
+};
+
+/// What the checks need to know about the batch besides the estimate.
+struct QualityContext {
+    astro::Body body = astro::Body::earth;  ///< the horizon body
+    std::vector<int> cards;                 ///< each mark's card, for the reasons (0: "mark j")
+    std::vector<double> ranges_km;          ///< each mark's CSM distance from the body's centre
+};
+
+/// The verdict on an estimate. An estimate that failed (EstimateResult::failure) gets an empty
+/// verdict: it is no solution, and its status says why.
+Verdict assess(const EstimateResult& estimate, const QualityContext& context, const QualityLimits& limits = {});
+
+/// The status of a solution, as the report's SUMMARY prints it.
+enum class SolutionStatus {
+    converged,      ///< solved, converged, every check passed
+    not_converged,  ///< solved, but the last correction is above tolerance (suspect)
+    suspect,        ///< solved and converged, but a check failed
+    no_marks_used,  ///< no solution: no mark in the sums
+    too_few_marks,  ///< no solution: fewer marks than parameters
+    stopped,        ///< no solution: a singular normal matrix or a non-finite value
+};
+
+SolutionStatus solution_status(const EstimateResult& estimate, const Verdict& verdict);
+
+/// "CONVERGED", "NOT CONVERGED", "SUSPECT", "NO MARKS USED", "TOO FEW MARKS", "STOPPED".
+const char* to_string(SolutionStatus status);
+
+}  // namespace starhorizon

@@ -1,0 +1,169 @@
+#include "starhorizon/astro/ephemeris.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "starhorizon/astro/spk.hpp"
+#include "starhorizon/astro/time.hpp"
+#include "starhorizon/astro/data_files.hpp"
+#include "starhorizon/error.hpp"
+
+namespace starhorizon::astro {
+
+namespace {
+
+// The tree of the DE files: every body but the SSB hangs from a parent by one SPK segment.
+//     SSB [0] <- Sun [10], SSB [0] <- EMB [3] <- Earth [399], EMB [3] <- Moon [301]
+struct Node {
+    int naif_id;
+    int parent;  // index in nodes, -1 for the root
+    int depth;
+};
+constexpr Node nodes[] = {
+    {naif_id::solar_system_barycenter, -1, 0},  // SolarBody::solar_system_barycenter
+    {naif_id::sun, 0, 1},                       // SolarBody::sun
+    {naif_id::earth_moon_barycenter, 0, 1},     // SolarBody::earth_moon_barycenter
+    {naif_id::earth, 2, 2},                     // SolarBody::earth
+    {naif_id::moon, 2, 2},                      // SolarBody::moon
+};
+constexpr int node_count = sizeof nodes / sizeof nodes[0];
+
+int index_of(SolarBody body) {
+    const int i = static_cast<int>(body);
+    if (i < 0 || i >= node_count) {
+        throw Error(ErrorCode::invalid_argument,
+                    "solar-system body " + std::to_string(i) + " is not one of the five");
+    }
+    return i;
+}
+
+std::vector<SpkBodyPair> needed_pairs() {
+    std::vector<SpkBodyPair> pairs;
+    for (const Node& n : nodes) {
+        if (n.parent >= 0) pairs.push_back({n.naif_id, nodes[n.parent].naif_id});
+    }
+    return pairs;
+}
+
+std::string utc_or_seconds(double tt_s) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf,
+                  std::fabs(tt_s) < 1e15 ? "TT %.3f s since J2000.0" : "TT %.17g s since J2000.0", tt_s);
+    if (!std::isfinite(tt_s)) return buf;
+    try {
+        return format_utc(tt_s) + " (" + buf + ")";
+    } catch (const Error&) {
+        return buf;  // beyond ERFA's calendar
+    }
+}
+
+// Walks target and center up the tree to their common ancestor, adding the target's links and
+// subtracting the center's: Moon - Earth is (Moon - EMB) - (Earth - EMB), never a difference of
+// barycentric vectors.
+template <typename Value, typename Link>
+Value relative(int target, int center, Value sum, const Link& link) {
+    while (target != center) {
+        if (nodes[target].depth >= nodes[center].depth) {
+            sum += link(target);
+            target = nodes[target].parent;
+        } else {
+            sum -= link(center);
+            center = nodes[center].parent;
+        }
+    }
+    return sum;
+}
+
+struct StateSum {
+    Eigen::Vector3d r_km = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v_km_s = Eigen::Vector3d::Zero();
+    StateSum& operator+=(const StateVector& s) {
+        r_km += s.r_km, v_km_s += s.v_km_s;
+        return *this;
+    }
+    StateSum& operator-=(const StateVector& s) {
+        r_km -= s.r_km, v_km_s -= s.v_km_s;
+        return *this;
+    }
+};
+
+}  // namespace
+
+SolarSystemEphemeris::SolarSystemEphemeris(const std::string& spk_path)
+    : spk_(std::make_shared<const SpkFile>(spk_path, needed_pairs())), path_(spk_path) {
+    start_tt_s_ = -HUGE_VAL;
+    end_tt_s_ = HUGE_VAL;
+    for (int i = 0; i < node_count; ++i) {
+        if (nodes[i].parent < 0) continue;
+        const SpkTrajectory& t = spk_->trajectory(nodes[i].naif_id, nodes[nodes[i].parent].naif_id);
+        links_[static_cast<std::size_t>(i)] = &t;
+        start_tt_s_ = std::max(start_tt_s_, t.start_tdb_s());  // TDB = TT (docs/model.md §3)
+        end_tt_s_ = std::min(end_tt_s_, t.end_tdb_s());
+    }
+    if (!(start_tt_s_ <= end_tt_s_)) {
+        throw Error(
+            ErrorCode::bad_input,
+            "SPK file '" + spk_path + "': the Sun, EMB, Earth and Moon segments have no time in common");
+    }
+}
+
+SolarSystemEphemeris SolarSystemEphemeris::bundled() {
+    return SolarSystemEphemeris(data_file(bundled_file_name));
+}
+
+double SolarSystemEphemeris::start_tt_s() const {
+    return start_tt_s_;
+}
+double SolarSystemEphemeris::end_tt_s() const {
+    return end_tt_s_;
+}
+const std::string& SolarSystemEphemeris::path() const {
+    return path_;
+}
+
+void SolarSystemEphemeris::require_covered(double tt_s) const {
+    if (!(tt_s >= start_tt_s_ && tt_s <= end_tt_s_)) {
+        throw Error(ErrorCode::bad_input, "ephemeris '" + path_ + "': time " + utc_or_seconds(tt_s) +
+                                              " is outside its coverage " + utc_or_seconds(start_tt_s_) +
+                                              " to " + utc_or_seconds(end_tt_s_));
+    }
+}
+
+StateVector SolarSystemEphemeris::state(SolarBody target, SolarBody center, double tt_s) const {
+    const int t = index_of(target), c = index_of(center);
+    require_covered(tt_s);
+    const StateSum sum = relative(
+        t, c, StateSum{}, [&](int node) { return links_[static_cast<std::size_t>(node)]->state(tt_s); });
+    StateVector out;
+    out.r_km = sum.r_km;
+    out.v_km_s = sum.v_km_s;
+    return out;
+}
+
+Eigen::Vector3d SolarSystemEphemeris::position(SolarBody target, SolarBody center, double tt_s) const {
+    const int t = index_of(target), c = index_of(center);
+    require_covered(tt_s);
+    return relative(t, c, Eigen::Vector3d::Zero().eval(), [&](int node) -> Eigen::Vector3d {
+        return links_[static_cast<std::size_t>(node)]->position_km(tt_s);
+    });
+}
+
+std::string SolarSystemEphemeris::describe() const {
+    std::string s = path_ + " (DAF/SPK " + spk_->binary_format() + ", '" + spk_->internal_name() + "'):";
+    for (int i = 0; i < node_count; ++i) {
+        if (nodes[i].parent < 0) continue;
+        const SpkTrajectory& t = *links_[static_cast<std::size_t>(i)];
+        const SpkType2Segment& first = t.segments().front();
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " %d/%d (type 2, degree %d, %g-day records%s)", t.target_id(),
+                      t.center_id(), first.degree(), first.record_span_s() / seconds_per_day,
+                      t.segments().size() > 1 ? ", several segments" : "");
+        s += buf;
+    }
+    return s + "; coverage " + utc_or_seconds(start_tt_s_) + " to " + utc_or_seconds(end_tt_s_);
+}
+
+SolarBody solar_body(Body body) { return body == Body::earth ? SolarBody::earth : SolarBody::moon; }
+
+}  // namespace starhorizon::astro

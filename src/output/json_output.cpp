@@ -1,0 +1,274 @@
+// The JSON copy of the report (docs/json-schema.md).
+
+#include <cmath>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "starhorizon/astro/time.hpp"
+#include "starhorizon/constants.hpp"
+#include "starhorizon/geometry/cdu.hpp"
+#include "starhorizon/processing/quality.hpp"
+#include "starhorizon/output/report.hpp"
+#include "starhorizon/starhorizon.hpp"
+#include "util/json_stream.hpp"
+
+namespace starhorizon::report {
+
+namespace {
+
+using nlohmann::json;
+
+json optional_value(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+json vector3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json solution_json(const Solution& s) {
+    return {{"h_km", s.h_km},
+            {"bias_mrad", s.bias_mrad},
+            {"bias_counts", geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad)},
+            {"sigma_h_km", s.sigma_h_km},
+            {"sigma_bias_mrad", s.sigma_bias_mrad},
+            {"sigma_bias_counts", geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad)},
+            {"rho", s.rho},
+            {"covariance", json::array({json::array({s.covariance(0, 0), s.covariance(0, 1)}),
+                                        json::array({s.covariance(1, 0), s.covariance(1, 1)})})}};
+}
+
+json iteration_json(const IterationRecord& it) {
+    json j = solution_json(it.solution);
+    j["iteration"] = it.iteration;
+    j["mu_mrad"] = optional_value(it.statistics.mu_mrad);
+    j["sigma_mrad"] = optional_value(it.statistics.sigma_mrad);
+    j["S"] = it.statistics.cost;
+    j["used"] = it.statistics.used;
+    j["correction_h_km"] = it.correction.x();
+    j["correction_bias_mrad"] = it.correction.y();
+    return j;
+}
+
+json checks_json(const BatchRun& run, const Verdict& v) {
+    const auto card = [&](int mark) {
+        return mark >= 0 ? json(run.marks.at(static_cast<std::size_t>(mark)).card) : json(nullptr);
+    };
+    const ResidualScaleCheck& rs = v.residual_scale;
+    const LeaveOneOutCheck& lo = v.leave_one_out;
+    const BoundsCheck& b = v.bounds;
+    return {{"residual_scale",
+             {{"tested", rs.tested}, {"S", rs.cost}, {"dof", rs.dof}, {"p", rs.p}, {"passed", rs.passed}}},
+            {"leave_one_out",
+             {{"tested", lo.tested},
+              {"card", card(lo.mark)},
+              {"largest_t", lo.largest_t},
+              {"limit", lo.limit},
+              {"passed", lo.passed}}},
+            {"bounds",
+             {{"h_range_km", {b.h_min_km, b.h_max_km}},
+              {"h_passed", b.h_passed},
+              {"max_abs_bias_mrad", b.max_abs_bias_mrad},
+              {"bias_passed", b.bias_passed},
+              {"max_range_km", b.max_range_km},
+              {"farthest_card", card(b.farthest_mark)},
+              {"farthest_km", b.farthest_km},
+              {"range_passed", b.range_passed}}}};
+}
+
+json card_time_json(const deck::CardTime& t) {
+    return {{"time", format_card_time(t)}, {"time_utc", astro::format_utc(t.tt_s)}, {"tt_s", t.tt_s}};
+}
+
+// One mark's row of the final table.
+json observation_json(const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+                      const ReportOptions& options, std::size_t k) {
+    const IterationRecord& prefit = est.iterations.front();
+    const IterationRecord& last = est.final_iteration();
+    const deck::Mark& mark = batch.marks[k];
+    const MarkGeometry& m = run.marks[k];
+    const ObservationResult& o = last.observations[k];
+    const ObservationResult& o0 = prefit.observations[k];
+    json j = card_time_json(mark.time);
+    j["card"] = mark.card;
+    j["star"] = m.star_code.empty() ? m.star_name : m.star_code;
+    j["star_name"] = m.star_name;
+    j["horizon"] = geometry::to_string(mark.horizon);
+    j["trunnion_deg"] = mark.trunnion_rad * constants::rad_to_deg;
+    j["weight_k"] = mark.weight;
+    j["prefit_residual_mrad"] = o0.evaluated() ? json(o0.residual_mrad) : json(nullptr);
+    j["residual_mrad"] = o.evaluated() ? json(o.residual_mrad) : json(nullptr);
+    j["computed_mrad"] = o.evaluated() ? json(o.computed_mrad) : json(nullptr);
+    j["dm_dh_mrad_per_km"] = o.evaluated() ? json(o.dm_dh_mrad_per_km) : json(nullptr);
+    j["effective_height_km"] = o.evaluated() ? json(o.effective_height_km) : json(nullptr);
+    j["weight"] = o.weight;
+    j["used"] = o.used;
+    j["rejection"] = o.evaluated() ? json(nullptr) : json(o.rejection);
+    j["edit"] = o.edited() ? json(o.edit) : json(nullptr);
+    j["r_horizon_km"] = o.evaluated() ? vector3(o.r_horizon_km) : json(nullptr);
+    j["range_km"] = m.csm_brcs.r_km.norm();
+    if (est.method == Method::line_of_sight || o.sfov_deg) {
+        j["sfov_deg"] = optional_value(o.sfov_deg);
+        j["nrot_deg"] = optional_value(o.nrot_deg);
+    }
+    j["nrot_flag"] = o.nrot_deg && std::fabs(*o.nrot_deg) > options.nrot_flag_deg;
+    return j;
+}
+
+json deck_json(const deck::Deck& deck) {
+    json notes = json::array();
+    for (const auto& n : deck.notes) notes.push_back({{"card", n.card}, {"text", n.text}});
+    json j{{"source", deck.source},
+           {"title", deck.title},
+           {"notes", notes},
+           {"date_zero", std::to_string(deck.date_zero.year) + "-" + (deck.date_zero.month < 10 ? "0" : "") +
+                             std::to_string(deck.date_zero.month) + "-" + (deck.date_zero.day < 10 ? "0" : "") +
+                             std::to_string(deck.date_zero.day)},
+           {"times", deck.times == deck::TimeBase::get ? "GET" : "GMT"},
+           {"earth_radius_km", deck.earth_radius_unit_km},
+           {"ut1_utc_s", deck.dut1_s},
+           {"shaft_offset_deg", deck.shaft_offset_rad * constants::rad_to_deg}};
+    j["liftoff"] = deck.liftoff ? card_time_json(*deck.liftoff) : json(nullptr);
+    json v = card_time_json(deck.vector.epoch);
+    v["card"] = deck.vector.card;
+    v["body"] = astro::to_string(deck.vector.body);
+    v["r_er"] = vector3(deck.vector.r_er);
+    v["v_er_per_hr"] = vector3(deck.vector.v_er_per_hr);
+    v["r_km"] = vector3(deck.vector.r_er * deck.earth_radius_unit_km);
+    v["v_km_s"] = vector3(deck.vector.v_er_per_hr * deck.earth_radius_unit_km / 3600.0);
+    j["vector"] = v;
+    if (deck.refsmmat) {
+        json m = json::array();
+        for (int i = 0; i < 3; ++i) m.push_back(vector3(deck.refsmmat->row(i).transpose()));
+        j["refsmmat"] = m;
+    } else {
+        j["refsmmat"] = nullptr;
+    }
+    return j;
+}
+
+// A solution's members but its final table (`observations`, streamed after them).
+json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+                           const Verdict& verdict) {
+    json s;
+    s["method"] = static_cast<int>(est.method);
+    s["status"] = to_string(solution_status(est, verdict));
+    s["suspect"] = verdict.suspect;
+    s["suspect_reasons"] = verdict.reasons;
+    s["checks"] = est.failure ? json(nullptr) : checks_json(run, verdict);
+    s["apriori"] = solution_json(est.iterations.front().solution);
+    json iterations = json::array();
+    for (const auto& it : est.iterations) iterations.push_back(iteration_json(it));
+    s["iterations"] = iterations;
+    s["converged"] = est.converged;
+    s["failure"] = est.failure ? json(*est.failure) : json(nullptr);
+    if (est.consider) {
+        const ConsiderAnalysis& c = *est.consider;
+        json cov = json::array();
+        for (int i = 0; i < 6; ++i) {
+            json row = json::array();
+            for (int k = 0; k < 6; ++k) row.push_back(c.vector_covariance(i, k));
+            cov.push_back(row);
+        }
+        json sh = json::array(), sb = json::array();
+        for (int k = 0; k < 6; ++k) {
+            sh.push_back(c.sensitivity(0, k));
+            sb.push_back(c.sensitivity(1, k));
+        }
+        s["consider"] = {{"noise_only", solution_json(c.noise_only)},
+                         {"with_vector", solution_json(c.with_vector)},
+                         {"dh_dx0", sh},
+                         {"dbias_dx0", sb},
+                         {"vector_covariance", cov}};
+    } else {
+        s["consider"] = nullptr;
+    }
+    if (batch.edit_k) {
+        json passes = json::array();
+        for (const EditPass& pass : est.editing) {
+            json cards = json::array();
+            for (int m : pass.edited) cards.push_back(run.marks.at(static_cast<std::size_t>(m)).card);
+            const char* test = pass.test == EditTest::robust     ? "median_mad"
+                               : pass.test == EditTest::mu_sigma ? "mu_sigma"
+                                                                 : "leave_one_out";
+            passes.push_back({{"pass", pass.pass},
+                              {"test", test},
+                              {"largest_t", pass.test == EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
+                              {"robust", pass.robust},
+                              {"centre_mrad", pass.centre_mrad},
+                              {"scale_mrad", pass.scale_mrad},
+                              {"edited_cards", cards}});
+        }
+        s["editing"] = {{"k", *batch.edit_k}, {"passes", passes}};
+    } else {
+        s["editing"] = nullptr;
+    }
+    return s;
+}
+
+}  // namespace
+
+void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
+    using Stream = detail::JsonStream;
+    Stream out(os);
+    const json root{{"version", version()}, {"ephemeris", result.ephemeris_description}, {"ok", result.ok() && !result.suspect()}};
+    const auto write_deck = [&](Stream& s) {
+        s.write_object(deck_json(deck), {{"cards", [&](Stream& c) {
+                                              c.begin_array();
+                                              for (const auto& card : deck.cards) c.value({{"number", card.number}, {"text", card.text}});
+                                              c.end_array();
+                                          }}});
+    };
+    const auto write_batch = [&](Stream& s, const BatchRun& run) {
+        const deck::Batch& batch = deck.batches.at(run.batch_index);
+        const json b{{"name", batch.name},
+                     {"card", batch.card},
+                     {"body", astro::to_string(batch.body)},
+                     {"ellipsoid",
+                      {{"name", batch.ellipsoid.name}, {"a_km", batch.ellipsoid.a_km}, {"b_km", batch.ellipsoid.b_km},
+                       {"c_km", batch.ellipsoid.c_km}}},
+                     {"brcs_year", run.brcs_year},
+                     {"trunnion_sigma_mrad", batch.trunnion_sigma_mrad},
+                     {"iterations_requested", batch.iterations},
+                     {"apriori_from_previous", batch.apriori.from_previous},
+                     {"error", run.error ? json(*run.error) : json(nullptr)}};
+        const auto write_marks = [&](Stream& m) {
+            m.begin_array();
+            for (const MarkGeometry& g : run.marks) {
+                m.value({{"card", g.card},
+                         {"tt_s", g.tt_s},
+                         {"star", g.star_code.empty() ? g.star_name : g.star_code},
+                         {"r_brcs_km", vector3(g.csm_brcs.r_km)},
+                         {"v_brcs_km_s", vector3(g.csm_brcs.v_km_s)},
+                         {"u_star_brcs", vector3(g.u_star_brcs)}});
+            }
+            m.end_array();
+        };
+        const auto write_solutions = [&](Stream& list) {
+            list.begin_array();
+            for (std::size_t k = 0; k < run.solutions.size(); ++k) {
+                const EstimateResult& est = run.solutions[k];
+                list.write_object(solution_summary_json(batch, run, est, run.verdicts.at(k)),
+                                  {{"observations", [&](Stream& o) {
+                                        o.begin_array();
+                                        for (std::size_t j = 0; j < est.final_iteration().observations.size(); ++j) {
+                                            o.value(observation_json(batch, run, est, options, j));
+                                        }
+                                        o.end_array();
+                                    }}});
+            }
+            list.end_array();
+        };
+        s.write_object(b, {{"marks", write_marks}, {"solutions", write_solutions}});
+    };
+    out.write_object(root, {{"deck", write_deck}, {"batches", [&](Stream& s) {
+                                 s.begin_array();
+                                 for (const BatchRun& run : result.batches) write_batch(s, run);
+                                 s.end_array();
+                             }}});
+    os << "\n";
+}
+
+std::string format_json(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
+    std::ostringstream out;
+    write_json(out, deck, result, options);
+    return out.str();
+}
+
+}  // namespace starhorizon::report

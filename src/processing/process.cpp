@@ -1,0 +1,288 @@
+#include "starhorizon/processing/process.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "starhorizon/astro/frames.hpp"
+#include "starhorizon/astro/time.hpp"
+#include "starhorizon/constants.hpp"
+#include "starhorizon/geometry/aberration.hpp"
+#include "starhorizon/geometry/optics.hpp"
+
+namespace starhorizon {
+
+namespace {
+
+
+const std::shared_ptr<const astro::SolarSystemEphemeris>& bundled_ephemeris() {
+    static const auto bundled =
+        std::make_shared<const astro::SolarSystemEphemeris>(astro::SolarSystemEphemeris::bundled());
+    return bundled;
+}
+
+// dm_j/dX0 by central differences along the perturbed trajectories (theta(t) and the star as
+// nominal: the aberration's dependence on V is 1e-5 of the geometry's), then the consider
+// covariance of every solution.
+void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astro::CsmVector& vector, double first,
+                             double last, const astro::PredictorEnvironment& env,
+                             const astro::PredictorSettings& predictor, const Eigen::Matrix<double, 6, 6>& covariance) {
+    const astro::PerturbedEphemerides perturbed(vector, first, last, env, predictor);
+    const auto inputs_along = [&](const astro::CsmEphemeris& csm) {
+        std::vector<MarkInput> inputs;
+        for (const MarkGeometry& m : run.marks) {
+            MarkInput in = m.input;
+            const astro::StateVector s = csm.state_brcs(batch.body, m.tt_s);
+            in.sighting.r_vehicle_km = m.body_fixed_from_brcs * s.r_km;
+            in.sighting.v_vehicle_km_s = m.body_fixed_from_brcs * s.v_km_s;
+            inputs.push_back(in);
+        }
+        return inputs;
+    };
+    std::vector<std::vector<MarkInput>> plus, minus;
+    for (int i = 0; i < 6; ++i) {
+        plus.push_back(inputs_along(perturbed.perturbed(i, 1)));
+        minus.push_back(inputs_along(perturbed.perturbed(i, -1)));
+    }
+    for (EstimateResult& est : run.solutions) {
+        if (!est.ok()) continue;
+        EstimatorSettings settings;
+        settings.method = est.method;
+        settings.trunnion_sigma_mrad = 1.0;  // (weights are not used here)
+        const Solution& x = est.final_iteration().solution;
+        std::vector<Eigen::Matrix<double, 1, 6>> dm_dx0(run.marks.size(), Eigen::Matrix<double, 1, 6>::Zero());
+        for (int i = 0; i < 6; ++i) {
+            const auto mp = BatchEstimator(run.reference, plus[static_cast<std::size_t>(i)], settings).evaluate(x.h_km, x.bias_mrad);
+            const auto mm = BatchEstimator(run.reference, minus[static_cast<std::size_t>(i)], settings).evaluate(x.h_km, x.bias_mrad);
+            for (std::size_t j = 0; j < run.marks.size(); ++j) {
+                if (mp[j].evaluated() && mm[j].evaluated()) {
+                    dm_dx0[j](i) = (mp[j].computed_mrad - mm[j].computed_mrad) / (2.0 * perturbed.step(i));
+                }
+            }
+        }
+        est.consider = consider_covariance(est, dm_dx0, covariance);
+    }
+}
+
+// A consider covariance that is not finite is no result; then the verdict on every solution.
+void judge_solutions(BatchRun& run, const deck::Batch& batch) {
+    QualityContext context;
+    context.body = batch.body;
+    for (const MarkGeometry& m : run.marks) {
+        context.cards.push_back(m.card);
+        context.ranges_km.push_back(m.csm_brcs.r_km.norm());
+    }
+    for (EstimateResult& est : run.solutions) {
+        if (est.ok() && est.consider &&
+            !(est.consider->with_vector.covariance.allFinite() && est.consider->sensitivity.allFinite())) {
+            est.failure = "the consider covariance (VECSIGMA/VECCOV through the predictor) is not finite";
+            est.failure_kind = FailureKind::non_finite;
+        }
+        run.verdicts.push_back(assess(est, context));
+    }
+}
+
+}  // namespace
+
+Apriori apriori_from_card(const deck::AprioriCard& card) {
+    return {card.h_km, card.bias_mrad, card.sigma_h_km, card.sigma_bias_mrad, card.rho};
+}
+
+Apriori apriori_from_solution(const Solution& s) { return {s.h_km, s.bias_mrad, s.sigma_h_km, s.sigma_bias_mrad, s.rho}; }
+
+std::vector<Method> batch_methods(const deck::Batch& batch) {
+    switch (batch.methods) {
+        case deck::MethodSelection::trunnion: return {Method::trunnion};
+        case deck::MethodSelection::line_of_sight: return {Method::line_of_sight};
+        case deck::MethodSelection::both: return {Method::trunnion, Method::line_of_sight};
+    }
+    return {};
+}
+
+Apriori batch_apriori(const deck::Batch& batch, const std::vector<std::pair<Method, Solution>>& previous) {
+    if (!batch.apriori.from_previous) return apriori_from_card(batch.apriori);
+    for (auto it = previous.rbegin(); it != previous.rend(); ++it) {
+        if (batch.apriori.previous_method == 0 || static_cast<int>(it->first) == batch.apriori.previous_method) {
+            return apriori_from_solution(it->second);
+        }
+    }
+    throw Error(ErrorCode::bad_input,
+                "batch " + batch.name + ": APRIORI PREVIOUS" +
+                    (batch.apriori.previous_method ? " " + std::to_string(batch.apriori.previous_method) : "") +
+                    ", but the previous batch has no solution of that method");
+}
+
+EstimatorSettings batch_estimator_settings(const deck::Batch& batch, Method method) {
+    EstimatorSettings settings;
+    settings.method = method;
+    settings.iterations = batch.iterations;
+    settings.trunnion_sigma_mrad = batch.trunnion_sigma_mrad;
+    if (batch.edit_k) {
+        settings.editing.enabled = true;
+        settings.editing.k = *batch.edit_k;
+    }
+    return settings;
+}
+
+astro::PredictorEnvironment deck_environment(const deck::Deck& deck, const ProcessOptions& options) {
+    astro::PredictorEnvironment env;
+    env.ephemeris = deck_ephemeris(deck, options);
+    env.brcs_from_gcrs = astro::brcs_from_gcrs(deck_brcs_year(deck));
+    env.dut1_s = deck.dut1_s;
+    return env;
+}
+
+bool BatchRun::ok() const {
+    return !error && std::all_of(solutions.begin(), solutions.end(), [](const auto& s) { return s.ok(); });
+}
+
+bool BatchRun::suspect() const {
+    return std::any_of(verdicts.begin(), verdicts.end(), [](const Verdict& v) { return v.suspect; });
+}
+
+bool ProcessResult::ok() const {
+    return std::all_of(batches.begin(), batches.end(), [](const auto& b) { return b.ok(); });
+}
+
+bool ProcessResult::suspect() const {
+    return std::any_of(batches.begin(), batches.end(), [](const auto& b) { return b.suspect(); });
+}
+
+double deck_brcs_year(const deck::Deck& deck) {
+    if (deck.brcs_year) return *deck.brcs_year;
+    double first = std::numeric_limits<double>::infinity();
+    for (const auto& batch : deck.batches) {
+        for (const auto& mark : batch.marks) first = std::min(first, mark.time.tt_s);
+    }
+    if (!std::isfinite(first)) first = deck.vector.epoch.tt_s;
+    return astro::nearest_besselian_year(first);
+}
+
+astro::CsmVector deck_vector(const deck::Deck& deck) {
+    astro::CsmVector v;
+    v.epoch_tt_s = deck.vector.epoch.tt_s;
+    v.central_body = deck.vector.body;
+    v.brcs.r_km = deck.vector.r_er * deck.earth_radius_unit_km;
+    v.brcs.v_km_s = deck.vector.v_er_per_hr * (deck.earth_radius_unit_km / 3600.0);
+    return v;
+}
+
+geometry::Ellipsoid batch_reference(const deck::Batch& batch) {
+    return {batch.ellipsoid.a_km, batch.ellipsoid.b_km, batch.ellipsoid.c_km};
+}
+
+std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::Deck& deck,
+                                                                 const ProcessOptions& options) {
+    if (options.ephemeris) return options.ephemeris;
+    if (deck.ephemeris_path) {
+        try {
+            return std::make_shared<const astro::SolarSystemEphemeris>(*deck.ephemeris_path);
+        } catch (const Error& e) {
+            // The file is the deck's input: name its card (a missing or bad file is bad input).
+            throw Error(ErrorCode::bad_input,
+                        deck.source + ": card " + std::to_string(deck.ephemeris_card) + " (EPHEMERIS): " + e.what());
+        }
+    }
+    return bundled_ephemeris();
+}
+
+MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, const deck::Mark& mark,
+                           const astro::CsmEphemeris& csm, const astro::StarCatalog& catalog) {
+    const astro::PredictorEnvironment& env = csm.environment();
+    const Eigen::Matrix3d& brcs_from_gcrs = env.brcs_from_gcrs;
+    const double t = mark.time.tt_s;
+    const astro::Star* star = catalog.find(mark.star);
+    if (star == nullptr) {
+        throw Error(ErrorCode::bad_input, "card " + std::to_string(mark.card) + ": unknown star '" + mark.star + "'");
+    }
+    MarkGeometry g;
+    g.card = mark.card;
+    g.tt_s = t;
+    g.star_code = star->code;
+    g.star_name = star->name;
+    g.horizon = mark.horizon;
+    g.csm_brcs = csm.state_brcs(batch.body, t);
+
+    // The star at the date for an observer at the CSM (parallax), aberrated by the CSM's velocity
+    // relative to the barycentre, Vsp + V (69-FM-326 eq. 19).
+    const astro::StateVector body_bary =
+        env.ephemeris->state(astro::solar_body(batch.body), astro::SolarBody::solar_system_barycenter, t);
+    const Eigen::Vector3d observer_bary_km = body_bary.r_km + brcs_from_gcrs.transpose() * g.csm_brcs.r_km;
+    const Eigen::Vector3d um_brcs =
+        brcs_from_gcrs * astro::star_direction_gcrs(*star, t, observer_bary_km, brcs_from_gcrs);
+    g.u_star_brcs = geometry::apparent_star_direction(um_brcs, brcs_from_gcrs * body_bary.v_km_s, g.csm_brcs.v_km_s);
+
+    const Eigen::Matrix3d theta = csm.body_fixed_from_brcs(batch.body, t);
+    g.body_fixed_from_brcs = theta;
+    g.input.sighting.r_vehicle_km = theta * g.csm_brcs.r_km;
+    g.input.sighting.v_vehicle_km_s = theta * g.csm_brcs.v_km_s;
+    g.input.sighting.u_star = theta * g.u_star_brcs;
+    g.input.sighting.horizon = mark.horizon;
+    g.input.measured_rad = mark.trunnion_rad;
+    g.input.weight_k = mark.weight;
+
+    // Sextant lines of sight: v_brcs = refsmmat' * nb_from_sm' * v_nb (docs/model.md §5).
+    if (mark.optics && deck.refsmmat) {
+        const Eigen::Matrix3d brcs_from_nb = deck.refsmmat->transpose() * geometry::nb_from_sm(mark.optics->gimbals).transpose();
+        const double eps = deck.shaft_offset_rad;
+        g.star_los_brcs = brcs_from_nb * geometry::star_los_nb({mark.optics->shaft_rad, mark.trunnion_rad}, eps);
+        g.landmark_los_brcs = brcs_from_nb * geometry::landmark_los_nb(eps);
+        // The landmark line is an apparent direction (the CSM moves): method 2's plane takes the
+        // geometric one, unit(U' - V/c) to first order (a (v/c)^2 ~ 1e-10 rad approximation).
+        g.input.u_landmark =
+            theta * (*g.landmark_los_brcs - g.csm_brcs.v_km_s / constants::speed_of_light_km_s).normalized();
+        g.input.u_plane_normal = theta * brcs_from_nb * geometry::measurement_plane_normal_nb(mark.optics->shaft_rad, eps);
+    }
+    return g;
+}
+
+ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, const ProcessOptions& options) {
+    ProcessResult result;
+    const astro::PredictorEnvironment env = deck_environment(deck, options);
+    result.ephemeris_description = env.ephemeris->describe();
+    const double brcs_year = deck_brcs_year(deck);
+    const astro::CsmVector vector = deck_vector(deck);
+
+    for (std::size_t b = 0; b < deck.batches.size(); ++b) {
+        const deck::Batch& batch = deck.batches[b];
+        BatchRun run;
+        run.batch_index = b;
+        run.brcs_year = brcs_year;
+        try {
+            run.reference = batch_reference(batch);
+            double first = std::numeric_limits<double>::infinity(), last = -first;
+            for (const auto& mark : batch.marks) {
+                first = std::min(first, mark.time.tt_s);
+                last = std::max(last, mark.time.tt_s);
+            }
+            if (batch.marks.empty()) first = last = vector.epoch_tt_s;
+            const astro::CsmEphemeris csm(vector, first, last, env, options.predictor);
+            std::vector<MarkInput> inputs;
+            for (const auto& mark : batch.marks) {
+                run.marks.push_back(mark_geometry(deck, batch, mark, csm, catalog));
+                inputs.push_back(run.marks.back().input);
+            }
+            std::vector<std::pair<Method, Solution>> previous;
+            if (b > 0 && result.batches[b - 1].ok()) {
+                for (const auto& est : result.batches[b - 1].solutions) {
+                    previous.emplace_back(est.method, est.final_iteration().solution);
+                }
+            }
+            const Apriori apriori = batch_apriori(batch, previous);
+            for (const Method method : batch_methods(batch)) {
+                const BatchEstimator estimator(run.reference, inputs, batch_estimator_settings(batch, method));
+                run.solutions.push_back(estimator.run(apriori));
+            }
+            if (deck.vector_covariance) {
+                add_consider_covariance(run, batch, vector, first, last, env, options.predictor, *deck.vector_covariance);
+            }
+            judge_solutions(run, batch);
+        } catch (const Error& e) {
+            run.error = e.what();
+        }
+        result.batches.push_back(std::move(run));
+    }
+    return result;
+}
+
+}  // namespace starhorizon

@@ -1,0 +1,193 @@
+// Monte Carlo consistency, sighting-plan covariance and consider covariance against each other
+// and against closed forms.
+#include <thread>
+
+#include "starhorizon/analysis/analysis.hpp"
+#include "starhorizon/deck/deck.hpp"
+
+#include "support.hpp"
+
+namespace sh = starhorizon;
+using Truth = sh::ScenarioDispersions::Truth;
+
+namespace {
+
+const auto& catalog = sh::test::bundled_catalog;
+
+sh::Scenario scenario(const std::string& name, Truth truth = Truth::apriori) {
+    sh::Scenario s = sh::read_scenario_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/" + name, catalog());
+    s.dispersions.truth = truth;
+    return s;
+}
+
+sh::MonteCarloResult run(const sh::Scenario& s, int runs, int threads = 2, std::uint64_t seed = 7) {
+    sh::MonteCarloSettings settings;
+    settings.runs = runs;
+    settings.threads = threads;
+    settings.seed = seed;
+    return sh::monte_carlo(s, settings, catalog());
+}
+
+// The sampling error of a standard deviation from n draws is sigma / sqrt(2 n).
+void expect_sigma_within_sampling_error(double sample, double model, int n, const char* what) {
+    EXPECT_NEAR(sample / model, 1.0, 3.0 / std::sqrt(2.0 * n)) << what << ": sample " << sample << ", model " << model;
+}
+
+}  // namespace
+
+TEST(MonteCarlo, BundledScenariosAreConsistent) {
+    for (const char* name : {"apollo8-translunar.json", "apollo10-lunar-approach.json", "apollo8-sequential.json",
+                             "apollo8-machine-marks.json"}) {
+        const sh::MonteCarloResult r = run(scenario(name), 300);
+        for (const auto& s : r.solutions) {
+            SCOPED_TRACE(std::string(name) + " " + s.batch + " method " + std::to_string(static_cast<int>(s.method)));
+            EXPECT_EQ(s.failed, 0);
+            EXPECT_TRUE(s.consistent()) << "NEES " << s.nees_mean << " in [" << s.nees_lower << ", " << s.nees_upper
+                                        << "], mean error " << s.mean_error.transpose() << " SE "
+                                        << s.standard_error.transpose();
+            EXPECT_NEAR(s.inside[1], s.expected[1], 0.07);
+            expect_sigma_within_sampling_error(std::sqrt(s.sample_covariance(0, 0)), std::sqrt(s.formal_covariance(0, 0)),
+                                               s.runs, "sigma h");
+        }
+    }
+}
+
+TEST(MonteCarlo, TheSameWhateverTheThreadCount) {
+    const sh::Scenario s = scenario("apollo8-translunar.json");
+    const sh::MonteCarloResult one = run(s, 40, 1, 11), three = run(s, 40, 3, 11);
+    ASSERT_EQ(one.solutions.size(), three.solutions.size());
+    for (std::size_t k = 0; k < one.solutions.size(); ++k) {
+        EXPECT_EQ(one.solutions[k].mean_error, three.solutions[k].mean_error);
+        EXPECT_EQ(one.solutions[k].sample_covariance, three.solutions[k].sample_covariance);
+        EXPECT_EQ(one.solutions[k].nees_mean, three.solutions[k].nees_mean);
+    }
+    EXPECT_NE(run(s, 40, 2, 12).solutions[0].mean_error, one.solutions[0].mean_error);  // the seed matters
+}
+
+TEST(MonteCarlo, InjectedModelErrorIsDetected) {
+    // The estimator on a sphere while the truth is the Fischer ellipsoid (21 km of flattening).
+    sh::MonteCarloSettings settings;
+    settings.runs = 200;
+    settings.threads = 2;
+    settings.estimator_reference = sh::geometry::Ellipsoid::sphere(6378.166);
+    const sh::MonteCarloResult r = sh::monte_carlo(scenario("apollo8-translunar.json"), settings, catalog());
+    for (const auto& s : r.solutions) {
+        EXPECT_FALSE(s.consistent());
+        EXPECT_GT(s.nees_mean, s.nees_upper) << "NEES " << s.nees_mean;
+    }
+}
+
+TEST(Plan, MatchesTheMonteCarloSampleCovariance) {
+    const sh::Scenario s = scenario("apollo8-translunar.json");
+    const sh::PlanResult plan = sh::plan_scenario(s, catalog());
+    const sh::MonteCarloResult mc = run(s, 400);
+    ASSERT_EQ(plan.solutions.size(), mc.solutions.size());
+    for (std::size_t k = 0; k < plan.solutions.size(); ++k) {
+        ASSERT_TRUE(plan.solutions[k].planned);
+        const sh::Solution& p = *plan.solutions[k].planned;
+        const Eigen::Matrix2d& c = mc.solutions[k].sample_covariance;
+        expect_sigma_within_sampling_error(std::sqrt(c(0, 0)), p.sigma_h_km, mc.solutions[k].runs, "sigma h");
+        expect_sigma_within_sampling_error(std::sqrt(c(1, 1)), p.sigma_bias_mrad, mc.solutions[k].runs, "sigma bT");
+        EXPECT_NEAR(c(0, 1) / std::sqrt(c(0, 0) * c(1, 1)), p.rho, 3.0 / std::sqrt(mc.solutions[k].runs));
+    }
+}
+
+TEST(Plan, MarksOfAScenarioCarryTheCardsOfItsDeck) {
+    // The planned marks are numbered as the deck simulate writes numbers them, and the star's
+    // code and name are apart, as in process's JSON.
+    const sh::Scenario s = scenario("apollo8-translunar.json");
+    const sh::PlanResult plan = sh::plan_scenario(s, catalog());
+    const sh::deck::Deck deck = sh::deck::read_deck(sh::deck::write_deck(sh::simulate(s, 1, catalog()).deck), "d", catalog());
+    ASSERT_FALSE(plan.solutions.empty());
+    const auto& marks = plan.solutions[0].marks;
+    ASSERT_EQ(marks.size(), deck.batches[0].marks.size());
+    for (std::size_t k = 0; k < marks.size(); ++k) {
+        EXPECT_EQ(marks[k].card, deck.batches[0].marks[k].card);
+        EXPECT_GT(marks[k].card, 0);
+        EXPECT_EQ(marks[k].star.find(' '), std::string::npos) << marks[k].star;
+        EXPECT_FALSE(marks[k].star_name.empty());
+    }
+}
+
+TEST(Plan, InformationFractionsByHand) {
+    // Without a priori, sum_j w_j a_j' P a_j = trace(P N) = 2; and leaving the mark with the most
+    // information out multiplies det P by 1 / (1 - f_j).
+    sh::Scenario s = scenario("apollo8-translunar.json");
+    s.batches[0].batch.apriori = {false, 0, 24.0, 0.0, 0.0, 0.0, 0.0};
+    s.batches[0].batch.methods = sh::deck::MethodSelection::trunnion;
+    const sh::PlanResult plan = sh::plan_scenario(s, catalog());
+    const sh::PlannedSolution& p = plan.solutions.at(0);
+    ASSERT_TRUE(p.planned);
+    double sum = 0.0;
+    std::size_t best = 0;
+    for (std::size_t j = 0; j < p.marks.size(); ++j) {
+        sum += p.marks[j].information_fraction;
+        if (p.marks[j].information_fraction > p.marks[best].information_fraction) best = j;
+    }
+    EXPECT_NEAR(sum, 2.0, 1e-9);
+    sh::Scenario fewer = s;
+    fewer.batches[0].sightings.erase(fewer.batches[0].sightings.begin() + static_cast<long>(best));
+    // The AUTO stars must stay the same: name them.
+    const sh::Simulation sim = sh::simulate(s, 1, catalog());
+    for (std::size_t j = 0, k = 0; j < s.batches[0].sightings.size(); ++j) {
+        if (j == best) continue;
+        fewer.batches[0].sightings[k++].star = sim.deck.batches[0].marks[j].star;
+    }
+    const sh::PlanResult without = sh::plan_scenario(fewer, catalog());
+    const double det = p.planned->covariance.determinant();
+    const double det_without = without.solutions.at(0).planned->covariance.determinant();
+    EXPECT_NEAR(det / det_without, 1.0 - p.marks[best].information_fraction, 1e-9);
+}
+
+TEST(Plan, DeckAndSingularCase) {
+    // A deck's plan reads no measured angle; near-only marks at one range without a priori are
+    // singular and say so.
+    const auto deck = sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
+    const sh::PlanResult plan = sh::plan_deck(deck, catalog());
+    ASSERT_EQ(plan.solutions.size(), 2U);
+    EXPECT_NEAR(plan.solutions[0].planned->sigma_h_km, 0.474, 0.01);
+    auto changed = deck;
+    for (auto& m : changed.batches[0].marks) m.trunnion_rad = 0.5;  // measurements do not enter
+    EXPECT_DOUBLE_EQ(sh::plan_deck(changed, catalog()).solutions[0].planned->sigma_h_km, plan.solutions[0].planned->sigma_h_km);
+    EXPECT_FALSE(sh::format_plan(plan).empty());
+    EXPECT_NE(sh::plan_json(plan).find("information_fraction"), std::string::npos);
+    auto one_mark = deck;
+    one_mark.batches[0].marks.resize(1);
+    one_mark.batches[0].apriori = {false, 0, 24.0, 0.0, 0.0, 0.0, 0.0};
+    const sh::PlanResult singular = sh::plan_deck(one_mark, catalog());
+    ASSERT_TRUE(singular.solutions[0].failure);
+    EXPECT_NE(singular.solutions[0].failure->find("not separable"), std::string::npos);
+}
+
+TEST(Consider, EqualsTheNoiseCovarianceWithoutVectorUncertainty) {
+    auto deck = sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
+    deck.vector_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+    const sh::ProcessResult r = sh::process_deck(deck, catalog());
+    for (const auto& est : r.batches[0].solutions) {
+        ASSERT_TRUE(est.consider);
+        EXPECT_LE((est.consider->with_vector.covariance - est.consider->noise_only.covariance).norm(), 1e-15);
+        EXPECT_NEAR(est.consider->noise_only.sigma_h_km, est.final_iteration().solution.sigma_h_km, 1e-6);
+    }
+}
+
+TEST(Consider, MatchesAMonteCarloWithDispersedVectors) {
+    // Position 2 km and velocity 1 m/s (1-sigma, each axis) at the epoch: the estimates' scatter
+    // follows the consider covariance, not the noise-only one.
+    sh::Scenario s = scenario("apollo8-translunar.json");
+    Eigen::Matrix<double, 6, 6> px = Eigen::Matrix<double, 6, 6>::Zero();
+    px.diagonal() << 4.0, 4.0, 4.0, 1e-6, 1e-6, 1e-6;
+    s.deck.vector_covariance = px;
+    s.dispersions.vector = true;
+    s.batches[0].batch.methods = sh::deck::MethodSelection::trunnion;
+    const sh::MonteCarloResult mc = run(s, 250);
+    const sh::MonteCarloSolution& m = mc.solutions.at(0);
+    ASSERT_TRUE(m.consider_covariance);
+    std::cout << "sigma h: sample " << std::sqrt(m.sample_covariance(0, 0)) << " km, consider "
+              << std::sqrt((*m.consider_covariance)(0, 0)) << ", noise only " << std::sqrt(m.formal_covariance(0, 0)) << "\n";
+    expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)), std::sqrt((*m.consider_covariance)(0, 0)),
+                                       m.runs, "sigma h");
+    expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)), std::sqrt((*m.consider_covariance)(1, 1)),
+                                       m.runs, "sigma bT");
+    EXPECT_TRUE(m.consistent()) << "NEES " << m.nees_mean;
+    EXPECT_GT(std::sqrt(m.sample_covariance(0, 0)), 1.5 * std::sqrt(m.formal_covariance(0, 0)));
+}

@@ -1,0 +1,426 @@
+// The iterative Bayes estimator on synthetic batches whose truth is known: noise-free recovery,
+// noisy consistency, a priori handling, correlation of near-only batches, method 1 vs method 2,
+// K = 0 marks, rejected marks, and the statistics by hand.
+#include "starhorizon/estimation/estimator.hpp"
+
+#include "support.hpp"
+
+namespace sh = starhorizon;
+namespace g = sh::geometry;
+using sh::test::Random;
+
+namespace {
+
+const g::Ellipsoid fischer(6378.166, 6378.166, 6356.784);
+constexpr double h_true = 26.0;     // km
+constexpr double bias_true = 0.03;  // mrad
+
+struct Plan {
+    int marks = 30;
+    double min_range_km = 20000.0, max_range_km = 300000.0;
+    bool near_only = false;
+    double noise_mrad = 0.0;
+    double landmark_error_rad = 0.0;  // out-of-plane pointing error of method 2's U'
+    const g::Ellipsoid* body = &fischer;
+    double speed_km_s = 2.0;
+};
+
+// Marks whose measured angle is the model at the truth plus noise; U' points at the true limb.
+std::vector<sh::MarkInput> synthetic_batch(const Plan& plan, Random& rng) {
+    std::vector<sh::MarkInput> marks;
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::mt19937_64 engine(77);
+    while (static_cast<int>(marks.size()) < plan.marks) {
+        sh::MarkInput m;
+        m.sighting.r_vehicle_km = rng.unit_vector() * rng.uniform(plan.min_range_km, plan.max_range_km);
+        m.sighting.v_vehicle_km_s = rng.unit_vector() * plan.speed_km_s;
+        m.sighting.u_star = rng.unit_vector();
+        m.sighting.horizon = plan.near_only || marks.size() % 2 == 0 ? g::Horizon::near : g::Horizon::far;
+        try {
+            const auto truth = g::computed_observation_method1(*plan.body, h_true, bias_true * 1e-3, m.sighting);
+            if (truth.m_rad - bias_true * 1e-3 > 1.5) continue;  // beyond the trunnion's 90 deg
+            Eigen::Vector3d los = (truth.r_horizon_km - m.sighting.r_vehicle_km).normalized();
+            los = (los + plan.landmark_error_rad * los.cross(m.sighting.r_vehicle_km).normalized()).normalized();
+            m.u_landmark = los;
+            m.measured_rad = truth.m_rad + plan.noise_mrad * 1e-3 * noise(engine);
+            marks.push_back(m);
+        } catch (const sh::Error&) {
+            // occulted or degenerate draw
+        }
+    }
+    return marks;
+}
+
+sh::EstimatorSettings settings(sh::Method method, int iterations = 6) {
+    sh::EstimatorSettings s;
+    s.method = method;
+    s.iterations = iterations;
+    s.trunnion_sigma_mrad = 0.05;
+    return s;
+}
+
+}  // namespace
+
+TEST(Estimator, NoiseFreeAtTruthStaysAtTruth) {
+    Random rng(1);
+    for (const auto method : {sh::Method::trunnion, sh::Method::line_of_sight}) {
+        const sh::BatchEstimator est(fischer, synthetic_batch({}, rng), settings(method));
+        const sh::EstimateResult r = est.run({h_true, bias_true, 10.0, 0.1, 0.0});
+        ASSERT_TRUE(r.ok()) << *r.failure;
+        for (const auto& o : r.iterations[0].observations) {
+            ASSERT_TRUE(o.used) << o.rejection;
+            EXPECT_LT(std::fabs(o.residual_mrad), 1e-6);  // 1e-9 rad
+        }
+        EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, 1e-6);
+        EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, 1e-8);
+        EXPECT_TRUE(r.converged);
+        EXPECT_EQ(r.iterations.size(), 7U);
+    }
+}
+
+TEST(Estimator, NoiseFreeFromAFarAprioriConvergesToTruth) {
+    Random rng(2);
+    const sh::BatchEstimator est(fischer, synthetic_batch({}, rng), settings(sh::Method::trunnion));
+    const sh::EstimateResult r = est.run({h_true + 8.0, bias_true - 0.2, 0.0, 0.0, 0.0});  // no a priori weight
+    ASSERT_TRUE(r.ok());
+    EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, 1e-6);
+    EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, 1e-8);
+    EXPECT_LT(r.final_iteration().statistics.cost, 1e-12);
+    // Quadratic-ish convergence: the corrections shrink fast.
+    EXPECT_LT(std::fabs(r.iterations[3].correction.x()), 1e-4 * std::fabs(r.iterations[1].correction.x()));
+}
+
+TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
+    Random rng(3);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    plan.marks = 40;
+    for (int trial = 0; trial < 10; ++trial) {
+        const auto marks = synthetic_batch(plan, rng);
+        const sh::EstimateResult r1 =
+            sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+        const sh::EstimateResult r2 =
+            sh::BatchEstimator(fischer, marks, settings(sh::Method::line_of_sight)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+        ASSERT_TRUE(r1.ok() && r2.ok());
+        const sh::Solution& s1 = r1.final_iteration().solution;
+        const sh::Solution& s2 = r2.final_iteration().solution;
+        EXPECT_LT(std::fabs(s1.h_km - h_true), 3 * s1.sigma_h_km) << trial;
+        EXPECT_LT(std::fabs(s1.bias_mrad - bias_true), 3 * s1.sigma_bias_mrad) << trial;
+        EXPECT_LT(std::fabs(s1.h_km - s2.h_km), s1.sigma_h_km) << trial;
+        EXPECT_LT(std::fabs(s1.bias_mrad - s2.bias_mrad), s1.sigma_bias_mrad) << trial;
+        // The residual sigma estimates the noise.
+        EXPECT_NEAR(*r1.final_iteration().statistics.sigma_mrad, 0.05, 0.02) << trial;
+    }
+}
+
+TEST(Estimator, NearOnlyMarksCorrelateHAndBias) {
+    // Near-horizon marks see h and bT almost alike (dm/dh = -1/|L|, dm/dbT = 1): on a sphere, at
+    // one range, without aberration and a priori, the normal matrix is singular; with a priori
+    // sigmas the solution is strongly correlated. Mixing near and far separates them.
+    Random rng(4);
+    const g::Ellipsoid moon = g::Ellipsoid::sphere(1738.09);
+    Plan one_range;
+    one_range.near_only = true;
+    one_range.min_range_km = one_range.max_range_km = 20000.0;
+    one_range.body = &moon;
+    one_range.speed_km_s = 0.0;
+    const auto marks = synthetic_batch(one_range, rng);
+    const sh::EstimateResult none =
+        sh::BatchEstimator(moon, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+    ASSERT_FALSE(none.ok());
+    EXPECT_NE(none.failure->find("h and bT are not separable from these sightings; give a priori sigmas"),
+              std::string::npos) << *none.failure;
+    // Near marks: dm/dh < 0, so a larger h and a larger bT explain them alike (rho > 0).
+    Plan near_only;
+    near_only.near_only = true;
+    near_only.noise_mrad = 0.05;
+    near_only.min_range_km = 50000.0;
+    near_only.max_range_km = 80000.0;
+    const auto near_marks = synthetic_batch(near_only, rng);
+    const sh::EstimateResult with_apriori =
+        sh::BatchEstimator(fischer, near_marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 10.0, 0.1, 0.0});
+    ASSERT_TRUE(with_apriori.ok());
+    EXPECT_GT(with_apriori.final_iteration().solution.rho, 0.9);
+    Plan mixed = near_only;
+    mixed.near_only = false;
+    const sh::EstimateResult both = sh::BatchEstimator(fischer, synthetic_batch(mixed, rng), settings(sh::Method::trunnion))
+                                        .run({20.0, 0.0, 10.0, 0.1, 0.0});
+    EXPECT_LT(std::fabs(both.final_iteration().solution.rho), std::fabs(with_apriori.final_iteration().solution.rho));
+}
+
+TEST(Estimator, AprioriIsAnchoredAtX0) {
+    // At the converged state the normal equations hold with the a priori anchored at x0:
+    // sum A' w dm(x) = B0^-1 (x - x0). Anchoring at x_{i-1} instead would lose the a priori.
+    Random rng(5);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    plan.marks = 12;
+    const sh::BatchEstimator est(fischer, synthetic_batch(plan, rng), settings(sh::Method::trunnion, 8));
+    const sh::Apriori apriori{20.0, 0.0, 2.0, 0.02, 0.3};
+    const sh::EstimateResult r = est.run(apriori);
+    const sh::IterationRecord& last = r.final_iteration();
+    Eigen::Vector2d lhs = Eigen::Vector2d::Zero();
+    for (const auto& o : last.observations) lhs += o.weight * o.residual_mrad * Eigen::Vector2d(o.dm_dh_mrad_per_km, 1.0);
+    const Eigen::Vector2d dx(last.solution.h_km - apriori.h_km, last.solution.bias_mrad - apriori.bias_mrad);
+    const Eigen::Vector2d rhs = sh::apriori_information(apriori) * dx;
+    EXPECT_LT((lhs - rhs).norm(), 1e-6 * rhs.norm());
+    EXPECT_GT(dx.norm(), 0.1);  // the data pulled the solution away from x0 ...
+    // ... and the a priori pulled it away from the data-only solution.
+    const sh::EstimateResult free = est.run({20.0, 0.0, 0.0, 0.0, 0.0});
+    EXPECT_GT(std::fabs(free.final_iteration().solution.h_km - last.solution.h_km), 0.05);
+}
+
+TEST(Estimator, AprioriCovarianceAndInformation) {
+    const sh::Apriori a{24.0, 0.01, 3.0, 0.05, -0.4};
+    const Eigen::Matrix2d b = sh::apriori_covariance(a);
+    EXPECT_DOUBLE_EQ(b(0, 0), 9.0);
+    EXPECT_DOUBLE_EQ(b(1, 1), 0.0025);
+    EXPECT_DOUBLE_EQ(b(0, 1), -0.4 * 3.0 * 0.05);
+    EXPECT_LE((sh::apriori_information(a) * b - Eigen::Matrix2d::Identity()).norm(), 1e-12);
+    // A zero sigma carries no information.
+    const Eigen::Matrix2d half = sh::apriori_information({24.0, 0.0, 3.0, 0.0, 0.0});
+    EXPECT_DOUBLE_EQ(half(0, 0), 1.0 / 9.0);
+    EXPECT_DOUBLE_EQ(half(1, 1), 0.0);
+    EXPECT_TRUE(sh::apriori_information({24.0, 0.0, 0.0, 0.0, 0.0}).isZero());
+    EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, 3.0, 0.0, 0.5}), sh::Error);  // rho with a zero sigma
+    EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, 3.0, 0.1, 1.0}), sh::Error);
+    EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, -3.0, 0.1, 0.0}), sh::Error);
+    EXPECT_THROW((void)sh::apriori_information({std::nan(""), 0.0, 3.0, 0.1, 0.0}), sh::Error);
+}
+
+TEST(Estimator, StatisticsByHand) {
+    // Three marks with K = 1, 2, 0: mu = (1/N) sum K dm, sigma = sqrt((sum (K dm)^2 - N mu^2)/(N-1)),
+    // N = 2 (K = 0 carried, not used), S = sum w dm^2 (no a priori).
+    Random rng(6);
+    Plan plan;
+    plan.marks = 3;
+    auto marks = synthetic_batch(plan, rng);
+    marks[0].measured_rad += 0.1e-3;  // residuals +0.1, -0.2, +0.7 mrad at the truth
+    marks[1].measured_rad -= 0.2e-3;
+    marks[2].measured_rad += 0.7e-3;
+    marks[0].weight_k = 1.0;
+    marks[1].weight_k = 2.0;
+    marks[2].weight_k = 0.0;
+    const sh::BatchEstimator est(fischer, marks, settings(sh::Method::trunnion, 1));
+    const sh::EstimateResult r = est.run({h_true, bias_true, 1.0, 0.01, 0.0});
+    const sh::ResidualStatistics& st = r.iterations[0].statistics;
+    EXPECT_EQ(st.used, 2);
+    const double kdm1 = 0.1, kdm2 = 2 * -0.2;
+    EXPECT_NEAR(*st.mu_mrad, (kdm1 + kdm2) / 2, 1e-9);
+    const double mu = (kdm1 + kdm2) / 2;
+    EXPECT_NEAR(*st.sigma_mrad, std::sqrt((kdm1 * kdm1 + kdm2 * kdm2 - 2 * mu * mu) / 1.0), 1e-9);
+    EXPECT_NEAR(st.cost, (1 * 0.01 + 2 * 0.04) / 0.0025, 1e-6);
+    EXPECT_FALSE(r.iterations[0].observations[2].used);
+    EXPECT_NEAR(r.iterations[0].observations[2].residual_mrad, 0.7, 1e-9);  // carried and printed
+    EXPECT_DOUBLE_EQ(r.iterations[0].observations[1].weight, 2.0 / 0.0025);
+    // The effective height zeroes the residual: H = h + dm / (dm/dh).
+    const auto& o = r.iterations[0].observations[0];
+    EXPECT_NEAR(o.effective_height_km, h_true + o.residual_mrad / o.dm_dh_mrad_per_km, 1e-12);
+}
+
+TEST(Estimator, RejectedMarksAreReportedNotFatal) {
+    Random rng(7);
+    auto marks = synthetic_batch({}, rng);
+    marks[3].sighting.u_star = -marks[3].sighting.r_vehicle_km.normalized();  // star along the radius
+    marks[5].sighting.r_vehicle_km = marks[5].sighting.r_vehicle_km.normalized() * 6000.0;  // inside the Earth
+    const sh::EstimateResult r =
+        sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run({h_true, bias_true, 0.0, 0.0, 0.0});
+    ASSERT_TRUE(r.ok());
+    const auto& obs = r.final_iteration().observations;
+    EXPECT_FALSE(obs[3].used);
+    EXPECT_NE(obs[3].rejection.find("parallel to the vehicle radius vector"), std::string::npos) << obs[3].rejection;
+    EXPECT_FALSE(obs[5].used);
+    EXPECT_NE(obs[5].rejection.find("inside the horizon ellipsoid"), std::string::npos) << obs[5].rejection;
+    EXPECT_EQ(r.final_iteration().statistics.used, static_cast<int>(marks.size()) - 2);
+    EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, 1e-6);
+}
+
+TEST(Estimator, BadSettings) {
+    Random rng(8);
+    const auto marks = synthetic_batch({}, rng);
+    auto s = settings(sh::Method::trunnion);
+    s.trunnion_sigma_mrad = 0.0;
+    EXPECT_THROW(sh::BatchEstimator(fischer, marks, s), sh::Error);
+    s = settings(sh::Method::trunnion);
+    s.iterations = 0;
+    EXPECT_THROW(sh::BatchEstimator(fischer, marks, s), sh::Error);
+    auto no_landmark = marks;
+    no_landmark[0].u_landmark.reset();
+    EXPECT_THROW(sh::BatchEstimator(fischer, no_landmark, settings(sh::Method::line_of_sight)), sh::Error);
+    auto negative = marks;
+    negative[1].weight_k = -1.0;
+    EXPECT_THROW(sh::BatchEstimator(fischer, negative, settings(sh::Method::trunnion)), sh::Error);
+}
+
+TEST(Estimator, EditingRemovesAnInjectedBlunder) {
+    // A 1 mrad blunder among 0.05 mrad marks is edited (weight 0, not in N, with its reason) and
+    // the solution is the one without it; with editing off (the default) nothing is edited.
+    Random rng(9);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    plan.marks = 30;
+    auto marks = synthetic_batch(plan, rng);
+    auto blundered = marks;
+    blundered[11].measured_rad += 1e-3;
+    auto without = marks;
+    without.erase(without.begin() + 11);
+    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    auto edit = settings(sh::Method::trunnion);
+    edit.editing.enabled = true;
+    edit.editing.k = 4.0;
+    const sh::EstimateResult edited = sh::BatchEstimator(fischer, blundered, edit).run(apriori);
+    const sh::EstimateResult clean = sh::BatchEstimator(fischer, without, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult off = sh::BatchEstimator(fischer, blundered, settings(sh::Method::trunnion)).run(apriori);
+    ASSERT_TRUE(edited.ok());
+    ASSERT_GE(edited.editing.size(), 2U);
+    EXPECT_TRUE(edited.editing[0].robust);
+    EXPECT_EQ(edited.editing[0].edited, std::vector<int>{11});
+    const auto& o = edited.final_iteration().observations[11];
+    EXPECT_TRUE(o.edited());
+    EXPECT_FALSE(o.used);
+    EXPECT_DOUBLE_EQ(o.weight, 0.0);
+    EXPECT_NEAR(o.residual_mrad, 1.0, 0.2);  // still printed
+    EXPECT_NE(o.edit.find("edited in pass 1"), std::string::npos) << o.edit;
+    EXPECT_EQ(edited.final_iteration().statistics.used, 29);
+    const int edited_count = static_cast<int>(std::count_if(edited.final_iteration().observations.begin(),
+                                                            edited.final_iteration().observations.end(),
+                                                            [](const auto& r) { return r.edited(); }));
+    EXPECT_EQ(edited_count, 1);
+    EXPECT_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, 1e-9);
+    EXPECT_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad, 1e-12);
+    EXPECT_NEAR(edited.final_iteration().solution.sigma_h_km, clean.final_iteration().solution.sigma_h_km, 1e-12);
+    // The blunder pulls the unedited solution off.
+    EXPECT_GT(std::fabs(off.final_iteration().solution.bias_mrad - clean.final_iteration().solution.bias_mrad), 0.01);
+    EXPECT_TRUE(off.editing.empty());
+    for (const auto& r : off.final_iteration().observations) EXPECT_FALSE(r.edited());
+}
+
+TEST(Estimator, EditingLeavesCleanAndNoiseFreeBatchesAlone) {
+    Random rng(10);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    auto edit = settings(sh::Method::trunnion);
+    edit.editing.enabled = true;
+    edit.editing.k = 4.0;
+    const sh::EstimateResult noisy = sh::BatchEstimator(fischer, synthetic_batch(plan, rng), edit).run({24, 0, 10, 0.1, 0});
+    for (const auto& r : noisy.final_iteration().observations) EXPECT_FALSE(r.edited());
+    const sh::EstimateResult exact = sh::BatchEstimator(fischer, synthetic_batch({}, rng), edit).run({24, 0, 10, 0.1, 0});
+    for (const auto& r : exact.final_iteration().observations) EXPECT_FALSE(r.edited());
+}
+
+TEST(Estimator, ConsiderCovarianceByHand) {
+    // P_c = P + S P_X S', S = P sum A' w C: zero P_X gives P back; one sensitive direction adds
+    // exactly its mapped variance.
+    Random rng(11);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    const auto marks = synthetic_batch(plan, rng);
+    const sh::EstimateResult r = sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run({24, 0, 10, 0.1, 0});
+    std::vector<Eigen::Matrix<double, 1, 6>> c(marks.size(), Eigen::Matrix<double, 1, 6>::Zero());
+    for (std::size_t j = 0; j < c.size(); ++j) c[j](0) = r.final_iteration().observations[j].dm_dh_mrad_per_km;
+    // C = dm/dh in component 0: a vector error there acts like an h error, so S(0, 0) = 1.
+    const sh::ConsiderAnalysis zero = sh::consider_covariance(r, c, Eigen::Matrix<double, 6, 6>::Zero());
+    EXPECT_LE((zero.with_vector.covariance - zero.noise_only.covariance).norm(), 1e-15);
+    EXPECT_NEAR(zero.noise_only.sigma_h_km, r.final_iteration().solution.sigma_h_km, 1e-6);
+    Eigen::Matrix<double, 6, 6> px = Eigen::Matrix<double, 6, 6>::Zero();
+    px(0, 0) = 4.0;  // km^2
+    const sh::ConsiderAnalysis one = sh::consider_covariance(r, c, px);
+    // S(:, 0) = P sum A' w A e0 = P (P^-1 - B0^-1) e0 = e0 - P B0^-1 e0.
+    const Eigen::Matrix2d p_binv = one.noise_only.covariance * sh::apriori_information({24, 0, 10, 0.1, 0});
+    EXPECT_NEAR(one.sensitivity(0, 0), 1.0 - p_binv(0, 0), 1e-9);
+    EXPECT_NEAR(one.sensitivity(1, 0), -p_binv(1, 0), 1e-9);
+    EXPECT_NEAR(one.with_vector.covariance(0, 0), one.noise_only.covariance(0, 0) + 4.0 * one.sensitivity(0, 0) * one.sensitivity(0, 0), 1e-12);
+}
+
+TEST(Estimator, NoMarksOrTooFewMarksIsNoSolution) {
+    // A batch none of whose marks is in the sums has no solution, a priori or not (the a priori
+    // alone would "converge" at x0); one mark is fewer than the two parameters.
+    Random rng(12);
+    Plan plan;
+    plan.marks = 6;
+    auto marks = synthetic_batch(plan, rng);
+    for (auto& m : marks) m.weight_k = 0.0;
+    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    const sh::EstimateResult none = sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    ASSERT_FALSE(none.ok());
+    EXPECT_EQ(none.failure_kind, sh::FailureKind::no_marks_used);
+    EXPECT_NE(none.failure->find("no marks used (of 6: 0 rejected by the geometry, 6 with K = 0, 0 edited)"),
+              std::string::npos)
+        << *none.failure;
+    marks[2].weight_k = 1.0;
+    const sh::EstimateResult one = sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    ASSERT_FALSE(one.ok());
+    EXPECT_EQ(one.failure_kind, sh::FailureKind::too_few_marks);
+    EXPECT_NE(one.failure->find("only 1 mark used"), std::string::npos) << *one.failure;
+    marks[4].weight_k = 1.0;
+    EXPECT_TRUE(sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori).ok());
+}
+
+TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
+    // For least squares with known weights, t_j^2 = S - S_(j): the cost falls by t_j^2 when mark
+    // j is left out and the batch re-estimated. The reference is the re-estimate itself (mark j
+    // at K = 0), which owes nothing to the leverage formula; the model's nonlinearity over the
+    // shift of the solution is far below the tolerance.
+    Random rng(13);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    plan.marks = 12;
+    const auto marks = synthetic_batch(plan, rng);
+    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    const auto est = settings(sh::Method::trunnion, 8);
+    const sh::EstimateResult full = sh::BatchEstimator(fischer, marks, est).run(apriori);
+    ASSERT_TRUE(full.ok());
+    const auto t = sh::leave_one_out_residuals(full.final_iteration(), apriori);
+    ASSERT_EQ(t.size(), marks.size());
+    for (std::size_t j = 0; j < marks.size(); ++j) {
+        ASSERT_TRUE(t[j].has_value()) << j;
+        auto without = marks;
+        without[j].weight_k = 0.0;
+        const sh::EstimateResult r = sh::BatchEstimator(fischer, without, est).run(apriori);
+        const double drop = full.final_iteration().statistics.cost - r.final_iteration().statistics.cost;
+        EXPECT_NEAR(*t[j] * *t[j], drop, 1e-6 * full.final_iteration().statistics.cost) << "mark " << j;
+    }
+}
+
+TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
+    // Six marks, one 20 mrad off (a mark keyed with the wrong star): the fit moves h and bT to
+    // share the blunder among all six, so the scatter passes see no outlier; the leave-one-out
+    // pass edits it, and the solution is the one without it.
+    Random rng(14);
+    Plan plan;
+    plan.noise_mrad = 0.05;
+    plan.marks = 6;
+    plan.min_range_km = 20000.0;
+    plan.max_range_km = 60000.0;
+    const auto marks = synthetic_batch(plan, rng);
+    auto blundered = marks;
+    blundered[3].measured_rad += 20e-3;
+    auto without = marks;
+    without.erase(without.begin() + 3);
+    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    auto edit = settings(sh::Method::trunnion, 10);
+    edit.editing.enabled = true;
+    const sh::EstimateResult edited = sh::BatchEstimator(fischer, blundered, edit).run(apriori);
+    ASSERT_TRUE(edited.ok()) << *edited.failure;
+    ASSERT_FALSE(edited.editing.empty());
+    EXPECT_EQ(edited.editing.back().test, sh::EditTest::leave_one_out);
+    EXPECT_EQ(edited.editing.back().edited, std::vector<int>{3});
+    const auto& o = edited.final_iteration().observations[3];
+    EXPECT_TRUE(o.edited());
+    EXPECT_NE(o.edit.find("(leave-one-out)"), std::string::npos) << o.edit;
+    for (std::size_t j = 0; j < blundered.size(); ++j) {
+        if (j != 3) {
+            EXPECT_FALSE(edited.final_iteration().observations[j].edited()) << j;
+        }
+    }
+    const sh::EstimateResult clean = sh::BatchEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
+    EXPECT_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, 1e-9);
+    EXPECT_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad, 1e-12);
+    // Without the leave-one-out pass, the robust pass alone leaves it in.
+    auto scatter_only = edit;
+    scatter_only.editing.max_leave_one_out_fraction = 0.0;
+    const sh::EstimateResult missed = sh::BatchEstimator(fischer, blundered, scatter_only).run(apriori);
+    ASSERT_TRUE(missed.ok());
+    EXPECT_FALSE(missed.final_iteration().observations[3].edited());
+    EXPECT_GT(std::fabs(missed.final_iteration().solution.h_km - clean.final_iteration().solution.h_km), 10.0);
+}
