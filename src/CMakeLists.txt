@@ -20,9 +20,11 @@ add_library(starhorizon_lib
   deck/deck_batch_checks.cpp
   deck/deck_writer.cpp
   deck/scenario_reader.cpp
-  # the estimator
-  estimation/estimator.cpp
+  # the estimator: generic, and the star-horizon model
+  estimation/bayes_estimator.cpp
+  estimation/star_horizon_model.cpp
   # the processor: deck -> marks -> estimates -> verdicts
+  processing/estimate.cpp
   processing/process.cpp
   processing/quality.cpp
   # beyond the 1970 processor: the simulator, Monte Carlo, plans

@@ -27,7 +27,13 @@ starhorizon_add_test(test_aberration geometry/test_aberration.cpp)
 target_link_libraries(test_aberration PRIVATE ERFA::erfa)
 starhorizon_add_test(test_time_frames astro/test_time.cpp astro/test_frames.cpp)
 starhorizon_add_test(test_predictor astro/test_predictor.cpp)
-starhorizon_add_test(test_estimator estimation/test_estimator.cpp processing/test_quality.cpp)
+starhorizon_add_test(test_estimator estimation/test_bayes_estimator.cpp estimation/test_estimator.cpp
+  processing/test_quality.cpp)
+# The example of another model under the estimator (examples/line_fit.cpp) runs and matches its
+# closed form.
+if(TARGET line_fit)
+  add_test(NAME example.line_fit COMMAND line_fit)
+endif()
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp deck/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)

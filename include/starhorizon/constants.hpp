@@ -10,6 +10,7 @@ inline constexpr double deg_to_rad = pi / 180.0;
 inline constexpr double rad_to_deg = 180.0 / pi;
 inline constexpr double arcsec_to_rad = pi / 648000.0;
 inline constexpr double mas_to_rad = arcsec_to_rad / 1000.0;  ///< milliarcseconds (ERFA's ERFA_DMAS2R)
+inline constexpr double mrad_to_rad = 1e-3;  ///< milliradians: the unit of bias, sigmas and residuals
 
 /// Speed of light in vacuum, km/s (exact; SI definition, docs/model.md §3).
 inline constexpr double speed_of_light_km_s = 299792.458;

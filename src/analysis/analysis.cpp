@@ -228,7 +228,6 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
                 } catch (const Error&) {
                     ok = false;
                 }
-                in.u_plane_normal.reset();
                 inputs.push_back(in);
             }
             std::vector<std::pair<Method, Solution>> solutions;
@@ -238,7 +237,7 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
                 if (!ok || (m.batch->apriori.from_previous && previous.empty())) continue;
                 const Apriori apriori = batch_apriori(*m.batch, previous);
                 const EstimateResult est =
-                    BatchEstimator(m.estimator_reference, inputs, mc_settings(*m.batch, method)).run(apriori);
+                    StarHorizonEstimator(m.estimator_reference, inputs, mc_settings(*m.batch, method)).run(apriori);
                 if (!est.ok()) continue;
                 const Solution& s = est.final_iteration().solution;
                 out.ok = true;
@@ -453,29 +452,17 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
             }
             ps.apriori = Solution{apriori.h_km, apriori.bias_mrad, apriori_covariance(apriori), apriori.sigma_h_km,
                                   apriori.sigma_bias_mrad, apriori.rho};
-            const BatchEstimator estimator(batch_reference(batch), inputs, batch_estimator_settings(batch, method));
+            // The estimator's normal equations at x0, and its singularity test.
+            const StarHorizonEstimator estimator(batch_reference(batch), inputs, batch_estimator_settings(batch, method));
             const std::vector<ObservationResult> obs = estimator.evaluate(apriori.h_km, apriori.bias_mrad);
-            Eigen::Matrix2d normal = apriori_information(apriori);
-            for (const auto& o : obs) {
-                if (!o.used) continue;
-                const Eigen::Vector2d a(o.dm_dh_mrad_per_km, 1.0);
-                normal += o.weight * a * a.transpose();
-            }
-            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(normal, Eigen::EigenvaluesOnly);
-            const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
-            Eigen::Matrix2d p = Eigen::Matrix2d::Zero();
-            if (!(hi > 0.0 && lo / hi > 1e-12)) {
+            const estimation::Prior<2> prior = prior_of(apriori);
+            const std::optional<Eigen::Matrix2d> inverse = estimation::invert_normal(
+                estimation::normal_equations(obs, prior, prior.x0).normal, estimation::EstimatorSettings{}.min_reciprocal_condition);
+            const Eigen::Matrix2d p = inverse ? *inverse : Eigen::Matrix2d::Zero();
+            if (!inverse) {
                 ps.failure = "the normal matrix is singular: h and bT are not separable from these sightings; give a priori sigmas";
             } else {
-                p = normal.inverse();
-                Solution s;
-                s.h_km = apriori.h_km;
-                s.bias_mrad = apriori.bias_mrad;
-                s.covariance = p;
-                s.sigma_h_km = std::sqrt(p(0, 0));
-                s.sigma_bias_mrad = std::sqrt(p(1, 1));
-                s.rho = p(0, 1) / (s.sigma_h_km * s.sigma_bias_mrad);
-                ps.planned = s;
+                ps.planned = make_solution(apriori.h_km, apriori.bias_mrad, p);
             }
             for (std::size_t j = 0; j < obs.size(); ++j) {
                 PlannedMark m;
@@ -488,8 +475,8 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
                 m.rejection = obs[j].rejection;
                 m.weight = obs[j].weight;
                 if (obs[j].evaluated()) {
-                    m.dm_dh_mrad_per_km = obs[j].dm_dh_mrad_per_km;
-                    const Eigen::Vector2d a(obs[j].dm_dh_mrad_per_km, 1.0);
+                    m.dm_dh_mrad_per_km = dm_dh_mrad_per_km(obs[j]);
+                    const Eigen::Vector2d a = obs[j].partials.transpose();
                     // det(N - w a a') = det N (1 - w a' P a): the fraction of det P the mark removes.
                     if (ps.planned && obs[j].used) m.information_fraction = obs[j].weight * a.dot(p * a);
                 }

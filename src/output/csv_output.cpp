@@ -42,11 +42,11 @@ std::string format_csv(const deck::Deck& deck, const ProcessResult& result) {
                     << field(m.star_code.empty() ? m.star_name : m.star_code) << ','
                     << geometry::to_string(mark.horizon) << ','
                     << number(mark.trunnion_rad * constants::rad_to_deg) << ',' << number(mark.weight) << ','
-                    << (o.evaluated() ? number(o.residual_mrad) : "") << ','
-                    << (o.evaluated() ? number(o.dm_dh_mrad_per_km) : "") << ','
-                    << (o.evaluated() ? number(o.effective_height_km) : "") << ',' << number(o.weight) << ','
-                    << (o.used ? "true" : "false") << ',' << optional_number(o.sfov_deg) << ','
-                    << optional_number(o.nrot_deg) << ',' << field(o.rejection) << ',' << field(o.edit) << '\n';
+                    << (o.evaluated() ? number(o.residual) : "") << ','
+                    << (o.evaluated() ? number(dm_dh_mrad_per_km(o)) : "") << ','
+                    << (o.evaluated() ? number(effective_height_km(last, o)) : "") << ',' << number(o.weight) << ','
+                    << (o.used ? "true" : "false") << ',' << optional_number(m.sfov_deg) << ','
+                    << optional_number(m.nrot_deg) << ',' << field(o.rejection) << ',' << field(o.edit) << '\n';
             }
         }
     }

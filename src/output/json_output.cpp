@@ -37,12 +37,12 @@ json solution_json(const Solution& s) {
 json iteration_json(const IterationRecord& it) {
     json j = solution_json(it.solution);
     j["iteration"] = it.iteration;
-    j["mu_mrad"] = optional_value(it.statistics.mu_mrad);
-    j["sigma_mrad"] = optional_value(it.statistics.sigma_mrad);
+    j["mu_mrad"] = optional_value(it.statistics.mu);
+    j["sigma_mrad"] = optional_value(it.statistics.sigma);
     j["S"] = it.statistics.cost;
     j["used"] = it.statistics.used;
-    j["correction_h_km"] = it.correction.x();
-    j["correction_bias_mrad"] = it.correction.y();
+    j["correction_h_km"] = it.correction_h_km;
+    j["correction_bias_mrad"] = it.correction_bias_mrad;
     return j;
 }
 
@@ -92,22 +92,22 @@ json observation_json(const deck::Batch& batch, const BatchRun& run, const Estim
     j["horizon"] = geometry::to_string(mark.horizon);
     j["trunnion_deg"] = mark.trunnion_rad * constants::rad_to_deg;
     j["weight_k"] = mark.weight;
-    j["prefit_residual_mrad"] = o0.evaluated() ? json(o0.residual_mrad) : json(nullptr);
-    j["residual_mrad"] = o.evaluated() ? json(o.residual_mrad) : json(nullptr);
-    j["computed_mrad"] = o.evaluated() ? json(o.computed_mrad) : json(nullptr);
-    j["dm_dh_mrad_per_km"] = o.evaluated() ? json(o.dm_dh_mrad_per_km) : json(nullptr);
-    j["effective_height_km"] = o.evaluated() ? json(o.effective_height_km) : json(nullptr);
+    j["prefit_residual_mrad"] = o0.evaluated() ? json(o0.residual) : json(nullptr);
+    j["residual_mrad"] = o.evaluated() ? json(o.residual) : json(nullptr);
+    j["computed_mrad"] = o.evaluated() ? json(o.computed) : json(nullptr);
+    j["dm_dh_mrad_per_km"] = o.evaluated() ? json(dm_dh_mrad_per_km(o)) : json(nullptr);
+    j["effective_height_km"] = o.evaluated() ? json(effective_height_km(last, o)) : json(nullptr);
     j["weight"] = o.weight;
     j["used"] = o.used;
     j["rejection"] = o.evaluated() ? json(nullptr) : json(o.rejection);
     j["edit"] = o.edited() ? json(o.edit) : json(nullptr);
-    j["r_horizon_km"] = o.evaluated() ? vector3(o.r_horizon_km) : json(nullptr);
+    j["r_horizon_km"] = o.evaluated() ? vector3(est.horizon_points_km.at(k)) : json(nullptr);
     j["range_km"] = m.csm_brcs.r_km.norm();
-    if (est.method == Method::line_of_sight || o.sfov_deg) {
-        j["sfov_deg"] = optional_value(o.sfov_deg);
-        j["nrot_deg"] = optional_value(o.nrot_deg);
+    if (est.method == Method::line_of_sight || m.sfov_deg) {
+        j["sfov_deg"] = optional_value(m.sfov_deg);
+        j["nrot_deg"] = optional_value(m.nrot_deg);
     }
-    j["nrot_flag"] = o.nrot_deg && std::fabs(*o.nrot_deg) > options.nrot_flag_deg;
+    j["nrot_flag"] = m.nrot_deg && std::fabs(*m.nrot_deg) > options.nrot_flag_deg;
     return j;
 }
 
@@ -191,8 +191,8 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
                               {"test", test},
                               {"largest_t", pass.test == EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
                               {"robust", pass.robust},
-                              {"centre_mrad", pass.centre_mrad},
-                              {"scale_mrad", pass.scale_mrad},
+                              {"centre_mrad", pass.centre},
+                              {"scale_mrad", pass.scale},
                               {"edited_cards", cards}});
         }
         s["editing"] = {{"k", *batch.edit_k}, {"passes", passes}};

@@ -171,10 +171,10 @@ void print_solution_block(Printer& p, const char* label, const Solution& s) {
 void print_statistics(Printer& p, const IterationRecord& it) {
     const ResidualStatistics& st = it.statistics;
     std::string line = text::format("  ITERATION %3d  MU %s  SIGMA %s MRAD  S %12.4f  N %3d", it.iteration,
-                                     optional_number(st.mu_mrad, "%10.6f", 10).c_str(),
-                                     optional_number(st.sigma_mrad, "%10.6f", 10).c_str(), st.cost, st.used);
+                                     optional_number(st.mu, "%10.6f", 10).c_str(),
+                                     optional_number(st.sigma, "%10.6f", 10).c_str(), st.cost, st.used);
     if (it.iteration > 0) {
-        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD", it.correction.x(), it.correction.y());
+        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD", it.correction_h_km, it.correction_bias_mrad);
     }
     p.line(line);
 }
@@ -209,17 +209,17 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
         } else if (!o.used) {
             flag = "0";
         }
-        if (o.nrot_deg && std::fabs(*o.nrot_deg) > options.nrot_flag_deg) flag += "*";
+        if (m.nrot_deg && std::fabs(*m.nrot_deg) > options.nrot_flag_deg) flag += "*";
         std::string line = text::format("  %4d  %-19s  %-14s  %-3s  %-2s", m.card, format_card_time(batch.marks[k].time).c_str(),
                                          star_label(m).substr(0, 14).c_str(), geometry::to_string(m.horizon), flag.c_str());
         if (o.evaluated()) {
-            line += text::format(" %11.6f %15.8f %10.4f", o.residual_mrad, o.dm_dh_mrad_per_km, o.effective_height_km);
+            line += text::format(" %11.6f %15.8f %10.4f", o.residual, dm_dh_mrad_per_km(o), effective_height_km(last, o));
         } else {
             line += text::format(" %11s %15s %10s", "-", "-", "-");
         }
         line += text::format(" %11.2f", o.weight);
-        line += method2 ? " " + optional_number(o.sfov_deg, "%11.4f", 11) : std::string(12, ' ');
-        line += " " + optional_number(o.nrot_deg, "%11.4f", 11);
+        line += method2 ? " " + optional_number(m.sfov_deg, "%11.4f", 11) : std::string(12, ' ');
+        line += " " + optional_number(m.nrot_deg, "%11.4f", 11);
         p.line(line);
     }
     for (const auto& [lead, why] : rejections) print_wrapped(p, lead, why);
@@ -289,7 +289,7 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
                 continue;
             }
             print_wrapped(p, text::format("    PASS %d  %-6s %10.6f MRAD  SCALE %10.6f MRAD  EDITED CARDS: ", pass.pass,
-                                           pass.robust ? "MEDIAN" : "MU", pass.centre_mrad, pass.scale_mrad),
+                                           pass.robust ? "MEDIAN" : "MU", pass.centre, pass.scale),
                           cards.empty() ? " NONE" : cards);
         }
     }

@@ -46,17 +46,20 @@ void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astr
     }
     for (EstimateResult& est : run.solutions) {
         if (!est.ok()) continue;
-        EstimatorSettings settings;
-        settings.method = est.method;
-        settings.trunnion_sigma_mrad = 1.0;  // (weights are not used here)
-        const Solution& x = est.final_iteration().solution;
+        const IterationRecord& last = est.final_iteration();
+        const Eigen::Vector2d x(last.solution.h_km, last.solution.bias_mrad);
         std::vector<Eigen::Matrix<double, 1, 6>> dm_dx0(run.marks.size(), Eigen::Matrix<double, 1, 6>::Zero());
+        estimation::Evaluation<2> at_plus, at_minus;
         for (int i = 0; i < 6; ++i) {
-            const auto mp = BatchEstimator(run.reference, plus[static_cast<std::size_t>(i)], settings).evaluate(x.h_km, x.bias_mrad);
-            const auto mm = BatchEstimator(run.reference, minus[static_cast<std::size_t>(i)], settings).evaluate(x.h_km, x.bias_mrad);
+            const estimation::StarHorizonModel mp(run.reference, plus[static_cast<std::size_t>(i)], est.method);
+            const estimation::StarHorizonModel mm(run.reference, minus[static_cast<std::size_t>(i)], est.method);
             for (std::size_t j = 0; j < run.marks.size(); ++j) {
-                if (mp[j].evaluated() && mm[j].evaluated()) {
-                    dm_dx0[j](i) = (mp[j].computed_mrad - mm[j].computed_mrad) / (2.0 * perturbed.step(i));
+                try {
+                    mp.evaluate(x, j, at_plus);
+                    mm.evaluate(x, j, at_minus);
+                    dm_dx0[j](i) = (at_plus.computed - at_minus.computed) / (2.0 * perturbed.step(i));
+                } catch (const Error&) {
+                    // not evaluated along one of the trajectories: no sensitivity for that mark
                 }
             }
         }
@@ -231,7 +234,16 @@ MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, con
         // geometric one, unit(U' - V/c) to first order (a (v/c)^2 ~ 1e-10 rad approximation).
         g.input.u_landmark =
             theta * (*g.landmark_los_brcs - g.csm_brcs.v_km_s / constants::speed_of_light_km_s).normalized();
-        g.input.u_plane_normal = theta * brcs_from_nb * geometry::measurement_plane_normal_nb(mark.optics->shaft_rad, eps);
+        // SFOV and NROT, the sextant's diagnostics: they depend on the geometry, not on the state.
+        const Eigen::Vector3d un = theta * brcs_from_nb * geometry::measurement_plane_normal_nb(mark.optics->shaft_rad, eps);
+        g.sfov_deg = geometry::star_fov_error_rad(g.input.sighting.u_star, un) * constants::rad_to_deg;
+        try {
+            g.nrot_deg =
+                geometry::normal_rotation_error_rad(g.input.sighting.u_star, g.input.sighting.r_vehicle_km, un) *
+                constants::rad_to_deg;
+        } catch (const Error&) {
+            g.nrot_deg.reset();  // star along the radius: no vertical plane
+        }
     }
     return g;
 }
@@ -270,7 +282,7 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
             }
             const Apriori apriori = batch_apriori(batch, previous);
             for (const Method method : batch_methods(batch)) {
-                const BatchEstimator estimator(run.reference, inputs, batch_estimator_settings(batch, method));
+                const StarHorizonEstimator estimator(run.reference, inputs, batch_estimator_settings(batch, method));
                 run.solutions.push_back(estimator.run(apriori));
             }
             if (deck.vector_covariance) {

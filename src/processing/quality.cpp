@@ -45,7 +45,8 @@ ResidualScaleCheck residual_scale(const EstimateResult& estimate, const QualityL
 
 LeaveOneOutCheck leave_one_out(const EstimateResult& estimate, const QualityLimits& limits) {
     LeaveOneOutCheck c;
-    const std::vector<std::optional<double>> t = leave_one_out_residuals(estimate.final_iteration(), estimate.apriori);
+    const std::vector<std::optional<double>> t =
+        estimation::leave_one_out_residuals(estimate.final_iteration().observations, estimate.prior);
     int tested = 0;
     for (std::size_t j = 0; j < t.size(); ++j) {
         if (!t[j]) continue;
@@ -96,7 +97,7 @@ Verdict assess(const EstimateResult& estimate, const QualityContext& context, co
         v.reasons.push_back(text::format(
             "the estimate has not converged: the last correction (dh %.3g km, dbT %.3g mrad) is above the "
             "tolerance (1e-6 km, 1e-6 mrad); ask for more ITERATIONS",
-            last.correction.x(), last.correction.y()));
+            last.correction_h_km, last.correction_bias_mrad));
     }
     v.residual_scale = residual_scale(estimate, limits);
     if (!v.residual_scale.passed) {

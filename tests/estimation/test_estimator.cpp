@@ -1,7 +1,7 @@
 // The iterative Bayes estimator on synthetic batches whose truth is known: noise-free recovery,
 // noisy consistency, a priori handling, correlation of near-only batches, method 1 vs method 2,
 // K = 0 marks, rejected marks, and the statistics by hand.
-#include "starhorizon/estimation/estimator.hpp"
+#include "starhorizon/processing/estimate.hpp"
 
 #include "support.hpp"
 
@@ -64,12 +64,12 @@ sh::EstimatorSettings settings(sh::Method method, int iterations = 6) {
 TEST(Estimator, NoiseFreeAtTruthStaysAtTruth) {
     Random rng(1);
     for (const auto method : {sh::Method::trunnion, sh::Method::line_of_sight}) {
-        const sh::BatchEstimator est(fischer, synthetic_batch({}, rng), settings(method));
+        const sh::StarHorizonEstimator est(fischer, synthetic_batch({}, rng), settings(method));
         const sh::EstimateResult r = est.run({h_true, bias_true, 10.0, 0.1, 0.0});
         ASSERT_TRUE(r.ok()) << *r.failure;
         for (const auto& o : r.iterations[0].observations) {
             ASSERT_TRUE(o.used) << o.rejection;
-            EXPECT_LT(std::fabs(o.residual_mrad), 1e-6);  // 1e-9 rad
+            EXPECT_LT(std::fabs(o.residual), 1e-6);  // 1e-9 rad
         }
         EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, 1e-6);
         EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, 1e-8);
@@ -80,14 +80,14 @@ TEST(Estimator, NoiseFreeAtTruthStaysAtTruth) {
 
 TEST(Estimator, NoiseFreeFromAFarAprioriConvergesToTruth) {
     Random rng(2);
-    const sh::BatchEstimator est(fischer, synthetic_batch({}, rng), settings(sh::Method::trunnion));
+    const sh::StarHorizonEstimator est(fischer, synthetic_batch({}, rng), settings(sh::Method::trunnion));
     const sh::EstimateResult r = est.run({h_true + 8.0, bias_true - 0.2, 0.0, 0.0, 0.0});  // no a priori weight
     ASSERT_TRUE(r.ok());
     EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, 1e-6);
     EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, 1e-8);
     EXPECT_LT(r.final_iteration().statistics.cost, 1e-12);
     // Quadratic-ish convergence: the corrections shrink fast.
-    EXPECT_LT(std::fabs(r.iterations[3].correction.x()), 1e-4 * std::fabs(r.iterations[1].correction.x()));
+    EXPECT_LT(std::fabs(r.iterations[3].correction_h_km), 1e-4 * std::fabs(r.iterations[1].correction_h_km));
 }
 
 TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
@@ -98,9 +98,9 @@ TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
     for (int trial = 0; trial < 10; ++trial) {
         const auto marks = synthetic_batch(plan, rng);
         const sh::EstimateResult r1 =
-            sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+            sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
         const sh::EstimateResult r2 =
-            sh::BatchEstimator(fischer, marks, settings(sh::Method::line_of_sight)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+            sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::line_of_sight)).run({20.0, 0.0, 0.0, 0.0, 0.0});
         ASSERT_TRUE(r1.ok() && r2.ok());
         const sh::Solution& s1 = r1.final_iteration().solution;
         const sh::Solution& s2 = r2.final_iteration().solution;
@@ -109,7 +109,7 @@ TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
         EXPECT_LT(std::fabs(s1.h_km - s2.h_km), s1.sigma_h_km) << trial;
         EXPECT_LT(std::fabs(s1.bias_mrad - s2.bias_mrad), s1.sigma_bias_mrad) << trial;
         // The residual sigma estimates the noise.
-        EXPECT_NEAR(*r1.final_iteration().statistics.sigma_mrad, 0.05, 0.02) << trial;
+        EXPECT_NEAR(*r1.final_iteration().statistics.sigma, 0.05, 0.02) << trial;
     }
 }
 
@@ -126,9 +126,9 @@ TEST(Estimator, NearOnlyMarksCorrelateHAndBias) {
     one_range.speed_km_s = 0.0;
     const auto marks = synthetic_batch(one_range, rng);
     const sh::EstimateResult none =
-        sh::BatchEstimator(moon, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+        sh::StarHorizonEstimator(moon, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
     ASSERT_FALSE(none.ok());
-    EXPECT_NE(none.failure->find("h and bT are not separable from these sightings; give a priori sigmas"),
+    EXPECT_NE(none.failure->find("h and bT are not separable from these marks; give a priori sigmas"),
               std::string::npos) << *none.failure;
     // Near marks: dm/dh < 0, so a larger h and a larger bT explain them alike (rho > 0).
     Plan near_only;
@@ -138,12 +138,12 @@ TEST(Estimator, NearOnlyMarksCorrelateHAndBias) {
     near_only.max_range_km = 80000.0;
     const auto near_marks = synthetic_batch(near_only, rng);
     const sh::EstimateResult with_apriori =
-        sh::BatchEstimator(fischer, near_marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 10.0, 0.1, 0.0});
+        sh::StarHorizonEstimator(fischer, near_marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 10.0, 0.1, 0.0});
     ASSERT_TRUE(with_apriori.ok());
     EXPECT_GT(with_apriori.final_iteration().solution.rho, 0.9);
     Plan mixed = near_only;
     mixed.near_only = false;
-    const sh::EstimateResult both = sh::BatchEstimator(fischer, synthetic_batch(mixed, rng), settings(sh::Method::trunnion))
+    const sh::EstimateResult both = sh::StarHorizonEstimator(fischer, synthetic_batch(mixed, rng), settings(sh::Method::trunnion))
                                         .run({20.0, 0.0, 10.0, 0.1, 0.0});
     EXPECT_LT(std::fabs(both.final_iteration().solution.rho), std::fabs(with_apriori.final_iteration().solution.rho));
 }
@@ -155,12 +155,12 @@ TEST(Estimator, AprioriIsAnchoredAtX0) {
     Plan plan;
     plan.noise_mrad = 0.05;
     plan.marks = 12;
-    const sh::BatchEstimator est(fischer, synthetic_batch(plan, rng), settings(sh::Method::trunnion, 8));
+    const sh::StarHorizonEstimator est(fischer, synthetic_batch(plan, rng), settings(sh::Method::trunnion, 8));
     const sh::Apriori apriori{20.0, 0.0, 2.0, 0.02, 0.3};
     const sh::EstimateResult r = est.run(apriori);
     const sh::IterationRecord& last = r.final_iteration();
     Eigen::Vector2d lhs = Eigen::Vector2d::Zero();
-    for (const auto& o : last.observations) lhs += o.weight * o.residual_mrad * Eigen::Vector2d(o.dm_dh_mrad_per_km, 1.0);
+    for (const auto& o : last.observations) lhs += o.weight * o.residual * o.partials.transpose();
     const Eigen::Vector2d dx(last.solution.h_km - apriori.h_km, last.solution.bias_mrad - apriori.bias_mrad);
     const Eigen::Vector2d rhs = sh::apriori_information(apriori) * dx;
     EXPECT_LT((lhs - rhs).norm(), 1e-6 * rhs.norm());
@@ -201,21 +201,24 @@ TEST(Estimator, StatisticsByHand) {
     marks[0].weight_k = 1.0;
     marks[1].weight_k = 2.0;
     marks[2].weight_k = 0.0;
-    const sh::BatchEstimator est(fischer, marks, settings(sh::Method::trunnion, 1));
+    const sh::StarHorizonEstimator est(fischer, marks, settings(sh::Method::trunnion, 1));
     const sh::EstimateResult r = est.run({h_true, bias_true, 1.0, 0.01, 0.0});
     const sh::ResidualStatistics& st = r.iterations[0].statistics;
     EXPECT_EQ(st.used, 2);
     const double kdm1 = 0.1, kdm2 = 2 * -0.2;
-    EXPECT_NEAR(*st.mu_mrad, (kdm1 + kdm2) / 2, 1e-9);
+    EXPECT_NEAR(*st.mu, (kdm1 + kdm2) / 2, 1e-9);
     const double mu = (kdm1 + kdm2) / 2;
-    EXPECT_NEAR(*st.sigma_mrad, std::sqrt((kdm1 * kdm1 + kdm2 * kdm2 - 2 * mu * mu) / 1.0), 1e-9);
+    EXPECT_NEAR(*st.sigma, std::sqrt((kdm1 * kdm1 + kdm2 * kdm2 - 2 * mu * mu) / 1.0), 1e-9);
     EXPECT_NEAR(st.cost, (1 * 0.01 + 2 * 0.04) / 0.0025, 1e-6);
     EXPECT_FALSE(r.iterations[0].observations[2].used);
-    EXPECT_NEAR(r.iterations[0].observations[2].residual_mrad, 0.7, 1e-9);  // carried and printed
+    EXPECT_NEAR(r.iterations[0].observations[2].residual, 0.7, 1e-9);  // carried and printed
     EXPECT_DOUBLE_EQ(r.iterations[0].observations[1].weight, 2.0 / 0.0025);
-    // The effective height zeroes the residual: H = h + dm / (dm/dh).
+    // The effective height H = h + dm / (dm/dh) zeroes the mark's residual, to first order: the
+    // model evaluated at h = H leaves a residual of the second order only.
     const auto& o = r.iterations[0].observations[0];
-    EXPECT_NEAR(o.effective_height_km, h_true + o.residual_mrad / o.dm_dh_mrad_per_km, 1e-12);
+    const double h_effective = sh::effective_height_km(r.iterations[0], o);
+    EXPECT_GT(std::fabs(h_effective - h_true), 1.0);
+    EXPECT_LT(std::fabs(est.evaluate(h_effective, bias_true)[0].residual), 1e-3 * std::fabs(o.residual));
 }
 
 TEST(Estimator, RejectedMarksAreReportedNotFatal) {
@@ -224,7 +227,7 @@ TEST(Estimator, RejectedMarksAreReportedNotFatal) {
     marks[3].sighting.u_star = -marks[3].sighting.r_vehicle_km.normalized();  // star along the radius
     marks[5].sighting.r_vehicle_km = marks[5].sighting.r_vehicle_km.normalized() * 6000.0;  // inside the Earth
     const sh::EstimateResult r =
-        sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run({h_true, bias_true, 0.0, 0.0, 0.0});
+        sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run({h_true, bias_true, 0.0, 0.0, 0.0});
     ASSERT_TRUE(r.ok());
     const auto& obs = r.final_iteration().observations;
     EXPECT_FALSE(obs[3].used);
@@ -240,16 +243,16 @@ TEST(Estimator, BadSettings) {
     const auto marks = synthetic_batch({}, rng);
     auto s = settings(sh::Method::trunnion);
     s.trunnion_sigma_mrad = 0.0;
-    EXPECT_THROW(sh::BatchEstimator(fischer, marks, s), sh::Error);
+    EXPECT_THROW(sh::StarHorizonEstimator(fischer, marks, s), sh::Error);
     s = settings(sh::Method::trunnion);
     s.iterations = 0;
-    EXPECT_THROW(sh::BatchEstimator(fischer, marks, s), sh::Error);
+    EXPECT_THROW(sh::StarHorizonEstimator(fischer, marks, s), sh::Error);
     auto no_landmark = marks;
     no_landmark[0].u_landmark.reset();
-    EXPECT_THROW(sh::BatchEstimator(fischer, no_landmark, settings(sh::Method::line_of_sight)), sh::Error);
+    EXPECT_THROW(sh::StarHorizonEstimator(fischer, no_landmark, settings(sh::Method::line_of_sight)), sh::Error);
     auto negative = marks;
     negative[1].weight_k = -1.0;
-    EXPECT_THROW(sh::BatchEstimator(fischer, negative, settings(sh::Method::trunnion)), sh::Error);
+    EXPECT_THROW(sh::StarHorizonEstimator(fischer, negative, settings(sh::Method::trunnion)), sh::Error);
 }
 
 TEST(Estimator, EditingRemovesAnInjectedBlunder) {
@@ -268,9 +271,9 @@ TEST(Estimator, EditingRemovesAnInjectedBlunder) {
     auto edit = settings(sh::Method::trunnion);
     edit.editing.enabled = true;
     edit.editing.k = 4.0;
-    const sh::EstimateResult edited = sh::BatchEstimator(fischer, blundered, edit).run(apriori);
-    const sh::EstimateResult clean = sh::BatchEstimator(fischer, without, settings(sh::Method::trunnion)).run(apriori);
-    const sh::EstimateResult off = sh::BatchEstimator(fischer, blundered, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult edited = sh::StarHorizonEstimator(fischer, blundered, edit).run(apriori);
+    const sh::EstimateResult clean = sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult off = sh::StarHorizonEstimator(fischer, blundered, settings(sh::Method::trunnion)).run(apriori);
     ASSERT_TRUE(edited.ok());
     ASSERT_GE(edited.editing.size(), 2U);
     EXPECT_TRUE(edited.editing[0].robust);
@@ -279,7 +282,7 @@ TEST(Estimator, EditingRemovesAnInjectedBlunder) {
     EXPECT_TRUE(o.edited());
     EXPECT_FALSE(o.used);
     EXPECT_DOUBLE_EQ(o.weight, 0.0);
-    EXPECT_NEAR(o.residual_mrad, 1.0, 0.2);  // still printed
+    EXPECT_NEAR(o.residual, 1.0, 0.2);  // still printed
     EXPECT_NE(o.edit.find("edited in pass 1"), std::string::npos) << o.edit;
     EXPECT_EQ(edited.final_iteration().statistics.used, 29);
     const int edited_count = static_cast<int>(std::count_if(edited.final_iteration().observations.begin(),
@@ -302,9 +305,9 @@ TEST(Estimator, EditingLeavesCleanAndNoiseFreeBatchesAlone) {
     auto edit = settings(sh::Method::trunnion);
     edit.editing.enabled = true;
     edit.editing.k = 4.0;
-    const sh::EstimateResult noisy = sh::BatchEstimator(fischer, synthetic_batch(plan, rng), edit).run({24, 0, 10, 0.1, 0});
+    const sh::EstimateResult noisy = sh::StarHorizonEstimator(fischer, synthetic_batch(plan, rng), edit).run({24, 0, 10, 0.1, 0});
     for (const auto& r : noisy.final_iteration().observations) EXPECT_FALSE(r.edited());
-    const sh::EstimateResult exact = sh::BatchEstimator(fischer, synthetic_batch({}, rng), edit).run({24, 0, 10, 0.1, 0});
+    const sh::EstimateResult exact = sh::StarHorizonEstimator(fischer, synthetic_batch({}, rng), edit).run({24, 0, 10, 0.1, 0});
     for (const auto& r : exact.final_iteration().observations) EXPECT_FALSE(r.edited());
 }
 
@@ -315,9 +318,9 @@ TEST(Estimator, ConsiderCovarianceByHand) {
     Plan plan;
     plan.noise_mrad = 0.05;
     const auto marks = synthetic_batch(plan, rng);
-    const sh::EstimateResult r = sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run({24, 0, 10, 0.1, 0});
+    const sh::EstimateResult r = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run({24, 0, 10, 0.1, 0});
     std::vector<Eigen::Matrix<double, 1, 6>> c(marks.size(), Eigen::Matrix<double, 1, 6>::Zero());
-    for (std::size_t j = 0; j < c.size(); ++j) c[j](0) = r.final_iteration().observations[j].dm_dh_mrad_per_km;
+    for (std::size_t j = 0; j < c.size(); ++j) c[j](0) = sh::dm_dh_mrad_per_km(r.final_iteration().observations[j]);
     // C = dm/dh in component 0: a vector error there acts like an h error, so S(0, 0) = 1.
     const sh::ConsiderAnalysis zero = sh::consider_covariance(r, c, Eigen::Matrix<double, 6, 6>::Zero());
     EXPECT_LE((zero.with_vector.covariance - zero.noise_only.covariance).norm(), 1e-15);
@@ -341,19 +344,19 @@ TEST(Estimator, NoMarksOrTooFewMarksIsNoSolution) {
     auto marks = synthetic_batch(plan, rng);
     for (auto& m : marks) m.weight_k = 0.0;
     const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
-    const sh::EstimateResult none = sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult none = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
     ASSERT_FALSE(none.ok());
     EXPECT_EQ(none.failure_kind, sh::FailureKind::no_marks_used);
-    EXPECT_NE(none.failure->find("no marks used (of 6: 0 rejected by the geometry, 6 with K = 0, 0 edited)"),
+    EXPECT_NE(none.failure->find("no marks used (of 6: 0 rejected by the model, 6 with K = 0, 0 edited)"),
               std::string::npos)
         << *none.failure;
     marks[2].weight_k = 1.0;
-    const sh::EstimateResult one = sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult one = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
     ASSERT_FALSE(one.ok());
     EXPECT_EQ(one.failure_kind, sh::FailureKind::too_few_marks);
     EXPECT_NE(one.failure->find("only 1 mark used"), std::string::npos) << *one.failure;
     marks[4].weight_k = 1.0;
-    EXPECT_TRUE(sh::BatchEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori).ok());
+    EXPECT_TRUE(sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori).ok());
 }
 
 TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
@@ -368,15 +371,15 @@ TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
     const auto marks = synthetic_batch(plan, rng);
     const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
     const auto est = settings(sh::Method::trunnion, 8);
-    const sh::EstimateResult full = sh::BatchEstimator(fischer, marks, est).run(apriori);
+    const sh::EstimateResult full = sh::StarHorizonEstimator(fischer, marks, est).run(apriori);
     ASSERT_TRUE(full.ok());
-    const auto t = sh::leave_one_out_residuals(full.final_iteration(), apriori);
+    const auto t = sh::estimation::leave_one_out_residuals(full.final_iteration().observations, full.prior);
     ASSERT_EQ(t.size(), marks.size());
     for (std::size_t j = 0; j < marks.size(); ++j) {
         ASSERT_TRUE(t[j].has_value()) << j;
         auto without = marks;
         without[j].weight_k = 0.0;
-        const sh::EstimateResult r = sh::BatchEstimator(fischer, without, est).run(apriori);
+        const sh::EstimateResult r = sh::StarHorizonEstimator(fischer, without, est).run(apriori);
         const double drop = full.final_iteration().statistics.cost - r.final_iteration().statistics.cost;
         EXPECT_NEAR(*t[j] * *t[j], drop, 1e-6 * full.final_iteration().statistics.cost) << "mark " << j;
     }
@@ -400,7 +403,7 @@ TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
     const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
     auto edit = settings(sh::Method::trunnion, 10);
     edit.editing.enabled = true;
-    const sh::EstimateResult edited = sh::BatchEstimator(fischer, blundered, edit).run(apriori);
+    const sh::EstimateResult edited = sh::StarHorizonEstimator(fischer, blundered, edit).run(apriori);
     ASSERT_TRUE(edited.ok()) << *edited.failure;
     ASSERT_FALSE(edited.editing.empty());
     EXPECT_EQ(edited.editing.back().test, sh::EditTest::leave_one_out);
@@ -413,13 +416,13 @@ TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
             EXPECT_FALSE(edited.final_iteration().observations[j].edited()) << j;
         }
     }
-    const sh::EstimateResult clean = sh::BatchEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
+    const sh::EstimateResult clean = sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
     EXPECT_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, 1e-9);
     EXPECT_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad, 1e-12);
     // Without the leave-one-out pass, the robust pass alone leaves it in.
     auto scatter_only = edit;
     scatter_only.editing.max_leave_one_out_fraction = 0.0;
-    const sh::EstimateResult missed = sh::BatchEstimator(fischer, blundered, scatter_only).run(apriori);
+    const sh::EstimateResult missed = sh::StarHorizonEstimator(fischer, blundered, scatter_only).run(apriori);
     ASSERT_TRUE(missed.ok());
     EXPECT_FALSE(missed.final_iteration().observations[3].edited());
     EXPECT_GT(std::fabs(missed.final_iteration().solution.h_km - clean.final_iteration().solution.h_km), 10.0);

@@ -64,7 +64,7 @@ TEST(Pipeline, NoiseFreeDeckAtTruthHasNoResiduals) {
         double worst = 0.0;
         for (const auto& o : est.iterations.front().observations) {
             ASSERT_TRUE(o.used) << o.rejection;
-            worst = std::max(worst, std::fabs(o.residual_mrad));
+            worst = std::max(worst, std::fabs(o.residual));
         }
         std::cout << "method " << static_cast<int>(est.method) << ": worst prefit residual at the truth "
                   << worst * 1e3 << " microrad\n";

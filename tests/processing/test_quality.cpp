@@ -42,7 +42,7 @@ sh::EstimateResult estimate(const std::vector<sh::MarkInput>& marks, double sc_m
     sh::EstimatorSettings s;
     s.iterations = iterations;
     s.trunnion_sigma_mrad = sc_mrad;
-    return sh::BatchEstimator(fischer, marks, s).run({24.0, 0.0, 10.0, 0.1, 0.0});
+    return sh::StarHorizonEstimator(fischer, marks, s).run({24.0, 0.0, 10.0, 0.1, 0.0});
 }
 
 sh::EstimateResult estimate(double sc_mrad, int marks = 30, int iterations = 6) {

@@ -14,7 +14,7 @@
 #include <Eigen/Core>
 
 #include "starhorizon/deck/deck.hpp"
-#include "starhorizon/estimation/estimator.hpp"
+#include "starhorizon/processing/estimate.hpp"
 #include "starhorizon/processing/process.hpp"
 #include "starhorizon/analysis/simulator.hpp"
 

@@ -14,7 +14,7 @@
 #include "starhorizon/astro/predictor.hpp"
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/deck/deck.hpp"
-#include "starhorizon/estimation/estimator.hpp"
+#include "starhorizon/processing/estimate.hpp"
 #include "starhorizon/processing/quality.hpp"
 
 namespace starhorizon {
@@ -31,6 +31,10 @@ struct MarkGeometry {
     /// Sextant lines of sight in BRCS (unit), when the mark has shaft and gimbal angles and the
     /// deck a REFSMMAT: v_brcs = refsmmat' * nb_from_sm' * v_nb.
     std::optional<Eigen::Vector3d> star_los_brcs, landmark_los_brcs;
+    /// With them, the sextant's diagnostics (docs/model.md §8): SFOV, the star's distance from the
+    /// measurement plane, and NROT, the plane's rotation about the star from the vertical (NROT
+    /// none when the star is along the radius).
+    std::optional<double> sfov_deg, nrot_deg;
     MarkInput input;              ///< body-fixed, what the estimator reads
     Eigen::Matrix3d body_fixed_from_brcs = Eigen::Matrix3d::Identity();  ///< theta(t) of the mark
 };

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "starhorizon/astro/frames.hpp"
-#include "starhorizon/estimation/estimator.hpp"
+#include "starhorizon/processing/estimate.hpp"
 
 namespace starhorizon {
 

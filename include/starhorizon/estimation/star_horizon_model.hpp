@@ -1,0 +1,74 @@
+#pragma once
+/// @file star_horizon_model.hpp
+/// The star-horizon measurement model (docs/model.md §5): the state x = [h (km), bT (mrad)], each
+/// mark's measured trunnion angle against m = bT + angle(Uc, U) of method 1 (the horizon point
+/// from the limb conditions) or method 2 (in the plane of Rv and the landmark line), in mrad,
+/// with the partials [dm/dh (mrad/km), dm/dbT = 1]. One implementation of MeasurementModel,
+/// over the geometry core.
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "starhorizon/estimation/measurement_model.hpp"
+#include "starhorizon/geometry/ellipsoid.hpp"
+#include "starhorizon/geometry/horizon.hpp"
+#include "starhorizon/geometry/observation.hpp"
+
+namespace starhorizon {
+
+/// Estimation method: 1 = trunnion only (the horizon point from the limb conditions), 2 =
+/// sextant line of sight (the horizon point in the plane of Rv and the landmark line U').
+enum class Method { trunnion = 1, line_of_sight = 2 };
+
+/// The parameters the star-horizon estimate solves for, x = [h, bT].
+inline constexpr int parameter_count = 2;
+
+/// One mark as the model sees it: body-fixed geometry at its time and the measurement.
+struct MarkInput {
+    geometry::Sighting sighting;  ///< Rv, V, apparent star U, near/far (body-fixed)
+    /// Method 2's landmark line of sight U' (body-fixed, unit, geometric); required by method 2.
+    std::optional<Eigen::Vector3d> u_landmark;
+    double measured_rad = 0.0;  ///< Tr, the measured trunnion angle (rad)
+    double weight_k = 1.0;      ///< K_j >= 0; K = 0: carried and printed, not used
+};
+
+namespace estimation {
+
+class StarHorizonModel final : public MeasurementModel<2> {
+public:
+    /// @param[in] reference  the horizon body's reference ellipsoid (a0, b0, c0)
+    /// @throws Error(invalid_argument) for a non-finite measured angle, or method 2 with a mark
+    ///     that lacks its landmark line of sight.
+    StarHorizonModel(const geometry::Ellipsoid& reference, std::vector<MarkInput> marks, Method method,
+                     const geometry::NewtonSettings& newton = {});
+
+    [[nodiscard]] std::vector<Parameter> parameters() const override;
+    [[nodiscard]] std::size_t size() const override { return marks_.size(); }
+    [[nodiscard]] double weight_scale(std::size_t j) const override { return marks_[j].weight_k; }
+    [[nodiscard]] std::string measurement_name() const override { return "mark"; }
+    [[nodiscard]] std::string measurement_unit() const override { return "mrad"; }
+
+    /// computed = m (mrad), residual = Tr - m (mrad), partials = [dm/dh (mrad/km), 1].
+    /// @throws Error as the geometry core (star occulted, vehicle inside the horizon, ...), or
+    ///     degenerate_geometry when dm/dh = 0 (no effective height).
+    void evaluate(const Vector<2>& x, std::size_t j, Evaluation<2>& out) const override;
+
+    /// Mark j's whole computed observation at x = [h km, bT mrad] (the horizon point with it).
+    [[nodiscard]] geometry::ComputedObservation observation(const Vector<2>& x, std::size_t j) const;
+
+    [[nodiscard]] const std::vector<MarkInput>& marks() const { return marks_; }
+    [[nodiscard]] const geometry::Ellipsoid& reference() const { return reference_; }
+    [[nodiscard]] Method method() const { return method_; }
+
+private:
+    geometry::Ellipsoid reference_;
+    std::vector<MarkInput> marks_;
+    Method method_;
+    geometry::NewtonSettings newton_;
+};
+
+}  // namespace estimation
+
+}  // namespace starhorizon
