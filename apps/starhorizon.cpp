@@ -20,7 +20,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_outputs.hpp"
-#include "starhorizon/analysis/analysis.hpp"
+#include "starhorizon/analysis/monte_carlo.hpp"
+#include "starhorizon/analysis/plan.hpp"
+#include "starhorizon/output/analysis_output.hpp"
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/astro/time.hpp"
@@ -31,6 +33,7 @@
 #include "starhorizon/processing/process.hpp"
 #include "starhorizon/output/report.hpp"
 #include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/output/simulation_output.hpp"
 #include "starhorizon/starhorizon.hpp"
 
 namespace sh = starhorizon;

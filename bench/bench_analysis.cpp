@@ -2,7 +2,9 @@
 // 5 iterations. Goal: 10,000 a second.  Run: make bench (or build/bin/bench_analysis)
 #include <benchmark/benchmark.h>
 
-#include "starhorizon/analysis/analysis.hpp"
+#include "starhorizon/analysis/monte_carlo.hpp"
+#include "starhorizon/analysis/plan.hpp"
+#include "starhorizon/output/analysis_output.hpp"
 #include "sixty_marks.hpp"
 
 namespace sh = starhorizon;

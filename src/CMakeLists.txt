@@ -29,11 +29,14 @@ add_library(starhorizon_lib
   processing/quality.cpp
   # beyond the 1970 processor: the simulator, Monte Carlo, plans
   analysis/simulator.cpp
-  analysis/analysis.cpp
+  analysis/monte_carlo.cpp
+  analysis/plan.cpp
   # the outputs: report, JSON, CSV
   output/report.cpp
   output/json_output.cpp
   output/csv_output.cpp
+  output/analysis_output.cpp
+  output/simulation_output.cpp
 )
 add_library(starhorizon::starhorizon ALIAS starhorizon_lib)
 set_target_properties(starhorizon_lib PROPERTIES

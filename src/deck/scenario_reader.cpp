@@ -16,8 +16,7 @@
 #include "starhorizon/constants.hpp"
 #include "starhorizon/deck/values.hpp"
 #include "starhorizon/error.hpp"
-#include "starhorizon/output/report.hpp"
-#include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/deck/scenario.hpp"
 #include "util/text.hpp"
 
 namespace starhorizon {
@@ -925,7 +924,7 @@ void ScenarioReader::check_sighting_times(const ScenarioBatch& sb, const std::st
         const auto [it, added] = seen.emplace(t, k);
         if (!added) {
             fail(path, "sightings " + std::to_string(it->second + 1) + " and " + std::to_string(k + 1) +
-                           " are both at " + report::format_clock(t) + ": two marks of a batch at the same time");
+                           " are both at " + deck::format_clock(t) + ": two marks of a batch at the same time");
         }
         first = std::min(first, t);
         last = std::max(last, t);

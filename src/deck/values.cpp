@@ -1,4 +1,5 @@
 #include "starhorizon/deck/values.hpp"
+#include "starhorizon/deck/deck.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "deck/card_fields.hpp"
+#include "util/text.hpp"
 #include "starhorizon/constants.hpp"
 
 namespace starhorizon::deck::values {
@@ -255,3 +257,20 @@ std::string star_unit_vector(const Eigen::Vector3d& u) {
 }
 
 }  // namespace starhorizon::deck::values
+
+namespace starhorizon::deck {
+
+std::string format_clock(double clock_s) {
+    const bool negative = clock_s < 0.0;
+    // Round to the millisecond first so that 59.9996 s prints as the next minute.
+    const long long ms = std::llround(std::fabs(clock_s) * 1000.0);
+    return text::format("%s%03lld:%02lld:%02lld.%03lld", negative ? "-" : "", ms / 3600000, ms / 60000 % 60,
+                         ms / 1000 % 60, ms % 1000);
+}
+
+std::string format_card_time(const deck::CardTime& time) {
+    return std::string(time.base == deck::TimeBase::get ? "GET " : "GMT ") + format_clock(time.clock_s);
+}
+
+
+}  // namespace starhorizon::deck

@@ -396,18 +396,6 @@ void print_legend(Printer& p, const ReportOptions& options) {
 
 }  // namespace
 
-std::string format_clock(double clock_s) {
-    const bool negative = clock_s < 0.0;
-    // Round to the millisecond first so that 59.9996 s prints as the next minute.
-    const long long ms = std::llround(std::fabs(clock_s) * 1000.0);
-    return text::format("%s%03lld:%02lld:%02lld.%03lld", negative ? "-" : "", ms / 3600000, ms / 60000 % 60,
-                         ms / 1000 % 60, ms % 1000);
-}
-
-std::string format_card_time(const deck::CardTime& time) {
-    return std::string(time.base == deck::TimeBase::get ? "GET " : "GMT ") + format_clock(time.clock_s);
-}
-
 std::string format_report(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
     std::ostringstream out;
     write_report(out, deck, result, options);

@@ -2,7 +2,10 @@
 // and against closed forms.
 #include <thread>
 
-#include "starhorizon/analysis/analysis.hpp"
+#include "starhorizon/analysis/monte_carlo.hpp"
+#include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/analysis/plan.hpp"
+#include "starhorizon/output/analysis_output.hpp"
 #include "starhorizon/deck/deck.hpp"
 
 #include "support.hpp"

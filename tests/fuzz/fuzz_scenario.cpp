@@ -13,7 +13,7 @@
 
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/error.hpp"
-#include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/deck/scenario.hpp"
 
 namespace {
 

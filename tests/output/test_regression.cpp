@@ -9,7 +9,9 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "starhorizon/analysis/analysis.hpp"
+#include "starhorizon/analysis/monte_carlo.hpp"
+#include "starhorizon/analysis/plan.hpp"
+#include "starhorizon/output/analysis_output.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/processing/process.hpp"
 #include "starhorizon/output/report.hpp"

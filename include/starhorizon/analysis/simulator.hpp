@@ -17,59 +17,10 @@
 
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/deck/deck.hpp"
+#include "starhorizon/deck/scenario.hpp"
 #include "starhorizon/processing/process.hpp"
 
 namespace starhorizon {
-
-/// One planned sighting.
-struct PlannedSighting {
-    double clock_s = 0.0;  ///< on the scenario's time base (GMT from time zero, or GET)
-    std::string star;      ///< a code or name; "AUTO": the simulator picks one
-    geometry::Horizon horizon = geometry::Horizon::near;
-    double weight = 1.0;   ///< K
-};
-
-/// One batch of a scenario.
-struct ScenarioBatch {
-    deck::Batch batch;  ///< name, body, ellipsoid, a priori, SC, iterations, methods, limits (no marks)
-    double true_h_km = 0.0;
-    double true_bias_mrad = 0.0;
-    double noise_mrad = 0.0;        ///< 1-sigma Gaussian noise on each trunnion reading
-    bool machine_marks = false;     ///< write MARK cards (raw CDU counts) instead of OBS
-    std::optional<double> shaft_deg;  ///< method-2 attitude rule: a fixed shaft angle
-    double auto_min_trunnion_deg = 15.0, auto_max_trunnion_deg = 75.0;  ///< AUTO star window
-    std::vector<PlannedSighting> sightings;
-};
-
-/// How a Monte Carlo draws each run's truth and vector (scenario "dispersions").
-struct ScenarioDispersions {
-    enum class Truth {
-        fixed,    ///< every run has the batches' truth (the default)
-        apriori,  ///< (h, bT) ~ N(x0, B0) of the first batch's a priori, for every batch of the run
-        sigmas,   ///< (h, bT) = each batch's truth + N(0, diag(sigma_h_km^2, sigma_bias_mrad^2))
-    };
-    Truth truth = Truth::fixed;
-    double sigma_h_km = 0.0;       ///< Truth::sigmas: the 1-sigma dispersion of h (km)
-    double sigma_bias_mrad = 0.0;  ///< Truth::sigmas: the 1-sigma dispersion of bT (mrad)
-    bool vector = false;  ///< the CSM vector ~ N(nominal, the deck's vector covariance)
-};
-
-/// A whole scenario: the deck-level cards (title, date, liftoff, times, BRCS, vector, REFSMMAT,
-/// optics, user stars) and the batches.
-struct Scenario {
-    std::string source;
-    deck::Deck deck;  ///< deck-level fields only; batches are made by the simulator
-    std::vector<ScenarioBatch> batches;
-    ScenarioDispersions dispersions;  ///< used by monte_carlo only
-};
-
-/// Reads a scenario (JSON, docs/scenario-format.md). Strict, as the deck reader: every value is
-/// checked with the deck's own checks (deck_values.hpp), every problem is collected, and one
-/// Error(bad_input) lists them, each naming the scenario and the JSON key path of what is wrong.
-/// @throws Error(bad_input); Error(io) when the file cannot be read.
-Scenario read_scenario(const std::string& json_text, const std::string& source,
-                       const astro::StarCatalog& catalog);
-Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog);
 
 /// The truth behind one simulated mark.
 struct SimulatedMark {
@@ -100,7 +51,5 @@ struct Simulation {
 Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::StarCatalog& catalog,
                     const ProcessOptions& options = {});
 
-/// The truth as JSON text (docs/scenario-format.md, "Truth file").
-std::string truth_json(const Simulation& simulation, std::uint64_t seed);
 
 }  // namespace starhorizon

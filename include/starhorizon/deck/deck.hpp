@@ -183,6 +183,13 @@ Deck read_deck_file(const std::string& path, const astro::StarCatalog& catalog);
 ///     a CDU count. Everything else round-trips to 1e-12, most of it exactly.
 std::string write_deck(const Deck& deck);
 
+/// "hhh:mm:ss.sss" of a clock reading in seconds, to the millisecond (a leading '-' when
+/// negative): how the report prints card times.
+std::string format_clock(double clock_s);
+
+/// A card time as the report prints it: "GET 003:30:00.000" or "GMT 012:51:00.000".
+std::string format_card_time(const CardTime& time);
+
 /// The TT instant (s since J2000.0) of a clock reading on a deck's time base: GMT from DATE, or
 /// GET from LIFTOFF (docs/deck-format.md, "Times"). The deck's date (and liftoff, for GET) must
 /// be set. @throws Error as astro::tt_from_gmt_clock.

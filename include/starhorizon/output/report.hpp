@@ -35,10 +35,7 @@ std::string format_json(const deck::Deck& deck, const ProcessResult& result, con
 /// The final residual table of every batch and method, one row an observation, with a header row.
 std::string format_csv(const deck::Deck& deck, const ProcessResult& result);
 
-/// "hhh:mm:ss.sss" of a clock reading in seconds (a leading '-' when negative).
-std::string format_clock(double clock_s);
-
-/// A card time as the report prints it: "GET 003:30:00.000" or "GMT 012:51:00.000".
-std::string format_card_time(const deck::CardTime& time);
+using deck::format_card_time;
+using deck::format_clock;
 
 }  // namespace starhorizon::report

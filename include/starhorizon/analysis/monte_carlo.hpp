@@ -1,8 +1,8 @@
 #pragma once
-/// @file analysis.hpp
-/// Beyond the 1970 processor: how good an answer is (Monte Carlo consistency), which marks to
-/// take (sighting-plan covariance), and what an uncertain CSM vector does (consider covariance,
-/// see estimator.hpp; dispersed vectors here).
+/// @file monte_carlo.hpp
+/// Beyond the 1970 processor: how good an answer is. N simulated decks of a scenario, each
+/// estimated: the errors' mean and scatter against the estimator's own covariance, the NEES with
+/// its chi-square bounds, the share of runs inside the sigma ellipses.
 
 #include <array>
 #include <cstdint>
@@ -14,14 +14,11 @@
 #include <Eigen/Core>
 
 #include "starhorizon/deck/deck.hpp"
+#include "starhorizon/deck/scenario.hpp"
 #include "starhorizon/processing/estimate.hpp"
 #include "starhorizon/processing/process.hpp"
-#include "starhorizon/analysis/simulator.hpp"
 
 namespace starhorizon {
-
-// ---------------------------------------------------------------------------------------------
-// Monte Carlo
 
 struct MonteCarloSettings {
     int runs = 1000;
@@ -76,52 +73,5 @@ struct MonteCarloResult {
 MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings& settings,
                              const astro::StarCatalog& catalog, const ProcessOptions& options = {});
 
-std::string format_monte_carlo(const MonteCarloResult& result);
-std::string monte_carlo_json(const MonteCarloResult& result);
-
-// ---------------------------------------------------------------------------------------------
-// Sighting-plan covariance
-
-/// One planned mark's contribution.
-struct PlannedMark {
-    int card = 0;
-    double tt_s = 0.0;
-    std::string star;       ///< DSKY code, or the user star's name
-    std::string star_name;  ///< the star's name
-    geometry::Horizon horizon = geometry::Horizon::near;
-    double range_km = 0.0;
-    double dm_dh_mrad_per_km = 0.0;
-    double weight = 0.0;  ///< K / SC^2
-    /// The drop in det P when the mark is added last, as a fraction of det P without it:
-    /// 1 - det P / det P_(-j) = w_j a_j' P a_j (the mark's leverage).
-    double information_fraction = 0.0;
-    std::string rejection;  ///< why the geometry cannot use the mark ("" if it can)
-};
-
-struct PlannedSolution {
-    std::string batch;
-    Method method = Method::trunnion;
-    std::optional<Solution> apriori;     ///< none when the batch could not be processed
-    std::optional<Solution> planned;     ///< x0 with the a posteriori covariance P
-    std::optional<std::string> failure;  ///< e.g. a singular normal matrix
-    std::vector<PlannedMark> marks;
-};
-
-struct PlanResult {
-    std::string source;
-    std::vector<PlannedSolution> solutions;
-};
-
-/// The a posteriori covariance a deck's marks would give, with no measurement: partials at the a
-/// priori x0, P = (sum A' w A + B0^-1)^-1, and each mark's information. The measured angles are
-/// not read. APRIORI PREVIOUS batches take the previous batch's planned P.
-PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, const ProcessOptions& options = {});
-
-/// The plan of a scenario: its noise-free deck, planned.
-PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& catalog,
-                         const ProcessOptions& options = {});
-
-std::string format_plan(const PlanResult& plan);
-std::string plan_json(const PlanResult& plan);
 
 }  // namespace starhorizon

@@ -1,0 +1,62 @@
+#pragma once
+/// @file plan.hpp
+/// Beyond the 1970 processor: which marks to take. The covariance a planned set of marks would
+/// give before any is made, and each mark's share of the information.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "starhorizon/deck/deck.hpp"
+#include "starhorizon/deck/scenario.hpp"
+#include "starhorizon/processing/estimate.hpp"
+#include "starhorizon/processing/process.hpp"
+
+namespace starhorizon {
+
+/// One planned mark's contribution.
+struct PlannedMark {
+    int card = 0;
+    double tt_s = 0.0;
+    std::string star;       ///< DSKY code, or the user star's name
+    std::string star_name;  ///< the star's name
+    geometry::Horizon horizon = geometry::Horizon::near;
+    double range_km = 0.0;
+    double dm_dh_mrad_per_km = 0.0;
+    double weight = 0.0;  ///< K / SC^2
+    /// The drop in det P when the mark is added last, as a fraction of det P without it:
+    /// 1 - det P / det P_(-j) = w_j a_j' P a_j (the mark's leverage).
+    double information_fraction = 0.0;
+    std::string rejection;  ///< why the geometry cannot use the mark ("" if it can)
+};
+
+struct PlannedSolution {
+    std::string batch;
+    Method method = Method::trunnion;
+    std::optional<Solution> apriori;     ///< none when the batch could not be processed
+    std::optional<Solution> planned;     ///< x0 with the a posteriori covariance P
+    std::optional<std::string> failure;  ///< e.g. a singular normal matrix
+    std::vector<PlannedMark> marks;
+};
+
+struct PlanResult {
+    std::string source;
+    std::vector<PlannedSolution> solutions;
+};
+
+/// The a posteriori covariance a deck's marks would give, with no measurement: partials at the a
+/// priori x0, P = (sum A' w A + B0^-1)^-1, and each mark's information. The measured angles are
+/// not read. APRIORI PREVIOUS batches take the previous batch's planned P.
+PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, const ProcessOptions& options = {});
+
+/// The plan of a scenario: its noise-free deck, planned.
+PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& catalog,
+                         const ProcessOptions& options = {});
+
+
+}  // namespace starhorizon

@@ -1,0 +1,15 @@
+#pragma once
+/// @file simulation_output.hpp
+/// The truth behind a simulated deck as JSON (docs/scenario-format.md, "Truth file").
+
+#include <cstdint>
+#include <string>
+
+#include "starhorizon/analysis/simulator.hpp"
+
+namespace starhorizon {
+
+/// The truth as JSON text: the seed, the deck, and every batch's truth and marks.
+std::string truth_json(const Simulation& simulation, std::uint64_t seed);
+
+}  // namespace starhorizon

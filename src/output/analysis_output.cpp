@@ -1,0 +1,168 @@
+// The Monte Carlo's and the plans' text and JSON (analysis_output.hpp).
+
+#include "starhorizon/output/analysis_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "starhorizon/astro/time.hpp"
+#include "starhorizon/starhorizon.hpp"
+#include "util/text.hpp"
+
+namespace starhorizon {
+
+using nlohmann::json;
+
+namespace {
+
+double rho_of(const Eigen::Matrix2d& c) {
+    const double d = std::sqrt(c(0, 0) * c(1, 1));
+    return d > 0.0 ? c(0, 1) / d : 0.0;
+}
+
+json matrix_json(const Eigen::Matrix2d& m) {
+    return json::array({json::array({m(0, 0), m(0, 1)}), json::array({m(1, 0), m(1, 1)})});
+}
+
+}  // namespace
+
+std::string format_monte_carlo(const MonteCarloResult& r) {
+    std::ostringstream out;
+    out << "STARHORIZON " << version() << "   MONTE CARLO   " << r.scenario << "\n"
+        << text::format("  %d RUNS, SEED %llu, %d THREADS; %s%s\n", r.runs, static_cast<unsigned long long>(r.seed),
+                         r.threads, r.truth_dispersion.c_str(),
+                         r.vector_dispersed ? "; CSM VECTOR DISPERSED WITH ITS COVARIANCE (NEES ON THE CONSIDER COVARIANCE)"
+                                            : "");
+    for (const MonteCarloSolution& s : r.solutions) {
+        out << "\n"
+            << text::format("BATCH %s   METHOD %d   %d RUNS (%d FAILED)\n", s.batch.c_str(), static_cast<int>(s.method),
+                             s.runs, s.failed);
+        if (s.runs < 2) continue;
+        out << "                                  H (KM)                BT (MRAD)         RHO\n";
+        out << text::format("  MEAN ERROR (+- 1 S.E.)  %9.5f +- %8.5f    %9.6f +- %8.6f\n", s.mean_error.x(),
+                             s.standard_error.x(), s.mean_error.y(), s.standard_error.y());
+        const auto sigmas = [&](const char* label, const Eigen::Matrix2d& c) {
+            out << text::format("  %-22s  %9.5f                %9.6f            %8.4f\n", label, std::sqrt(c(0, 0)),
+                                 std::sqrt(c(1, 1)), rho_of(c));
+        };
+        sigmas("SAMPLE SIGMA", s.sample_covariance);
+        sigmas("FORMAL SIGMA (MEAN P)", s.formal_covariance);
+        if (s.consider_covariance) sigmas("CONSIDER SIGMA", *s.consider_covariance);
+        out << text::format("  NEES MEAN %.4f   95 %% BOUNDS [%.4f, %.4f]   %s\n", s.nees_mean, s.nees_lower,
+                             s.nees_upper, s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
+        out << text::format("  INSIDE THE 1-, 2-, 3-SIGMA ELLIPSES  %5.1f %%  %5.1f %%  %5.1f %%   (EXPECTED %4.1f %%  %4.1f %%  %4.1f %%)\n",
+                             100 * s.inside[0], 100 * s.inside[1], 100 * s.inside[2], 100 * s.expected[0],
+                             100 * s.expected[1], 100 * s.expected[2]);
+    }
+    return out.str();
+}
+
+std::string monte_carlo_json(const MonteCarloResult& r) {
+    json solutions = json::array();
+    for (const MonteCarloSolution& s : r.solutions) {
+        solutions.push_back({{"batch", s.batch},
+                             {"method", static_cast<int>(s.method)},
+                             {"runs", s.runs},
+                             {"failed", s.failed},
+                             {"mean_error_h_km", s.mean_error.x()},
+                             {"mean_error_bias_mrad", s.mean_error.y()},
+                             {"standard_error_h_km", s.standard_error.x()},
+                             {"standard_error_bias_mrad", s.standard_error.y()},
+                             {"sample_covariance", matrix_json(s.sample_covariance)},
+                             {"formal_covariance", matrix_json(s.formal_covariance)},
+                             {"consider_covariance", s.consider_covariance ? matrix_json(*s.consider_covariance) : json(nullptr)},
+                             {"nees_mean", s.nees_mean},
+                             {"nees_bounds_95", {s.nees_lower, s.nees_upper}},
+                             {"inside_sigma_ellipses", {s.inside[0], s.inside[1], s.inside[2]}},
+                             {"expected_inside", {s.expected[0], s.expected[1], s.expected[2]}},
+                             {"consistent", s.consistent()}});
+    }
+    return json{{"version", version()},
+                {"scenario", r.scenario},
+                {"runs", r.runs},
+                {"threads", r.threads},
+                {"seed", r.seed},
+                {"truth", r.truth_dispersion},
+                {"vector_dispersed", r.vector_dispersed},
+                {"solutions", solutions}}
+               .dump(1) +
+           "\n";
+}
+
+
+std::string format_plan(const PlanResult& plan) {
+    std::ostringstream out;
+    out << "STARHORIZON " << version() << "   SIGHTING PLAN   " << plan.source << "\n"
+        << "  A POSTERIORI COVARIANCE FROM THE PLANNED MARKS ALONE (PARTIALS AT THE A PRIORI; NO MEASUREMENT)\n";
+    for (const PlannedSolution& s : plan.solutions) {
+        out << "\n" << text::format("BATCH %s   METHOD %d\n", s.batch.c_str(), static_cast<int>(s.method));
+        out << "                 SIG H (KM)  SIG BT (MRAD)       RHO\n";
+        if (s.apriori) {
+            out << text::format("  A PRIORI      %11.4f %14.6f %9.5f\n", s.apriori->sigma_h_km, s.apriori->sigma_bias_mrad,
+                                 s.apriori->rho);
+        }
+        if (s.failure) {
+            out << "  NO PLAN: " << *s.failure << "\n";
+            continue;
+        }
+        out << text::format("  PLANNED       %11.4f %14.6f %9.5f\n", s.planned->sigma_h_km, s.planned->sigma_bias_mrad,
+                             s.planned->rho);
+        out << "\n  CARD  TIME (UTC)                   STAR               N/F  RANGE (KM)  DM/DH (MRAD/KM)  INFORMATION (DROP IN DET P)\n";
+        for (const PlannedMark& m : s.marks) {
+            const std::string star = m.star == m.star_name ? m.star : m.star + " " + m.star_name;
+            std::string line = text::format("  %4d  %-27s  %-18s %s  %11.1f ", m.card, astro::format_utc(m.tt_s).c_str(),
+                                             star.c_str(), (std::string(" ") + geometry::to_string(m.horizon) + " ").c_str(),
+                                             m.range_km);
+            if (!m.rejection.empty()) {
+                line += " REJECTED: " + m.rejection;
+            } else {
+                const int bar = static_cast<int>(std::lround(20.0 * m.information_fraction));
+                line += text::format(" %15.8f  %6.2f %% %s", m.dm_dh_mrad_per_km, 100.0 * m.information_fraction,
+                                      std::string(static_cast<std::size_t>(std::clamp(bar, 0, 20)), '*').c_str());
+            }
+            out << line << "\n";
+        }
+    }
+    return out.str();
+}
+
+std::string plan_json(const PlanResult& plan) {
+    json solutions = json::array();
+    for (const PlannedSolution& s : plan.solutions) {
+        json marks = json::array();
+        for (const PlannedMark& m : s.marks) {
+            marks.push_back({{"card", m.card},
+                             {"time_utc", astro::format_utc(m.tt_s)},
+                             {"tt_s", m.tt_s},
+                             {"star", m.star},
+                             {"star_name", m.star_name},
+                             {"horizon", geometry::to_string(m.horizon)},
+                             {"range_km", m.range_km},
+                             {"dm_dh_mrad_per_km", m.rejection.empty() ? json(m.dm_dh_mrad_per_km) : json(nullptr)},
+                             {"weight", m.weight},
+                             {"information_fraction", m.information_fraction},
+                             {"rejection", m.rejection.empty() ? json(nullptr) : json(m.rejection)}});
+        }
+        const auto sol = [](const Solution& x) {
+            return json{{"h_km", x.h_km},
+                        {"bias_mrad", x.bias_mrad},
+                        {"sigma_h_km", x.sigma_h_km},
+                        {"sigma_bias_mrad", x.sigma_bias_mrad},
+                        {"rho", x.rho},
+                        {"covariance", matrix_json(x.covariance)}};
+        };
+        solutions.push_back({{"batch", s.batch},
+                             {"method", static_cast<int>(s.method)},
+                             {"apriori", s.apriori ? sol(*s.apriori) : json(nullptr)},
+                             {"planned", s.planned ? sol(*s.planned) : json(nullptr)},
+                             {"failure", s.failure ? json(*s.failure) : json(nullptr)},
+                             {"marks", marks}});
+    }
+    return json{{"version", version()}, {"source", plan.source}, {"solutions", solutions}}.dump(1) + "\n";
+}
+
+
+}  // namespace starhorizon

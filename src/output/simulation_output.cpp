@@ -1,0 +1,44 @@
+// The simulator's truth file (simulation_output.hpp; docs/scenario-format.md, "Truth file").
+
+#include "starhorizon/output/simulation_output.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "starhorizon/astro/time.hpp"
+#include "starhorizon/constants.hpp"
+
+namespace starhorizon {
+
+using nlohmann::json;
+
+std::string truth_json(const Simulation& simulation, std::uint64_t seed) {
+    json root;
+    root["seed"] = seed;
+    root["deck"] = simulation.deck.source;
+    json batches = json::array();
+    for (const SimulatedBatch& b : simulation.truth) {
+        json jb;
+        jb["name"] = b.name;
+        jb["h_km"] = b.true_h_km;
+        jb["bias_mrad"] = b.true_bias_mrad;
+        jb["noise_mrad"] = b.noise_mrad;
+        json marks = json::array();
+        for (const SimulatedMark& m : b.marks) {
+            marks.push_back({{"card", m.card},
+                             {"time_utc", astro::format_utc(m.tt_s)},
+                             {"tt_s", m.tt_s},
+                             {"star", m.star},
+                             {"horizon", geometry::to_string(m.horizon)},
+                             {"true_trunnion_deg", m.true_trunnion_rad * constants::rad_to_deg},
+                             {"noise_mrad", m.noise_rad * 1e3},
+                             {"recorded_trunnion_deg", m.recorded_trunnion_rad * constants::rad_to_deg},
+                             {"range_km", m.range_km}});
+        }
+        jb["marks"] = marks;
+        batches.push_back(jb);
+    }
+    root["batches"] = batches;
+    return root.dump(1) + "\n";
+}
+
+}  // namespace starhorizon
