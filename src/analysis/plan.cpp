@@ -98,9 +98,15 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
 PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& catalog, const ProcessOptions& options) {
     Scenario quiet = scenario;
     for (auto& b : quiet.batches) b.noise_mrad = 0.0;
-    // Through its cards, so that each planned mark has the card it would have in the deck.
-    const deck::Deck simulated = simulate(quiet, 1, catalog, options).deck;
-    PlanResult plan = plan_deck(deck::read_deck(deck::write_deck(simulated), simulated.source, catalog), catalog, options);
+    // Each planned mark with the card it has in the deck simulate writes.
+    deck::Deck simulated = simulate(quiet, 1, catalog, options).deck;
+    const deck::WrittenDeck written = deck::write_deck_cards(simulated);
+    for (std::size_t b = 0; b < simulated.batches.size(); ++b) {
+        for (std::size_t k = 0; k < simulated.batches[b].marks.size(); ++k) {
+            simulated.batches[b].marks[k].card = written.mark_cards.at(b).at(k);
+        }
+    }
+    PlanResult plan = plan_deck(simulated, catalog, options);
     plan.source = scenario.source;
     return plan;
 }

@@ -453,7 +453,21 @@ void write_mark(const Mark& m, std::string& out) {
     card.write(out);
 }
 
-void write_batch(const Batch& b, std::string& out) {
+// The cards written so far (a running count of the text's lines).
+class LineCount {
+public:
+    int after(const std::string& out) {
+        lines_ += static_cast<int>(std::count(out.begin() + static_cast<long>(counted_), out.end(), '\n'));
+        counted_ = out.size();
+        return lines_;
+    }
+
+private:
+    std::size_t counted_ = 0;
+    int lines_ = 0;
+};
+
+void write_batch(const Batch& b, std::string& out, LineCount& lines, std::vector<int>& mark_cards) {
     CardBuilder("BATCH").token(b.name).write(out);
     CardBuilder("BODY").token(body_name(b.body)).write(out);
     const EllipsoidSpec& e = b.ellipsoid;
@@ -490,19 +504,29 @@ void write_batch(const Batch& b, std::string& out) {
         CardBuilder("LIMITS").integer(b.max_observations).number(b.max_span_hours, "maximum span").write(out);
     }
     if (b.edit_k) CardBuilder("EDIT").number(*b.edit_k, "editing threshold k").write(out);
-    for (const auto& m : b.marks) write_mark(m, out);
+    for (const auto& m : b.marks) {
+        write_mark(m, out);
+        mark_cards.push_back(lines.after(out));  // the mark's card is the last one written
+    }
 }
 
 }  // namespace
 
-std::string write_deck(const Deck& deck) {
-    std::string out;
+WrittenDeck write_deck_cards(const Deck& deck) {
+    WrittenDeck written;
+    std::string& out = written.text;
+    LineCount lines;
     write_header(deck, out);
     write_vector(deck, out);
     for (const auto& s : deck.stars) write_star(s, out);
-    for (const auto& b : deck.batches) write_batch(b, out);
+    for (const auto& b : deck.batches) {
+        written.mark_cards.emplace_back();
+        write_batch(b, out, lines, written.mark_cards.back());
+    }
     out += "END\n";  // closes the deck: a reader tells a whole deck from a truncated one
-    return out;
+    return written;
 }
+
+std::string write_deck(const Deck& deck) { return write_deck_cards(deck).text; }
 
 }  // namespace starhorizon::deck

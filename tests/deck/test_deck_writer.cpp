@@ -83,6 +83,16 @@ void expect_round_trip(const deck::Deck& d, const sh::test::DeckTolerances& tol 
         FAIL() << "the written deck does not read back:\n" << e.what() << "\n" << text;
     }
     sh::test::expect_equal_decks(d, back, tol);
+    // The card numbers the writer gives are the ones the reader finds.
+    const deck::WrittenDeck numbered = deck::write_deck_cards(d);
+    EXPECT_EQ(numbered.text, text);
+    ASSERT_EQ(numbered.mark_cards.size(), back.batches.size());
+    for (std::size_t b = 0; b < back.batches.size(); ++b) {
+        ASSERT_EQ(numbered.mark_cards[b].size(), back.batches[b].marks.size());
+        for (std::size_t k = 0; k < back.batches[b].marks.size(); ++k) {
+            EXPECT_EQ(numbered.mark_cards[b][k], back.batches[b].marks[k].card) << "batch " << b << " mark " << k;
+        }
+    }
     const std::string canonical = deck::write_deck(back);
     if (text.find("* write_deck") == std::string::npos) {
         EXPECT_EQ(without_comments(canonical), without_comments(text));

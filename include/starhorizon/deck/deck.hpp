@@ -183,6 +183,15 @@ Deck read_deck_file(const std::string& path, const astro::StarCatalog& catalog);
 ///     a CDU count. Everything else round-trips to 1e-12, most of it exactly.
 std::string write_deck(const Deck& deck);
 
+/// A written deck and the card number of each of its marks, [batch][mark] in the Deck's order
+/// (the numbers read_deck gives those cards).
+struct WrittenDeck {
+    std::string text;
+    std::vector<std::vector<int>> mark_cards;
+};
+/// write_deck, with the marks' card numbers.
+WrittenDeck write_deck_cards(const Deck& deck);
+
 /// "hhh:mm:ss.sss" of a clock reading in seconds, to the millisecond (a leading '-' when
 /// negative): how the report prints card times.
 std::string format_clock(double clock_s);
