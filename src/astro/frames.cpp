@@ -45,7 +45,9 @@ Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s) {
     const JulianDate ut1 = ut1_julian_date(tt_s, dut1_s);
     double npb[3][3];
     eraPnm06a(tt.jd1, tt.jd2, npb);
-    eraRz(eraGst06a(ut1.jd1, ut1.jd2, tt.jd1, tt.jd2), npb);
+    // eraGst06a(ut1, tt) is eraGst06 with this very eraPnm06a matrix: passing it saves the
+    // second IAU 2000A nutation, the costliest step, with the same result to the bit.
+    eraRz(eraGst06(ut1.jd1, ut1.jd2, tt.jd1, tt.jd2, npb), npb);
     return to_eigen(npb);
 }
 

@@ -23,8 +23,8 @@ Eigen::Matrix3d brcs_from_gcrs(double besselian_year);
 
 /// Earth-fixed axes from GCRS: v_ef = earth_fixed_from_gcrs * v_gcrs, with bias-precession-
 /// nutation to the true equator and equinox of date (IAU 2006/2000A, eraPnm06a) then Greenwich
-/// apparent sidereal time (eraGst06a). Polar motion is neglected (under 0.5 arcsec: it tilts
-/// the pole by at most 15 m at the surface).
+/// apparent sidereal time (eraGst06a's, from that same matrix by eraGst06). Polar motion is
+/// neglected (under 0.5 arcsec: it tilts the pole by at most 15 m at the surface).
 /// @param[in] tt_s  TT seconds since J2000.0; @param[in] dut1_s  UT1 - UTC (s)
 Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s);
 
