@@ -228,9 +228,11 @@ set(bundled_spk ${PROJECT_SOURCE_DIR}/data/ephemeris/de440-1960-2040.bsp)
 file(READ ${decks}/apollo10-lunar-approach.deck lunar_deck)
 string(REPLACE "OPTICS NOTE\n" "OPTICS NOTE\nEPHEMERIS flip.bsp\n" lunar_deck "${lunar_deck}")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/lunar-flip.deck "${lunar_deck}")
+# The byte is flipped in the record of the deck's marks (1969-05-21): records are checked when
+# first used (a corrupted record no mark uses is found by check-ephemeris, below).
 starhorizon_output_test(process_corrupted_ephemeris 2 ARGS process lunar.deck
   COPY ${CMAKE_CURRENT_BINARY_DIR}/lunar-flip.deck>lunar.deck ${bundled_spk}>flip.bsp
-  PREPARE $<TARGET_FILE:flip_spk_byte> flip.bsp 301 3 -962000000 3 6
+  PREPARE $<TARGET_FILE:flip_spk_byte> flip.bsp 301 3 -966114000 3 6
   STDERR "lunar.deck: card [0-9]+ \\(EPHEMERIS\\): SPK file '.*flip.bsp': segment 'DE-0440LE-0440' \\(Moon \\[301\\] relative to Earth-Moon barycentre \\[3\\]\\): record [0-9]+ of 7398 is corrupted")
 starhorizon_output_test(check_corrupted_ephemeris 2 ARGS check-ephemeris flip.bsp
   COPY ${bundled_spk}>flip.bsp PREPARE $<TARGET_FILE:flip_spk_byte> flip.bsp 301 3 -962000000 3 6

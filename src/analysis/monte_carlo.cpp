@@ -130,10 +130,10 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
         m.batch = &batch;
         m.truth_reference = batch_reference(batch);
         m.estimator_reference = settings.estimator_reference ? *settings.estimator_reference : m.truth_reference;
-        m.first_tt_s = batch.marks.front().time.tt_s;
-        m.last_tt_s = batch.marks.back().time.tt_s;
-        const astro::CsmEphemeris csm(vector, m.first_tt_s, m.last_tt_s, env, options.predictor);
-        for (const auto& mark : batch.marks) m.marks.push_back(mark_geometry(deck, batch, mark, csm, all_stars));
+        const deck::TimeSpan span = deck::batch_span(batch);
+        m.first_tt_s = span.first_tt_s;
+        m.last_tt_s = span.last_tt_s;
+        m.marks = batch_geometry(deck, batch, env, options.predictor, all_stars);
         m.true_h_km = scenario.batches[b].true_h_km;
         m.true_bias_mrad = scenario.batches[b].true_bias_mrad;
         m.noise_mrad = scenario.batches[b].noise_mrad;
@@ -203,12 +203,7 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
             bool ok = true;
             for (const MarkGeometry& g : m.marks) {
                 MarkInput in = g.input;
-                geometry::Sighting truth = g.input.sighting;
-                if (truth_csm) {
-                    const astro::StateVector s = truth_csm->state_brcs(m.batch->body, g.tt_s);
-                    truth.r_vehicle_km = g.body_fixed_from_brcs * s.r_km;
-                    truth.v_vehicle_km_s = g.body_fixed_from_brcs * s.v_km_s;
-                }
+                const geometry::Sighting truth = truth_csm ? sighting_along(g, *truth_csm, m.batch->body) : g.input.sighting;
                 try {
                     const geometry::ComputedObservation obs =
                         geometry::computed_observation_method1(m.truth_reference, h, bias * 1e-3, truth);

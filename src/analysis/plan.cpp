@@ -14,19 +14,14 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
     plan.source = deck.source;
     const astro::StarCatalog all_stars = deck::catalog_with_user_stars(catalog, deck);
     const astro::PredictorEnvironment env = deck_environment(deck, options);
-    const astro::CsmVector vector = deck_vector(deck);
     std::vector<std::pair<Method, Solution>> previous;  // the previous batch's planned solutions
     for (const deck::Batch& batch : deck.batches) {
         std::vector<MarkGeometry> marks;
         std::vector<MarkInput> inputs;
         std::vector<PlannedSolution> current;
         try {
-            const astro::CsmEphemeris csm(vector, batch.marks.front().time.tt_s, batch.marks.back().time.tt_s, env,
-                                          options.predictor);
-            for (const auto& mark : batch.marks) {
-                marks.push_back(mark_geometry(deck, batch, mark, csm, all_stars));
-                inputs.push_back(marks.back().input);
-            }
+            marks = batch_geometry(deck, batch, env, options.predictor, all_stars);
+            for (const MarkGeometry& m : marks) inputs.push_back(m.input);
         } catch (const Error& e) {
             // As the processor: a batch that cannot be predicted is not planned, and says why.
             for (const Method method : batch_methods(batch)) {

@@ -93,10 +93,10 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
 
     // The BRCS: the scenario's year, else the one nearest the first planned sighting.
     if (!d.brcs_year) {
-        double first = 1e300;
+        deck::TimeSpan planned;
         for (const auto& b : scenario.batches)
-            for (const auto& s : b.sightings) first = std::min(first, deck::tt_of_clock(d, s.clock_s));
-        d.brcs_year = astro::nearest_besselian_year(first);
+            for (const auto& s : b.sightings) planned.add(deck::tt_of_clock(d, s.clock_s));
+        d.brcs_year = astro::nearest_besselian_year(planned.empty() ? 1e300 : planned.first_tt_s);
     }
     const astro::PredictorEnvironment env = deck_environment(d, options);
     const astro::CsmVector vector = deck_vector(d);
@@ -105,12 +105,10 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
     for (const ScenarioBatch& sb : scenario.batches) {
         deck::Batch batch = sb.batch;
         SimulatedBatch truth{batch.name, sb.true_h_km, sb.true_bias_mrad, sb.noise_mrad, {}};
-        double first = 1e300, last = -1e300;
-        for (const auto& s : sb.sightings) {
-            first = std::min(first, deck::tt_of_clock(d, s.clock_s));
-            last = std::max(last, deck::tt_of_clock(d, s.clock_s));
-        }
-        const astro::CsmEphemeris csm(vector, first, last, env, options.predictor);
+        deck::TimeSpan span;
+        for (const auto& s : sb.sightings) span.add(deck::tt_of_clock(d, s.clock_s));
+        if (span.empty()) span.first_tt_s = 1e300, span.last_tt_s = -1e300;  // as the predictor takes no sightings
+        const astro::CsmEphemeris csm(vector, span.first_tt_s, span.last_tt_s, env, options.predictor);
         const geometry::Ellipsoid reference = batch_reference(batch);
         const bool optics = batch.methods != deck::MethodSelection::trunnion;
 

@@ -77,8 +77,9 @@ EphemerisCheck check_ephemeris(const std::string& path) {
     const astro::SpkFile file(path, pairs);
     for (const auto& p : pairs) {
         for (const astro::SpkType2Segment& s : file.trajectory(p.target_id, p.center_id).segments()) {
-            check.segments.push_back({s.summary(), s.degree(), s.record_count(), s.record_span_s(), s.largest_join_km(),
-                                      s.largest_join_km_s()});
+            const astro::SpkJoins joins = s.check_every_record();
+            check.segments.push_back(
+                {s.summary(), s.degree(), s.record_count(), s.record_span_s(), joins.largest_km, joins.largest_km_s});
         }
     }
     check.size_bytes = std::filesystem::file_size(path);

@@ -122,6 +122,12 @@ const std::string& SolarSystemEphemeris::path() const {
     return path_;
 }
 
+void SolarSystemEphemeris::check_records(double start_tt_s, double end_tt_s) const {
+    for (const SpkTrajectory* t : links_) {
+        if (t != nullptr) t->check_records(start_tt_s, end_tt_s);  // TDB = TT (docs/model.md §3)
+    }
+}
+
 void SolarSystemEphemeris::require_covered(double tt_s) const {
     if (!(tt_s >= start_tt_s_ && tt_s <= end_tt_s_)) {
         throw Error(ErrorCode::bad_input, "ephemeris '" + path_ + "': time " + utc_or_seconds(tt_s) +

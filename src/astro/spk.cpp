@@ -1,21 +1,34 @@
 #include "starhorizon/astro/spk.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <utility>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/error.hpp"
 
 namespace starhorizon::astro {
 
+enum class ByteOrder { little, big };
+
 namespace {
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+constexpr ByteOrder host_order = ByteOrder::big;
+#else
+constexpr ByteOrder host_order = ByteOrder::little;
+#endif
 
 static_assert(std::numeric_limits<double>::is_iec559, "SPK files hold IEEE 754 doubles");
 
@@ -36,26 +49,20 @@ constexpr std::size_t fward_at = 76, bward_at = 80, free_at = 84, locfmt_at = 88
 constexpr char ftp_string[] = "FTPSTR:\r:\n:\r\n:\r\0:\x81:\x10\xCE:ENDFTP";
 constexpr std::size_t ftp_chars = sizeof ftp_string - 1;  // 28
 
-enum class ByteOrder { little, big };
-
-std::uint64_t load_unsigned(const unsigned char* p, std::size_t bytes, ByteOrder order) {
-    std::uint64_t u = 0;
-    for (std::size_t i = 0; i < bytes; ++i) {
-        const std::size_t b = order == ByteOrder::big ? i : bytes - 1 - i;
-        u = (u << 8) | p[b];
-    }
-    return u;
-}
 
 std::int32_t load_int32(const unsigned char* p, ByteOrder order) {
-    const auto u = static_cast<std::uint32_t>(load_unsigned(p, 4, order));
+    std::uint32_t u = 0;
+    std::memcpy(&u, p, sizeof u);
+    if (order != host_order) u = __builtin_bswap32(u);
     std::int32_t i = 0;
     std::memcpy(&i, &u, sizeof i);
     return i;
 }
 
 double load_double(const unsigned char* p, ByteOrder order) {
-    const std::uint64_t u = load_unsigned(p, 8, order);
+    std::uint64_t u = 0;
+    std::memcpy(&u, p, sizeof u);
+    if (order != host_order) u = __builtin_bswap64(u);
     double d = 0.0;
     std::memcpy(&d, &u, sizeof d);
     return d;
@@ -120,41 +127,70 @@ std::string segment_prefix(const std::string& path, const SpkSegmentSummary& s) 
     return file_prefix(path) + "segment '" + s.name + "' (" + pair_name(s.target_id, s.center_id) + "): ";
 }
 
-// The bytes of a file, read on demand; every failure is an Error(io) naming the file.
-class BinaryFile {
+}  // namespace
+
+// The bytes of a file, mapped read-only; every failure is an Error(io) naming the file.
+class SpkBytes {
 public:
-    explicit BinaryFile(const std::string& path) : path_(path) {
+    explicit SpkBytes(const std::string& path) : path_(path) {
         std::error_code ec;
         if (!std::filesystem::is_regular_file(path, ec)) {
             throw Error(ErrorCode::io,
                         file_prefix(path) +
                             (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
         }
-        size_ = std::filesystem::file_size(path, ec);
-        if (ec) throw Error(ErrorCode::io, file_prefix(path) + "cannot get its size: " + ec.message());
-        in_.open(path, std::ios::binary);
-        if (!in_) throw Error(ErrorCode::io, file_prefix(path) + "cannot be opened for reading");
+        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0) {
+            throw Error(ErrorCode::io, file_prefix(path) + "cannot be opened for reading: " + std::strerror(errno));
+        }
+        struct stat st {};
+        if (::fstat(fd, &st) != 0) {
+            const int e = errno;
+            ::close(fd);
+            throw Error(ErrorCode::io, file_prefix(path) + "cannot get its size: " + std::strerror(e));
+        }
+        size_ = static_cast<std::uintmax_t>(st.st_size);
+        if (size_ > 0) {  // an empty file maps nothing (and is rejected as truncated)
+            void* p = ::mmap(nullptr, static_cast<std::size_t>(size_), PROT_READ, MAP_PRIVATE, fd, 0);
+            if (p == MAP_FAILED) {
+                const int e = errno;
+                ::close(fd);
+                throw Error(ErrorCode::io, file_prefix(path) + "cannot be mapped into memory: " + std::strerror(e));
+            }
+            data_ = static_cast<const unsigned char*>(p);
+        }
+        ::close(fd);  // the mapping stays valid without the descriptor
     }
+    ~SpkBytes() {
+        if (data_ != nullptr) ::munmap(const_cast<unsigned char*>(data_), static_cast<std::size_t>(size_));
+    }
+    SpkBytes(const SpkBytes&) = delete;
+    SpkBytes& operator=(const SpkBytes&) = delete;
 
     [[nodiscard]] std::uintmax_t size_bytes() const { return size_; }
+    /// The byte order of the file's numbers (its file record's LOCFMT).
+    [[nodiscard]] ByteOrder order() const { return order_; }
+    void set_order(ByteOrder order) { order_ = order; }
 
-    /// Bytes [offset, offset + count); the caller has checked that they lie in the file.
-    std::vector<unsigned char> read(std::uintmax_t offset, std::size_t count) {
-        std::vector<unsigned char> bytes(count);
-        in_.seekg(static_cast<std::streamoff>(offset));
-        in_.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(count));
-        if (!in_ || static_cast<std::size_t>(in_.gcount()) != count) {
-            throw Error(ErrorCode::io, file_prefix(path_) + "read of " + std::to_string(count) +
-                                           " bytes at byte " + std::to_string(offset) + " failed");
+    /// Bytes [offset, offset + count).
+    /// @throws Error(io) when they are not all in the file (the callers check first).
+    [[nodiscard]] const unsigned char* at(std::uintmax_t offset, std::uintmax_t count) const {
+        if (offset > size_ || count > size_ - offset) {
+            throw Error(ErrorCode::io, file_prefix(path_) + "bytes " + std::to_string(offset) + " .. " +
+                                           std::to_string(offset + count) + " are past its end (" +
+                                           std::to_string(size_) + " bytes)");
         }
-        return bytes;
+        return data_ + offset;
     }
 
 private:
     std::string path_;
-    std::ifstream in_;
+    const unsigned char* data_ = nullptr;
     std::uintmax_t size_ = 0;
+    ByteOrder order_ = ByteOrder::little;
 };
+
+namespace {
 
 // What record 1 says.
 struct FileRecord {
@@ -166,9 +202,9 @@ struct FileRecord {
     std::int32_t free_address = 0;
 };
 
-FileRecord parse_file_record(const std::vector<unsigned char>& r, const std::string& path) {
+FileRecord parse_file_record(const unsigned char* r, const std::string& path) {
     const std::string bad = file_prefix(path);
-    const unsigned char* id = r.data() + id_word_at;
+    const unsigned char* id = r + id_word_at;
     if (std::memcmp(id, "DAF/SPK ", 8) != 0) {
         const bool other_daf = std::memcmp(id, "DAF/", 4) == 0 || std::memcmp(id, "NAIF/DAF", 8) == 0;
         throw Error(ErrorCode::bad_input,
@@ -176,32 +212,32 @@ FileRecord parse_file_record(const std::vector<unsigned char>& r, const std::str
                         (other_daf ? " (a DAF file, but not a current SPK file)" : " (not a DAF/SPK file)"));
     }
     FileRecord f;
-    f.binary_format = std::string(reinterpret_cast<const char*>(r.data() + locfmt_at), 8);
+    f.binary_format = std::string(reinterpret_cast<const char*>(r + locfmt_at), 8);
     if (f.binary_format == "LTL-IEEE") {
         f.order = ByteOrder::little;
     } else if (f.binary_format == "BIG-IEEE") {
         f.order = ByteOrder::big;
     } else {
         throw Error(ErrorCode::bad_input, bad + "binary format (LOCFMT) is " +
-                                              printable(r.data() + locfmt_at, 8) +
+                                              printable(r + locfmt_at, 8) +
                                               "; only 'LTL-IEEE' and 'BIG-IEEE' are read");
     }
-    const std::int32_t nd = load_int32(r.data() + nd_at, f.order);
-    const std::int32_t ni = load_int32(r.data() + ni_at, f.order);
+    const std::int32_t nd = load_int32(r + nd_at, f.order);
+    const std::int32_t ni = load_int32(r + ni_at, f.order);
     if (nd != spk_nd || ni != spk_ni) {
         throw Error(ErrorCode::bad_input, bad + "summary format ND = " + std::to_string(nd) + ", NI = " +
                                               std::to_string(ni) + "; an SPK file has ND = 2, NI = 6");
     }
-    if (std::memcmp(r.data() + ftp_at, ftp_string, ftp_chars) != 0) {
+    if (std::memcmp(r + ftp_at, ftp_string, ftp_chars) != 0) {
         throw Error(ErrorCode::bad_input,
                     bad +
                         "the FTP validation string (bytes 699-726) is damaged: the file was probably "
                         "copied in text mode");
     }
-    f.internal_name = trimmed(r.data() + ifname_at, ifname_chars);
-    f.fward = load_int32(r.data() + fward_at, f.order);
-    f.bward = load_int32(r.data() + bward_at, f.order);
-    f.free_address = load_int32(r.data() + free_at, f.order);
+    f.internal_name = trimmed(r + ifname_at, ifname_chars);
+    f.fward = load_int32(r + fward_at, f.order);
+    f.bward = load_int32(r + bward_at, f.order);
+    f.free_address = load_int32(r + free_at, f.order);
     return f;
 }
 
@@ -210,7 +246,7 @@ bool is_whole_number(double x, double lo, double hi) {
 }
 
 // Walks the summary records FWARD -> ... -> BWARD and decodes every summary.
-std::vector<SpkSegmentSummary> read_summaries(BinaryFile& file, const FileRecord& f,
+std::vector<SpkSegmentSummary> read_summaries(const SpkBytes& file, const FileRecord& f,
                                               const std::string& path) {
     const std::string bad = file_prefix(path);
     const std::uintmax_t records_in_file = file.size_bytes() / record_bytes;  // whole records
@@ -229,9 +265,8 @@ std::vector<SpkSegmentSummary> read_summaries(BinaryFile& file, const FileRecord
         if (++visited > records_in_file) {
             throw Error(ErrorCode::bad_input, bad + "the summary records form a loop");
         }
-        const auto bytes =
-            file.read((static_cast<std::uintmax_t>(record) - 1) * record_bytes, 2 * record_bytes);
-        const auto word = [&](std::size_t i) { return load_double(bytes.data() + i * word_bytes, f.order); };
+        const unsigned char* bytes = file.at((static_cast<std::uintmax_t>(record) - 1) * record_bytes, 2 * record_bytes);
+        const auto word = [&](std::size_t i) { return load_double(bytes + i * word_bytes, f.order); };
         const double next = word(0), prev = word(1), count = word(2);
         if (!is_whole_number(next, 0, static_cast<double>(records_in_file)) || prev != previous ||
             !is_whole_number(count, 0, max_summaries_per_record)) {
@@ -241,7 +276,7 @@ std::vector<SpkSegmentSummary> read_summaries(BinaryFile& file, const FileRecord
                                                   "), NSUM = " + number(count) + " (0-25)");
         }
         for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) {
-            const unsigned char* s = bytes.data() + (3 + i * summary_words) * word_bytes;
+            const unsigned char* s = bytes + (3 + i * summary_words) * word_bytes;
             SpkSegmentSummary summary;
             summary.start_tdb_s = load_double(s, f.order);
             summary.end_tdb_s = load_double(s + word_bytes, f.order);
@@ -252,7 +287,7 @@ std::vector<SpkSegmentSummary> read_summaries(BinaryFile& file, const FileRecord
             summary.data_type = load_int32(ints + 12, f.order);
             summary.begin_address = load_int32(ints + 16, f.order);
             summary.end_address = load_int32(ints + 20, f.order);
-            summary.name = trimmed(bytes.data() + record_bytes + i * summary_name_chars, summary_name_chars);
+            summary.name = trimmed(bytes + record_bytes + i * summary_name_chars, summary_name_chars);
             summaries.push_back(std::move(summary));
         }
         previous = record;
@@ -279,15 +314,6 @@ void check_addresses(const SpkSegmentSummary& s, std::uintmax_t file_bytes, cons
     }
 }
 
-std::vector<double> read_words(BinaryFile& file, const SpkSegmentSummary& s, ByteOrder order) {
-    const std::size_t n = static_cast<std::size_t>(s.end_address - s.begin_address) + 1;
-    const auto bytes =
-        file.read((static_cast<std::uintmax_t>(s.begin_address) - 1) * word_bytes, n * word_bytes);
-    std::vector<double> words(n);
-    for (std::size_t i = 0; i < n; ++i) words[i] = load_double(bytes.data() + i * word_bytes, order);
-    return words;
-}
-
 }  // namespace
 
 std::string naif_body_name(int naif_id) {
@@ -310,31 +336,54 @@ std::string naif_body_name(int naif_id) {
 // ---------------------------------------------------------------------------------------------
 // SpkType2Segment
 
-SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::vector<double> words,
+// One record's words, decoded from the mapped bytes (on the stack for up to 32 coefficients an
+// axis, DE440's largest is 14).
+class SpkType2Segment::Record {
+public:
+    Record(const unsigned char* bytes, std::size_t words, ByteOrder order) {
+        if (words > inline_words) heap_.resize(words);
+        double* w = heap_.empty() ? inline_ : heap_.data();
+        for (std::size_t i = 0; i < words; ++i) w[i] = load_double(bytes + i * word_bytes, order);
+        words_ = w;
+    }
+    Record(const Record&) = delete;
+    Record& operator=(const Record&) = delete;
+    [[nodiscard]] const double* words() const { return words_; }
+
+private:
+    static constexpr std::size_t inline_words = 2 + 3 * 32;
+    double inline_[inline_words];
+    std::vector<double> heap_;
+    const double* words_ = nullptr;
+};
+
+SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<const SpkBytes> bytes,
                                  const std::string& file_path)
-    : summary_(std::move(summary)) {
-    const std::string bad = segment_prefix(file_path, summary_);
-    if (words.size() < 4) {
-        throw Error(ErrorCode::bad_input, bad + "holds " + std::to_string(words.size()) +
+    : summary_(std::move(summary)), bytes_(std::move(bytes)), bad_(segment_prefix(file_path, summary_)) {
+    const std::size_t words = static_cast<std::size_t>(summary_.end_address - summary_.begin_address) + 1;
+    if (words < 4) {
+        throw Error(ErrorCode::bad_input, bad_ + "holds " + std::to_string(words) +
                                               " words, fewer than its 4-word directory");
     }
-    const double init = words[words.size() - 4], intlen = words[words.size() - 3];
-    const double rsize = words[words.size() - 2], n = words[words.size() - 1];
-    const double available = static_cast<double>(words.size() - 4);
+    const unsigned char* directory =
+        bytes_->at((static_cast<std::uintmax_t>(summary_.end_address) - 4) * word_bytes, 4 * word_bytes);
+    const auto word = [&](std::size_t i) { return load_double(directory + i * word_bytes, bytes_->order()); };
+    const double init = word(0), intlen = word(1), rsize = word(2), n = word(3);
+    const double available = static_cast<double>(words - 4);
     if (!(std::isfinite(init) && std::isfinite(intlen) && intlen > 0.0)) {
-        throw Error(ErrorCode::bad_input, bad + "directory INIT = " + number(init) + " s, INTLEN = " +
+        throw Error(ErrorCode::bad_input, bad_ + "directory INIT = " + number(init) + " s, INTLEN = " +
                                               number(intlen) + " s: both must be finite, INTLEN > 0");
     }
     if (!(is_whole_number(rsize, 5, available) && std::fmod(rsize - 2.0, 3.0) == 0.0)) {
-        throw Error(ErrorCode::bad_input, bad + "record size RSIZE = " + number(rsize) +
+        throw Error(ErrorCode::bad_input, bad_ + "record size RSIZE = " + number(rsize) +
                                               " words: must be 2 + 3 (degree + 1), at most the " +
                                               number(available) + " words of records");
     }
     if (!(is_whole_number(n, 1, available) && n * rsize == available)) {
-        throw Error(ErrorCode::bad_input, bad + "record count N = " + number(n) +
+        throw Error(ErrorCode::bad_input, bad_ + "record count N = " + number(n) +
                                               " is inconsistent with the segment length: N x RSIZE + 4 = " +
                                               number(n * rsize + 4.0) + " words, but the segment holds " +
-                                              std::to_string(words.size()) + " words");
+                                              std::to_string(words) + " words");
     }
     init_s_ = init;
     intlen_s_ = intlen;
@@ -342,110 +391,155 @@ SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::vector<double> 
     record_count_ = static_cast<std::size_t>(n);
     coefficients_per_axis_ = static_cast<int>((record_size_ - 2) / 3);
 
-    // The records must cover the stated coverage and tile it: record i spans
-    // INIT + i INTLEN .. INIT + (i + 1) INTLEN, i.e. MID = INIT + (i + 1/2) INTLEN, RADIUS = INTLEN / 2.
+    // The records must cover the stated coverage (each record's tiling is checked on its use).
     const double slack_s = 1e-6 * intlen;  // rounding only
     const double records_end = init + n * intlen;
     if (!(std::isfinite(summary_.start_tdb_s) && std::isfinite(summary_.end_tdb_s) &&
           summary_.start_tdb_s <= summary_.end_tdb_s && summary_.start_tdb_s >= init - slack_s &&
           summary_.end_tdb_s <= records_end + slack_s)) {
-        throw Error(ErrorCode::bad_input, bad + "stated coverage " + describe_time(summary_.start_tdb_s) +
+        throw Error(ErrorCode::bad_input, bad_ + "stated coverage " + describe_time(summary_.start_tdb_s) +
                                               " to " + describe_time(summary_.end_tdb_s) +
                                               " is not within its records' span " + describe_time(init) +
                                               " to " + describe_time(records_end));
     }
-    for (std::size_t i = 0; i < record_count_; ++i) {
-        const double* record = words.data() + i * record_size_;
-        const double mid = init + (static_cast<double>(i) + 0.5) * intlen;
-        if (!(std::fabs(record[0] - mid) <= slack_s && std::fabs(record[1] - 0.5 * intlen) <= slack_s)) {
-            throw Error(ErrorCode::bad_input,
-                        bad + "record " + std::to_string(i + 1) + " of " + std::to_string(record_count_) +
-                            " has MID = " + number(record[0]) + " s, RADIUS = " + number(record[1]) +
-                            " s; the directory implies MID = " + number(mid) +
-                            " s, RADIUS = " + number(0.5 * intlen) + " s");
-        }
-        for (std::size_t k = 2; k < record_size_; ++k) {
-            if (!std::isfinite(record[k])) {
-                throw Error(ErrorCode::bad_input, bad + "record " + std::to_string(i + 1) + " of " +
-                                                      std::to_string(record_count_) + ": coefficient " +
-                                                      std::to_string(k - 1) + " is not finite (" +
-                                                      number(record[k]) + ")");
-            }
-        }
-    }
-    words.resize(words.size() - 4);
-    words_ = std::move(words);
-    check_joins(bad);
+    checked_ = std::make_unique<std::atomic<bool>[]>(record_count_);
+    for (std::size_t i = 0; i < record_count_; ++i) checked_[i].store(false, std::memory_order_relaxed);
 }
 
-namespace {
+SpkType2Segment::Record SpkType2Segment::record(std::size_t i) const {
+    const std::uintmax_t first_word = static_cast<std::uintmax_t>(summary_.begin_address) - 1 + i * record_size_;
+    return Record(bytes_->at(first_word * word_bytes, record_size_ * word_bytes), record_size_, bytes_->order());
+}
 
 // A record's position (km) and velocity (km/s) at its start (s = -1) or end (s = +1): there
 // T_k(+1) = 1, T_k(-1) = (-1)^k, T'_k(+1) = k^2, T'_k(-1) = (-1)^(k+1) k^2.
-StateVector record_end(const double* record, int coefficients, bool at_end) {
+StateVector SpkType2Segment::record_end(std::size_t i, bool at_end) const {
+    const Record r = record(i);
+    const double* words = r.words();
     StateVector out;
     for (int axis = 0; axis < 3; ++axis) {
-        const double* c = record + 2 + axis * coefficients;
+        const double* c = words + 2 + axis * coefficients_per_axis_;
         double p = 0.0, dp = 0.0;
-        for (int k = 0; k < coefficients; ++k) {
+        for (int k = 0; k < coefficients_per_axis_; ++k) {
             const double sign = at_end || k % 2 == 0 ? 1.0 : -1.0;
             p += sign * c[k];
             dp += (at_end ? 1.0 : -sign) * static_cast<double>(k) * k * c[k];
         }
         out.r_km[axis] = p;
-        out.v_km_s[axis] = dp / record[1];
+        out.v_km_s[axis] = dp / words[1];
     }
     return out;
 }
 
-}  // namespace
+// Consecutive records of a JPL ephemeris join in position and velocity to rounding (DE440: 0.12 mm
+// and 2e-14 km/s at worst, tools/make_ephemeris_excerpt.py): a corrupted coefficient c_k moves the
+// body by at most |dc_k| anywhere in its record and by exactly |dc_k| at both of its ends, so a
+// record that moves a body by more than the tolerance breaks its joins.
+bool SpkType2Segment::Gap::too_wide() const {
+    return !(km <= spk_join_tolerance_km && km_s <= spk_join_tolerance_km_s);
+}
 
-void SpkType2Segment::check_joins(const std::string& bad) {
-    // Consecutive records of a JPL ephemeris join in position and velocity to rounding (DE440:
-    // 0.12 mm and 2e-14 km/s at worst, tools/make_ephemeris_excerpt.py): a corrupted coefficient
-    // c_k moves the body by at most |dc_k| anywhere in its record and by exactly |dc_k| at both
-    // of its ends, so a record that moves a body by more than the tolerance breaks its joins.
-    const auto join = [&](std::size_t i) {  // record i against record i + 1
-        const StateVector end = record_end(words_.data() + i * record_size_, coefficients_per_axis_, true);
-        const StateVector start = record_end(words_.data() + (i + 1) * record_size_, coefficients_per_axis_, false);
-        return std::pair<double, double>((end.r_km - start.r_km).norm(), (end.v_km_s - start.v_km_s).norm());
-    };
-    const auto broken = [](const std::pair<double, double>& j) {
-        return !(j.first <= spk_join_tolerance_km && j.second <= spk_join_tolerance_km_s);
-    };
-    for (std::size_t i = 0; i + 1 < record_count_; ++i) {
-        const auto j = join(i);
-        if (broken(j)) {
-            // Record i + 1 is the corrupted one when its other join breaks too.
-            const std::size_t culprit = i + 2 < record_count_ && broken(join(i + 1)) ? i + 1 : i;
-            const double at = init_s_ + static_cast<double>(i + 1) * intlen_s_;
-            throw Error(ErrorCode::bad_input,
-                        bad + "record " + std::to_string(culprit + 1) + " of " + std::to_string(record_count_) +
-                            " is corrupted: records " + std::to_string(i + 1) + " and " + std::to_string(i + 2) +
-                            " do not join at " + describe_time(at) + " (position " + text_number(j.first * 1e3) +
-                            " m, velocity " + text_number(j.second * 1e3) + " m/s apart, more than " + text_number(spk_join_tolerance_km * 1e3) +
-                            " m or " + text_number(spk_join_tolerance_km_s * 1e6) +
-                            " mm/s: JPL's records join to rounding, well under a millimetre)");
+SpkType2Segment::Gap SpkType2Segment::join(std::size_t i) const {
+    const StateVector end = record_end(i, true);
+    const StateVector start = record_end(i + 1, false);
+    return {(end.r_km - start.r_km).norm(), (end.v_km_s - start.v_km_s).norm()};
+}
+
+void SpkType2Segment::broken_join(std::size_t i, Gap gap) const {
+    // A record with bad words of its own says so first.
+    check_words(i);
+    check_words(i + 1);
+    // Record i + 1 is the corrupted one when its other join breaks too.
+    const std::size_t culprit = i + 2 < record_count_ && join(i + 1).too_wide() ? i + 1 : i;
+    const double at = init_s_ + static_cast<double>(i + 1) * intlen_s_;
+    throw Error(ErrorCode::bad_input,
+                bad_ + "record " + std::to_string(culprit + 1) + " of " + std::to_string(record_count_) +
+                    " is corrupted: records " + std::to_string(i + 1) + " and " + std::to_string(i + 2) +
+                    " do not join at " + describe_time(at) + " (position " + text_number(gap.km * 1e3) +
+                    " m, velocity " + text_number(gap.km_s * 1e3) + " m/s apart, more than " +
+                    text_number(spk_join_tolerance_km * 1e3) + " m or " +
+                    text_number(spk_join_tolerance_km_s * 1e6) +
+                    " mm/s: JPL's records join to rounding, well under a millimetre)");
+}
+
+// Record i's checks: its words (check_words) and its joins with both neighbours.
+// check_words: record i tiles INIT + i INTLEN .. INIT + (i + 1) INTLEN (MID = INIT + (i + 1/2)
+// INTLEN, RADIUS = INTLEN / 2), its coefficients are finite, and it joins both neighbours.
+void SpkType2Segment::check_record(std::size_t i) const {
+    check_words(i);
+    if (i > 0) {
+        const Gap before = join(i - 1);
+        if (before.too_wide()) broken_join(i - 1, before);
+    }
+    if (i + 1 < record_count_) {
+        const Gap after = join(i);
+        if (after.too_wide()) broken_join(i, after);
+    }
+    checked_[i].store(true, std::memory_order_release);
+}
+
+void SpkType2Segment::check_words(std::size_t i) const {
+    const std::string which = "record " + std::to_string(i + 1) + " of " + std::to_string(record_count_);
+    {
+        const Record r = record(i);
+        const double* words = r.words();
+        const double slack_s = 1e-6 * intlen_s_;  // rounding only
+        const double mid = init_s_ + (static_cast<double>(i) + 0.5) * intlen_s_;
+        if (!(std::fabs(words[0] - mid) <= slack_s && std::fabs(words[1] - 0.5 * intlen_s_) <= slack_s)) {
+            throw Error(ErrorCode::bad_input, bad_ + which + " has MID = " + number(words[0]) + " s, RADIUS = " +
+                                                  number(words[1]) + " s; the directory implies MID = " +
+                                                  number(mid) + " s, RADIUS = " + number(0.5 * intlen_s_) + " s");
         }
-        largest_join_km_ = std::max(largest_join_km_, j.first);
-        largest_join_km_s_ = std::max(largest_join_km_s_, j.second);
+        for (std::size_t k = 2; k < record_size_; ++k) {
+            if (!std::isfinite(words[k])) {
+                throw Error(ErrorCode::bad_input, bad_ + which + ": coefficient " + std::to_string(k - 1) +
+                                                      " is not finite (" + number(words[k]) + ")");
+            }
+        }
     }
 }
 
-const double* SpkType2Segment::record_at(double tdb_s) const {
+SpkJoins SpkType2Segment::check_every_record() const {
+    SpkJoins joins;
+    for (std::size_t i = 0; i < record_count_; ++i) {
+        check_record(i);
+        if (i + 1 < record_count_) {
+            const Gap g = join(i);
+            joins.largest_km = std::max(joins.largest_km, g.km);
+            joins.largest_km_s = std::max(joins.largest_km_s, g.km_s);
+        }
+    }
+    return joins;
+}
+
+void SpkType2Segment::check_records(double start_tdb_s, double end_tdb_s) const {
+    const double first = std::floor((start_tdb_s - init_s_) / intlen_s_);
+    const double last = std::floor((end_tdb_s - init_s_) / intlen_s_);
+    const auto count = static_cast<double>(record_count_);
+    if (!(first <= last) || last < 0.0 || first >= count) return;  // NaN or no overlap
+    const auto begin = static_cast<std::size_t>(std::max(first, 0.0));
+    const auto end = static_cast<std::size_t>(std::min(last, count - 1.0));
+    for (std::size_t i = begin; i <= end; ++i) {
+        if (!checked_[i].load(std::memory_order_acquire)) check_record(i);
+    }
+}
+
+std::size_t SpkType2Segment::record_index(double tdb_s) const {
     const double k = std::floor((tdb_s - init_s_) / intlen_s_);
     const auto last = static_cast<double>(record_count_ - 1);
     // NaN-safe clamp: a time just past the end (or rounding at it) uses the last record.
     const std::size_t i = !(k > 0.0) ? 0 : (k >= last ? record_count_ - 1 : static_cast<std::size_t>(k));
-    return words_.data() + i * record_size_;
+    if (!checked_[i].load(std::memory_order_acquire)) check_record(i);
+    return i;
 }
 
 Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
-    const double* record = record_at(tdb_s);
-    const double s = (tdb_s - record[0]) / record[1];
+    const Record r = record(record_index(tdb_s));
+    const double* words = r.words();
+    const double s = (tdb_s - words[0]) / words[1];
     const double two_s = 2.0 * s;
     const std::ptrdiff_t n = coefficients_per_axis_;
-    const double* cx = record + 2;
+    const double* cx = words + 2;
     const double* cy = cx + n;
     const double* cz = cy + n;
     // Clenshaw: b_k = c_k + 2 s b_(k+1) - b_(k+2), sum = c_0 + s b_1 - b_2.
@@ -462,11 +556,12 @@ Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
 }
 
 StateVector SpkType2Segment::state(double tdb_s) const {
-    const double* record = record_at(tdb_s);
-    const double radius_s = record[1];
-    const double s = (tdb_s - record[0]) / radius_s;
+    const Record r = record(record_index(tdb_s));
+    const double* words = r.words();
+    const double radius_s = words[1];
+    const double s = (tdb_s - words[0]) / radius_s;
     const std::ptrdiff_t n = coefficients_per_axis_;
-    const double* c[3] = {record + 2, record + 2 + n, record + 2 + 2 * n};
+    const double* c[3] = {words + 2, words + 2 + n, words + 2 + 2 * n};
     // T_0 = 1, T_1 = s, T_(k+1) = 2 s T_k - T_(k-1); T'_(k+1) = 2 T_k + 2 s T'_k - T'_(k-1).
     double t_prev = 1.0, t_k = s, dt_prev = 0.0, dt_k = 1.0;
     Eigen::Vector3d p(c[0][0], c[1][0], c[2][0]);
@@ -526,6 +621,14 @@ const SpkType2Segment& SpkTrajectory::segment_at(double tdb_s) const {
     return segments_.back();  // unreachable
 }
 
+void SpkTrajectory::check_records(double start_tdb_s, double end_tdb_s) const {
+    for (const auto& s : segments_) {
+        if (s.summary().end_tdb_s >= start_tdb_s && s.summary().start_tdb_s <= end_tdb_s) {
+            s.check_records(std::max(start_tdb_s, s.summary().start_tdb_s), std::min(end_tdb_s, s.summary().end_tdb_s));
+        }
+    }
+}
+
 Eigen::Vector3d SpkTrajectory::position_km(double tdb_s) const {
     return segment_at(tdb_s).position_km(tdb_s);
 }
@@ -537,14 +640,17 @@ StateVector SpkTrajectory::state(double tdb_s) const {
 // ---------------------------------------------------------------------------------------------
 // SpkFile
 
-SpkFile::SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed) : path_(path) {
-    BinaryFile file(path);
+SpkFile::SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed, SpkCheck check) : path_(path) {
+    auto mapped = std::make_shared<SpkBytes>(path);
+    const SpkBytes& file = *mapped;
     const std::string bad = file_prefix(path);
     if (file.size_bytes() < record_bytes) {
         throw Error(ErrorCode::bad_input, bad + "truncated: " + std::to_string(file.size_bytes()) +
                                               " bytes, shorter than the 1024-byte file record");
     }
-    const FileRecord f = parse_file_record(file.read(0, record_bytes), path);
+    const FileRecord f = parse_file_record(file.at(0, record_bytes), path);
+    mapped->set_order(f.order);
+    bytes_ = mapped;
     binary_format_ = f.binary_format;
     internal_name_ = f.internal_name;
     const std::uintmax_t words_in_file = file.size_bytes() / word_bytes;
@@ -573,7 +679,8 @@ SpkFile::SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed
                             segment_prefix(path, s) + "frame " + std::to_string(s.frame_id) +
                                 "; only J2000 (frame 1, ICRF for the DE files) is read");
             }
-            segments.emplace_back(s, read_words(file, s, f.order), path);
+            segments.emplace_back(s, bytes_, path);
+            if (check == SpkCheck::every_record) (void)segments.back().check_every_record();
         }
         if (segments.empty()) {
             std::string present;

@@ -260,6 +260,22 @@ std::string star_unit_vector(const Eigen::Vector3d& u) {
 
 namespace starhorizon::deck {
 
+TimeSpan batch_span(const Batch& batch) {
+    TimeSpan span;
+    for (const auto& mark : batch.marks) span.add(mark.time.tt_s);
+    return span;
+}
+
+TimeSpan deck_span(const Deck& deck) {
+    TimeSpan span;
+    span.add(deck.vector.epoch.tt_s);
+    for (const auto& batch : deck.batches) {
+        const TimeSpan b = batch_span(batch);
+        if (!b.empty()) span.add(b.first_tt_s), span.add(b.last_tt_s);
+    }
+    return span;
+}
+
 std::string format_clock(double clock_s) {
     const bool negative = clock_s < 0.0;
     // Round to the millisecond first so that 59.9996 s prints as the next minute.

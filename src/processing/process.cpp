@@ -32,9 +32,7 @@ void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astr
         std::vector<MarkInput> inputs;
         for (const MarkGeometry& m : run.marks) {
             MarkInput in = m.input;
-            const astro::StateVector s = csm.state_brcs(batch.body, m.tt_s);
-            in.sighting.r_vehicle_km = m.body_fixed_from_brcs * s.r_km;
-            in.sighting.v_vehicle_km_s = m.body_fixed_from_brcs * s.v_km_s;
+            in.sighting = sighting_along(m, csm, batch.body);
             inputs.push_back(in);
         }
         return inputs;
@@ -155,7 +153,8 @@ double deck_brcs_year(const deck::Deck& deck) {
     if (deck.brcs_year) return *deck.brcs_year;
     double first = std::numeric_limits<double>::infinity();
     for (const auto& batch : deck.batches) {
-        for (const auto& mark : batch.marks) first = std::min(first, mark.time.tt_s);
+        const deck::TimeSpan span = deck::batch_span(batch);
+        if (!span.empty()) first = std::min(first, span.first_tt_s);
     }
     if (!std::isfinite(first)) first = deck.vector.epoch.tt_s;
     return astro::nearest_besselian_year(first);
@@ -179,7 +178,11 @@ std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::De
     if (options.ephemeris) return options.ephemeris;
     if (deck.ephemeris_path) {
         try {
-            return std::make_shared<const astro::SolarSystemEphemeris>(*deck.ephemeris_path);
+            auto ephemeris = std::make_shared<const astro::SolarSystemEphemeris>(*deck.ephemeris_path);
+            // The records the deck will use, checked now: a corrupted one is the card's error.
+            const deck::TimeSpan span = deck::deck_span(deck);
+            ephemeris->check_records(span.first_tt_s - astro::seconds_per_day, span.last_tt_s + astro::seconds_per_day);
+            return ephemeris;
         } catch (const Error& e) {
             // The file is the deck's input: name its card (a missing or bad file is bad input).
             throw Error(ErrorCode::bad_input,
@@ -248,6 +251,26 @@ MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, con
     return g;
 }
 
+std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Batch& batch,
+                                         const astro::PredictorEnvironment& env,
+                                         const astro::PredictorSettings& predictor, const astro::StarCatalog& catalog) {
+    deck::TimeSpan span = deck::batch_span(batch);
+    if (span.empty()) span.add(deck.vector.epoch.tt_s);
+    const astro::CsmEphemeris csm(deck_vector(deck), span.first_tt_s, span.last_tt_s, env, predictor);
+    std::vector<MarkGeometry> marks;
+    marks.reserve(batch.marks.size());
+    for (const auto& mark : batch.marks) marks.push_back(mark_geometry(deck, batch, mark, csm, catalog));
+    return marks;
+}
+
+geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphemeris& csm, astro::Body body) {
+    geometry::Sighting sighting = mark.input.sighting;
+    const astro::StateVector s = csm.state_brcs(body, mark.tt_s);
+    sighting.r_vehicle_km = mark.body_fixed_from_brcs * s.r_km;
+    sighting.v_vehicle_km_s = mark.body_fixed_from_brcs * s.v_km_s;
+    return sighting;
+}
+
 ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, const ProcessOptions& options) {
     ProcessResult result;
     const astro::PredictorEnvironment env = deck_environment(deck, options);
@@ -262,18 +285,9 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
         run.brcs_year = brcs_year;
         try {
             run.reference = batch_reference(batch);
-            double first = std::numeric_limits<double>::infinity(), last = -first;
-            for (const auto& mark : batch.marks) {
-                first = std::min(first, mark.time.tt_s);
-                last = std::max(last, mark.time.tt_s);
-            }
-            if (batch.marks.empty()) first = last = vector.epoch_tt_s;
-            const astro::CsmEphemeris csm(vector, first, last, env, options.predictor);
+            run.marks = batch_geometry(deck, batch, env, options.predictor, catalog);
             std::vector<MarkInput> inputs;
-            for (const auto& mark : batch.marks) {
-                run.marks.push_back(mark_geometry(deck, batch, mark, csm, catalog));
-                inputs.push_back(run.marks.back().input);
-            }
+            for (const MarkGeometry& m : run.marks) inputs.push_back(m.input);
             std::vector<std::pair<Method, Solution>> previous;
             if (b > 0 && result.batches[b - 1].ok()) {
                 for (const auto& est : result.batches[b - 1].solutions) {
@@ -286,7 +300,10 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
                 run.solutions.push_back(estimator.run(apriori));
             }
             if (deck.vector_covariance) {
-                add_consider_covariance(run, batch, vector, first, last, env, options.predictor, *deck.vector_covariance);
+                deck::TimeSpan span = deck::batch_span(batch);
+                if (span.empty()) span.add(vector.epoch_tt_s);
+                add_consider_covariance(run, batch, vector, span.first_tt_s, span.last_tt_s, env, options.predictor,
+                                        *deck.vector_covariance);
             }
             judge_solutions(run, batch);
         } catch (const Error& e) {

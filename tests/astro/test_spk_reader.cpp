@@ -75,6 +75,29 @@ void expect_bad_file(const std::string& path, const std::string& fragment,
     expect_error([&] { astro::SpkFile spk(path, needed); }, ErrorCode::bad_input, path);
 }
 
+// A file with a bad record in its cubic Moon segment: checked whole (SpkCheck::every_record), it
+// is rejected as it opens; checked on first use, it opens, and the bad record's first use
+// throws the same message (records at the segment's ends use one join, the others two).
+void expect_bad_record(const std::string& path, const std::string& fragment) {
+    expect_error([&] { astro::SpkFile spk(path, moon_only, astro::SpkCheck::every_record); }, ErrorCode::bad_input,
+                 fragment);
+    expect_error([&] { astro::SpkFile spk(path, moon_only, astro::SpkCheck::every_record); }, ErrorCode::bad_input,
+                 path);
+    const astro::SpkFile lazy(path, moon_only);
+    const astro::SpkTrajectory& moon = lazy.trajectory(301, 3);
+    std::string first_failure;
+    for (const double t : {cubic_init_s + 0.5 * cubic_intlen_s, cubic_init_s + 1.5 * cubic_intlen_s}) {
+        try {
+            (void)moon.state(t);
+        } catch (const sh::Error& e) {
+            EXPECT_EQ(e.code(), ErrorCode::bad_input);
+            if (first_failure.empty()) first_failure = e.what();
+        }
+    }
+    EXPECT_NE(first_failure.find(fragment), std::string::npos) << first_failure;
+    EXPECT_NE(first_failure.find(path), std::string::npos) << first_failure;
+}
+
 }  // namespace
 
 TEST(SpkReader, ChebyshevSeriesMatchClosedForm) {
@@ -247,13 +270,13 @@ TEST(SpkReader, InconsistentSegmentDataIsRejected) {
 
     auto s = good;
     s.words[14 + 2 + 5] = std::nan("");  // record 2, coefficient 6
-    expect_bad_file(write_spk(dir, {s}), "record 2 of 2: coefficient 6 is not finite");
+    expect_bad_record(write_spk(dir, {s}), "record 2 of 2: coefficient 6 is not finite");
     s = good;
     s.words[3] = HUGE_VAL;
-    expect_bad_file(write_spk(dir, {s}), "not finite (inf)");
+    expect_bad_record(write_spk(dir, {s}), "not finite (inf)");
     s = good;
     s.words[14] += 3600.0;  // MID of record 2
-    expect_bad_file(write_spk(dir, {s}), "record 2 of 2 has MID");
+    expect_bad_record(write_spk(dir, {s}), "record 2 of 2 has MID");
     s = good;
     s.words.resize(2);
     expect_bad_file(write_spk(dir, {s}), "fewer than its 4-word directory");
@@ -267,17 +290,18 @@ TEST(SpkReader, RecordsThatDoNotJoinAreCorrupted) {
     // file is rejected, naming the segment, the record and the join.
     const TempDir dir;
     const astro::SpkFile good(write_spk(dir, {cubic_moon_segment()}), moon_only);
-    EXPECT_LE(good.trajectory(301, 3).segments().front().largest_join_km(), 1e-9);
-    EXPECT_LE(good.trajectory(301, 3).segments().front().largest_join_km_s(), 1e-15);
+    const astro::SpkJoins joins = good.trajectory(301, 3).segments().front().check_every_record();
+    EXPECT_LE(joins.largest_km, 1e-9);
+    EXPECT_LE(joins.largest_km_s, 1e-15);
     auto s = cubic_moon_segment();
     s.words[14 + 2 + 4 + 2] += 1e-3;  // record 2, y, c2: +1 m
-    expect_bad_file(write_spk(dir, {s}),
-                    "segment 'CUBIC MOON' (Moon [301] relative to Earth-Moon barycentre [3]): record 1 of 2 is "
-                    "corrupted: records 1 and 2 do not join at");
+    expect_bad_record(write_spk(dir, {s}),
+                      "segment 'CUBIC MOON' (Moon [301] relative to Earth-Moon barycentre [3]): record 1 of 2 is "
+                      "corrupted: records 1 and 2 do not join at");
     s = cubic_moon_segment();
     s.words[14 + 2 + 1] += 1e-8 * cubic_intlen_s;  // record 2, x, c1: the velocity alone, by 2e-8 km/s
     s.words[14 + 2 + 0] += 1e-8 * cubic_intlen_s;  // (c0 with it keeps the position at s = -1)
-    expect_bad_file(write_spk(dir, {s}), "do not join");
+    expect_bad_record(write_spk(dir, {s}), "do not join");
 }
 
 TEST(SpkReader, AnyFlippedByteThatMovesTheMoonIsCaught) {

@@ -63,6 +63,12 @@ public:
     /// Position only (km, ICRF): the force model's hot path.
     [[nodiscard]] Eigen::Vector3d position(SolarBody target, SolarBody center, double tt_s) const;
 
+    /// Checks now every record of the four segments that covers any of [start_tt_s, end_tt_s]
+    /// (the SPK reader otherwise checks a record on its first use), so that a corrupted record
+    /// a run will need is found before the run starts.
+    /// @throws Error(bad_input) naming the segment and the record.
+    void check_records(double start_tt_s, double end_tt_s) const;
+
     /// Path of the SPK file and a one-line description (segments, coverage) for reports.
     [[nodiscard]] const std::string& path() const;
     [[nodiscard]] std::string describe() const;

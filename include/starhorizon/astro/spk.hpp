@@ -44,10 +44,19 @@
 /// coefficient moves the body by at most as much inside its record as at its ends, so any
 /// corruption of a coefficient that moves a body by more than 0.5 m is caught.
 ///
-/// Only the segments asked for are read, whole, into memory (vectors of doubles); an SpkFile is
-/// immutable once built, holds no caches, and may be shared between threads.
+/// The file is mapped into memory (POSIX mmap), not read: opening one costs the file record, the
+/// summaries and each needed segment's four-word directory, whatever the file's size. A record's
+/// own checks (MID and RADIUS, finite coefficients, its joins with both neighbours) run when the
+/// record is first used (SpkCheck::on_first_use, the default: an evaluation in a corrupted record
+/// throws, the other records serve), or for every record at once (SpkCheck::every_record, what
+/// `starhorizon check-ephemeris` does). Coefficients are decoded from the mapped bytes at each
+/// evaluation. An SpkFile is immutable once built but for the records' "checked" flags (atomic),
+/// and may be shared between threads. The file must not be truncated while it is open (the
+/// mapping would then fault, as with any mapped file).
 
+#include <atomic>
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -96,24 +105,43 @@ struct SpkBodyPair {
     int center_id = 0;
 };
 
-/// One type-2 segment held in memory: N Chebyshev records of equal span.
+/// When the records' own checks run (see the file comment).
+enum class SpkCheck {
+    on_first_use,  ///< each record when it is first evaluated
+    every_record,  ///< every record of every needed segment, as the file is opened
+};
+
+/// The bytes of an SPK file, mapped read-only (defined in spk.cpp).
+class SpkBytes;
+
+/// The largest distance (km) and speed difference (km/s) of consecutive records of a segment at
+/// their shared boundaries (0 for a segment of one record).
+struct SpkJoins {
+    double largest_km = 0.0;
+    double largest_km_s = 0.0;
+};
+
+/// One type-2 segment of a mapped file: N Chebyshev records of equal span.
 class SpkType2Segment {
 public:
-    /// Validates the segment's data words and takes them.
+    /// Checks the segment's directory against its length and its summary's coverage.
     /// @param[in] summary  the segment's summary (times TDB s since J2000.0)
-    /// @param[in] words  the segment's data, words begin_address .. end_address
+    /// @param[in] bytes  the mapped file, which holds words begin_address .. end_address
     /// @param[in] file_path  the file, for messages
-    /// @throws Error(bad_input) for an inconsistent directory or record, or a non-finite word.
-    SpkType2Segment(SpkSegmentSummary summary, std::vector<double> words, const std::string& file_path);
+    /// @throws Error(bad_input) for an inconsistent directory or coverage.
+    SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<const SpkBytes> bytes, const std::string& file_path);
 
     [[nodiscard]] const SpkSegmentSummary& summary() const { return summary_; }
     [[nodiscard]] int degree() const { return coefficients_per_axis_ - 1; }
     [[nodiscard]] double record_span_s() const { return intlen_s_; }
     [[nodiscard]] std::size_t record_count() const { return record_count_; }
-    /// The largest distance (km) and speed difference (km/s) of consecutive records at their
-    /// shared boundaries (0 for a segment of one record).
-    [[nodiscard]] double largest_join_km() const { return largest_join_km_; }
-    [[nodiscard]] double largest_join_km_s() const { return largest_join_km_s_; }
+
+    /// Checks every record (MID and RADIUS, finite coefficients, joins) and gives the largest
+    /// joins. @throws Error(bad_input) naming the first bad record.
+    [[nodiscard]] SpkJoins check_every_record() const;
+    /// Checks the records that cover any of [start_tdb_s, end_tdb_s] (none when it misses the
+    /// records' span). @throws Error(bad_input) naming the first bad record.
+    void check_records(double start_tdb_s, double end_tdb_s) const;
 
     /// Whether the summary's coverage [start_tdb_s, end_tdb_s] holds tdb_s.
     [[nodiscard]] bool covers(double tdb_s) const {
@@ -121,28 +149,41 @@ public:
     }
 
     /// Position (km, the segment's frame) at tdb_s (TDB s since J2000.0), by Clenshaw's
-    /// recurrence; no velocity work, no allocation.
+    /// recurrence; no velocity work, no allocation for records of up to 32 coefficients an axis.
     /// Notes: precondition covers(tdb_s) (SpkTrajectory checks it); outside, the first or last
     ///     record is extrapolated.
+    /// @throws Error(bad_input) when the record fails its checks (on its first use).
     [[nodiscard]] Eigen::Vector3d position_km(double tdb_s) const;
 
     /// Position (km) and velocity (km/s) at tdb_s; velocity from the derivative of the
-    /// Chebyshev series divided by RADIUS. Same precondition as position_km.
+    /// Chebyshev series divided by RADIUS. Same precondition and errors as position_km.
     [[nodiscard]] StateVector state(double tdb_s) const;
 
 private:
-    const double* record_at(double tdb_s) const;
-    void check_joins(const std::string& bad);
+    class Record;  // one record's words, decoded
+    std::size_t record_index(double tdb_s) const;
+    Record record(std::size_t i) const;
+    void check_record(std::size_t i) const;  // its words and joins; marks it checked
+    void check_words(std::size_t i) const;   // MID, RADIUS and finite coefficients
+    StateVector record_end(std::size_t i, bool at_end) const;
+    struct Gap {  // two records' position (km) and velocity (km/s) apart at their boundary
+        double km = 0.0;
+        double km_s = 0.0;
+        [[nodiscard]] bool too_wide() const;
+    };
+    Gap join(std::size_t i) const;  // records i and i + 1
+    [[noreturn]] void broken_join(std::size_t i, Gap gap) const;
 
     SpkSegmentSummary summary_;
-    std::vector<double> words_;  // the N records, directory dropped
-    double init_s_ = 0.0;        // TDB s since J2000.0 at the start of record 0
-    double intlen_s_ = 0.0;      // span of a record (s)
-    std::size_t record_size_ = 0;
+    std::shared_ptr<const SpkBytes> bytes_;
+    std::string bad_;               // "SPK file '...': segment '...' (...): ", for messages
+    double init_s_ = 0.0;           // TDB s since J2000.0 at the start of record 0
+    double intlen_s_ = 0.0;         // span of a record (s)
+    std::size_t record_size_ = 0;   // words
     std::size_t record_count_ = 0;
     int coefficients_per_axis_ = 0;
-    double largest_join_km_ = 0.0;
-    double largest_join_km_s_ = 0.0;
+    // checked_[i]: record i passed its checks (set once, by whichever thread checks it first).
+    std::unique_ptr<std::atomic<bool>[]> checked_;
 };
 
 /// The motion of one target relative to one center: the file's type-2 segments for that pair.
@@ -160,6 +201,8 @@ public:
     [[nodiscard]] double start_tdb_s() const { return start_tdb_s_; }
     [[nodiscard]] double end_tdb_s() const { return end_tdb_s_; }
     [[nodiscard]] const std::vector<SpkType2Segment>& segments() const { return segments_; }
+    /// Checks every record of every segment that covers any of [start_tdb_s, end_tdb_s].
+    void check_records(double start_tdb_s, double end_tdb_s) const;
 
     /// Position (km, J2000/ICRF axes) of the target relative to the center at tdb_s.
     /// @throws Error(bad_input) when tdb_s is outside the coverage (the message gives both).
@@ -180,14 +223,14 @@ private:
 /// A DAF/SPK file: its file record, every segment summary, and the trajectories asked for.
 class SpkFile {
 public:
-    /// Reads and checks the file record and the summary list, then loads the type-2 segments of
-    /// each pair in `needed`.
+    /// Maps the file, checks the file record and the summary list, then takes the type-2
+    /// segments of each pair in `needed` (their records checked as `check` says).
     /// @param[in] path  the SPK file
     /// @param[in] needed  the (target, center) pairs to load
     /// @throws Error(io) when the file cannot be opened or read; Error(bad_input) when it is not
     ///     a valid DAF/SPK file, is truncated, or a needed pair has no usable segment (see the
     ///     file comment).
-    SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed);
+    SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed, SpkCheck check = SpkCheck::on_first_use);
 
     [[nodiscard]] const std::string& path() const { return path_; }
     /// "LTL-IEEE" or "BIG-IEEE".
@@ -203,6 +246,7 @@ public:
 
 private:
     std::string path_;
+    std::shared_ptr<const SpkBytes> bytes_;
     std::string binary_format_;
     std::string internal_name_;
     std::vector<SpkSegmentSummary> summaries_;

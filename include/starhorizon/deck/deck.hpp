@@ -7,6 +7,8 @@
 /// except where a name says otherwise (the CSM vector keeps the card's e.r. and e.r./hour, the
 /// a priori and sigmas keep km and mrad, as the report prints them).
 
+#include <algorithm>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -191,6 +193,23 @@ struct WrittenDeck {
 };
 /// write_deck, with the marks' card numbers.
 WrittenDeck write_deck_cards(const Deck& deck);
+
+/// The earliest and latest of a set of instants (TT s since J2000.0): empty until one is added.
+struct TimeSpan {
+    double first_tt_s = std::numeric_limits<double>::infinity();
+    double last_tt_s = -std::numeric_limits<double>::infinity();
+    void add(double tt_s) {
+        first_tt_s = std::min(first_tt_s, tt_s);
+        last_tt_s = std::max(last_tt_s, tt_s);
+    }
+    [[nodiscard]] bool empty() const { return !(first_tt_s <= last_tt_s); }
+};
+
+/// The span of a batch's marks (empty without marks).
+TimeSpan batch_span(const Batch& batch);
+
+/// The span of a deck's marks and its VECTOR epoch: every instant a run of the deck evaluates.
+TimeSpan deck_span(const Deck& deck);
 
 /// "hhh:mm:ss.sss" of a clock reading in seconds, to the millisecond (a leading '-' when
 /// negative): how the report prints card times.

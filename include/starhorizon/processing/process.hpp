@@ -111,6 +111,18 @@ Apriori batch_apriori(const deck::Batch& batch, const std::vector<std::pair<Meth
 MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, const deck::Mark& mark,
                            const astro::CsmEphemeris& csm, const astro::StarCatalog& catalog);
 
+/// The CSM ephemeris over a batch's marks (from the deck's vector) and each mark's geometry
+/// along it, in the batch's order.
+/// @throws Error as mark_geometry and the predictor (e.g. a time outside the ephemeris).
+std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Batch& batch,
+                                         const astro::PredictorEnvironment& env,
+                                         const astro::PredictorSettings& predictor, const astro::StarCatalog& catalog);
+
+/// A mark's sighting seen from another CSM trajectory: the same star, horizon and theta(t),
+/// the vehicle where `csm` has it relative to `body` at the mark's time (body-fixed):
+///     r_bf = theta * r_brcs, v_bf = theta * v_brcs.
+geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphemeris& csm, astro::Body body);
+
 /// Processes every batch of a deck. A batch that cannot be processed (e.g. a singular normal
 /// matrix, a time outside the ephemeris) is reported in its BatchRun and the others go on.
 /// @param[in] catalog  the catalog with the deck's user stars (deck::catalog_with_user_stars)
