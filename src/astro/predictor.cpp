@@ -93,6 +93,7 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
     stepper.initialize(x0, 0.0, 60.0);
 
     const auto n = static_cast<std::size_t>(settings_.chebyshev_points);
+    const chebyshev::Interpolator interpolator(n);
     std::vector<double> samples(6 * n);
     State x{};
     long taken = 0;
@@ -106,11 +107,11 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
                     std::vector<double>(6 * n)};
         const double mid = 0.5 * (seg.t0_s + seg.t1_s), half = 0.5 * (seg.t1_s - seg.t0_s);
         for (std::size_t k = 0; k < n; ++k) {
-            stepper.calc_state(direction * (mid + half * chebyshev::node(k, n)), x);
+            stepper.calc_state(direction * (mid + half * interpolator.node_at(k)), x);
             std::copy(x.begin(), x.end(), samples.begin() + static_cast<long>(6 * k));
         }
         for (std::size_t c = 0; c < 6; ++c) {
-            chebyshev::fit(samples.data() + c, 6, n, seg.coeffs.data() + c, 6);
+            interpolator.fit(samples.data() + c, 6, seg.coeffs.data() + c, 6);
         }
         if (!std::all_of(seg.coeffs.begin(), seg.coeffs.end(), [](double v) { return std::isfinite(v); })) {
             throw Error(ErrorCode::not_converged, "predictor state became non-finite at " +
@@ -131,6 +132,7 @@ StateVector CsmEphemeris::central_state_brcs(double tt_s) const {
                                [](const Segment& s, double value) { return s.t1_s < value; });
     if (it == segments_.end()) --it;
     const auto n = static_cast<std::size_t>(settings_.chebyshev_points);
+    const chebyshev::Interpolator interpolator(n);
     const double x = std::clamp((2.0 * t - (it->t0_s + it->t1_s)) / (it->t1_s - it->t0_s), -1.0, 1.0);
     double out[6];
     for (std::size_t c = 0; c < 6; ++c) out[c] = chebyshev::value(it->coeffs.data() + c, 6, n, x);

@@ -1,6 +1,7 @@
 // The predictor against independent references: the Kepler solution, the J2 secular nodal rate,
 // conserved energy, time reversal, a tighter tolerance, and a committed fixture from an
 // independent propagation (scipy DOP853 + jplephem, tools/make_predictor_fixture.py).
+#include "starhorizon/astro/chebyshev.hpp"
 #include "starhorizon/astro/predictor.hpp"
 #include "starhorizon/astro/time.hpp"
 
@@ -64,6 +65,28 @@ a::StateVector kepler(const a::StateVector& s0, double mu, double dt) {
 }
 
 }  // namespace
+
+TEST(Chebyshev, InterpolatorIsFitToTheBitAndExactForPolynomials) {
+    // A cubic sampled at the 12 nodes: its series is exactly 2 T_0 - 3 T_1 + 0.5 T_3, which
+    // the fit gives to rounding; the tabled interpolator gives fit()'s doubles, bit for bit.
+    namespace cheb = starhorizon::astro::chebyshev;
+    constexpr std::size_t n = 12;
+    const cheb::Interpolator interpolator(n);
+    double f[n], by_fit[n], by_table[n];
+    for (std::size_t k = 0; k < n; ++k) {
+        const double x = cheb::node(k, n);
+        EXPECT_EQ(interpolator.node_at(k), x);
+        f[k] = 2.0 - 3.0 * x + 0.5 * (4.0 * x * x * x - 3.0 * x);
+    }
+    cheb::fit(f, 1, n, by_fit, 1);
+    interpolator.fit(f, 1, by_table, 1);
+    for (std::size_t j = 0; j < n; ++j) {
+        EXPECT_EQ(by_table[j], by_fit[j]) << j;
+        const double exact = j == 0 ? 2.0 : j == 1 ? -3.0 : j == 3 ? 0.5 : 0.0;
+        EXPECT_NEAR(by_fit[j], exact, 8 * sh::test::tol::closed_form) << j;
+    }
+    EXPECT_NEAR(cheb::value(by_fit, 1, n, 0.3), 2.0 - 0.9 + 0.5 * (4 * 0.027 - 0.9), 8 * sh::test::tol::closed_form);
+}
 
 TEST(Predictor, TwoBodyMatchesKeplerOver30Hours) {
     a::PredictorSettings two_body;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <vector>
 
 #include "starhorizon/constants.hpp"
 
@@ -29,6 +30,38 @@ inline void fit(const double* f, std::size_t f_stride, std::size_t n, double* c,
         c[j * c_stride] = (j == 0 ? 1.0 : 2.0) * sum / static_cast<double>(n);
     }
 }
+
+/// fit() for one n, many times: the n nodes and the n x n cosines computed once (the same
+/// doubles fit() computes, summed in the same order, so the coefficients are the same to the bit).
+class Interpolator {
+public:
+    explicit Interpolator(std::size_t n) : n_(n), nodes_(n), cosines_(n * n) {
+        for (std::size_t k = 0; k < n; ++k) nodes_[k] = node(k, n);
+        for (std::size_t j = 0; j < n; ++j) {
+            for (std::size_t k = 0; k < n; ++k) {
+                cosines_[j * n + k] = std::cos(constants::pi * static_cast<double>(j) * (static_cast<double>(k) + 0.5) /
+                                               static_cast<double>(n));
+            }
+        }
+    }
+    [[nodiscard]] std::size_t size() const { return n_; }
+    /// node(k, n)
+    [[nodiscard]] double node_at(std::size_t k) const { return nodes_[k]; }
+    /// fit(f, f_stride, n, c, c_stride)
+    void fit(const double* f, std::size_t f_stride, double* c, std::size_t c_stride) const {
+        for (std::size_t j = 0; j < n_; ++j) {
+            const double* cos_jk = cosines_.data() + j * n_;
+            double sum = 0.0;
+            for (std::size_t k = 0; k < n_; ++k) sum += f[k * f_stride] * cos_jk[k];
+            c[j * c_stride] = (j == 0 ? 1.0 : 2.0) * sum / static_cast<double>(n_);
+        }
+    }
+
+private:
+    std::size_t n_;
+    std::vector<double> nodes_;
+    std::vector<double> cosines_;  // [j * n + k] = cos(pi j (k + 1/2) / n)
+};
 
 /// Clenshaw evaluation of sum_j c_j T_j(x), x in [-1, 1].
 inline double value(const double* c, std::size_t c_stride, std::size_t n, double x) {
