@@ -51,6 +51,54 @@ Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s) {
     return to_eigen(npb);
 }
 
+EarthOrientation::EarthOrientation(double dut1_s) : dut1_s_(dut1_s) {}
+
+EarthOrientation::Nutation EarthOrientation::node(long index) const {
+    {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        const auto it = nodes_.find(index);
+        if (it != nodes_.end()) return it->second;
+    }
+    const JulianDate tt = tt_julian_date(static_cast<double>(index) * nutation_node_spacing_s);
+    Nutation n{};
+    eraNut06a(tt.jd1, tt.jd2, &n.dpsi_rad, &n.deps_rad);
+    const std::lock_guard<std::mutex> lock(mutex_);
+    nodes_.emplace(index, n);
+    return n;
+}
+
+std::pair<double, double> EarthOrientation::nutation_rad(double tt_s) const {
+    require_finite_time(tt_s);
+    const double x = tt_s / nutation_node_spacing_s;
+    const double k = std::floor(x);
+    if (!(std::fabs(k) < 1e15)) throw Error(ErrorCode::invalid_argument, "time outside any nutation table");
+    const auto i = static_cast<long>(k);
+    const double u = x - k;  // in [0, 1): between nodes i and i + 1
+    // Lagrange weights of the nodes i - 1, i, i + 1, i + 2 at i + u.
+    const double w[4] = {-u * (u - 1.0) * (u - 2.0) / 6.0, (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0,
+                         -(u + 1.0) * u * (u - 2.0) / 2.0, (u + 1.0) * u * (u - 1.0) / 6.0};
+    double dpsi = 0.0, deps = 0.0;
+    for (int j = 0; j < 4; ++j) {
+        const Nutation n = node(i - 1 + j);
+        dpsi += w[j] * n.dpsi_rad;
+        deps += w[j] * n.deps_rad;
+    }
+    return {dpsi, deps};
+}
+
+Eigen::Matrix3d EarthOrientation::fixed_from_gcrs(double tt_s) const {
+    const auto [dpsi, deps] = nutation_rad(tt_s);
+    const JulianDate tt = tt_julian_date(tt_s);
+    const JulianDate ut1 = ut1_julian_date(tt_s, dut1_s_);
+    // eraPnm06a with the interpolated nutation: bias-precession angles, then the rotation.
+    double gamb = 0.0, phib = 0.0, psib = 0.0, epsa = 0.0;
+    eraPfw06(tt.jd1, tt.jd2, &gamb, &phib, &psib, &epsa);
+    double npb[3][3];
+    eraFw2m(gamb, phib, psib + dpsi, epsa + deps, npb);
+    eraRz(eraGst06(ut1.jd1, ut1.jd2, tt.jd1, tt.jd2, npb), npb);
+    return to_eigen(npb);
+}
+
 LunarOrientation lunar_orientation(double tt_s) {
     require_finite_time(tt_s);
     const double d = tt_s / seconds_per_day;  // days since J2000.0

@@ -42,7 +42,10 @@ Eigen::Vector3d body_pole_brcs(Body body, const Eigen::Matrix3d& brcs_from_gcrs,
 
 CsmEphemeris::CsmEphemeris(const CsmVector& vector, double start_tt_s, double end_tt_s,
                            const PredictorEnvironment& env, const PredictorSettings& settings)
-    : vector_(vector), env_(env), settings_(settings) {
+    : vector_(vector),
+      env_(env),
+      settings_(settings),
+      earth_orientation_(std::make_shared<const EarthOrientation>(env.dut1_s)) {
     require_finite(vector);
     if (!(std::isfinite(start_tt_s) && std::isfinite(end_tt_s) && start_tt_s <= end_tt_s)) {
         throw Error(ErrorCode::invalid_argument, "predictor span must be finite with start <= end");
@@ -153,7 +156,9 @@ StateVector CsmEphemeris::state_brcs(Body body, double tt_s) const {
 }
 
 Eigen::Matrix3d CsmEphemeris::body_fixed_from_brcs(Body body, double tt_s) const {
-    return astro::body_fixed_from_brcs(body, env_.brcs_from_gcrs, tt_s, env_.dut1_s);
+    const Eigen::Matrix3d fixed_from_gcrs =
+        body == Body::earth ? earth_orientation_->fixed_from_gcrs(tt_s) : moon_fixed_from_gcrs(tt_s);
+    return fixed_from_gcrs * env_.brcs_from_gcrs.transpose();
 }
 
 PerturbedEphemerides::PerturbedEphemerides(const CsmVector& vector, double start_tt_s, double end_tt_s,

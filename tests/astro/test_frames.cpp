@@ -2,6 +2,9 @@
 // Moon's pole and libration.
 #include <erfa.h>
 
+#include <thread>
+#include <vector>
+
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/time.hpp"
 
@@ -136,4 +139,45 @@ TEST(Frames, MoonRotatesOnceASiderealMonth) {
 TEST(Frames, BadYear) {
     EXPECT_THROW((void)a::brcs_from_gcrs(std::nan("")), sh::Error);
     EXPECT_THROW((void)a::brcs_from_gcrs(3000.0), sh::Error);
+}
+
+TEST(Frames, InterpolatedEarthOrientationIsTheExactOneToRounding) {
+    // EarthOrientation (nutation tabled hourly, cubic interpolation) against eraNut06a and the
+    // exact earth_fixed_from_gcrs at 400 instants over 1960-2040, some on the nodes, and with
+    // two threads sharing one table. The bound of frames.hpp is 1e-14 rad for the angles; the
+    // rotation's elements move by as much (the nutation enters it and the equation of the
+    // equinoxes linearly), plus the rounding of the two ways of building it (a few 1e-16).
+    constexpr double angle_bound_rad = 1e-14;
+    constexpr double rotation_rounding = angle_bound_rad + 1e-15;
+    sh::test::Random rng(2000);
+    const a::EarthOrientation orientation(0.2);
+    double worst_angle = 0.0, worst_rotation = 0.0;
+    for (int i = 0; i < 400; ++i) {
+        double tt = rng.uniform(-40.0, 40.0) * 365.25 * 86400.0;
+        if (i % 10 == 0) tt = std::round(tt / 3600.0) * 3600.0;  // on a node
+        const a::JulianDate jd = a::tt_julian_date(tt);
+        double dpsi = 0.0, deps = 0.0;
+        eraNut06a(jd.jd1, jd.jd2, &dpsi, &deps);
+        const auto [ipsi, ieps] = orientation.nutation_rad(tt);
+        worst_angle = std::max({worst_angle, std::fabs(ipsi - dpsi), std::fabs(ieps - deps)});
+        const Eigen::Matrix3d exact = a::earth_fixed_from_gcrs(tt, 0.2);
+        worst_rotation = std::max(worst_rotation, (orientation.fixed_from_gcrs(tt) - exact).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LE(worst_angle, angle_bound_rad);
+    EXPECT_LE(worst_rotation, rotation_rounding);
+    // Two threads filling and reading one table over a batch-like span, 97 s apart.
+    std::vector<double> errors(2, 0.0);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 2; ++t) {
+        threads.emplace_back([&, t] {
+            for (int k = 0; k < 200; ++k) {
+                const double tt = -950e6 + 97.0 * (2 * k + t);
+                errors[static_cast<std::size_t>(t)] = std::max(
+                    errors[static_cast<std::size_t>(t)],
+                    (orientation.fixed_from_gcrs(tt) - a::earth_fixed_from_gcrs(tt, 0.2)).cwiseAbs().maxCoeff());
+            }
+        });
+    }
+    for (auto& th : threads) th.join();
+    EXPECT_LE(std::max(errors[0], errors[1]), rotation_rounding);
 }

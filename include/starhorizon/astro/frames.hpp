@@ -5,6 +5,10 @@
 ///
 /// GCRS/ICRS axes are those of the JPL ephemeris and the Hipparcos catalog.
 
+#include <mutex>
+#include <unordered_map>
+#include <utility>
+
 #include <Eigen/Core>
 
 namespace starhorizon::astro {
@@ -27,6 +31,44 @@ Eigen::Matrix3d brcs_from_gcrs(double besselian_year);
 /// neglected (under 0.5 arcsec: it tilts the pole by at most 15 m at the surface).
 /// @param[in] tt_s  TT seconds since J2000.0; @param[in] dut1_s  UT1 - UTC (s)
 Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s);
+
+/// earth_fixed_from_gcrs for the many instants of a run, with the IAU 2000A nutation angles
+/// (eraNut06a: dpsi, deps, 1,365 terms, nearly all of the rotation's cost) tabulated every
+/// nutation_node_spacing_s on the hour grid of TT and interpolated by the cubic through the four
+/// nodes around each instant; precession-bias (eraPfw06), the rotation (eraFw2m) and the sidereal
+/// time (eraGst06) are computed exactly at every instant, as eraPnm06a and eraGst06a do.
+///
+/// Accuracy: the cubic's error is at most (9/16)(h^4/4!) max|d^4 f/dt^4|; the nutation's fourth
+/// derivative is dominated by its fortnightly terms (13.66 d, 0.23"; 9.13 d, 0.03") and stays
+/// under 1.2e-7 rad/day^4, so with h = 1 h the angles are within 1e-14 rad of eraNut06a's (the
+/// test finds 1e-15 over 1960-2040): the rotation is eraPnm06a's and eraGst06a's to rounding.
+/// Nodes are computed when first needed and kept (a few per hour of the span used); an object
+/// may be shared between threads (the table is guarded by a mutex).
+class EarthOrientation {
+public:
+    static constexpr double nutation_node_spacing_s = 3600.0;
+
+    /// @param[in] dut1_s  UT1 - UTC (s)
+    explicit EarthOrientation(double dut1_s);
+
+    /// v_ef = fixed_from_gcrs(tt_s) * v_gcrs (tt_s TT seconds since J2000.0).
+    /// @throws Error(non_finite_input) for a non-finite time.
+    [[nodiscard]] Eigen::Matrix3d fixed_from_gcrs(double tt_s) const;
+
+    /// The interpolated nutation in longitude and obliquity (rad) at tt_s.
+    [[nodiscard]] std::pair<double, double> nutation_rad(double tt_s) const;
+
+private:
+    struct Nutation {
+        double dpsi_rad;
+        double deps_rad;
+    };
+    Nutation node(long index) const;
+
+    double dut1_s_;
+    mutable std::mutex mutex_;
+    mutable std::unordered_map<long, Nutation> nodes_;  // by index k: TT k * nutation_node_spacing_s
+};
 
 /// Lunar orientation angles of the IAU/WGCCRE 2009 model (Archinal et al. 2011, Table 2, with the
 /// periodic terms E1-E13): the pole's right ascension alpha0 and declination delta0 in ICRF, and

@@ -82,7 +82,11 @@ public:
     /// frame.
     [[nodiscard]] StateVector state_body_fixed(Body body, double tt_s) const;
 
-    /// theta(t): BRCS -> body-fixed for `body` at tt_s (with the environment's UT1 - UTC).
+    /// theta(t): BRCS -> body-fixed for `body` at tt_s (with the environment's UT1 - UTC):
+    ///     v_bf = theta * v_brcs, theta = body_fixed_from_gcrs * brcs_from_gcrs'.
+    /// The Earth's from an EarthOrientation shared by the copies of this ephemeris (its nutation
+    /// interpolated: eraPnm06a and eraGst06a to rounding, frames.hpp), the Moon's as
+    /// moon_fixed_from_gcrs.
     [[nodiscard]] Eigen::Matrix3d body_fixed_from_brcs(Body body, double tt_s) const;
 
     [[nodiscard]] const PredictorEnvironment& environment() const { return env_; }
@@ -95,6 +99,7 @@ private:
     CsmVector vector_;
     PredictorEnvironment env_;
     PredictorSettings settings_;
+    std::shared_ptr<const EarthOrientation> earth_orientation_;
     double start_tt_s_ = 0.0, end_tt_s_ = 0.0;
     std::vector<Segment> segments_;  ///< sorted by t0_s
     long evaluations_ = 0;
