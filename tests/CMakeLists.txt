@@ -34,7 +34,8 @@ starhorizon_add_test(test_estimator estimation/test_bayes_estimator.cpp estimati
 if(TARGET line_fit)
   add_test(NAME example.line_fit COMMAND line_fit)
 endif()
-starhorizon_add_test(test_pipeline processing/test_pipeline.cpp deck/test_scenario_reader.cpp)
+starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
+  deck/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
 target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
