@@ -6,7 +6,9 @@ function(starhorizon_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE starhorizon::starhorizon GTest::gtest_main
     nlohmann_json::nlohmann_json starhorizon_warnings)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # tests/ for the test helpers; src/ for the library's internal headers the helpers share
+  # (util/normal_random.hpp: the simulator's portable random numbers).
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     STARHORIZON_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     STARHORIZON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

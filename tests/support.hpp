@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,6 +18,7 @@
 
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/geometry.hpp"
+#include "util/normal_random.hpp"  // src/: the simulator's portable normal deviates
 
 namespace starhorizon::test {
 
@@ -184,20 +186,32 @@ inline double angle_difference(double a, double b) {
     return std::fabs(std::remainder(a - b, 2.0 * constants::pi));
 }
 
-/// Fixed-seed random source for geometry tests.
+/// Fixed-seed random source for the tests, the same numbers on every platform:
+/// std::normal_distribution and std::uniform_real_distribution leave their algorithms to the
+/// standard library (libstdc++ and libc++ differ), so the normals come from the simulator's
+/// portable generator (src/util/normal_random.hpp) and the uniforms from the 53 high bits of
+/// std::mt19937_64, whose output the standard fixes. The two streams are seeded apart (the
+/// normals' through std::seed_seq), so that a draw of one is not a function of the other's.
 class Random {
 public:
-    explicit Random(std::uint64_t seed) : engine_(seed) {}
-    double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
+    explicit Random(std::uint64_t seed) : engine_(seed), normal_(seed, normal_stream) {}
+    /// Uniform on [lo, hi).
+    double uniform(double lo, double hi) { return lo + (hi - lo) * unit_uniform(); }
+    /// Standard normal.
+    double normal() { return normal_(); }
+    /// Uniform on the unit sphere: three normals, drawn in this order (as the arguments of one
+    /// call their order would be unspecified), normalised.
     Eigen::Vector3d unit_vector() {
-        std::normal_distribution<double> n;
-        Eigen::Vector3d v(n(engine_), n(engine_), n(engine_));
-        return v.normalized();
+        const double x = normal(), y = normal(), z = normal();
+        return Eigen::Vector3d(x, y, z).normalized();
     }
-    bool coin() { return uniform(0.0, 1.0) < 0.5; }
+    bool coin() { return unit_uniform() < 0.5; }
 
 private:
+    static constexpr std::uint64_t normal_stream = 1;
+    double unit_uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
     std::mt19937_64 engine_;
+    detail::StandardNormal normal_;
 };
 
 /// Whether the star direction u is visible (not occulted) from Rv on the ellipsoid (docs/model.md §5).

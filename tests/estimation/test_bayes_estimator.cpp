@@ -71,12 +71,11 @@ struct Points {
 
 // n points of y = 2 + 0.5 t + noise (sigma 0.03).
 Points line_points(int n, std::uint64_t seed) {
-    std::mt19937_64 engine(seed);
-    std::normal_distribution<double> noise(0.0, 0.03);
+    sh::test::Random noise(seed);
     Points p;
     for (int j = 0; j < n; ++j) {
         p.t.push_back(0.5 * j);
-        p.y.push_back(2.0 + 0.5 * p.t.back() + noise(engine));
+        p.y.push_back(2.0 + 0.5 * p.t.back() + 0.03 * noise.normal());
     }
     return p;
 }

@@ -28,8 +28,7 @@ struct Plan {
 // Marks whose measured angle is the model at the truth plus noise; U' points at the true limb.
 std::vector<sh::MarkInput> synthetic_batch(const Plan& plan, Random& rng) {
     std::vector<sh::MarkInput> marks;
-    std::normal_distribution<double> noise(0.0, 1.0);
-    std::mt19937_64 engine(77);
+    Random noise(77);  // the same noise sequence for every batch
     while (static_cast<int>(marks.size()) < plan.marks) {
         sh::MarkInput m;
         m.sighting.r_vehicle_km = rng.unit_vector() * rng.uniform(plan.min_range_km, plan.max_range_km);
@@ -42,7 +41,7 @@ std::vector<sh::MarkInput> synthetic_batch(const Plan& plan, Random& rng) {
             Eigen::Vector3d los = (truth.r_horizon_km - m.sighting.r_vehicle_km).normalized();
             los = (los + plan.landmark_error_rad * los.cross(m.sighting.r_vehicle_km).normalized()).normalized();
             m.u_landmark = los;
-            m.measured_rad = truth.m_rad + plan.noise_mrad * 1e-3 * noise(engine);
+            m.measured_rad = truth.m_rad + plan.noise_mrad * 1e-3 * noise.normal();
             marks.push_back(m);
         } catch (const sh::Error&) {
             // occulted or degenerate draw

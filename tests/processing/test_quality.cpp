@@ -17,8 +17,6 @@ const g::Ellipsoid fischer(6378.166, 6378.166, 6356.784);
 // A noisy translunar batch (0.05 mrad of noise).
 std::vector<sh::MarkInput> batch(int marks, std::uint64_t seed) {
     Random rng(seed);
-    std::mt19937_64 engine(seed);
-    std::normal_distribution<double> noise;
     std::vector<sh::MarkInput> out;
     while (static_cast<int>(out.size()) < marks) {
         sh::MarkInput m;
@@ -29,7 +27,7 @@ std::vector<sh::MarkInput> batch(int marks, std::uint64_t seed) {
         try {
             const auto truth = g::computed_observation_method1(fischer, 26.0, 0.03e-3, m.sighting);
             if (truth.m_rad > 1.5) continue;
-            m.measured_rad = truth.m_rad + 0.05e-3 * noise(engine);
+            m.measured_rad = truth.m_rad + 0.05e-3 * rng.normal();
             out.push_back(m);
         } catch (const sh::Error&) {
             // occulted or degenerate draw
