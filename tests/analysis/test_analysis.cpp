@@ -1,5 +1,6 @@
 // Monte Carlo consistency, sighting-plan covariance and consider covariance against each other
 // and against closed forms.
+#include <cstdio>
 #include <thread>
 
 #include "starhorizon/analysis/monte_carlo.hpp"
@@ -31,10 +32,19 @@ sh::MonteCarloResult run(const sh::Scenario& s, int runs, int threads = 2, std::
     return sh::monte_carlo(s, settings, catalog());
 }
 
+// How far a Monte Carlo statistic may stray from its model value, in its standard errors: 3, a
+// false alarm in 0.27 % of the comparisons (two-sided, normal) when the seed or the runs change.
+constexpr double sampling_standard_errors = 3.0;
+
 // The sampling error of a standard deviation from n draws is sigma / sqrt(2 n).
 void expect_sigma_within_sampling_error(double sample, double model, int n, const char* what) {
-    EXPECT_NEAR(sample / model, 1.0, 3.0 / std::sqrt(2.0 * n)) << what << ": sample " << sample << ", model " << model;
+    EXPECT_NEAR(sample / model, 1.0, sampling_standard_errors / std::sqrt(2.0 * n))
+        << what << ": sample " << sample << ", model " << model;
 }
+
+// Runs of the Monte Carlo that checks a deck's plan: the sample sigmas to 3 / sqrt(2 * 2000) =
+// 4.7 %, in under a second.
+constexpr int plan_monte_carlo_runs = 2000;
 
 }  // namespace
 
@@ -142,24 +152,99 @@ TEST(Plan, InformationFractionsByHand) {
     EXPECT_NEAR(det / det_without, 1.0 - p.marks[best].information_fraction, 1e-9);
 }
 
+namespace {
+
+// The planned covariance worked by hand from the marks the plan reports: each usable mark j adds
+// w_j a_j a_j' to the information, a_j = (dm/dh, dm/dbT) = (dm/dh, 1) (the bias adds to the
+// trunnion angle), and the APRIORI card adds B0^-1; P is the inverse of the 2 x 2 sum, written
+// out. Shares the partials with the library, not its sums, prior or inversion.
+Eigen::Matrix2d planned_covariance_by_hand(const sh::deck::AprioriCard& card, const std::vector<sh::PlannedMark>& marks) {
+    const double sh2 = card.sigma_h_km * card.sigma_h_km, sb2 = card.sigma_bias_mrad * card.sigma_bias_mrad;
+    const double det_b0 = sh2 * sb2 * (1.0 - card.rho * card.rho);
+    double nhh = sb2 / det_b0, nhb = -card.rho * card.sigma_h_km * card.sigma_bias_mrad / det_b0, nbb = sh2 / det_b0;
+    for (const sh::PlannedMark& m : marks) {
+        if (!m.rejection.empty()) continue;
+        nhh += m.weight * m.dm_dh_mrad_per_km * m.dm_dh_mrad_per_km;
+        nhb += m.weight * m.dm_dh_mrad_per_km;
+        nbb += m.weight;
+    }
+    const double det = nhh * nbb - nhb * nhb;
+    Eigen::Matrix2d p;
+    p << nbb / det, -nhb / det, -nhb / det, nhh / det;
+    return p;
+}
+
+// The plan text's line for a solution, as format_plan prints it (three decimals fewer than the
+// numbers hold: what a reader of the plan sees).
+std::string planned_line(double sigma_h_km, double sigma_bias_mrad, double rho) {
+    char line[80];
+    std::snprintf(line, sizeof line, "  PLANNED       %11.4f %14.6f %9.5f\n", sigma_h_km, sigma_bias_mrad, rho);
+    return line;
+}
+
+}  // namespace
+
 TEST(Plan, DeckAndSingularCase) {
-    // A deck's plan reads no measured angle; near-only marks at one range without a priori are
-    // singular and say so.
+    // A deck's plan is P = (sum w a a' + B0^-1)^-1 of its marks' partials at the a priori: against
+    // that sum worked by hand, and against the scatter of the estimates of its scenario's Monte
+    // Carlo (the bundled deck is what the scenario makes); it reads no measured angle; near-only
+    // marks at one range without a priori are singular and say so.
     const auto deck = sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
     const sh::PlanResult plan = sh::plan_deck(deck, catalog());
     ASSERT_EQ(plan.solutions.size(), 2U);
-    EXPECT_NEAR(plan.solutions[0].planned->sigma_h_km, 0.474, 0.01);
+    const std::string text = sh::format_plan(plan);
+    const nlohmann::json json = nlohmann::json::parse(sh::plan_json(plan));
+    for (std::size_t k = 0; k < plan.solutions.size(); ++k) {
+        const sh::PlannedSolution& s = plan.solutions[k];
+        SCOPED_TRACE("method " + std::to_string(static_cast<int>(s.method)));
+        ASSERT_TRUE(s.planned);
+        ASSERT_EQ(s.marks.size(), deck.batches[0].marks.size());
+        const Eigen::Matrix2d p = planned_covariance_by_hand(deck.batches[0].apriori, s.marks);
+        const double sigma_h = std::sqrt(p(0, 0)), sigma_bias = std::sqrt(p(1, 1));
+        const double rho = p(0, 1) / (sigma_h * sigma_bias);
+        EXPECT_REL_NEAR(s.planned->sigma_h_km, sigma_h, sh::test::tol::closed_form);
+        EXPECT_REL_NEAR(s.planned->sigma_bias_mrad, sigma_bias, sh::test::tol::closed_form);
+        EXPECT_NEAR(s.planned->rho, rho, sh::test::tol::closed_form);
+        // Each mark's information is its leverage w a' P a.
+        for (const sh::PlannedMark& m : s.marks) {
+            const Eigen::Vector2d a(m.dm_dh_mrad_per_km, 1.0);
+            EXPECT_NEAR(m.information_fraction, m.weight * a.dot(p * a), sh::test::tol::closed_form) << "card " << m.card;
+        }
+        // The text prints these numbers under the batch's heading, the JSON holds them.
+        const std::string heading = "BATCH TLC1   METHOD " + std::to_string(static_cast<int>(s.method)) + "\n";
+        const std::size_t at = text.find(heading);
+        ASSERT_NE(at, std::string::npos) << heading;
+        EXPECT_EQ(text.find("  PLANNED", at), text.find(planned_line(sigma_h, sigma_bias, rho), at))
+            << "wanted " << planned_line(sigma_h, sigma_bias, rho) << "in\n" << text.substr(at, 400);
+        const nlohmann::json& planned = json.at("solutions").at(k).at("planned");
+        EXPECT_REL_NEAR(planned.at("sigma_h_km").get<double>(), sigma_h, sh::test::tol::closed_form);
+        EXPECT_REL_NEAR(planned.at("sigma_bias_mrad").get<double>(), sigma_bias, sh::test::tol::closed_form);
+        EXPECT_EQ(json.at("solutions").at(k).at("marks").size(), s.marks.size());
+    }
+    // The linear P is the estimates' scatter: the deck's scenario, its truth drawn from the same
+    // a priori, estimated over many runs.
+    const sh::MonteCarloResult mc = run(scenario("apollo8-translunar.json"), plan_monte_carlo_runs, 2, 19);
+    ASSERT_EQ(mc.solutions.size(), plan.solutions.size());
+    for (std::size_t k = 0; k < plan.solutions.size(); ++k) {
+        const sh::Solution& p = *plan.solutions[k].planned;
+        const sh::MonteCarloSolution& m = mc.solutions[k];
+        ASSERT_EQ(m.failed, 0);
+        std::cout << "method " << static_cast<int>(m.method) << ": sigma h planned " << p.sigma_h_km << " km, sample "
+                  << std::sqrt(m.sample_covariance(0, 0)) << "; sigma bT planned " << p.sigma_bias_mrad << " mrad, sample "
+                  << std::sqrt(m.sample_covariance(1, 1)) << " (" << m.runs << " runs)\n";
+        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)), p.sigma_h_km, m.runs, "sigma h");
+        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)), p.sigma_bias_mrad, m.runs, "sigma bT");
+    }
     auto changed = deck;
     for (auto& m : changed.batches[0].marks) m.trunnion_rad = 0.5;  // measurements do not enter
     EXPECT_DOUBLE_EQ(sh::plan_deck(changed, catalog()).solutions[0].planned->sigma_h_km, plan.solutions[0].planned->sigma_h_km);
-    EXPECT_FALSE(sh::format_plan(plan).empty());
-    EXPECT_NE(sh::plan_json(plan).find("information_fraction"), std::string::npos);
     auto one_mark = deck;
     one_mark.batches[0].marks.resize(1);
     one_mark.batches[0].apriori = {false, 0, 24.0, 0.0, 0.0, 0.0, 0.0};
     const sh::PlanResult singular = sh::plan_deck(one_mark, catalog());
     ASSERT_TRUE(singular.solutions[0].failure);
     EXPECT_NE(singular.solutions[0].failure->find("not separable"), std::string::npos);
+    EXPECT_NE(sh::format_plan(singular).find("  NO PLAN: " + *singular.solutions[0].failure), std::string::npos);
 }
 
 TEST(Consider, EqualsTheNoiseCovarianceWithoutVectorUncertainty) {
