@@ -31,6 +31,29 @@ inline constexpr double finite_difference = 1e-6;  // exact dm/dh against centra
 inline constexpr double round_trip = 1e-12;        // angles and matrices through a round trip
 inline constexpr double closed_form = 1e-12;       // against an exact closed form, relative
 inline constexpr double first_order = 1e-5;        // an effect against its first-order size, relative
+
+// Rounding of O(1) values (unit vectors, their components, angles in rad, rotation matrices)
+// against exact values or closed forms; double's unit roundoff u is 2^-53 = 1.1e-16.
+inline constexpr double one_rounding = 1e-16;     // about u: a value one or two operations from exact
+inline constexpr double few_roundings = 1e-15;    // under 10 u: a handful of operations
+/// A 3 x 3 rotation built from sines and cosines (products of elementary rotations): its
+/// orthonormality, determinant and rebuild from angles, about 10 u in each of nine elements.
+inline constexpr double rotation_matrix = 1e-14;
+
+/// One unit in the last place of a value quoted to `decimals` decimal places (0 to 15): half of
+/// it for the quote's own rounding, half left for the value computed.
+constexpr double last_decimal(int decimals) {
+    constexpr double powers[] = {1.0,  1e-1, 1e-2,  1e-3,  1e-4,  1e-5,  1e-6,  1e-7,
+                                 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15};
+    return powers[decimals];
+}
+/// Half a unit in the last place: the rounding of a value quoted to `decimals` places, when the
+/// value computed is exact to far more.
+constexpr double half_last_decimal(int decimals) { return 0.5 * last_decimal(decimals); }
+
+/// Times in s (TT seconds from J2000, |t| < 1.3e9 s over 1960-2040, a resolution of 2.4e-7 s
+/// there): a few units in the last place of the seconds the library keeps times in.
+inline constexpr double time_s = 1e-6;
 /// Bundled Hipparcos stars at B1970.0 against the Apollo 11 onboard catalog (rad): the 1969
 /// vectors differ from Hipparcos mean places by up to 1.8 arcsec (shared data README).
 inline constexpr double onboard_star_catalog_rad = 5.0 * constants::arcsec_to_rad;

@@ -42,9 +42,12 @@ TEST(Ellipsoid, FAndNByHand) {
     EXPECT_DOUBLE_EQ(n.x(), 0.5);
     EXPECT_DOUBLE_EQ(n.y(), 1.0 / 3.0);
     EXPECT_DOUBLE_EQ(n.z(), 0.25);
-    // dM/dh = diag(-2/a^3, ...) against a central difference of 1/(a+h)^2.
+    // dM/dh = diag(-2/a^3, ...) against a central difference of 1/(a+h)^2: with a step of 1e-6
+    // the difference's rounding, 1.1e-16 |f| / dh = 3e-11, is far above its truncation,
+    // dh^2 |f'''| / 6 = 1e-13; 1e-8 holds it.
     const double dh = 1e-6;
+    constexpr double central_difference = 1e-8;
     const double fd = (1.0 / std::pow(2.0 + dh, 2) - 1.0 / std::pow(2.0 - dh, 2)) / (2 * dh);
-    EXPECT_NEAR(e.dm_dh_diagonal().x(), fd, 1e-8);
+    EXPECT_NEAR(e.dm_dh_diagonal().x(), fd, central_difference);
     EXPECT_DOUBLE_EQ(e.dm_dh_diagonal().z(), -2.0 / 64.0);
 }

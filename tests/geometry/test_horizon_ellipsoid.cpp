@@ -11,6 +11,22 @@ using sh::test::Random;
 
 namespace {
 
+// The Newton point is the scan's extremum, not merely near it: its star-limb angle (up to pi) may
+// pass the scan's by rounding only, about twenty units in the last place of pi.
+constexpr double extremum_angle_rad = 1e-14;
+// Where the scan puts the point, relative to the body's size: along the limb the angle is flat at
+// the extremum, so the golden-section search pins the point only to about the square root of the
+// angle's rounding, 1e-8 to 1e-6 of the radius; 1e-5.
+constexpr double scan_point = 1e-5;
+// A flattening f moves the limb point by O(f a): ten times f a.
+constexpr double sphere_limit_factor = 10.0;
+// Turning Rv, V and U by a rotation carries its rounding (1.1e-16, relative) into the Newton
+// solve: the same iterations, the point and dm/dh to a hundred roundings of it.
+constexpr double spin_invariance = 1e-13;  // relative
+// Method 2 on method 1's own point: m is stationary along the limb, so what separates the two
+// solves (each stopped within NewtonSettings' step tolerance) enters it only as rounding.
+constexpr double methods_agree_rad = 1e-13;
+
 struct RandomGeometry {
     g::Ellipsoid body;
     g::Sighting sighting;
@@ -117,11 +133,11 @@ TEST(HorizonEllipsoid, FischerEarthConvergesInAtMostFourSteps) {
         const LimbScan scan = scan_limb(body, rv, u, horizon);
         const double angle = g::detail::limb_angle(p.r_km, rv, u);
         if (horizon == g::Horizon::near) {
-            EXPECT_LE(angle, scan.angle_rad + 1e-14);
+            EXPECT_LE(angle, scan.angle_rad + extremum_angle_rad);
         } else {
-            EXPECT_GE(angle, scan.angle_rad - 1e-14);
+            EXPECT_GE(angle, scan.angle_rad - extremum_angle_rad);
         }
-        EXPECT_LE((p.r_km - scan.point_km).norm(), 1e-5 * body.semi_axes_km().x());
+        EXPECT_LE((p.r_km - scan.point_km).norm(), scan_point * body.semi_axes_km().x());
     }
 }
 
@@ -142,7 +158,7 @@ TEST(HorizonEllipsoid, SphereLimit) {
         const g::Ellipsoid nearly(6378.0, 6378.0, 6378.0 * (1.0 - f));
         const g::HorizonPoint p = g::solve_horizon_method1(nearly, rv, u, horizon);
         ASSERT_TRUE(p.converged());
-        EXPECT_LE((p.r_km - r_sphere).norm(), 10.0 * f * 6378.0);
+        EXPECT_LE((p.r_km - r_sphere).norm(), sphere_limit_factor * f * 6378.0);
     }
 }
 
@@ -173,11 +189,11 @@ TEST(HorizonEllipsoid, StronglyTriaxialConvergesToTheExtremumOrSaysSo) {
         const LimbScan scan = scan_limb(body, rv, u, horizon);
         const double angle = g::detail::limb_angle(p.r_km, rv, u);
         if (horizon == g::Horizon::near) {
-            EXPECT_LE(angle, scan.angle_rad + 1e-14) << "case " << i << " not the global minimum";
+            EXPECT_LE(angle, scan.angle_rad + extremum_angle_rad) << "case " << i << " not the global minimum";
         } else {
-            EXPECT_GE(angle, scan.angle_rad - 1e-14) << "case " << i << " not the global maximum";
+            EXPECT_GE(angle, scan.angle_rad - extremum_angle_rad) << "case " << i << " not the global maximum";
         }
-        EXPECT_LE((p.r_km - scan.point_km).norm(), 1e-5 * 3000.0) << "case " << i;
+        EXPECT_LE((p.r_km - scan.point_km).norm(), scan_point * body.semi_axes_km().x()) << "case " << i;
     }
     std::cout << "3:2:1 body: " << converged << " converged, " << reported
               << " reported as not converged\n";
@@ -203,9 +219,9 @@ TEST(HorizonEllipsoid, ObservationInvariantUnderSpinAboutThePole) {
         turned.v_vehicle_km_s = rz * turned.v_vehicle_km_s;
         turned.u_star = rz * turned.u_star;
         const auto obs_turned = g::computed_observation_method1(fischer, geo.h_km, 1e-5, turned);
-        EXPECT_NEAR(obs_turned.m_rad, obs.m_rad, 1e-14);
-        EXPECT_REL_NEAR(obs_turned.dm_dh_rad_per_km, obs.dm_dh_rad_per_km, 1e-10);
-        EXPECT_REL_NEAR(obs_turned.r_horizon_km, rz * obs.r_horizon_km, 1e-13);
+        EXPECT_NEAR(obs_turned.m_rad, obs.m_rad, sh::test::tol::rotation_matrix);
+        EXPECT_REL_NEAR(obs_turned.dm_dh_rad_per_km, obs.dm_dh_rad_per_km, spin_invariance);
+        EXPECT_REL_NEAR(obs_turned.r_horizon_km, rz * obs.r_horizon_km, spin_invariance);
     }
 }
 
@@ -217,8 +233,8 @@ TEST(HorizonEllipsoid, MethodsAgreeWhenLandmarkLineLiesInTheMeasurementPlane) {
         const auto obs1 = g::computed_observation_method1(geo.body, geo.h_km, 0.0, geo.sighting);
         const Eigen::Vector3d u_landmark = (obs1.r_horizon_km - geo.sighting.r_vehicle_km).normalized();
         const auto obs2 = g::computed_observation_method2(geo.body, geo.h_km, 0.0, geo.sighting, u_landmark);
-        EXPECT_REL_NEAR(obs2.r_horizon_km, obs1.r_horizon_km, 1e-12) << "case " << i;
-        EXPECT_NEAR(obs2.m_rad, obs1.m_rad, 1e-13) << "case " << i;
+        EXPECT_REL_NEAR(obs2.r_horizon_km, obs1.r_horizon_km, g::NewtonSettings{}.step_tolerance) << "case " << i;
+        EXPECT_NEAR(obs2.m_rad, obs1.m_rad, methods_agree_rad) << "case " << i;
     }
 }
 

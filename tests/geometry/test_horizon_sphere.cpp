@@ -10,6 +10,10 @@ using sh::test::Random;
 
 namespace {
 
+// m' from the solve against alpha -/+ asin((r + h) / |Rv|): angles up to pi (4.4e-16 in their
+// last place) through asin, whose slope reaches 7 at 1.01 radii; a hundred times that rounding.
+constexpr double angle_closed_form_rad = 1e-13;
+
 struct SphereCase {
     double radius_km = 0.0, h_km = 0.0, range_km = 0.0, alpha_rad = 0.0;
     g::Horizon horizon = g::Horizon::near;
@@ -42,7 +46,7 @@ void check_sphere_case(const SphereCase& c) {
 
     const auto obs = g::computed_observation_method1(body, c.h_km, bias, s);
     EXPECT_REL_NEAR(obs.r_horizon_km, expected_tangent_point(c), sh::test::tol::closed_form);
-    EXPECT_NEAR(obs.m_rad - bias, c.alpha_rad - side * rho, 1e-13);
+    EXPECT_NEAR(obs.m_rad - bias, c.alpha_rad - side * rho, angle_closed_form_rad);
     const double dm_dh = -side / std::sqrt(c.range_km * c.range_km - r * r);
     EXPECT_REL_NEAR(obs.dm_dh_rad_per_km, dm_dh, sh::test::tol::closed_form);
     EXPECT_LE(obs.newton_iterations, 2);  // the initial solution is exact on a sphere
@@ -51,7 +55,7 @@ void check_sphere_case(const SphereCase& c) {
     const Eigen::Vector3d u_landmark = (expected_tangent_point(c) - s.r_vehicle_km).normalized();
     const auto obs2 = g::computed_observation_method2(body, c.h_km, bias, s, u_landmark);
     EXPECT_REL_NEAR(obs2.r_horizon_km, expected_tangent_point(c), sh::test::tol::closed_form);
-    EXPECT_NEAR(obs2.m_rad - bias, c.alpha_rad - side * rho, 1e-13);
+    EXPECT_NEAR(obs2.m_rad - bias, c.alpha_rad - side * rho, angle_closed_form_rad);
     EXPECT_REL_NEAR(obs2.dm_dh_rad_per_km, dm_dh, sh::test::tol::closed_form);
 }
 

@@ -47,6 +47,14 @@ Eigen::Vector3d landmark_near_limb(const Geometry& geo, Random& rng) {
 }
 
 constexpr double dh_km = 0.05;  // central-difference step
+// With aberration the closed form is off by (v/c) / sin m' times a factor of order one (one, at
+// worst, over these geometries): three.
+constexpr double aberration_factor = 3.0;
+// The limb point and the angle method 1 recovers from a sighting built backwards from them:
+// rounding of a 6400 km vector and of an angle of 0.5 rad, up to a thousand roundings.
+constexpr double constructed_point = 1e-13;  // relative
+constexpr double constructed_angle_rad = 1e-14;
+constexpr double micro = 1e-6;
 
 }  // namespace
 
@@ -104,14 +112,14 @@ TEST(Partials, Method1AgainstClosedForm) {
         still.v_vehicle_km_s.setZero();
         const auto obs = g::computed_observation_method1(geo.reference, geo.h_km, 0.0, still);
         const double closed = closed_form_dm_dh(body, obs.r_horizon_km, still, obs.m_rad);
-        EXPECT_REL_NEAR(obs.dm_dh_rad_per_km, closed, 1e-9) << "case " << i;
+        EXPECT_REL_NEAR(obs.dm_dh_rad_per_km, closed, sh::test::tol::closed_form) << "case " << i;
         worst_without_aberration = std::max(worst_without_aberration,
                                             sh::test::relative_difference(obs.dm_dh_rad_per_km, closed));
         // With aberration (which the closed form leaves out) they differ by O((v/c) / sin m').
         const auto moving = g::computed_observation_method1(geo.reference, geo.h_km, 0.0, geo.sighting);
         const double closed_moving = closed_form_dm_dh(body, moving.r_horizon_km, geo.sighting, moving.m_rad);
         const double v_over_c = geo.sighting.v_vehicle_km_s.norm() / sh::constants::speed_of_light_km_s;
-        EXPECT_REL_NEAR(moving.dm_dh_rad_per_km, closed_moving, 3.0 * v_over_c / std::sin(moving.m_rad))
+        EXPECT_REL_NEAR(moving.dm_dh_rad_per_km, closed_moving, aberration_factor * v_over_c / std::sin(moving.m_rad))
             << "case " << i;
     }
     std::cout << "worst relative difference from the closed form (V = 0): "
@@ -140,12 +148,12 @@ TEST(Partials, EarthLimbAt45DegreesLatitude) {
         s.u_star = std::cos(m_prime) * los_dir + std::sin(m_prime) * n;
         s.horizon = g::Horizon::near;
         const auto obs = g::computed_observation_method1(fischer, h, 0.0, s);
-        EXPECT_REL_NEAR(obs.r_horizon_km, rs, 1e-13);
-        EXPECT_NEAR(obs.m_rad, m_prime, 1e-14);
+        EXPECT_REL_NEAR(obs.r_horizon_km, rs, constructed_point);
+        EXPECT_NEAR(obs.m_rad, m_prime, constructed_angle_rad);
         const double los = (rs - s.r_vehicle_km).norm();
         const double deficit = 1.0 - std::fabs(obs.dm_dh_rad_per_km) * los;
         const double dp_dh = (a + c) / std::sqrt(2.0 * (a * a + c * c));  // nx^2 = nz^2 = 1/2
-        EXPECT_NEAR(deficit, 1.0 - dp_dh, 1e-12);
-        EXPECT_NEAR(deficit, 1.4e-6, 0.05e-6);
+        EXPECT_NEAR(deficit, 1.0 - dp_dh, sh::test::tol::closed_form);  // relative to |dm/dh| |L| ~ 1
+        EXPECT_NEAR(deficit, 1.4 * micro, sh::test::tol::half_last_decimal(1) * micro);  // as docs/model.md quotes it
     }
 }

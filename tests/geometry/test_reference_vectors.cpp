@@ -59,7 +59,7 @@ TEST(ReferenceVectors, OpticsAndImuChain) {
         const Eigen::Matrix3d refsmmat = to_matrix(c.at("refsmmat"));  // v_sm = refsmmat * v_brcs
         const g::GimbalAngles gimbals{c.at("ig_rad"), c.at("mg_rad"), c.at("og_rad")};
         const g::SextantAngles sextant{c.at("sa_rad"), c.at("ta_rad")};
-        EXPECT_NEAR(eps, sh::constants::optics_shaft_offset_note_rad, 1e-15);
+        EXPECT_NEAR(eps, sh::constants::optics_shaft_offset_note_rad, sh::test::tol::few_roundings);
 
         const Eigen::Matrix3d nb_from_sm = g::nb_from_sm(gimbals);
         EXPECT_LE((nb_from_sm - to_matrix(c.at("nb_from_sm"))).norm(), sh::test::tol::round_trip);
@@ -78,11 +78,11 @@ TEST(ReferenceVectors, OpticsAndImuChain) {
 
         // The inverses recover the angles (CALCGA, CALCSXA).
         const g::GimbalAngles back = g::gimbal_angles(to_matrix(c.at("nb_from_sm")));
-        EXPECT_LE(sh::test::angle_difference(back.inner_rad, gimbals.inner_rad), 1e-12);
-        EXPECT_LE(sh::test::angle_difference(back.middle_rad, gimbals.middle_rad), 1e-12);
-        EXPECT_LE(sh::test::angle_difference(back.outer_rad, gimbals.outer_rad), 1e-12);
+        EXPECT_LE(sh::test::angle_difference(back.inner_rad, gimbals.inner_rad), sh::test::tol::round_trip);
+        EXPECT_LE(sh::test::angle_difference(back.middle_rad, gimbals.middle_rad), sh::test::tol::round_trip);
+        EXPECT_LE(sh::test::angle_difference(back.outer_rad, gimbals.outer_rad), sh::test::tol::round_trip);
         const g::SextantAngles sxt = g::sextant_angles(to_vector(c.at("star_los_nb")), eps);
-        EXPECT_LE(sh::test::angle_difference(sxt.shaft_rad, sextant.shaft_rad), 1e-12);
-        EXPECT_NEAR(sxt.trunnion_rad, sextant.trunnion_rad, 1e-12);
+        EXPECT_LE(sh::test::angle_difference(sxt.shaft_rad, sextant.shaft_rad), sh::test::tol::round_trip);
+        EXPECT_NEAR(sxt.trunnion_rad, sextant.trunnion_rad, sh::test::tol::round_trip);
     }
 }
