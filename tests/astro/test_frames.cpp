@@ -11,15 +11,39 @@ namespace sh = starhorizon;
 namespace a = sh::astro;
 
 namespace {
+namespace tol = sh::test::tol;
 constexpr double arcsec = sh::constants::arcsec_to_rad;
+
+// The hand values below against the library's frames (IAU 2006/2000A precession-nutation through
+// ERFA, the IAU lunar orientation), each with what the hand value leaves out:
+// - the J2000 pole's tilt in BRCS 1970: the frame bias, at most 0.02", and half as much again;
+constexpr double frame_bias_arcsec = 0.03;
+// - a year of precession of the x axis: the general precession in longitude (50.29" a year)
+//   quoted to 0.1", to 1 % of it;
+constexpr double general_precession_arcsec = 0.5;
+// - the mean pole's motion, 20.04" a year quoted to 0.01": 0.0025" over half a year, twenty
+//   times that;
+constexpr double precession_in_declination_arcsec = 0.05;
+// - the turn in an hour of UT1: the quoted 15.041067 deg is the Earth rotation angle's
+//   15.0410672; precession and nutation over the hour add at most 0.006" (2e-6 deg);
+constexpr double earth_turn_in_an_hour_deg = 1e-5;
+// - the Moon's pole from the ecliptic pole: 1.54 deg is the mean; the series' periodic terms
+//   move the pole about it by up to 0.04 deg over 1960-2040;
+constexpr double cassini_inclination_deg = 0.05;
+// - the prime meridian after a sidereal month: W's periodic terms (3.561 sin E1 deg, E1 moving
+//   1.4 deg in the month, and smaller ones) turn it by about 0.06 deg (0.001 rad); twenty times;
+constexpr double meridian_after_a_month_rad = 0.02;
+// - the pole's right ascension at J2000 from the E1 term alone: the terms after it (amplitudes
+//   0.1204, 0.0700, 0.0172 deg and smaller, 0.22 deg together) left out.
+constexpr double pole_ra_deg = 0.2;
 
 double angle_between(const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
     return std::atan2(x.cross(y).norm(), x.dot(y));
 }
 
 void expect_rotation(const Eigen::Matrix3d& m) {
-    EXPECT_LE((m * m.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-14);
-    EXPECT_NEAR(m.determinant(), 1.0, 1e-14);
+    EXPECT_LE((m * m.transpose() - Eigen::Matrix3d::Identity()).norm(), tol::rotation_matrix);
+    EXPECT_NEAR(m.determinant(), 1.0, tol::rotation_matrix);
 }
 }  // namespace
 
@@ -35,7 +59,7 @@ TEST(Frames, RotationsAreOrthonormal) {
         expect_rotation(theta);
         // theta then its inverse returns a vector unchanged.
         const Eigen::Vector3d v = rng.unit_vector() * 1e5;
-        EXPECT_LE((theta.transpose() * (theta * v) - v).norm(), 1e-9);
+        EXPECT_LE((theta.transpose() * (theta * v) - v).norm(), tol::rotation_matrix * v.norm());
     }
 }
 
@@ -45,16 +69,16 @@ TEST(Frames, PrecessionOfThePoleToB1970ByHand) {
     // T = (B1970.0 - J2000.0) in Julian centuries = -0.300006 -> |theta_A| = 601.31".
     // (The frame bias adds at most 0.02" to the tilt.)
     const double t = (a::tt_from_besselian_epoch(1970.0) / 86400.0) / 36525.0;
-    EXPECT_NEAR(t, -0.300006, 1e-6);
+    EXPECT_NEAR(t, -0.300006, tol::last_decimal(6));
     const double theta_a_arcsec = 2004.191903 * t - 0.4294934 * t * t - 0.04182264 * t * t * t;
     const Eigen::Vector3d pole_j2000_in_brcs = a::brcs_from_gcrs(1970.0) * Eigen::Vector3d::UnitZ();
     EXPECT_NEAR(angle_between(pole_j2000_in_brcs, Eigen::Vector3d::UnitZ()) / arcsec,
-                std::fabs(theta_a_arcsec), 0.03);
-    EXPECT_NEAR(std::fabs(theta_a_arcsec), 601.31, 0.01);
+                std::fabs(theta_a_arcsec), frame_bias_arcsec);
+    EXPECT_NEAR(std::fabs(theta_a_arcsec), 601.31, tol::last_decimal(2));
     // Half a year of precession is about 25 arcsec (docs/model.md §3): BRCS 1969 vs 1970 x axes.
     const Eigen::Vector3d x69 = a::brcs_from_gcrs(1969.0).row(0).transpose();
     const Eigen::Vector3d x70 = a::brcs_from_gcrs(1970.0).row(0).transpose();
-    EXPECT_NEAR(angle_between(x69, x70) / arcsec, 50.3, 0.5);  // general precession, a year
+    EXPECT_NEAR(angle_between(x69, x70) / arcsec, 50.3, general_precession_arcsec);  // general precession, a year
 }
 
 TEST(Frames, EarthPoleOfDateIsTheMeanPoleUpToNutation) {
@@ -74,7 +98,7 @@ TEST(Frames, EarthPoleOfDateIsTheMeanPoleUpToNutation) {
         worst_nutation = std::max(worst_nutation, nutation);
         const Eigen::Vector3d brcs_pole_in_gcrs = brcs.row(2).transpose();
         EXPECT_NEAR(angle_between(mean_pole_in_gcrs, brcs_pole_in_gcrs) / arcsec,
-                    20.04 * std::fabs(day) / 365.25, 0.05) << day;
+                    20.04 * std::fabs(day) / 365.25, precession_in_declination_arcsec) << day;
     }
     EXPECT_GT(worst_nutation, 5.0);  // nutation is really applied
 }
@@ -85,11 +109,11 @@ TEST(Frames, EarthRotatesAtTheSiderealRate) {
     const Eigen::Matrix3d r0 = a::earth_fixed_from_gcrs(tt, 0.0);
     const Eigen::Matrix3d r1 = a::earth_fixed_from_gcrs(tt + 3600.0, 0.0);
     const Eigen::AngleAxisd turn(r1 * r0.transpose());
-    EXPECT_NEAR(turn.angle() * sh::constants::rad_to_deg, 15.041067, 1e-5);
+    EXPECT_NEAR(turn.angle() * sh::constants::rad_to_deg, 15.041067, earth_turn_in_an_hour_deg);
     EXPECT_LT(turn.axis().z(), -0.99999);  // the frame turns +z, so coordinates turn -z
     // dut1 of 1 s shifts the angle by 15.041 arcsec.
     const Eigen::AngleAxisd dut1(a::earth_fixed_from_gcrs(tt, 1.0) * r0.transpose());
-    EXPECT_NEAR(dut1.angle() / arcsec, 15.0411, 1e-3);
+    EXPECT_NEAR(dut1.angle() / arcsec, 15.0411, tol::last_decimal(4));  // the rotation angle alone
 }
 
 TEST(Frames, MoonPoleNearTheEclipticPole) {
@@ -99,7 +123,7 @@ TEST(Frames, MoonPoleNearTheEclipticPole) {
     for (int year = 1960; year <= 2040; year += 4) {
         const double tt = a::tt_from_utc({{year, 3, 1}, 0.0});
         const Eigen::Vector3d pole = a::moon_fixed_from_gcrs(tt).row(2).transpose();
-        EXPECT_NEAR(angle_between(pole, ecliptic_pole) * sh::constants::rad_to_deg, 1.54, 0.05) << year;
+        EXPECT_NEAR(angle_between(pole, ecliptic_pole) * sh::constants::rad_to_deg, 1.54, cassini_inclination_deg) << year;
     }
 }
 
@@ -129,8 +153,10 @@ TEST(Frames, SubEarthPointStaysWithinTheLibration) {
 TEST(Frames, MoonRotatesOnceASiderealMonth) {
     const a::LunarOrientation o0 = a::lunar_orientation(0.0);
     const a::LunarOrientation o1 = a::lunar_orientation(86400.0 * 27.321661);
-    EXPECT_NEAR(std::remainder(o1.prime_meridian_rad - o0.prime_meridian_rad, 2 * sh::constants::pi), 0.0, 0.02);
-    EXPECT_NEAR(o0.pole_ra_rad * sh::constants::rad_to_deg, 269.9949 - 3.8787 * std::sin(125.045 * sh::constants::deg_to_rad), 0.2);
+    EXPECT_NEAR(std::remainder(o1.prime_meridian_rad - o0.prime_meridian_rad, 2 * sh::constants::pi), 0.0,
+                meridian_after_a_month_rad);
+    EXPECT_NEAR(o0.pole_ra_rad * sh::constants::rad_to_deg, 269.9949 - 3.8787 * std::sin(125.045 * sh::constants::deg_to_rad),
+                pole_ra_deg);
 }
 
 TEST(Frames, BadYear) {

@@ -12,8 +12,30 @@ using sh::test::to_vector;
 
 namespace {
 
+namespace tol = sh::test::tol;
 constexpr double hour = 3600.0;
+
+// The predictor's bars against independent propagations: a centimetre and a micrometre a second
+// (a centimetre's drift in three hours), where its Bulirsch-Stoer tolerance (1e-13 relative a
+// step) leaves millimetres over 30 h, and a star-horizon mark resolves a kilometre (0.05 mrad at
+// 20,000 km).
 constexpr double cm_km = 1e-5;
+constexpr double um_per_s_km_s = 1e-9;
+constexpr double metre_km = 1e-3;
+// The J2 nodal rate against the secular formula, relative: the second-order (J2^2) rate, J2 =
+// 1.1e-3 of the first, and what the mean elements' averaging leaves of the short-period terms.
+constexpr double secular_nodal_rate = 2e-3;
+// Energy over 30 h with J2-J4, relative: the integrator's 1e-13 a step, over the arc's steps.
+constexpr double energy_drift = 1e-11;
+// The CSM relative to the Moon as the difference of positions of up to 400,000 km: rounding in
+// their last places (5.8e-11 km), twenty of them.
+constexpr double difference_of_positions_km = 1e-9;
+// Finite-difference state transition matrices, relative to |Phi|: the predictor's noise (1e-13
+// of a 1e5 km position, 1e-8 km) over the 2 x 1e-2 km step, 5e-7; their truncation (O(step^2),
+// 1e-8, predictor.hpp) is far below.
+constexpr double fd_state_transition = 1e-6;
+// Phi' J Phi - J relative to |Phi|^2: Phi's finite-difference errors, ten times their truncation.
+constexpr double symplectic_defect = 1e-7;
 
 const double epoch_1968 = a::tt_from_utc({{1968, 12, 21}, 15 * hour + 47 * 60.0});  // Apollo-8-like TLI
 
@@ -77,7 +99,7 @@ TEST(Predictor, TwoBodyMatchesKeplerOver30Hours) {
         const a::StateVector k = kepler(v.brcs, sh::constants::gm_earth_km3_s2, t);
         worst = std::max(worst, (s.r_km - k.r_km).norm());
         EXPECT_LE((s.r_km - k.r_km).norm(), cm_km) << "t = " << t / hour << " h";
-        EXPECT_LE((s.v_km_s - k.v_km_s).norm(), 1e-9) << "t = " << t / hour << " h";
+        EXPECT_LE((s.v_km_s - k.v_km_s).norm(), um_per_s_km_s) << "t = " << t / hour << " h";
     }
     std::cout << "two-body vs Kepler over -5..30 h: worst " << worst * 1e6 << " mm; " << eph.steps()
               << " steps, " << eph.evaluations() << " evaluations\n";
@@ -155,7 +177,7 @@ TEST(Predictor, J2NodalRegressionMatchesTheSecularRate) {
     const double secular = -1.5 * n * sh::constants::earth_j2 * ratio * ratio * mean_cos_i;
     std::cout << "nodal rate: measured " << measured * sh::constants::rad_to_deg * 86400
               << " deg/day, secular formula " << secular * sh::constants::rad_to_deg * 86400 << " deg/day\n";
-    EXPECT_NEAR(measured / secular, 1.0, 2e-3);
+    EXPECT_NEAR(measured / secular, 1.0, secular_nodal_rate);
 }
 
 TEST(Predictor, EnergyWithZonalsIsConserved) {
@@ -185,7 +207,7 @@ TEST(Predictor, EnergyWithZonalsIsConserved) {
         worst = std::max(worst, std::fabs(energy(eph.central_state_brcs(v.epoch_tt_s + t)) / e0 - 1.0));
     }
     std::cout << "relative energy drift over 30 h (J2-J4): " << worst << "\n";
-    EXPECT_LT(worst, 1e-11);
+    EXPECT_LT(worst, energy_drift);
 }
 
 TEST(Predictor, ForwardThenBackwardReturnsWithinOneCentimetre) {
@@ -198,7 +220,7 @@ TEST(Predictor, ForwardThenBackwardReturnsWithinOneCentimetre) {
     const a::StateVector back = backward.central_state_brcs(v.epoch_tt_s);
     std::cout << "forward-backward closure over 30 h: " << (back.r_km - v.brcs.r_km).norm() * 1e6 << " mm\n";
     EXPECT_LE((back.r_km - v.brcs.r_km).norm(), cm_km);
-    EXPECT_LE((back.v_km_s - v.brcs.v_km_s).norm(), 1e-8);
+    EXPECT_LE((back.v_km_s - v.brcs.v_km_s).norm(), um_per_s_km_s);
 }
 
 TEST(Predictor, TenTimesTighterToleranceAgreesWithinOneMetre) {
@@ -215,7 +237,7 @@ TEST(Predictor, TenTimesTighterToleranceAgreesWithinOneMetre) {
     }
     std::cout << "default vs 10x tighter tolerance: " << worst * 1e6 << " mm (" << normal.steps() << " vs "
               << finer.steps() << " steps)\n";
-    EXPECT_LE(worst, 1e-3);
+    EXPECT_LE(worst, metre_km);
 }
 
 TEST(Predictor, RelativeToTheOtherBodyAndBodyFixed) {
@@ -227,11 +249,13 @@ TEST(Predictor, RelativeToTheOtherBodyAndBodyFixed) {
     const a::StateVector moon = eph.state_brcs(a::Body::moon, t);
     const a::StateVector moon_from_earth =
         shared_environment().ephemeris->state(a::SolarBody::moon, a::SolarBody::earth, t);
-    EXPECT_LE((earth.r_km - moon.r_km - shared_environment().brcs_from_gcrs * moon_from_earth.r_km).norm(), 1e-9);
+    EXPECT_LE((earth.r_km - moon.r_km - shared_environment().brcs_from_gcrs * moon_from_earth.r_km).norm(),
+              difference_of_positions_km);
     // Body-fixed: same length, and theta' brings it back.
     const a::StateVector bf = eph.state_body_fixed(a::Body::earth, t);
-    EXPECT_NEAR(bf.r_km.norm(), earth.r_km.norm(), 1e-8);
-    EXPECT_LE((eph.body_fixed_from_brcs(a::Body::earth, t).transpose() * bf.v_km_s - earth.v_km_s).norm(), 1e-12);
+    EXPECT_NEAR(bf.r_km.norm(), earth.r_km.norm(), tol::rotation_matrix * earth.r_km.norm());
+    EXPECT_LE((eph.body_fixed_from_brcs(a::Body::earth, t).transpose() * bf.v_km_s - earth.v_km_s).norm(),
+              tol::rotation_matrix * earth.v_km_s.norm());
     // Outside the span: a clear error.
     EXPECT_THROW((void)eph.state_brcs(a::Body::earth, v.epoch_tt_s + 31 * hour), sh::Error);
 }
@@ -270,7 +294,7 @@ TEST(Predictor, AgreesWithTheIndependentFixture) {
             const a::StateVector s = eph.central_state_brcs(sample.at("tt_s"));
             const double d = (s.r_km - to_vector(sample.at("r_km"))).norm();
             worst = std::max(worst, d);
-            EXPECT_LE(d, 0.010) << "at " << sample.at("tt_s");
+            EXPECT_LE(d, cm_km) << "at " << sample.at("tt_s");
         }
         std::cout << arc.at("name").get<std::string>() << ": worst difference from the fixture " << worst * 1e3
                   << " m\n";
@@ -297,7 +321,7 @@ TEST(Predictor, FiniteDifferenceStateTransitionMatrix) {
         kepler_phi.col(i).head<3>() = (kp.r_km - km.r_km) / (2 * fd.step(i));
         kepler_phi.col(i).tail<3>() = (kp.v_km_s - km.v_km_s) / (2 * fd.step(i));
     }
-    EXPECT_LE((phi - kepler_phi).norm(), 1e-6 * kepler_phi.norm());
+    EXPECT_LE((phi - kepler_phi).norm(), fd_state_transition * kepler_phi.norm());
     const a::PerturbedEphemerides full(v, v.epoch_tt_s, t, shared_environment());
     const Eigen::Matrix<double, 6, 6> p = full.state_transition(t);
     Eigen::Matrix<double, 6, 6> j = Eigen::Matrix<double, 6, 6>::Zero();
@@ -306,8 +330,8 @@ TEST(Predictor, FiniteDifferenceStateTransitionMatrix) {
     const double symplectic_error = (p.transpose() * j * p - j).norm() / (p.norm() * p.norm());
     std::cout << "FD state transition: vs Kepler " << (phi - kepler_phi).norm() / kepler_phi.norm()
               << " relative; symplectic defect " << symplectic_error << "\n";
-    EXPECT_LT(symplectic_error, 1e-7);
+    EXPECT_LT(symplectic_error, symplectic_defect);
     // Halving the steps changes Phi by the O(step^2) truncation only.
     const a::PerturbedEphemerides half(v, v.epoch_tt_s, t, shared_environment(), {}, 5e-3, 5e-6);
-    EXPECT_LE((half.state_transition(t) - p).norm(), 1e-6 * p.norm());
+    EXPECT_LE((half.state_transition(t) - p).norm(), fd_state_transition * p.norm());
 }

@@ -37,6 +37,16 @@ const std::vector<std::vector<double>> cubic_records = {
 };
 constexpr double cubic_init_s = 100.0 * day_s;
 constexpr double cubic_intlen_s = 4.0 * day_s;
+// The cubics' sizes, for relative tolerances: positions up to 3.2e5 km, velocities of order 1e-2
+// km/s (c1 over half a record: 2000 km / 2 days).
+constexpr double cubic_position_km = 3.2e5;
+constexpr double cubic_velocity_km_s = 1e-2;
+// Their records join exactly in doubles (record 2's c0 and c1 solve the join): the join is the
+// rounding of the series' sums, far below 1e-9 km and 1e-15 km/s.
+constexpr double exact_join_km = 1e-9;
+constexpr double exact_join_km_s = 1e-15;
+// DE440's records join to a millimetre at worst.
+constexpr double de440_join_km = 1e-6;
 
 SyntheticSegment cubic_moon_segment() {
     SyntheticSegment s;
@@ -92,8 +102,8 @@ TEST(SpkReader, ChebyshevSeriesMatchClosedForm) {
         worst_r = std::max({worst_r, (r - expected.r_km).norm(), (st.r_km - expected.r_km).norm()});
         worst_v = std::max(worst_v, (st.v_km_s - expected.v_km_s).norm());
     }
-    EXPECT_LE(worst_r, sh::test::tol::closed_form * 3.2e5);
-    EXPECT_LE(worst_v, sh::test::tol::closed_form * 1e-2);
+    EXPECT_LE(worst_r, sh::test::tol::closed_form * cubic_position_km);
+    EXPECT_LE(worst_v, sh::test::tol::closed_form * cubic_velocity_km_s);
 }
 
 TEST(SpkReader, BigEndianFileReadsTheSame) {
@@ -267,8 +277,8 @@ TEST(SpkReader, RecordsThatDoNotJoinAreCorrupted) {
     // file is rejected, naming the segment, the record and the join.
     const TempDir dir;
     const astro::SpkFile good(write_spk(dir, {cubic_moon_segment()}), moon_only);
-    EXPECT_LE(good.trajectory(301, 3).segments().front().largest_join_km(), 1e-9);
-    EXPECT_LE(good.trajectory(301, 3).segments().front().largest_join_km_s(), 1e-15);
+    EXPECT_LE(good.trajectory(301, 3).segments().front().largest_join_km(), exact_join_km);
+    EXPECT_LE(good.trajectory(301, 3).segments().front().largest_join_km_s(), exact_join_km_s);
     auto s = cubic_moon_segment();
     s.words[14 + 2 + 4 + 2] += 1e-3;  // record 2, y, c2: +1 m
     expect_bad_file(write_spk(dir, {s}),
@@ -335,7 +345,7 @@ TEST(EphemerisCheck, Sha256AndTheBundledFilesProvenance) {
     std::size_t records = 0;
     for (const auto& s : c.segments) {
         records += s.records;
-        EXPECT_LE(s.largest_join_km, 1e-6);  // DE440 joins to a millimetre at worst
+        EXPECT_LE(s.largest_join_km, de440_join_km);
     }
     EXPECT_EQ(records, 1850U + 1850U + 7398U + 7398U);  // the provenance file's segment list
     ASSERT_TRUE(c.provenance);

@@ -419,7 +419,7 @@ void expect_annual_parallax(const astro::Star& star, double tt_s) {
 TEST(StarCatalogSpaceMotion, ParallaxOfSiriusAtOneAu) {
     const auto catalog = astro::StarCatalog::bundled();
     const astro::Star& sirius = *catalog.find("Sirius");
-    EXPECT_NEAR(sirius.parallax_arcsec, 0.379, 0.001);
+    EXPECT_NEAR(sirius.parallax_arcsec, 0.379, tol::last_decimal(3));
     expect_annual_parallax(sirius, astro::tt_from_besselian_epoch(1970.0));
 }
 
@@ -450,7 +450,7 @@ TEST(StarCatalogSpaceMotion, ArcturusMovesByItsProperMotionTimesTheInterval) {
     const double pm_east_rad_per_year = arcturus.pm_ra_rad_per_year * std::cos(arcturus.dec_rad);
     const double pm_north_rad_per_year = arcturus.pm_dec_rad_per_year;
     const double mu_rad_per_year = std::hypot(pm_east_rad_per_year, pm_north_rad_per_year);
-    EXPECT_NEAR(mu_rad_per_year / arcsec_to_rad, 2.279, 0.001);
+    EXPECT_NEAR(mu_rad_per_year / arcsec_to_rad, 2.279, tol::last_decimal(3));
 
     const double years = 50.0;
     const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
