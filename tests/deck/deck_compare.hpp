@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "starhorizon/deck/deck.hpp"
+#include "support.hpp"
 
 namespace starhorizon::test {
 
@@ -133,8 +134,9 @@ inline void expect_equal_decks(const deck::Deck& a, const deck::Deck& b, const D
     EXPECT_EQ(a.title, b.title);
     EXPECT_EQ(a.vector_covariance.has_value(), b.vector_covariance.has_value());
     if (a.vector_covariance && b.vector_covariance) {
+        // Through its VECCOV cards: a round trip, whatever the other tolerances.
         EXPECT_LE((*a.vector_covariance - *b.vector_covariance).cwiseAbs().maxCoeff(),
-                  1e-12 * a.vector_covariance->cwiseAbs().maxCoeff())
+                  test::tol::round_trip * a.vector_covariance->cwiseAbs().maxCoeff())
             << "vector covariance";
     }
     EXPECT_EQ(a.date_zero.year, b.date_zero.year);

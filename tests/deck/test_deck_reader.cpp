@@ -272,7 +272,7 @@ TEST(DeckReader, TakesWgs84FromGeographicLib) {
     EXPECT_EQ(e.a_km, 6378.137);
     EXPECT_EQ(e.b_km, a_km);
     EXPECT_REL_NEAR(e.c_km, a_km * (1.0 - f), sh::test::tol::closed_form);
-    EXPECT_NEAR(e.c_km, 6356.752314245, 1e-9);
+    EXPECT_NEAR(e.c_km, 6356.752314245, sh::test::tol::last_decimal(9));
 }
 
 TEST(DeckReader, ReadsEveryOtherCardForm) {

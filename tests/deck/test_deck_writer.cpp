@@ -208,7 +208,7 @@ TEST(DeckWriter, WritesCanonicalCards) {
 TEST(DeckWriter, WritesTimesThatReadBackExactly) {
     deck::Deck d = read(every_card_deck_get);
     // Times that round up to a whole minute or hour at few decimals, and one of many digits,
-    // exactly; times that need more than 12 decimals to 1e-12 s.
+    // exactly; times that need more than 12 decimals to the 12th, 1e-12 s.
     const double exact[] = {59.99999, 12345.678901234567, 86399.5, 3599.0 + 0.999999, -0.5};
     const double to_picoseconds[] = {3599.9999999999995, 7.25e-7, 1.0 / 3.0};
     for (const double clock : exact) {
@@ -219,7 +219,7 @@ TEST(DeckWriter, WritesTimesThatReadBackExactly) {
     for (const double clock : to_picoseconds) {
         d.vector.epoch.clock_s = clock;
         d.vector.epoch.tt_s = astro::tt_from_get(d.liftoff->tt_s, clock);
-        EXPECT_NEAR(read(deck::write_deck(d)).vector.epoch.clock_s, clock, 1e-12) << clock;
+        EXPECT_NEAR(read(deck::write_deck(d)).vector.epoch.clock_s, clock, sh::test::tol::last_decimal(12)) << clock;
     }
 }
 
@@ -376,5 +376,5 @@ TEST(DeckWriter, FullVectorCovarianceRoundTrips) {
     EXPECT_NE(text.find("VECCOV 6 "), std::string::npos);
     const deck::Deck back = read(text);
     ASSERT_TRUE(back.vector_covariance);
-    EXPECT_LE((*back.vector_covariance - c).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LE((*back.vector_covariance - c).cwiseAbs().maxCoeff(), sh::test::tol::round_trip);
 }
