@@ -51,6 +51,11 @@ constexpr double last_decimal(int decimals) {
 /// value computed is exact to far more.
 constexpr double half_last_decimal(int decimals) { return 0.5 * last_decimal(decimals); }
 
+/// Identities through P = N^-1 of a star-horizon normal matrix (trace P N = 2, det ratios,
+/// P N = I): N's condition number (h in km against bT in mrad: 1e3 to 1e4 for the test
+/// batches) times rounding is under 1e-12; a thousand of margin.
+inline constexpr double normal_matrix_inverse = 1e-9;
+
 /// Times in s (TT seconds from J2000, |t| < 1.3e9 s over 1960-2040, a resolution of 2.4e-7 s
 /// there): a few units in the last place of the seconds the library keeps times in.
 inline constexpr double time_s = 1e-6;

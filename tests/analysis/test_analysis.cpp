@@ -42,6 +42,10 @@ void expect_sigma_within_sampling_error(double sample, double model, int n, cons
         << what << ": sample " << sample << ", model " << model;
 }
 
+// The share of 300 runs inside the 2-sigma ellipse against 1 - exp(-2) = 0.865: its binomial
+// standard error is sqrt(0.865 x 0.135 / 300) = 0.020, so three and a half of them.
+constexpr double inside_two_sigma_of_300 = 0.07;
+
 // Runs of the Monte Carlo that checks a deck's plan: the sample sigmas to 3 / sqrt(2 * 2000) =
 // 4.7 %, in under a second.
 constexpr int plan_monte_carlo_runs = 2000;
@@ -58,7 +62,7 @@ TEST(MonteCarlo, BundledScenariosAreConsistent) {
             EXPECT_TRUE(s.consistent()) << "NEES " << s.nees_mean << " in [" << s.nees_lower << ", " << s.nees_upper
                                         << "], mean error " << s.mean_error.transpose() << " SE "
                                         << s.standard_error.transpose();
-            EXPECT_NEAR(s.inside[1], s.expected[1], 0.07);
+            EXPECT_NEAR(s.inside[1], s.expected[1], inside_two_sigma_of_300);
             expect_sigma_within_sampling_error(std::sqrt(s.sample_covariance(0, 0)), std::sqrt(s.formal_covariance(0, 0)),
                                                s.runs, "sigma h");
         }
@@ -101,7 +105,9 @@ TEST(Plan, MatchesTheMonteCarloSampleCovariance) {
         const Eigen::Matrix2d& c = mc.solutions[k].sample_covariance;
         expect_sigma_within_sampling_error(std::sqrt(c(0, 0)), p.sigma_h_km, mc.solutions[k].runs, "sigma h");
         expect_sigma_within_sampling_error(std::sqrt(c(1, 1)), p.sigma_bias_mrad, mc.solutions[k].runs, "sigma bT");
-        EXPECT_NEAR(c(0, 1) / std::sqrt(c(0, 0) * c(1, 1)), p.rho, 3.0 / std::sqrt(mc.solutions[k].runs));
+        // A sample correlation's standard error is (1 - rho^2) / sqrt(n), at most 1 / sqrt(n).
+        EXPECT_NEAR(c(0, 1) / std::sqrt(c(0, 0) * c(1, 1)), p.rho,
+                    sampling_standard_errors / std::sqrt(mc.solutions[k].runs));
     }
 }
 
@@ -137,7 +143,7 @@ TEST(Plan, InformationFractionsByHand) {
         sum += p.marks[j].information_fraction;
         if (p.marks[j].information_fraction > p.marks[best].information_fraction) best = j;
     }
-    EXPECT_NEAR(sum, 2.0, 1e-9);
+    EXPECT_NEAR(sum, 2.0, sh::test::tol::normal_matrix_inverse);
     sh::Scenario fewer = s;
     fewer.batches[0].sightings.erase(fewer.batches[0].sightings.begin() + static_cast<long>(best));
     // The AUTO stars must stay the same: name them.
@@ -149,7 +155,7 @@ TEST(Plan, InformationFractionsByHand) {
     const sh::PlanResult without = sh::plan_scenario(fewer, catalog());
     const double det = p.planned->covariance.determinant();
     const double det_without = without.solutions.at(0).planned->covariance.determinant();
-    EXPECT_NEAR(det / det_without, 1.0 - p.marks[best].information_fraction, 1e-9);
+    EXPECT_NEAR(det / det_without, 1.0 - p.marks[best].information_fraction, sh::test::tol::normal_matrix_inverse);
 }
 
 namespace {
@@ -158,7 +164,8 @@ namespace {
 // w_j a_j a_j' to the information, a_j = (dm/dh, dm/dbT) = (dm/dh, 1) (the bias adds to the
 // trunnion angle), and the APRIORI card adds B0^-1; P is the inverse of the 2 x 2 sum, written
 // out. Shares the partials with the library, not its sums, prior or inversion.
-Eigen::Matrix2d planned_covariance_by_hand(const sh::deck::AprioriCard& card, const std::vector<sh::PlannedMark>& marks) {
+Eigen::Matrix2d planned_covariance_by_hand(const sh::deck::AprioriCard& card,
+                                           const std::vector<sh::PlannedMark>& marks) {
     const double sh2 = card.sigma_h_km * card.sigma_h_km, sb2 = card.sigma_bias_mrad * card.sigma_bias_mrad;
     const double det_b0 = sh2 * sb2 * (1.0 - card.rho * card.rho);
     double nhh = sb2 / det_b0, nhb = -card.rho * card.sigma_h_km * card.sigma_bias_mrad / det_b0, nbb = sh2 / det_b0;
@@ -208,7 +215,8 @@ TEST(Plan, DeckAndSingularCase) {
         // Each mark's information is its leverage w a' P a.
         for (const sh::PlannedMark& m : s.marks) {
             const Eigen::Vector2d a(m.dm_dh_mrad_per_km, 1.0);
-            EXPECT_NEAR(m.information_fraction, m.weight * a.dot(p * a), sh::test::tol::closed_form) << "card " << m.card;
+            EXPECT_NEAR(m.information_fraction, m.weight * a.dot(p * a),
+                        sh::test::tol::closed_form) << "card " << m.card;
         }
         // The text prints these numbers under the batch's heading, the JSON holds them.
         const std::string heading = "BATCH TLC1   METHOD " + std::to_string(static_cast<int>(s.method)) + "\n";
@@ -229,9 +237,10 @@ TEST(Plan, DeckAndSingularCase) {
         const sh::Solution& p = *plan.solutions[k].planned;
         const sh::MonteCarloSolution& m = mc.solutions[k];
         ASSERT_EQ(m.failed, 0);
-        std::cout << "method " << static_cast<int>(m.method) << ": sigma h planned " << p.sigma_h_km << " km, sample "
-                  << std::sqrt(m.sample_covariance(0, 0)) << "; sigma bT planned " << p.sigma_bias_mrad << " mrad, sample "
-                  << std::sqrt(m.sample_covariance(1, 1)) << " (" << m.runs << " runs)\n";
+        std::cout << "method " << static_cast<int>(m.method) << ": sigma h planned " << p.sigma_h_km
+                  << " km, sample " << std::sqrt(m.sample_covariance(0, 0)) << "; sigma bT planned "
+                  << p.sigma_bias_mrad << " mrad, sample " << std::sqrt(m.sample_covariance(1, 1)) << " ("
+                  << m.runs << " runs)\n";
         expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)), p.sigma_h_km, m.runs, "sigma h");
         expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)), p.sigma_bias_mrad, m.runs, "sigma bT");
     }
@@ -253,8 +262,10 @@ TEST(Consider, EqualsTheNoiseCovarianceWithoutVectorUncertainty) {
     const sh::ProcessResult r = sh::process_deck(deck, catalog());
     for (const auto& est : r.batches[0].solutions) {
         ASSERT_TRUE(est.consider);
-        EXPECT_LE((est.consider->with_vector.covariance - est.consider->noise_only.covariance).norm(), 1e-15);
-        EXPECT_NEAR(est.consider->noise_only.sigma_h_km, est.final_iteration().solution.sigma_h_km, 1e-6);
+        EXPECT_LE((est.consider->with_vector.covariance - est.consider->noise_only.covariance).norm(),
+                  sh::test::tol::few_roundings);
+        EXPECT_REL_NEAR(est.consider->noise_only.sigma_h_km, est.final_iteration().solution.sigma_h_km,
+                        sh::test::tol::closed_form);
     }
 }
 

@@ -10,6 +10,7 @@
 
 namespace sh = starhorizon;
 namespace est = sh::estimation;
+namespace tol = sh::test::tol;
 
 namespace {
 
@@ -105,18 +106,18 @@ TEST(BayesEstimator, StraightLineIsOrdinaryLeastSquares) {
     for (int j = 0; j < 25; ++j) sxx += (p.t[j] - tbar) * (p.t[j] - tbar), sxy += (p.t[j] - tbar) * (p.y[j] - ybar);
     const double b = sxy / sxx, a = ybar - b * tbar, s2 = 0.03 * 0.03;
     const est::Iteration<2>& last = e.final_iteration();
-    EXPECT_NEAR(last.x(0), a, 1e-12);
-    EXPECT_NEAR(last.x(1), b, 1e-12);
-    EXPECT_NEAR(last.covariance(0, 0), s2 * (1.0 / n + tbar * tbar / sxx), 1e-15);
-    EXPECT_NEAR(last.covariance(1, 1), s2 / sxx, 1e-15);
-    EXPECT_NEAR(last.covariance(0, 1), -s2 * tbar / sxx, 1e-15);
+    EXPECT_NEAR(last.x(0), a, tol::closed_form);
+    EXPECT_NEAR(last.x(1), b, tol::closed_form);
+    EXPECT_REL_NEAR(last.covariance(0, 0), s2 * (1.0 / n + tbar * tbar / sxx), tol::closed_form);
+    EXPECT_REL_NEAR(last.covariance(1, 1), s2 / sxx, tol::closed_form);
+    EXPECT_REL_NEAR(last.covariance(0, 1), -s2 * tbar / sxx, tol::closed_form);
     // A linear model: one iteration lands on the solution, the next corrects by rounding only.
-    EXPECT_LT(e.iterations[2].correction.norm(), 1e-12);
+    EXPECT_LT(e.iterations[2].correction.norm(), tol::closed_form);
     EXPECT_TRUE(e.converged);
     // S is the sum of squared weighted residuals at the solution.
     double cost = 0.0;
     for (int j = 0; j < 25; ++j) cost += std::pow(p.y[j] - a - b * p.t[j], 2) / s2;
-    EXPECT_NEAR(last.statistics.cost, cost, 1e-9);
+    EXPECT_REL_NEAR(last.statistics.cost, cost, tol::closed_form);
     EXPECT_EQ(last.statistics.used, 25);
 }
 
@@ -147,8 +148,8 @@ TEST(BayesEstimator, APrioriIsAnchoredAtX0) {
         target(8 + i) = lt_x0(i);
     }
     const Eigen::VectorXd x = design.colPivHouseholderQr().solve(target);
-    EXPECT_NEAR(e.final_iteration().x(0), x(0), 1e-11);
-    EXPECT_NEAR(e.final_iteration().x(1), x(1), 1e-11);
+    EXPECT_NEAR(e.final_iteration().x(0), x(0), tol::closed_form);
+    EXPECT_NEAR(e.final_iteration().x(1), x(1), tol::closed_form);
     EXPECT_EQ(prior.informed(), 2);
 }
 
@@ -169,7 +170,7 @@ TEST(BayesEstimator, AStateOfAnySize) {
         for (int i = 0; i < 4; ++i) v(j, i) = std::pow(t[static_cast<std::size_t>(j)], i);
     }
     const Eigen::VectorXd c = v.colPivHouseholderQr().solve(Eigen::Map<const Eigen::VectorXd>(y.data(), 30));
-    EXPECT_LE((e.final_iteration().x - c).norm(), 1e-10);
+    EXPECT_LE((e.final_iteration().x - c).norm(), tol::closed_form);
     EXPECT_EQ(e.parameters.size(), 4U);
     EXPECT_EQ(e.parameters[3].name, "c3");
 }
@@ -226,7 +227,7 @@ TEST(BayesEstimator, EditingTakesOutABlunderAndLeaveOneOutIsTheDropInCost) {
     without.y.erase(without.y.begin() + 7);
     const Line clean(without.t, without.y);
     const est::Estimate<2> reference = est::BayesEstimator<2>(clean, settings()).run(no_prior());
-    EXPECT_LE((edited.final_iteration().x - reference.final_iteration().x).norm(), 1e-12);
+    EXPECT_LE((edited.final_iteration().x - reference.final_iteration().x).norm(), tol::closed_form);
 
     const Points q = line_points(10, 5);
     const est::Estimate<2> full = est::BayesEstimator<2>(Line(q.t, q.y), settings()).run(no_prior());
@@ -236,7 +237,9 @@ TEST(BayesEstimator, EditingTakesOutABlunderAndLeaveOneOutIsTheDropInCost) {
         k[j] = 0.0;
         const est::Estimate<2> left = est::BayesEstimator<2>(Line(q.t, q.y, k), settings()).run(no_prior());
         ASSERT_TRUE(t[j]);
-        EXPECT_NEAR(*t[j] * *t[j], full.final_iteration().statistics.cost - left.final_iteration().statistics.cost, 1e-9) << j;
+        EXPECT_NEAR(*t[j] * *t[j], full.final_iteration().statistics.cost - left.final_iteration().statistics.cost,
+                    tol::closed_form * full.final_iteration().statistics.cost)
+            << j;
     }
 }
 

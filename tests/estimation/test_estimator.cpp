@@ -8,12 +8,43 @@
 namespace sh = starhorizon;
 namespace g = sh::geometry;
 using sh::test::Random;
+namespace tol = sh::test::tol;
 
 namespace {
 
 const g::Ellipsoid fischer(6378.166, 6378.166, 6356.784);
 constexpr double h_true = 26.0;     // km
 constexpr double bias_true = 0.03;  // mrad
+
+// Noise-free marks are method 1's m at the truth, so residuals there are rounding, and method 2's
+// differ by its Newton solve's (step tolerance 1e-12 of |Rs|, over |L|): a nanoradian holds both.
+constexpr double at_truth_mrad = 1e-6;
+// From noise-free marks the estimate is the truth once converged (the corrections shrink
+// quadratically, NoiseFreeFromAFarAprioriConvergesToTruth): h to the convergence tolerance on h,
+// bT to ten picoradians, S to what residuals of 1e-8 mrad make (30 marks at w = 400).
+const double at_truth_h_km = sh::EstimatorSettings{}.tolerance_h_km;
+constexpr double at_truth_bias_mrad = 1e-8;
+constexpr double at_truth_cost = 1e-12;
+// Two Gauss-Newton steps square the correction twice: "fast" is a shrink by 1e-4 or more.
+constexpr double quadratic_shrink = 1e-4;
+// The residual sigma of 40 marks estimates the 0.05 mrad noise to its standard error,
+// 0.05 / sqrt(2 x 38) = 0.006 mrad: three and a half of them.
+constexpr double residual_sigma_mrad = 0.02;
+// The normal equations hold at the solution; the last iterate is short of it by less than the
+// final correction (under the convergence tolerance): relative to B0^-1 dx.
+constexpr double normal_equations_at_convergence = 1e-6;
+// Residuals built by hand (+0.1, -0.2, +0.7 mrad) on the model's own m at the truth: exact to the
+// rounding of m (1e-13 mrad), with room; S of them, 2 |dm| w times that, to 1e-6.
+constexpr double by_hand_mrad = 1e-9;
+constexpr double by_hand_cost = 1e-6;
+// The model at h = H leaves a residual second order in the step to H: 1e-3 of the first order's.
+constexpr double second_order_share = 1e-3;
+// The printed residual of a 1 mrad blunder: less what the fit moved toward it (0.04 mrad here)
+// and the mark's noise (0.05 mrad): four sigma of that noise.
+constexpr double blunder_residual_mrad = 0.2;
+// t_j^2 is the drop in S for the model linearised at the solution; the model's curvature over the
+// shift when mark j goes is the rest: relative to S, about half of this on these marks.
+constexpr double leave_one_out_nonlinearity = 1e-6;
 
 struct Plan {
     int marks = 30;
@@ -68,10 +99,10 @@ TEST(Estimator, NoiseFreeAtTruthStaysAtTruth) {
         ASSERT_TRUE(r.ok()) << *r.failure;
         for (const auto& o : r.iterations[0].observations) {
             ASSERT_TRUE(o.used) << o.rejection;
-            EXPECT_LT(std::fabs(o.residual), 1e-6);  // 1e-9 rad
+            EXPECT_LT(std::fabs(o.residual), at_truth_mrad);
         }
-        EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, 1e-6);
-        EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, 1e-8);
+        EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, at_truth_h_km);
+        EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, at_truth_bias_mrad);
         EXPECT_TRUE(r.converged);
         EXPECT_EQ(r.iterations.size(), 7U);
     }
@@ -82,11 +113,12 @@ TEST(Estimator, NoiseFreeFromAFarAprioriConvergesToTruth) {
     const sh::StarHorizonEstimator est(fischer, synthetic_batch({}, rng), settings(sh::Method::trunnion));
     const sh::EstimateResult r = est.run({h_true + 8.0, bias_true - 0.2, 0.0, 0.0, 0.0});  // no a priori weight
     ASSERT_TRUE(r.ok());
-    EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, 1e-6);
-    EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, 1e-8);
-    EXPECT_LT(r.final_iteration().statistics.cost, 1e-12);
+    EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, at_truth_h_km);
+    EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, at_truth_bias_mrad);
+    EXPECT_LT(r.final_iteration().statistics.cost, at_truth_cost);
     // Quadratic-ish convergence: the corrections shrink fast.
-    EXPECT_LT(std::fabs(r.iterations[3].correction_h_km), 1e-4 * std::fabs(r.iterations[1].correction_h_km));
+    EXPECT_LT(std::fabs(r.iterations[3].correction_h_km),
+              quadratic_shrink * std::fabs(r.iterations[1].correction_h_km));
 }
 
 TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
@@ -108,7 +140,7 @@ TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
         EXPECT_LT(std::fabs(s1.h_km - s2.h_km), s1.sigma_h_km) << trial;
         EXPECT_LT(std::fabs(s1.bias_mrad - s2.bias_mrad), s1.sigma_bias_mrad) << trial;
         // The residual sigma estimates the noise.
-        EXPECT_NEAR(*r1.final_iteration().statistics.sigma, 0.05, 0.02) << trial;
+        EXPECT_NEAR(*r1.final_iteration().statistics.sigma, plan.noise_mrad, residual_sigma_mrad) << trial;
     }
 }
 
@@ -162,7 +194,7 @@ TEST(Estimator, AprioriIsAnchoredAtX0) {
     for (const auto& o : last.observations) lhs += o.weight * o.residual * o.partials.transpose();
     const Eigen::Vector2d dx(last.solution.h_km - apriori.h_km, last.solution.bias_mrad - apriori.bias_mrad);
     const Eigen::Vector2d rhs = sh::apriori_information(apriori) * dx;
-    EXPECT_LT((lhs - rhs).norm(), 1e-6 * rhs.norm());
+    EXPECT_LT((lhs - rhs).norm(), normal_equations_at_convergence * rhs.norm());
     EXPECT_GT(dx.norm(), 0.1);  // the data pulled the solution away from x0 ...
     // ... and the a priori pulled it away from the data-only solution.
     const sh::EstimateResult free = est.run({20.0, 0.0, 0.0, 0.0, 0.0});
@@ -175,7 +207,7 @@ TEST(Estimator, AprioriCovarianceAndInformation) {
     EXPECT_DOUBLE_EQ(b(0, 0), 9.0);
     EXPECT_DOUBLE_EQ(b(1, 1), 0.0025);
     EXPECT_DOUBLE_EQ(b(0, 1), -0.4 * 3.0 * 0.05);
-    EXPECT_LE((sh::apriori_information(a) * b - Eigen::Matrix2d::Identity()).norm(), 1e-12);
+    EXPECT_LE((sh::apriori_information(a) * b - Eigen::Matrix2d::Identity()).norm(), tol::closed_form);
     // A zero sigma carries no information.
     const Eigen::Matrix2d half = sh::apriori_information({24.0, 0.0, 3.0, 0.0, 0.0});
     EXPECT_DOUBLE_EQ(half(0, 0), 1.0 / 9.0);
@@ -205,19 +237,19 @@ TEST(Estimator, StatisticsByHand) {
     const sh::ResidualStatistics& st = r.iterations[0].statistics;
     EXPECT_EQ(st.used, 2);
     const double kdm1 = 0.1, kdm2 = 2 * -0.2;
-    EXPECT_NEAR(*st.mu, (kdm1 + kdm2) / 2, 1e-9);
+    EXPECT_NEAR(*st.mu, (kdm1 + kdm2) / 2, by_hand_mrad);
     const double mu = (kdm1 + kdm2) / 2;
-    EXPECT_NEAR(*st.sigma, std::sqrt((kdm1 * kdm1 + kdm2 * kdm2 - 2 * mu * mu) / 1.0), 1e-9);
-    EXPECT_NEAR(st.cost, (1 * 0.01 + 2 * 0.04) / 0.0025, 1e-6);
+    EXPECT_NEAR(*st.sigma, std::sqrt((kdm1 * kdm1 + kdm2 * kdm2 - 2 * mu * mu) / 1.0), by_hand_mrad);
+    EXPECT_NEAR(st.cost, (1 * 0.01 + 2 * 0.04) / 0.0025, by_hand_cost);
     EXPECT_FALSE(r.iterations[0].observations[2].used);
-    EXPECT_NEAR(r.iterations[0].observations[2].residual, 0.7, 1e-9);  // carried and printed
+    EXPECT_NEAR(r.iterations[0].observations[2].residual, 0.7, by_hand_mrad);  // carried and printed
     EXPECT_DOUBLE_EQ(r.iterations[0].observations[1].weight, 2.0 / 0.0025);
     // The effective height H = h + dm / (dm/dh) zeroes the mark's residual, to first order: the
     // model evaluated at h = H leaves a residual of the second order only.
     const auto& o = r.iterations[0].observations[0];
     const double h_effective = sh::effective_height_km(r.iterations[0], o);
     EXPECT_GT(std::fabs(h_effective - h_true), 1.0);
-    EXPECT_LT(std::fabs(est.evaluate(h_effective, bias_true)[0].residual), 1e-3 * std::fabs(o.residual));
+    EXPECT_LT(std::fabs(est.evaluate(h_effective, bias_true)[0].residual), second_order_share * std::fabs(o.residual));
 }
 
 TEST(Estimator, RejectedMarksAreReportedNotFatal) {
@@ -234,7 +266,7 @@ TEST(Estimator, RejectedMarksAreReportedNotFatal) {
     EXPECT_FALSE(obs[5].used);
     EXPECT_NE(obs[5].rejection.find("inside the horizon ellipsoid"), std::string::npos) << obs[5].rejection;
     EXPECT_EQ(r.final_iteration().statistics.used, static_cast<int>(marks.size()) - 2);
-    EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, 1e-6);
+    EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, at_truth_h_km);
 }
 
 TEST(Estimator, BadSettings) {
@@ -281,16 +313,19 @@ TEST(Estimator, EditingRemovesAnInjectedBlunder) {
     EXPECT_TRUE(o.edited());
     EXPECT_FALSE(o.used);
     EXPECT_DOUBLE_EQ(o.weight, 0.0);
-    EXPECT_NEAR(o.residual, 1.0, 0.2);  // still printed
+    EXPECT_NEAR(o.residual, 1.0, blunder_residual_mrad);  // still printed
     EXPECT_NE(o.edit.find("edited in pass 1"), std::string::npos) << o.edit;
     EXPECT_EQ(edited.final_iteration().statistics.used, 29);
     const int edited_count = static_cast<int>(std::count_if(edited.final_iteration().observations.begin(),
                                                             edited.final_iteration().observations.end(),
                                                             [](const auto& r) { return r.edited(); }));
     EXPECT_EQ(edited_count, 1);
-    EXPECT_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, 1e-9);
-    EXPECT_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad, 1e-12);
-    EXPECT_NEAR(edited.final_iteration().solution.sigma_h_km, clean.final_iteration().solution.sigma_h_km, 1e-12);
+    // The same sums, the edited mark at weight 0: the same solution to rounding.
+    EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, tol::closed_form);
+    EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad,
+                    tol::closed_form);
+    EXPECT_REL_NEAR(edited.final_iteration().solution.sigma_h_km,
+                    clean.final_iteration().solution.sigma_h_km, tol::closed_form);
     // The blunder pulls the unedited solution off.
     EXPECT_GT(std::fabs(off.final_iteration().solution.bias_mrad - clean.final_iteration().solution.bias_mrad), 0.01);
     EXPECT_TRUE(off.editing.empty());
@@ -322,16 +357,18 @@ TEST(Estimator, ConsiderCovarianceByHand) {
     for (std::size_t j = 0; j < c.size(); ++j) c[j](0) = sh::dm_dh_mrad_per_km(r.final_iteration().observations[j]);
     // C = dm/dh in component 0: a vector error there acts like an h error, so S(0, 0) = 1.
     const sh::ConsiderAnalysis zero = sh::consider_covariance(r, c, Eigen::Matrix<double, 6, 6>::Zero());
-    EXPECT_LE((zero.with_vector.covariance - zero.noise_only.covariance).norm(), 1e-15);
-    EXPECT_NEAR(zero.noise_only.sigma_h_km, r.final_iteration().solution.sigma_h_km, 1e-6);
+    EXPECT_LE((zero.with_vector.covariance - zero.noise_only.covariance).norm(), tol::few_roundings);
+    EXPECT_REL_NEAR(zero.noise_only.sigma_h_km, r.final_iteration().solution.sigma_h_km, tol::closed_form);
     Eigen::Matrix<double, 6, 6> px = Eigen::Matrix<double, 6, 6>::Zero();
     px(0, 0) = 4.0;  // km^2
     const sh::ConsiderAnalysis one = sh::consider_covariance(r, c, px);
     // S(:, 0) = P sum A' w A e0 = P (P^-1 - B0^-1) e0 = e0 - P B0^-1 e0.
     const Eigen::Matrix2d p_binv = one.noise_only.covariance * sh::apriori_information({24, 0, 10, 0.1, 0});
-    EXPECT_NEAR(one.sensitivity(0, 0), 1.0 - p_binv(0, 0), 1e-9);
-    EXPECT_NEAR(one.sensitivity(1, 0), -p_binv(1, 0), 1e-9);
-    EXPECT_NEAR(one.with_vector.covariance(0, 0), one.noise_only.covariance(0, 0) + 4.0 * one.sensitivity(0, 0) * one.sensitivity(0, 0), 1e-12);
+    EXPECT_NEAR(one.sensitivity(0, 0), 1.0 - p_binv(0, 0), tol::normal_matrix_inverse);
+    EXPECT_NEAR(one.sensitivity(1, 0), -p_binv(1, 0), tol::normal_matrix_inverse);
+    EXPECT_NEAR(one.with_vector.covariance(0, 0),
+                one.noise_only.covariance(0, 0) + 4.0 * one.sensitivity(0, 0) * one.sensitivity(0, 0),
+                tol::closed_form);
 }
 
 TEST(Estimator, NoMarksOrTooFewMarksIsNoSolution) {
@@ -362,7 +399,7 @@ TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
     // For least squares with known weights, t_j^2 = S - S_(j): the cost falls by t_j^2 when mark
     // j is left out and the batch re-estimated. The reference is the re-estimate itself (mark j
     // at K = 0), which owes nothing to the leverage formula; the model's nonlinearity over the
-    // shift of the solution is far below the tolerance.
+    // shift of the solution is the rest (leave_one_out_nonlinearity).
     Random rng(13);
     Plan plan;
     plan.noise_mrad = 0.05;
@@ -380,7 +417,8 @@ TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
         without[j].weight_k = 0.0;
         const sh::EstimateResult r = sh::StarHorizonEstimator(fischer, without, est).run(apriori);
         const double drop = full.final_iteration().statistics.cost - r.final_iteration().statistics.cost;
-        EXPECT_NEAR(*t[j] * *t[j], drop, 1e-6 * full.final_iteration().statistics.cost) << "mark " << j;
+        EXPECT_NEAR(*t[j] * *t[j], drop,
+                    leave_one_out_nonlinearity * full.final_iteration().statistics.cost) << "mark " << j;
     }
 }
 
@@ -416,8 +454,9 @@ TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
         }
     }
     const sh::EstimateResult clean = sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
-    EXPECT_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, 1e-9);
-    EXPECT_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad, 1e-12);
+    EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, tol::closed_form);
+    EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad,
+                    tol::closed_form);
     // Without the leave-one-out pass, the robust pass alone leaves it in.
     auto scatter_only = edit;
     scatter_only.editing.max_leave_one_out_fraction = 0.0;

@@ -137,7 +137,10 @@ TEST(Outputs, JsonHasTheDocumentedKeys) {
     // The JSON carries the same numbers as the result.
     const sh::Solution& final1 = bundled_deck().result.batches[0].solutions[0].final_iteration().solution;
     EXPECT_DOUBLE_EQ(batch.at("solutions")[0].at("iterations").back().at("h_km").get<double>(), final1.h_km);
-    EXPECT_NEAR(batch.at("solutions")[0].at("iterations").back().at("bias_counts").get<double>(), final1.bias_mrad * 20.861, 1e-3);
+    // 20.861 counts a mrad, as quoted: good to half a unit of its last decimal.
+    EXPECT_NEAR(batch.at("solutions")[0].at("iterations").back().at("bias_counts").get<double>(),
+                final1.bias_mrad * 20.861,
+                sh::test::tol::half_last_decimal(3) * std::fabs(final1.bias_mrad));
 }
 
 TEST(Outputs, ASuspectSolutionIsNotOk) {

@@ -53,7 +53,8 @@ void expect_golden(const std::string& name, const std::string& text, bool as_jso
             return j;
         };
         std::vector<std::string> differences;
-        sh::test::compare_json(without_folder(json::parse(golden)), without_folder(json::parse(text)), "", 1e-10,
+        constexpr double json_numbers = 1e-10;  // relative: sums taken in another order (above)
+        sh::test::compare_json(without_folder(json::parse(golden)), without_folder(json::parse(text)), "", json_numbers,
                                differences);
         for (std::size_t i = 0; i < differences.size() && i < 10; ++i) ADD_FAILURE() << name << ": " << differences[i];
         EXPECT_TRUE(differences.empty()) << name << ": " << differences.size() << " differences; if on purpose: make golden";

@@ -15,6 +15,14 @@ namespace sh = starhorizon;
 namespace {
 
 const auto& catalog = sh::test::bundled_catalog;
+namespace tol = sh::test::tol;
+
+// A noise-free deck at the truth: its OBS cards round the trunnion angles to 1e-9 deg (8.7e-9
+// mrad at most), so prefit residuals are that, under a nanoradian; h moves by their effect over
+// dm/dh (0.009 to 0.045 mrad/km here), under a millimetre a mark: 10 cm and a nanoradian say "at
+// the truth" with room.
+constexpr double at_truth_mrad = 1e-6;
+constexpr double at_truth_h_km = 1e-4;
 
 std::string read_text(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -68,9 +76,9 @@ TEST(Pipeline, NoiseFreeDeckAtTruthHasNoResiduals) {
         }
         std::cout << "method " << static_cast<int>(est.method) << ": worst prefit residual at the truth "
                   << worst * 1e3 << " microrad\n";
-        EXPECT_LT(worst, 1e-6);  // 1e-9 rad
-        EXPECT_NEAR(est.final_iteration().solution.h_km, 26.0, 1e-4);
-        EXPECT_NEAR(est.final_iteration().solution.bias_mrad, 0.03, 1e-6);
+        EXPECT_LT(worst, at_truth_mrad);
+        EXPECT_NEAR(est.final_iteration().solution.h_km, 26.0, at_truth_h_km);
+        EXPECT_NEAR(est.final_iteration().solution.bias_mrad, 0.03, at_truth_mrad);
     }
 }
 
@@ -161,7 +169,10 @@ TEST(Pipeline, EditCardRemovesABlunderAsIfTheMarkWereNotThere) {
         const sh::EstimateResult& clean = b.batches[0].solutions[m];
         EXPECT_TRUE(edited.final_iteration().observations[7].edited());
         EXPECT_EQ(edited.final_iteration().statistics.used, 29);
-        EXPECT_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, 1e-7);
-        EXPECT_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad, 1e-9);
+        // The same sums, the edited mark at weight 0: the same solution to rounding.
+        EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km,
+                        tol::closed_form);
+        EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad,
+                        tol::closed_form);
     }
 }

@@ -9,6 +9,7 @@
 namespace sh = starhorizon;
 namespace g = sh::geometry;
 using sh::test::Random;
+namespace tol = sh::test::tol;
 
 namespace {
 
@@ -78,12 +79,13 @@ TEST(Quality, AGoodBatchPassesEveryCheck) {
     EXPECT_TRUE(v.reasons.empty());
     ASSERT_TRUE(v.residual_scale.tested);
     EXPECT_EQ(v.residual_scale.dof, 30);  // 30 marks + 2 a priori sigmas - 2 parameters
-    EXPECT_GT(v.residual_scale.p, 1e-3);
-    EXPECT_NEAR(v.residual_scale.p, chi_square_tail_even_dof(30, v.residual_scale.cost), 1e-12);
+    EXPECT_GT(v.residual_scale.p, sh::QualityLimits{}.p_min);
+    EXPECT_NEAR(v.residual_scale.p, chi_square_tail_even_dof(30, v.residual_scale.cost), tol::closed_form);
     ASSERT_TRUE(v.leave_one_out.tested);
     EXPECT_TRUE(v.leave_one_out.passed);
     // The Bonferroni limit: 30 marks, two-sided: 30 erfc(z / sqrt 2) = 1e-3.
-    EXPECT_NEAR(30.0 * std::erfc(v.leave_one_out.limit / std::sqrt(2.0)), 1e-3, 1e-12);
+    EXPECT_REL_NEAR(30.0 * std::erfc(v.leave_one_out.limit / std::sqrt(2.0)), sh::QualityLimits{}.p_min,
+                    tol::closed_form);
     EXPECT_TRUE(v.bounds.passed());
     EXPECT_EQ(sh::solution_status(r, v), sh::SolutionStatus::converged);
     EXPECT_STREQ(sh::to_string(sh::solution_status(r, v)), "CONVERGED");
@@ -97,9 +99,8 @@ TEST(Quality, ResidualsFarAboveScAreSuspect) {
     const sh::Verdict v = sh::assess(r, earth(30));
     EXPECT_TRUE(v.suspect);
     EXPECT_FALSE(v.residual_scale.passed);
-    EXPECT_LT(v.residual_scale.p, 1e-3);
-    EXPECT_NEAR(v.residual_scale.p, chi_square_tail_even_dof(30, v.residual_scale.cost),
-                1e-9 * chi_square_tail_even_dof(30, v.residual_scale.cost));
+    EXPECT_LT(v.residual_scale.p, sh::QualityLimits{}.p_min);
+    EXPECT_REL_NEAR(v.residual_scale.p, chi_square_tail_even_dof(30, v.residual_scale.cost), tol::closed_form);
     ASSERT_FALSE(v.reasons.empty());
     EXPECT_NE(v.reasons[0].find("far above the sextant's sigma SC"), std::string::npos) << v.reasons[0];
     EXPECT_EQ(sh::solution_status(r, v), sh::SolutionStatus::suspect);
@@ -164,7 +165,8 @@ TEST(Quality, LeaveOneOutFlagsAnAbsorbedBlunder) {
     const sh::Verdict good = sh::assess(clean, earth(6));
     EXPECT_FALSE(good.suspect);
     ASSERT_TRUE(good.leave_one_out.tested);
-    EXPECT_NEAR(6.0 * std::erfc(good.leave_one_out.limit / std::sqrt(2.0)), 1e-3, 1e-12);
+    EXPECT_REL_NEAR(6.0 * std::erfc(good.leave_one_out.limit / std::sqrt(2.0)), sh::QualityLimits{}.p_min,
+                    tol::closed_form);
     marks[2].measured_rad += 20e-3;
     const sh::EstimateResult blundered = estimate(marks, 0.05, 10);
     ASSERT_TRUE(blundered.ok());

@@ -12,5 +12,7 @@ int main() {
     const double m = g::computed_observation_method1(g::Ellipsoid::sphere(6378.0), 0.0, 0.0, s).m_rad;
     const double expected = starhorizon::constants::pi / 4.0 - std::asin(6378.0 / 20000.0);
     std::cout << "geometry only: m = " << m << " rad, closed form " << expected << " rad\n";
-    return std::fabs(m - expected) < 1e-12 ? 0 : 1;
+    // Rounding of an angle of 0.46 rad: the tests' tol::closed_form.
+    constexpr double closed_form_rad = 1e-12;
+    return std::fabs(m - expected) < closed_form_rad ? 0 : 1;
 }
