@@ -123,7 +123,8 @@ TEST(Frames, MoonPoleNearTheEclipticPole) {
     for (int year = 1960; year <= 2040; year += 4) {
         const double tt = a::tt_from_utc({{year, 3, 1}, 0.0});
         const Eigen::Vector3d pole = a::moon_fixed_from_gcrs(tt).row(2).transpose();
-        EXPECT_NEAR(angle_between(pole, ecliptic_pole) * sh::constants::rad_to_deg, 1.54, cassini_inclination_deg) << year;
+        EXPECT_NEAR(angle_between(pole, ecliptic_pole) * sh::constants::rad_to_deg, 1.54,
+                    cassini_inclination_deg) << year;
     }
 }
 
@@ -155,7 +156,8 @@ TEST(Frames, MoonRotatesOnceASiderealMonth) {
     const a::LunarOrientation o1 = a::lunar_orientation(86400.0 * 27.321661);
     EXPECT_NEAR(std::remainder(o1.prime_meridian_rad - o0.prime_meridian_rad, 2 * sh::constants::pi), 0.0,
                 meridian_after_a_month_rad);
-    EXPECT_NEAR(o0.pole_ra_rad * sh::constants::rad_to_deg, 269.9949 - 3.8787 * std::sin(125.045 * sh::constants::deg_to_rad),
+    EXPECT_NEAR(o0.pole_ra_rad * sh::constants::rad_to_deg,
+                269.9949 - 3.8787 * std::sin(125.045 * sh::constants::deg_to_rad),
                 pole_ra_deg);
 }
 

@@ -56,7 +56,8 @@ TEST(Time, LeapSecondBoundaries) {
 
 TEST(Time, GmtClockAndGet) {
     // 100:00:00 from 1969-07-16 0h is 1969-07-20 04:00:00.
-    EXPECT_NEAR(a::tt_from_gmt_clock({1969, 7, 16}, 100 * 3600.0), a::tt_from_utc({{1969, 7, 20}, 4 * 3600.0}), tol::time_s);
+    EXPECT_NEAR(a::tt_from_gmt_clock({1969, 7, 16}, 100 * 3600.0),
+                a::tt_from_utc({{1969, 7, 20}, 4 * 3600.0}), tol::time_s);
     // A clock span across the 1972-06-30 leap second counts UTC: 24:00:00 later is the next 0h.
     EXPECT_NEAR(a::tt_from_gmt_clock({1972, 6, 30}, 24 * 3600.0) - a::tt_from_gmt_clock({1972, 6, 30}, 0.0),
                 86401.0, tol::time_s);

@@ -158,7 +158,7 @@ TEST(HorizonEllipsoid, SphereLimit) {
         const g::Ellipsoid nearly(6378.0, 6378.0, 6378.0 * (1.0 - f));
         const g::HorizonPoint p = g::solve_horizon_method1(nearly, rv, u, horizon);
         ASSERT_TRUE(p.converged());
-        EXPECT_LE((p.r_km - r_sphere).norm(), sphere_limit_factor * f * 6378.0);
+        EXPECT_LE((p.r_km - r_sphere).norm(), sphere_limit_factor * f * nearly.semi_axes_km().x());
     }
 }
 

@@ -67,10 +67,13 @@ TEST(Optics, GimbalFactorsByHand) {
     // One gimbal at a time: inner about Y, middle about Z, outer about X (docs/model.md §5).
     const double t = 0.3;
     const Eigen::Vector3d x_sm = Eigen::Vector3d::UnitX();
-    EXPECT_LE((g::nb_from_sm({t, 0, 0}) * x_sm - Eigen::Vector3d(std::cos(t), 0, std::sin(t))).norm(), tol::few_roundings);
-    EXPECT_LE((g::nb_from_sm({0, t, 0}) * x_sm - Eigen::Vector3d(std::cos(t), -std::sin(t), 0)).norm(), tol::few_roundings);
+    EXPECT_LE((g::nb_from_sm({t, 0, 0}) * x_sm - Eigen::Vector3d(std::cos(t), 0, std::sin(t))).norm(),
+              tol::few_roundings);
+    EXPECT_LE((g::nb_from_sm({0, t, 0}) * x_sm - Eigen::Vector3d(std::cos(t), -std::sin(t), 0)).norm(),
+              tol::few_roundings);
     const Eigen::Vector3d y_sm = Eigen::Vector3d::UnitY();
-    EXPECT_LE((g::nb_from_sm({0, 0, t}) * y_sm - Eigen::Vector3d(0, std::cos(t), -std::sin(t))).norm(), tol::few_roundings);
+    EXPECT_LE((g::nb_from_sm({0, 0, t}) * y_sm - Eigen::Vector3d(0, std::cos(t), -std::sin(t))).norm(),
+              tol::few_roundings);
 }
 
 TEST(Optics, SextantAnglesRoundTrip) {
