@@ -163,7 +163,8 @@ namespace {
 // The planned covariance worked by hand from the marks the plan reports: each usable mark j adds
 // w_j a_j a_j' to the information, a_j = (dm/dh, dm/dbT) = (dm/dh, 1) (the bias adds to the
 // trunnion angle), and the APRIORI card adds B0^-1; P is the inverse of the 2 x 2 sum, written
-// out. Shares the partials with the library, not its sums, prior or inversion.
+// out (for a card with both sigmas, as the deck's). Shares the partials with the library, not its
+// sums, prior or inversion.
 Eigen::Matrix2d planned_covariance_by_hand(const sh::deck::AprioriCard& card,
                                            const std::vector<sh::PlannedMark>& marks) {
     const double sh2 = card.sigma_h_km * card.sigma_h_km, sb2 = card.sigma_bias_mrad * card.sigma_bias_mrad;
@@ -181,8 +182,8 @@ Eigen::Matrix2d planned_covariance_by_hand(const sh::deck::AprioriCard& card,
     return p;
 }
 
-// The plan text's line for a solution, as format_plan prints it (three decimals fewer than the
-// numbers hold: what a reader of the plan sees).
+// The plan text's line for a solution, as format_plan prints it: sigma h to 4 decimals, sigma bT
+// to 6, rho to 5, what a reader of the plan sees.
 std::string planned_line(double sigma_h_km, double sigma_bias_mrad, double rho) {
     char line[80];
     std::snprintf(line, sizeof line, "  PLANNED       %11.4f %14.6f %9.5f\n", sigma_h_km, sigma_bias_mrad, rho);
