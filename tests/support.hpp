@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,6 +18,7 @@
 
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/geometry.hpp"
+#include "util/normal_random.hpp"  // src/: the simulator's portable normal deviates
 
 namespace starhorizon::test {
 
@@ -29,6 +31,34 @@ inline constexpr double finite_difference = 1e-6;  // exact dm/dh against centra
 inline constexpr double round_trip = 1e-12;        // angles and matrices through a round trip
 inline constexpr double closed_form = 1e-12;       // against an exact closed form, relative
 inline constexpr double first_order = 1e-5;        // an effect against its first-order size, relative
+
+// Rounding of O(1) values (unit vectors, their components, angles in rad, rotation matrices)
+// against exact values or closed forms; double's unit roundoff u is 2^-53 = 1.1e-16.
+inline constexpr double one_rounding = 1e-16;     // about u: a value one or two operations from exact
+inline constexpr double few_roundings = 1e-15;    // under 10 u: a handful of operations
+/// A 3 x 3 rotation built from sines and cosines (products of elementary rotations): its
+/// orthonormality, determinant and rebuild from angles, about 10 u in each of nine elements.
+inline constexpr double rotation_matrix = 1e-14;
+
+/// One unit in the last place of a value quoted to `decimals` decimal places (0 to 15): half of
+/// it for the quote's own rounding, half left for the value computed.
+constexpr double last_decimal(int decimals) {
+    constexpr double powers[] = {1.0,  1e-1, 1e-2,  1e-3,  1e-4,  1e-5,  1e-6,  1e-7,
+                                 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15};
+    return powers[decimals];
+}
+/// Half a unit in the last place: the rounding of a value quoted to `decimals` places, when the
+/// value computed is exact to far more.
+constexpr double half_last_decimal(int decimals) { return 0.5 * last_decimal(decimals); }
+
+/// Identities through P = N^-1 of a star-horizon normal matrix (trace P N = 2, det ratios,
+/// P N = I): N's condition number (h in km against bT in mrad: 1e3 to 1e4 for the test
+/// batches) times rounding is under 1e-12; a thousand of margin.
+inline constexpr double normal_matrix_inverse = 1e-9;
+
+/// Times in s (TT seconds from J2000, |t| < 1.3e9 s over 1960-2040, a resolution of 2.4e-7 s
+/// there): a few units in the last place of the seconds the library keeps times in.
+inline constexpr double time_s = 1e-6;
 /// Bundled Hipparcos stars at B1970.0 against the Apollo 11 onboard catalog (rad): the 1969
 /// vectors differ from Hipparcos mean places by up to 1.8 arcsec (shared data README).
 inline constexpr double onboard_star_catalog_rad = 5.0 * constants::arcsec_to_rad;
@@ -184,20 +214,32 @@ inline double angle_difference(double a, double b) {
     return std::fabs(std::remainder(a - b, 2.0 * constants::pi));
 }
 
-/// Fixed-seed random source for geometry tests.
+/// Fixed-seed random source for the tests, the same numbers on every platform:
+/// std::normal_distribution and std::uniform_real_distribution leave their algorithms to the
+/// standard library (libstdc++ and libc++ differ), so the normals come from the simulator's
+/// portable generator (src/util/normal_random.hpp) and the uniforms from the 53 high bits of
+/// std::mt19937_64, whose output the standard fixes. The two streams are seeded apart (the
+/// normals' through std::seed_seq), so that a draw of one is not a function of the other's.
 class Random {
 public:
-    explicit Random(std::uint64_t seed) : engine_(seed) {}
-    double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
+    explicit Random(std::uint64_t seed) : engine_(seed), normal_(seed, normal_stream) {}
+    /// Uniform on [lo, hi).
+    double uniform(double lo, double hi) { return lo + (hi - lo) * unit_uniform(); }
+    /// Standard normal.
+    double normal() { return normal_(); }
+    /// Uniform on the unit sphere: three normals, drawn in this order (as the arguments of one
+    /// call their order would be unspecified), normalised.
     Eigen::Vector3d unit_vector() {
-        std::normal_distribution<double> n;
-        Eigen::Vector3d v(n(engine_), n(engine_), n(engine_));
-        return v.normalized();
+        const double x = normal(), y = normal(), z = normal();
+        return Eigen::Vector3d(x, y, z).normalized();
     }
-    bool coin() { return uniform(0.0, 1.0) < 0.5; }
+    bool coin() { return unit_uniform() < 0.5; }
 
 private:
+    static constexpr std::uint64_t normal_stream = 1;
+    double unit_uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
     std::mt19937_64 engine_;
+    detail::StandardNormal normal_;
 };
 
 /// Whether the star direction u is visible (not occulted) from Rv on the ellipsoid (docs/model.md §5).
