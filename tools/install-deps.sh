@@ -18,7 +18,7 @@ packages=(
   libboost-dev         # Boost.Odeint (predictor integration)
   libcli11-dev         # command-line arguments
   nlohmann-json3-dev   # JSON output and test fixtures
-  libssl-dev           # SHA-256 of the bundled data (OpenSSL's libcrypto; check-ephemeris)
+  nettle-dev           # SHA-256 of the bundled data (GNU Nettle; check-ephemeris)
   libgtest-dev libgmock-dev # unit tests
   libbenchmark-dev     # benchmarks
 )

@@ -2,6 +2,7 @@
 
 #include "starhorizon/astro/data_check.hpp"
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,7 +10,7 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
-#include <openssl/evp.h>
+#include <nettle/sha2.h>
 
 #include "starhorizon/error.hpp"
 #include "starhorizon/starhorizon.hpp"
@@ -20,21 +21,21 @@ namespace starhorizon {
 std::string sha256_of_file(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(ErrorCode::io, "cannot read '" + path + "'");
-    const std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context(EVP_MD_CTX_new(), EVP_MD_CTX_free);
-    if (!context || EVP_DigestInit_ex(context.get(), EVP_sha256(), nullptr) != 1) {
-        throw Error(ErrorCode::invalid_argument, "SHA-256: OpenSSL cannot start a digest");
-    }
+    sha256_ctx context{};
+    sha256_init(&context);
     std::vector<char> block(1 << 16);
     while (in) {
         in.read(block.data(), static_cast<std::streamsize>(block.size()));
-        if (in.gcount() > 0) EVP_DigestUpdate(context.get(), block.data(), static_cast<std::size_t>(in.gcount()));
+        if (in.gcount() > 0) {
+            sha256_update(&context, static_cast<std::size_t>(in.gcount()),
+                          reinterpret_cast<const std::uint8_t*>(block.data()));
+        }
     }
     if (in.bad()) throw Error(ErrorCode::io, "error reading '" + path + "'");
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned int length = 0;
-    EVP_DigestFinal_ex(context.get(), digest, &length);
+    std::uint8_t digest[SHA256_DIGEST_SIZE];
+    sha256_digest(&context, SHA256_DIGEST_SIZE, digest);
     std::string hex;
-    for (unsigned int i = 0; i < length; ++i) hex += text::format("%02x", digest[i]);
+    for (const std::uint8_t byte : digest) hex += text::format("%02x", byte);
     return hex;
 }
 

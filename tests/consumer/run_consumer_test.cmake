@@ -62,12 +62,12 @@ if(NOT run_output MATCHES "ephemeris: ${moved}/share/starhorizon/ephemeris/de440
   message(FATAL_ERROR "the consumer did not find the moved tree's data:\n${run_output}")
 endif()
 
-# Geometry only: configures and builds with ERFA, GeographicLib and OpenSSL out of reach.
+# Geometry only: configures and builds with ERFA, GeographicLib and Nettle out of reach.
 run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/geometry" -B "${WORK_DIR}/geometry-build"
   "-DCMAKE_PREFIX_PATH=${moved}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
   "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}" "-DCMAKE_CXX_FLAGS=${EXTRA_FLAGS}"
   "-DCMAKE_EXE_LINKER_FLAGS=${EXTRA_FLAGS}"
   -DCMAKE_DISABLE_FIND_PACKAGE_ERFA=ON -DCMAKE_DISABLE_FIND_PACKAGE_GeographicLib=ON
-  -DCMAKE_DISABLE_FIND_PACKAGE_OpenSSL=ON)
+  -DCMAKE_DISABLE_FIND_PACKAGE_Nettle=ON)
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/geometry-build")
 run("${WORK_DIR}/geometry-build/geometry_consumer")

@@ -12,7 +12,7 @@
 
 namespace starhorizon {
 
-/// The SHA-256 of a file's bytes, 64 lower-case hexadecimal digits (OpenSSL's EVP digest).
+/// The SHA-256 of a file's bytes, 64 lower-case hexadecimal digits (GNU Nettle's sha256).
 /// @throws Error(io) when the file cannot be read.
 std::string sha256_of_file(const std::string& path);
 

@@ -1,5 +1,5 @@
 # A geometry-only consumer: find_package(starhorizon COMPONENTS geometry) needs only Eigen (the
-# test configures it with ERFA, GeographicLib and OpenSSL made unfindable).
+# test configures it with ERFA, GeographicLib and Nettle made unfindable).
 cmake_minimum_required(VERSION 3.20)
 project(starhorizon_geometry_consumer LANGUAGES CXX)
 find_package(starhorizon REQUIRED COMPONENTS geometry)
