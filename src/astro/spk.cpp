@@ -402,8 +402,7 @@ SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<cons
                                               " is not within its records' span " + describe_time(init) +
                                               " to " + describe_time(records_end));
     }
-    checked_ = std::make_unique<std::atomic<bool>[]>(record_count_);
-    for (std::size_t i = 0; i < record_count_; ++i) checked_[i].store(false, std::memory_order_relaxed);
+    decoded_ = DecodedRecords(record_count_);
 }
 
 SpkType2Segment::Record SpkType2Segment::record(std::size_t i) const {
@@ -466,6 +465,14 @@ void SpkType2Segment::broken_join(std::size_t i, Gap gap) const {
 // check_words: record i tiles INIT + i INTLEN .. INIT + (i + 1) INTLEN (MID = INIT + (i + 1/2)
 // INTLEN, RADIUS = INTLEN / 2), its coefficients are finite, and it joins both neighbours.
 void SpkType2Segment::check_record(std::size_t i) const {
+    verify_record(i);
+    const Record r = record(i);
+    auto words = std::make_unique<double[]>(record_size_);
+    std::copy(r.words(), r.words() + record_size_, words.get());
+    (void)decoded_.publish(i, std::move(words));
+}
+
+void SpkType2Segment::verify_record(std::size_t i) const {
     check_words(i);
     if (i > 0) {
         const Gap before = join(i - 1);
@@ -475,7 +482,29 @@ void SpkType2Segment::check_record(std::size_t i) const {
         const Gap after = join(i);
         if (after.too_wide()) broken_join(i, after);
     }
-    checked_[i].store(true, std::memory_order_release);
+}
+
+SpkType2Segment::DecodedRecords::DecodedRecords(std::size_t count)
+    : count_(count), slots_(std::make_unique<std::atomic<double*>[]>(count)) {
+    for (std::size_t i = 0; i < count_; ++i) slots_[i].store(nullptr, std::memory_order_relaxed);
+}
+
+SpkType2Segment::DecodedRecords::~DecodedRecords() {
+    if (!slots_) return;  // moved from
+    for (std::size_t i = 0; i < count_; ++i) delete[] slots_[i].load(std::memory_order_relaxed);
+}
+
+const double* SpkType2Segment::DecodedRecords::publish(std::size_t i, std::unique_ptr<double[]> words) const {
+    double* expected = nullptr;
+    if (slots_[i].compare_exchange_strong(expected, words.get(), std::memory_order_acq_rel)) return words.release();
+    return expected;  // another thread's, the same words
+}
+
+const double* SpkType2Segment::decoded_record(std::size_t i) const {
+    const double* words = decoded_.get(i);
+    if (words != nullptr) return words;
+    check_record(i);
+    return decoded_.get(i);
 }
 
 void SpkType2Segment::check_words(std::size_t i) const {
@@ -502,7 +531,7 @@ void SpkType2Segment::check_words(std::size_t i) const {
 SpkJoins SpkType2Segment::check_every_record() const {
     SpkJoins joins;
     for (std::size_t i = 0; i < record_count_; ++i) {
-        check_record(i);
+        verify_record(i);  // not kept: a whole file's check holds no more than a record
         if (i + 1 < record_count_) {
             const Gap g = join(i);
             joins.largest_km = std::max(joins.largest_km, g.km);
@@ -520,7 +549,7 @@ void SpkType2Segment::check_records(double start_tdb_s, double end_tdb_s) const 
     const auto begin = static_cast<std::size_t>(std::max(first, 0.0));
     const auto end = static_cast<std::size_t>(std::min(last, count - 1.0));
     for (std::size_t i = begin; i <= end; ++i) {
-        if (!checked_[i].load(std::memory_order_acquire)) check_record(i);
+        if (decoded_.get(i) == nullptr) check_record(i);
     }
 }
 
@@ -529,13 +558,11 @@ std::size_t SpkType2Segment::record_index(double tdb_s) const {
     const auto last = static_cast<double>(record_count_ - 1);
     // NaN-safe clamp: a time just past the end (or rounding at it) uses the last record.
     const std::size_t i = !(k > 0.0) ? 0 : (k >= last ? record_count_ - 1 : static_cast<std::size_t>(k));
-    if (!checked_[i].load(std::memory_order_acquire)) check_record(i);
     return i;
 }
 
 Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
-    const Record r = record(record_index(tdb_s));
-    const double* words = r.words();
+    const double* words = decoded_record(record_index(tdb_s));
     const double s = (tdb_s - words[0]) / words[1];
     const double two_s = 2.0 * s;
     const std::ptrdiff_t n = coefficients_per_axis_;
@@ -556,8 +583,7 @@ Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
 }
 
 StateVector SpkType2Segment::state(double tdb_s) const {
-    const Record r = record(record_index(tdb_s));
-    const double* words = r.words();
+    const double* words = decoded_record(record_index(tdb_s));
     const double radius_s = words[1];
     const double s = (tdb_s - words[0]) / radius_s;
     const std::ptrdiff_t n = coefficients_per_axis_;

@@ -49,9 +49,10 @@
 /// own checks (MID and RADIUS, finite coefficients, its joins with both neighbours) run when the
 /// record is first used (SpkCheck::on_first_use, the default: an evaluation in a corrupted record
 /// throws, the other records serve), or for every record at once (SpkCheck::every_record, what
-/// `starhorizon check-ephemeris` does). Coefficients are decoded from the mapped bytes at each
-/// evaluation. An SpkFile is immutable once built but for the records' "checked" flags (atomic),
-/// and may be shared between threads. The file must not be truncated while it is open (the
+/// `starhorizon check-ephemeris` does). A record that passes is decoded to host order once and
+/// kept (a few hundred bytes a record; a run keeps the few records it uses, a whole-file check
+/// keeps none). An SpkFile is immutable once built but for its decoded records (published
+/// atomically, once), and may be shared between threads. The file must not be truncated while it is open (the
 /// mapping would then fault, as with any mapped file).
 
 #include <atomic>
@@ -161,9 +162,10 @@ public:
 
 private:
     class Record;  // one record's words, decoded
-    std::size_t record_index(double tdb_s) const;
+    std::size_t record_index(double tdb_s) const;  // clamped to the records
     Record record(std::size_t i) const;
-    void check_record(std::size_t i) const;  // its words and joins; marks it checked
+    void check_record(std::size_t i) const;   // verify_record, then decodes and keeps it
+    void verify_record(std::size_t i) const;  // its words and its joins
     void check_words(std::size_t i) const;   // MID, RADIUS and finite coefficients
     StateVector record_end(std::size_t i, bool at_end) const;
     struct Gap {  // two records' position (km) and velocity (km/s) apart at their boundary
@@ -182,8 +184,24 @@ private:
     std::size_t record_size_ = 0;   // words
     std::size_t record_count_ = 0;
     int coefficients_per_axis_ = 0;
-    // checked_[i]: record i passed its checks (set once, by whichever thread checks it first).
-    std::unique_ptr<std::atomic<bool>[]> checked_;
+    // decoded_[i]: record i's words in host order once it has passed its checks (null before;
+    // published once, by whichever thread decodes it first; freed with the segment).
+    class DecodedRecords {
+    public:
+        explicit DecodedRecords(std::size_t count = 0);
+        DecodedRecords(DecodedRecords&&) noexcept = default;
+        DecodedRecords& operator=(DecodedRecords&&) noexcept = default;
+        ~DecodedRecords();
+        [[nodiscard]] const double* get(std::size_t i) const { return slots_[i].load(std::memory_order_acquire); }
+        /// Publishes `words` as record i's (or keeps the one another thread published first).
+        const double* publish(std::size_t i, std::unique_ptr<double[]> words) const;
+
+    private:
+        std::size_t count_ = 0;
+        std::unique_ptr<std::atomic<double*>[]> slots_;
+    };
+    DecodedRecords decoded_;
+    const double* decoded_record(std::size_t i) const;  // checks and decodes on first use
 };
 
 /// The motion of one target relative to one center: the file's type-2 segments for that pair.
