@@ -36,7 +36,7 @@ golden: build
 
 # Every benchmark of bench/ (README, "Benchmarks").
 bench: build
-	@for b in geometry ephemeris predictor processor analysis; do \
+	@for b in geometry ephemeris predictor processor analysis startup; do \
 		$(BUILD_DIR)/bin/bench_$$b --benchmark_min_time=0.5 || exit 1; \
 	done
 

@@ -13,3 +13,8 @@ target_compile_definitions(bench_processor PRIVATE STARHORIZON_SOURCE_DIR="${PRO
 add_executable(bench_analysis bench_analysis.cpp)
 target_link_libraries(bench_analysis PRIVATE starhorizon::starhorizon benchmark::benchmark_main starhorizon_warnings)
 target_compile_definitions(bench_analysis PRIVATE STARHORIZON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_startup bench_startup.cpp)
+target_link_libraries(bench_startup PRIVATE benchmark::benchmark_main starhorizon_warnings)
+target_compile_definitions(bench_startup PRIVATE STARHORIZON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(bench_startup starhorizon_cli)
