@@ -6,6 +6,7 @@
 // that cannot be written; 3 a batch could not be solved (the report says why); 4 internal error;
 // 5 solved, but a solution is suspect (the report says why).
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -17,12 +18,12 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include "cli_outputs.hpp"
 #include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
 #include "starhorizon/output/analysis_output.hpp"
+#include "starhorizon/output/table_output.hpp"
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/astro/time.hpp"
@@ -114,51 +115,13 @@ int run_ephem(const EphemArgs& a) {
     Outputs outputs;
     deck_inputs(outputs, a.deck, deck);
     sh::ProcessResult result;
-    nlohmann::json batches = nlohmann::json::array();
-    std::ostringstream text;
-    outputs.primary("--report", a.report, [&](std::ostream& os) { os << text.str(); });
-    outputs.output("--json", a.json, [&](std::ostream& os) {
-        os << nlohmann::json{{"version", sh::version()}, {"deck", deck.source}, {"batches", batches}}.dump(1) << "\n";
-    });
+    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::report::format_mark_states(deck, result); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::report::mark_states_json(deck, result); });
     outputs.check();
     result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
-    text << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
-    bool predicted = true;
-    for (const sh::BatchRun& run : result.batches) {
-        const sh::deck::Batch& batch = deck.batches.at(run.batch_index);
-        text << "\nBATCH " << batch.name << "   BODY " << sh::astro::to_string(batch.body) << "   BRCS B" << run.brcs_year
-             << "\n";
-        nlohmann::json jb{{"name", batch.name}, {"body", sh::astro::to_string(batch.body)}, {"brcs_year", run.brcs_year}};
-        if (run.error) {
-            text << "  NOT PROCESSED: " << *run.error << "\n";
-            jb["error"] = *run.error;
-            batches.push_back(jb);
-            predicted = false;
-            continue;
-        }
-        text << "  CARD  TIME                 UTC                               X (KM)           Y (KM)           Z (KM)"
-                "       VX (KM/S)      VY (KM/S)      VZ (KM/S)\n";
-        nlohmann::json states = nlohmann::json::array();
-        for (std::size_t k = 0; k < run.marks.size(); ++k) {
-            const sh::MarkGeometry& m = run.marks[k];
-            const auto& r = m.csm_brcs.r_km;
-            const auto& v = m.csm_brcs.v_km_s;
-            char line[256];
-            std::snprintf(line, sizeof line, "  %4d  %-19s  %-27s %16.6f %16.6f %16.6f %14.9f %14.9f %14.9f\n", m.card,
-                          sh::report::format_card_time(batch.marks[k].time).c_str(), sh::astro::format_utc(m.tt_s).c_str(),
-                          r.x(), r.y(), r.z(), v.x(), v.y(), v.z());
-            text << line;
-            states.push_back({{"card", m.card},
-                              {"time", sh::report::format_card_time(batch.marks[k].time)},
-                              {"time_utc", sh::astro::format_utc(m.tt_s)},
-                              {"tt_s", m.tt_s},
-                              {"r_km", {r.x(), r.y(), r.z()}},
-                              {"v_km_s", {v.x(), v.y(), v.z()}}});
-        }
-        jb["states"] = states;
-        batches.push_back(jb);
-    }
     outputs.write_all();
+    const bool predicted = std::none_of(result.batches.begin(), result.batches.end(),
+                                        [](const sh::BatchRun& run) { return run.error.has_value(); });
     return predicted ? ok : not_solved;
 }
 
@@ -172,18 +135,9 @@ int run_stars(const StarsArgs& a) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
     Outputs outputs;
     bundled_inputs(outputs);
-    nlohmann::json stars = nlohmann::json::array();
-    std::ostringstream text;
-    double year = 1970.0, tt = 0.0;
-    outputs.primary("--report", a.report, [&](std::ostream& os) { os << text.str(); });
-    outputs.output("--json", a.json, [&](std::ostream& os) {
-        os << nlohmann::json{{"version", sh::version()},
-                             {"brcs_year", year},
-                             {"date_utc", sh::astro::format_utc(tt)},
-                             {"stars", stars}}
-                  .dump(1)
-           << "\n";
-    });
+    sh::report::MeanPlaces places;
+    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::report::format_mean_places(places); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::report::mean_places_json(places); });
     outputs.check();
     // The option values are checked as the DATE and BRCS cards are.
     std::optional<double> date_tt;
@@ -204,24 +158,14 @@ int run_stars(const StarsArgs& a) {
             throw sh::Error(sh::ErrorCode::bad_input, "--brcs '" + std::to_string(*a.brcs_year) + "' " + why);
         }
     }
-    year = a.brcs_year ? *a.brcs_year : date_tt ? sh::astro::nearest_besselian_year(*date_tt) : 1970.0;
+    const double year = a.brcs_year ? *a.brcs_year : date_tt ? sh::astro::nearest_besselian_year(*date_tt) : 1970.0;
     if (const std::string why = sh::deck::values::brcs_year(year); !a.brcs_year && !why.empty()) {
         throw sh::Error(sh::ErrorCode::bad_input, "--date '" + a.date + "': the BRCS of its Besselian year " +
                                                       std::to_string(static_cast<int>(year)) + " " + why +
                                                       " (as a BRCS card): give --brcs");
     }
-    tt = date_tt ? *date_tt : sh::astro::tt_from_besselian_epoch(year);
-    const Eigen::Matrix3d brcs = sh::astro::brcs_from_gcrs(year);
-    text << "APOLLO NAVIGATION STARS: MEAN PLACES AT " << sh::astro::format_utc(tt) << " IN BRCS B" << year << "\n"
-         << "CODE  NAME          HIP         X               Y               Z\n";
-    for (const sh::astro::Star& s : catalog.stars()) {
-        const Eigen::Vector3d u = brcs * sh::astro::star_direction_gcrs(s, tt, Eigen::Vector3d::Zero(), brcs);
-        char line[160];
-        std::snprintf(line, sizeof line, "%-4s  %-12s %6d  %14.10f  %14.10f  %14.10f\n", s.code.c_str(), s.name.c_str(),
-                      s.hip, u.x(), u.y(), u.z());
-        text << line;
-        stars.push_back({{"code", s.code}, {"name", s.name}, {"hip", s.hip}, {"u_brcs", {u.x(), u.y(), u.z()}}});
-    }
+    const double tt = date_tt ? *date_tt : sh::astro::tt_from_besselian_epoch(year);
+    places = sh::report::mean_places(catalog, year, tt);
     outputs.write_all();
     return ok;
 }

@@ -37,6 +37,7 @@ add_library(starhorizon_lib
   output/csv_output.cpp
   output/analysis_output.cpp
   output/simulation_output.cpp
+  output/table_output.cpp
 )
 add_library(starhorizon::starhorizon ALIAS starhorizon_lib)
 set_target_properties(starhorizon_lib PROPERTIES

@@ -1,0 +1,111 @@
+// The `ephem` and `stars` tables (table_output.hpp).
+
+#include "starhorizon/output/table_output.hpp"
+
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "starhorizon/astro/frames.hpp"
+#include "starhorizon/astro/time.hpp"
+#include "starhorizon/starhorizon.hpp"
+#include "util/text.hpp"
+
+namespace starhorizon::report {
+
+std::string format_mark_states(const deck::Deck& deck, const ProcessResult& result) {
+    std::ostringstream text;
+    text << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
+    for (const BatchRun& run : result.batches) {
+        const deck::Batch& batch = deck.batches.at(run.batch_index);
+        text << "\nBATCH " << batch.name << "   BODY " << astro::to_string(batch.body) << "   BRCS B" << run.brcs_year
+             << "\n";
+        if (run.error) {
+            text << "  NOT PROCESSED: " << *run.error << "\n";
+            continue;
+        }
+        text << "  CARD  TIME                 UTC                               X (KM)           Y (KM)           Z (KM)"
+                "       VX (KM/S)      VY (KM/S)      VZ (KM/S)\n";
+        for (std::size_t k = 0; k < run.marks.size(); ++k) {
+            const MarkGeometry& m = run.marks[k];
+            const Eigen::Vector3d& r = m.csm_brcs.r_km;
+            const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
+            text << text::format("  %4d  %-19s  %-27s %16.6f %16.6f %16.6f %14.9f %14.9f %14.9f\n", m.card,
+                                 deck::format_card_time(batch.marks[k].time).c_str(), astro::format_utc(m.tt_s).c_str(),
+                                 r.x(), r.y(), r.z(), v.x(), v.y(), v.z());
+        }
+    }
+    return text.str();
+}
+
+std::string mark_states_json(const deck::Deck& deck, const ProcessResult& result) {
+    nlohmann::json batches = nlohmann::json::array();
+    for (const BatchRun& run : result.batches) {
+        const deck::Batch& batch = deck.batches.at(run.batch_index);
+        nlohmann::json jb{{"name", batch.name}, {"body", astro::to_string(batch.body)}, {"brcs_year", run.brcs_year}};
+        if (run.error) {
+            jb["error"] = *run.error;
+            batches.push_back(jb);
+            continue;
+        }
+        nlohmann::json states = nlohmann::json::array();
+        for (std::size_t k = 0; k < run.marks.size(); ++k) {
+            const MarkGeometry& m = run.marks[k];
+            const Eigen::Vector3d& r = m.csm_brcs.r_km;
+            const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
+            states.push_back({{"card", m.card},
+                              {"time", deck::format_card_time(batch.marks[k].time)},
+                              {"time_utc", astro::format_utc(m.tt_s)},
+                              {"tt_s", m.tt_s},
+                              {"r_km", {r.x(), r.y(), r.z()}},
+                              {"v_km_s", {v.x(), v.y(), v.z()}}});
+        }
+        jb["states"] = states;
+        batches.push_back(jb);
+    }
+    return nlohmann::json{{"version", version()}, {"deck", deck.source}, {"batches", batches}}.dump(1) + "\n";
+}
+
+MeanPlaces mean_places(const astro::StarCatalog& catalog, double brcs_year, double tt_s) {
+    MeanPlaces places;
+    places.brcs_year = brcs_year;
+    places.tt_s = tt_s;
+    const Eigen::Matrix3d brcs_from_gcrs = astro::brcs_from_gcrs(brcs_year);
+    for (const astro::Star& s : catalog.stars()) {
+        places.stars.push_back(s);
+        places.u_brcs.push_back(brcs_from_gcrs *
+                                astro::star_direction_gcrs(s, tt_s, Eigen::Vector3d::Zero(), brcs_from_gcrs));
+    }
+    return places;
+}
+
+std::string format_mean_places(const MeanPlaces& places) {
+    std::ostringstream text;
+    text << "APOLLO NAVIGATION STARS: MEAN PLACES AT " << astro::format_utc(places.tt_s) << " IN BRCS B"
+         << places.brcs_year << "\n"
+         << "CODE  NAME          HIP         X               Y               Z\n";
+    for (std::size_t i = 0; i < places.stars.size(); ++i) {
+        const astro::Star& s = places.stars[i];
+        const Eigen::Vector3d& u = places.u_brcs[i];
+        text << text::format("%-4s  %-12s %6d  %14.10f  %14.10f  %14.10f\n", s.code.c_str(), s.name.c_str(), s.hip,
+                             u.x(), u.y(), u.z());
+    }
+    return text.str();
+}
+
+std::string mean_places_json(const MeanPlaces& places) {
+    nlohmann::json stars = nlohmann::json::array();
+    for (std::size_t i = 0; i < places.stars.size(); ++i) {
+        const astro::Star& s = places.stars[i];
+        const Eigen::Vector3d& u = places.u_brcs[i];
+        stars.push_back({{"code", s.code}, {"name", s.name}, {"hip", s.hip}, {"u_brcs", {u.x(), u.y(), u.z()}}});
+    }
+    return nlohmann::json{{"version", version()},
+                          {"brcs_year", places.brcs_year},
+                          {"date_utc", astro::format_utc(places.tt_s)},
+                          {"stars", stars}}
+               .dump(1) +
+           "\n";
+}
+
+}  // namespace starhorizon::report
