@@ -48,7 +48,8 @@ enum Column : std::size_t {
     col_rv
 };
 
-constexpr double mas_to_rad = ERFA_DMAS2R;               // ERFA: milliarcseconds to radians
+using constants::mas_to_rad;
+static_assert(constants::mas_to_rad == ERFA_DMAS2R, "the library's milliarcsecond is ERFA's");
 constexpr double days_per_julian_year = ERFA_DJY;        // ERFA: 365.25 days
 
 // The Apollo star codes are octal 01..45 (decimal 1..37); 00 is a crew-entered star and 46, 47,

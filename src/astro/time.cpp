@@ -5,10 +5,17 @@
 #include <sstream>
 
 #include <erfa.h>
+#include <erfam.h>
 
 #include "starhorizon/error.hpp"
 
 namespace starhorizon::astro {
+
+// time.hpp's constants are ERFA's (the public header does not include erfa.h).
+static_assert(j2000_jd == ERFA_DJ00, "J2000.0 is ERFA's");
+static_assert(seconds_per_day == ERFA_DAYSEC, "a day is ERFA's");
+static_assert(tt_minus_tai_s == ERFA_TTMTAI, "TT - TAI is ERFA's");
+
 
 namespace {
 

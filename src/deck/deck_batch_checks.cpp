@@ -38,14 +38,9 @@ void DeckReader::check_batch_cards(Batch& b, const BatchState& state) {
 
     const auto ellipsoid_card = state.first_card.find("ELLIPSOID");
     if (ellipsoid_card == state.first_card.end()) {
-        b.ellipsoid =
-            b.body == astro::Body::moon
-                ? EllipsoidSpec{"SPHERE", constants::moon_radius_km, constants::moon_radius_km,
-                                constants::moon_radius_km}
-                : EllipsoidSpec{"FISCHER", constants::fischer1960_equatorial_km,
-                                constants::fischer1960_equatorial_km, constants::fischer1960_polar_km};
+        b.ellipsoid = default_ellipsoid(b.body);
     } else if (state.body_ok && b.body == astro::Body::moon && state.ellipsoid_word &&
-               (*state.ellipsoid_word == "FISCHER" || *state.ellipsoid_word == "WGS84")) {
+               named_ellipsoid(*state.ellipsoid_word)) {
         problems_.field(ellipsoid_card->second, 1, "ellipsoid",
                         "'" + field_text(ellipsoid_card->second, 1) +
                             "' is an Earth ellipsoid: a MOON batch needs SPHERE r_km or a_km b_km c_km");

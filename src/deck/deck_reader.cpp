@@ -353,6 +353,13 @@ std::optional<EllipsoidSpec> named_ellipsoid(const std::string& name) {
     return std::nullopt;
 }
 
+EllipsoidSpec default_ellipsoid(astro::Body body) {
+    if (body == astro::Body::moon) {
+        return EllipsoidSpec{"SPHERE", constants::moon_radius_km, constants::moon_radius_km, constants::moon_radius_km};
+    }
+    return *named_ellipsoid("FISCHER");
+}
+
 astro::StarCatalog catalog_with_user_stars(const astro::StarCatalog& base, const Deck& deck) {
     astro::StarCatalog catalog = base;
     for (const auto& s : deck.stars) catalog.add(s.star);

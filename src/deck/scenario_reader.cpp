@@ -545,9 +545,7 @@ std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& ba
                                                                   astro::Body body) {
     const json* e = member(batch, path, "ellipsoid", false);
     if (!e) {
-        const geometry::Ellipsoid r = values::default_reference(body);
-        const auto& abc = r.semi_axes_km();
-        return deck::EllipsoidSpec{body == astro::Body::moon ? "SPHERE" : "FISCHER", abc.x(), abc.y(), abc.z()};
+        return deck::default_ellipsoid(body);
     }
     const std::string p = key_path(path, "ellipsoid");
     if (e->is_string()) {

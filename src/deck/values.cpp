@@ -203,10 +203,8 @@ std::string vector_covariance(const Eigen::Matrix<double, 6, 6>& m) {
 }
 
 geometry::Ellipsoid default_reference(astro::Body body) {
-    return body == astro::Body::moon ? geometry::Ellipsoid::sphere(constants::moon_radius_km)
-                                     : geometry::Ellipsoid(constants::fischer1960_equatorial_km,
-                                                           constants::fischer1960_equatorial_km,
-                                                           constants::fischer1960_polar_km);
+    const EllipsoidSpec e = default_ellipsoid(body);
+    return {e.a_km, e.b_km, e.c_km};
 }
 
 std::string csm_position(const Eigen::Vector3d& r_km, astro::Body central_body) {

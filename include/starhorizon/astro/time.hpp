@@ -10,6 +10,8 @@
 
 namespace starhorizon::astro {
 
+// ERFA's values (ERFA_DJ00, ERFA_DAYSEC, ERFA_TTMTAI; time.cpp asserts that they are equal), so
+// that this header needs no ERFA header.
 inline constexpr double j2000_jd = 2451545.0;     ///< JD of J2000.0 (TT), days
 inline constexpr double seconds_per_day = 86400.0;
 inline constexpr double tt_minus_tai_s = 32.184;  ///< TT - TAI, s (IAU 1991)

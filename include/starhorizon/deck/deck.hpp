@@ -227,6 +227,10 @@ double tt_of_clock(const Deck& deck, double clock_s);
 /// (GeographicLib's constants); none for another name.
 std::optional<EllipsoidSpec> named_ellipsoid(const std::string& name);
 
+/// The ellipsoid of a batch that has no ELLIPSOID card: the Earth's FISCHER, the Moon's
+/// SPHERE of constants::moon_radius_km.
+EllipsoidSpec default_ellipsoid(astro::Body body);
+
 /// The star catalog a deck's marks are resolved against: `base` plus the deck's STAR/STARVEC
 /// stars.
 astro::StarCatalog catalog_with_user_stars(const astro::StarCatalog& base, const Deck& deck);
