@@ -87,17 +87,18 @@ struct StreamingStatistics {
         s.failed = runs - n;
         if (n < 2) return s;
         const double count = n;
-        s.mean_error = mean;
+        s.mean_error_h_km = mean.x();
+        s.mean_error_bias_mrad = mean.y();
         s.formal_covariance = formal_sum / count;
         s.sample_covariance = 0.5 * (m2 + m2.transpose()) / (count - 1.0);
-        s.standard_error = (s.sample_covariance.diagonal() / count).cwiseSqrt();
+        s.standard_error_h_km = std::sqrt(s.sample_covariance(0, 0) / count);
+        s.standard_error_bias_mrad = std::sqrt(s.sample_covariance(1, 1) / count);
         s.nees_mean = nees_sum / count;
         s.nees_lower = chi_square_quantile(2.0 * count, 0.025) / count;
         s.nees_upper = chi_square_quantile(2.0 * count, 0.975) / count;
-        for (int k = 0; k < 3; ++k) {
-            s.inside[static_cast<std::size_t>(k)] = inside[static_cast<std::size_t>(k)] / count;
-            s.expected[static_cast<std::size_t>(k)] = 1.0 - std::exp(-0.5 * (k + 1) * (k + 1));
-        }
+        s.inside = {inside[0] / count, inside[1] / count, inside[2] / count};
+        const auto share = [](double k) { return 1.0 - std::exp(-0.5 * k * k); };  // chi-square(2) CDF at k^2
+        s.expected = {share(1.0), share(2.0), share(3.0)};
         return s;
     }
 };
@@ -105,8 +106,9 @@ struct StreamingStatistics {
 }  // namespace
 
 bool MonteCarloSolution::consistent() const {
-    return nees_mean >= nees_lower && nees_mean <= nees_upper && std::fabs(mean_error.x()) < 3.0 * standard_error.x() &&
-           std::fabs(mean_error.y()) < 3.0 * standard_error.y();
+    return nees_mean >= nees_lower && nees_mean <= nees_upper &&
+           std::fabs(mean_error_h_km) < 3.0 * standard_error_h_km &&
+           std::fabs(mean_error_bias_mrad) < 3.0 * standard_error_bias_mrad;
 }
 
 MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings& settings,
@@ -182,7 +184,7 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
             true_vector->brcs.r_km += dx.head<3>();
             true_vector->brcs.v_km_s += dx.tail<3>();
         }
-        std::vector<std::pair<Method, Solution>> previous;  // the previous batch's solutions
+        std::vector<MethodSolution> previous;  // the previous batch's solutions
         std::size_t slot = 0;
         for (const BatchModel& m : models) {
             double h = m.true_h_km, bias = m.true_bias_mrad;
@@ -218,7 +220,7 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
                 }
                 inputs.push_back(in);
             }
-            std::vector<std::pair<Method, Solution>> solutions;
+            std::vector<MethodSolution> solutions;
             for (const Method method : m.methods) {
                 RunOutcome& out = row[slot++];
                 out = RunOutcome{};
@@ -231,7 +233,7 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
                 out.ok = true;
                 out.error = Eigen::Vector2d(s.h_km - h, s.bias_mrad - bias);
                 out.covariance = s.covariance;
-                solutions.emplace_back(method, s);
+                solutions.push_back({method, s});
             }
             previous = solutions;
         }

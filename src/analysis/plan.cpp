@@ -14,7 +14,7 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
     plan.source = deck.source;
     const astro::StarCatalog all_stars = deck::catalog_with_user_stars(catalog, deck);
     const astro::PredictorEnvironment env = deck_environment(deck, options);
-    std::vector<std::pair<Method, Solution>> previous;  // the previous batch's planned solutions
+    std::vector<MethodSolution> previous;  // the previous batch's planned solutions
     for (const deck::Batch& batch : deck.batches) {
         std::vector<MarkGeometry> marks;
         std::vector<MarkInput> inputs;
@@ -84,7 +84,7 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
         plan.solutions.insert(plan.solutions.end(), current.begin(), current.end());
         previous.clear();
         for (const auto& p : current) {
-            if (p.planned) previous.emplace_back(p.method, *p.planned);
+            if (p.planned) previous.push_back({p.method, *p.planned});
         }
     }
     return plan;

@@ -42,8 +42,8 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
                              s.runs, s.failed);
         if (s.runs < 2) continue;
         out << "                                  H (KM)                BT (MRAD)         RHO\n";
-        out << text::format("  MEAN ERROR (+- 1 S.E.)  %9.5f +- %8.5f    %9.6f +- %8.6f\n", s.mean_error.x(),
-                             s.standard_error.x(), s.mean_error.y(), s.standard_error.y());
+        out << text::format("  MEAN ERROR (+- 1 S.E.)  %9.5f +- %8.5f    %9.6f +- %8.6f\n", s.mean_error_h_km,
+                             s.standard_error_h_km, s.mean_error_bias_mrad, s.standard_error_bias_mrad);
         const auto sigmas = [&](const char* label, const Eigen::Matrix2d& c) {
             out << text::format("  %-22s  %9.5f                %9.6f            %8.4f\n", label, std::sqrt(c(0, 0)),
                                  std::sqrt(c(1, 1)), rho_of(c));
@@ -54,8 +54,8 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
         out << text::format("  NEES MEAN %.4f   95 %% BOUNDS [%.4f, %.4f]   %s\n", s.nees_mean, s.nees_lower,
                              s.nees_upper, s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
         out << text::format("  INSIDE THE 1-, 2-, 3-SIGMA ELLIPSES  %5.1f %%  %5.1f %%  %5.1f %%   (EXPECTED %4.1f %%  %4.1f %%  %4.1f %%)\n",
-                             100 * s.inside[0], 100 * s.inside[1], 100 * s.inside[2], 100 * s.expected[0],
-                             100 * s.expected[1], 100 * s.expected[2]);
+                             100 * s.inside.one_sigma, 100 * s.inside.two_sigma, 100 * s.inside.three_sigma,
+                             100 * s.expected.one_sigma, 100 * s.expected.two_sigma, 100 * s.expected.three_sigma);
     }
     return out.str();
 }
@@ -67,17 +67,17 @@ std::string monte_carlo_json(const MonteCarloResult& r) {
                              {"method", static_cast<int>(s.method)},
                              {"runs", s.runs},
                              {"failed", s.failed},
-                             {"mean_error_h_km", s.mean_error.x()},
-                             {"mean_error_bias_mrad", s.mean_error.y()},
-                             {"standard_error_h_km", s.standard_error.x()},
-                             {"standard_error_bias_mrad", s.standard_error.y()},
+                             {"mean_error_h_km", s.mean_error_h_km},
+                             {"mean_error_bias_mrad", s.mean_error_bias_mrad},
+                             {"standard_error_h_km", s.standard_error_h_km},
+                             {"standard_error_bias_mrad", s.standard_error_bias_mrad},
                              {"sample_covariance", matrix_json(s.sample_covariance)},
                              {"formal_covariance", matrix_json(s.formal_covariance)},
                              {"consider_covariance", s.consider_covariance ? matrix_json(*s.consider_covariance) : json(nullptr)},
                              {"nees_mean", s.nees_mean},
                              {"nees_bounds_95", {s.nees_lower, s.nees_upper}},
-                             {"inside_sigma_ellipses", {s.inside[0], s.inside[1], s.inside[2]}},
-                             {"expected_inside", {s.expected[0], s.expected[1], s.expected[2]}},
+                             {"inside_sigma_ellipses", {s.inside.one_sigma, s.inside.two_sigma, s.inside.three_sigma}},
+                             {"expected_inside", {s.expected.one_sigma, s.expected.two_sigma, s.expected.three_sigma}},
                              {"consistent", s.consistent()}});
     }
     return json{{"version", version()},

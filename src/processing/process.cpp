@@ -100,11 +100,11 @@ std::vector<Method> batch_methods(const deck::Batch& batch) {
     return {};
 }
 
-Apriori batch_apriori(const deck::Batch& batch, const std::vector<std::pair<Method, Solution>>& previous) {
+Apriori batch_apriori(const deck::Batch& batch, const std::vector<MethodSolution>& previous) {
     if (!batch.apriori.from_previous) return apriori_from_card(batch.apriori);
     for (auto it = previous.rbegin(); it != previous.rend(); ++it) {
-        if (batch.apriori.previous_method == 0 || static_cast<int>(it->first) == batch.apriori.previous_method) {
-            return apriori_from_solution(it->second);
+        if (batch.apriori.previous_method == 0 || static_cast<int>(it->method) == batch.apriori.previous_method) {
+            return apriori_from_solution(it->solution);
         }
     }
     throw Error(ErrorCode::bad_input,
@@ -288,10 +288,10 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
             run.marks = batch_geometry(deck, batch, env, options.predictor, catalog);
             std::vector<MarkInput> inputs;
             for (const MarkGeometry& m : run.marks) inputs.push_back(m.input);
-            std::vector<std::pair<Method, Solution>> previous;
+            std::vector<MethodSolution> previous;
             if (b > 0 && result.batches[b - 1].ok()) {
                 for (const auto& est : result.batches[b - 1].solutions) {
-                    previous.emplace_back(est.method, est.final_iteration().solution);
+                    previous.push_back({est.method, est.final_iteration().solution});
                 }
             }
             const Apriori apriori = batch_apriori(batch, previous);

@@ -60,9 +60,10 @@ TEST(MonteCarlo, BundledScenariosAreConsistent) {
             SCOPED_TRACE(std::string(name) + " " + s.batch + " method " + std::to_string(static_cast<int>(s.method)));
             EXPECT_EQ(s.failed, 0);
             EXPECT_TRUE(s.consistent()) << "NEES " << s.nees_mean << " in [" << s.nees_lower << ", " << s.nees_upper
-                                        << "], mean error " << s.mean_error.transpose() << " SE "
-                                        << s.standard_error.transpose();
-            EXPECT_NEAR(s.inside[1], s.expected[1], inside_two_sigma_of_300);
+                                        << "], mean error " << s.mean_error_h_km << " km " << s.mean_error_bias_mrad
+                                        << " mrad, SE " << s.standard_error_h_km << " km "
+                                        << s.standard_error_bias_mrad << " mrad";
+            EXPECT_NEAR(s.inside.two_sigma, s.expected.two_sigma, inside_two_sigma_of_300);
             expect_sigma_within_sampling_error(std::sqrt(s.sample_covariance(0, 0)), std::sqrt(s.formal_covariance(0, 0)),
                                                s.runs, "sigma h");
         }
@@ -74,11 +75,12 @@ TEST(MonteCarlo, TheSameWhateverTheThreadCount) {
     const sh::MonteCarloResult one = run(s, 40, 1, 11), three = run(s, 40, 3, 11);
     ASSERT_EQ(one.solutions.size(), three.solutions.size());
     for (std::size_t k = 0; k < one.solutions.size(); ++k) {
-        EXPECT_EQ(one.solutions[k].mean_error, three.solutions[k].mean_error);
+        EXPECT_EQ(one.solutions[k].mean_error_h_km, three.solutions[k].mean_error_h_km);
+        EXPECT_EQ(one.solutions[k].mean_error_bias_mrad, three.solutions[k].mean_error_bias_mrad);
         EXPECT_EQ(one.solutions[k].sample_covariance, three.solutions[k].sample_covariance);
         EXPECT_EQ(one.solutions[k].nees_mean, three.solutions[k].nees_mean);
     }
-    EXPECT_NE(run(s, 40, 2, 12).solutions[0].mean_error, one.solutions[0].mean_error);  // the seed matters
+    EXPECT_NE(run(s, 40, 2, 12).solutions[0].mean_error_h_km, one.solutions[0].mean_error_h_km);  // the seed matters
 }
 
 TEST(MonteCarlo, InjectedModelErrorIsDetected) {

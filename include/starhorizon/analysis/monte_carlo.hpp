@@ -40,16 +40,24 @@ struct MonteCarloSolution {
     Method method = Method::trunnion;
     int runs = 0;
     int failed = 0;  ///< runs whose estimate failed (singular normal matrix), left out
-    Eigen::Vector2d mean_error = Eigen::Vector2d::Zero();
-    Eigen::Vector2d standard_error = Eigen::Vector2d::Zero();  ///< of the mean error
+    double mean_error_h_km = 0.0;
+    double mean_error_bias_mrad = 0.0;
+    double standard_error_h_km = 0.0;  ///< of the mean error of h
+    double standard_error_bias_mrad = 0.0;  ///< of the mean error of bT
     Eigen::Matrix2d sample_covariance = Eigen::Matrix2d::Zero();
     Eigen::Matrix2d formal_covariance = Eigen::Matrix2d::Zero();  ///< mean of the estimator's P
     /// With a dispersed vector: the consider covariance at the nominal trajectory.
     std::optional<Eigen::Matrix2d> consider_covariance;
     double nees_mean = 0.0;
     double nees_lower = 0.0, nees_upper = 0.0;  ///< 95 % bounds of the NEES mean
-    std::array<double, 3> inside{};             ///< fraction with NEES <= 1, 4, 9
-    std::array<double, 3> expected{};           ///< 1 - exp(-k^2/2): 0.393, 0.865, 0.989
+    /// Shares of the runs inside the 1-, 2- and 3-sigma ellipses of P (NEES <= 1, 4, 9).
+    struct EllipseShares {
+        double one_sigma = 0.0;
+        double two_sigma = 0.0;
+        double three_sigma = 0.0;
+    };
+    EllipseShares inside;    ///< found
+    EllipseShares expected;  ///< 1 - exp(-k^2/2): 0.393, 0.865, 0.989 (a consistent estimator)
     /// NEES mean inside its bounds and both mean errors under 3 standard errors.
     [[nodiscard]] bool consistent() const;
 };

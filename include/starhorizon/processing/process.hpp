@@ -98,11 +98,17 @@ EstimatorSettings batch_estimator_settings(const deck::Batch& batch, Method meth
 Apriori apriori_from_card(const deck::AprioriCard& card);
 Apriori apriori_from_solution(const Solution& solution);
 
+/// A batch's final solution by one method: what the next batch's APRIORI PREVIOUS reads.
+struct MethodSolution {
+    Method method = Method::trunnion;
+    Solution solution;
+};
+
 /// A batch's a priori: its APRIORI card, or for APRIORI PREVIOUS the previous batch's final
 /// solution of the method the card names (the last method run when it names none).
 /// @param[in] previous  the previous batch's final solutions, in the order its methods ran
 /// @throws Error(bad_input) for APRIORI PREVIOUS without such a solution.
-Apriori batch_apriori(const deck::Batch& batch, const std::vector<std::pair<Method, Solution>>& previous);
+Apriori batch_apriori(const deck::Batch& batch, const std::vector<MethodSolution>& previous);
 
 /// A mark's geometry at its time: the CSM relative to the horizon body from the ephemeris; the
 /// star's direction at the date with parallax for the CSM's barycentric position, aberrated by
