@@ -110,10 +110,45 @@ struct MethodSolution {
 /// @throws Error(bad_input) for APRIORI PREVIOUS without such a solution.
 Apriori batch_apriori(const deck::Batch& batch, const std::vector<MethodSolution>& previous);
 
-/// A mark's geometry at its time: the CSM relative to the horizon body from the ephemeris; the
-/// star's direction at the date with parallax for the CSM's barycentric position, aberrated by
-/// the CSM's barycentric velocity (Vsp + V), in BRCS; the sextant lines of sight from the
-/// REFSMMAT and the gimbal angles; all rotated to body-fixed axes by theta(t).
+/// One sighting in plain terms, as the geometry needs it (no deck): for programs that bring
+/// their own sightings, and what the deck's marks become.
+struct MarkSighting {
+    int card = 0;        ///< the card it came from, for the report (0: none)
+    double tt_s = 0.0;   ///< TT seconds since J2000.0
+    astro::Star star;    ///< the sighted star (catalog place and space motion)
+    geometry::Horizon horizon = geometry::Horizon::near;
+    double trunnion_rad = 0.0;  ///< measured trunnion angle
+    double weight_k = 1.0;      ///< weight scale factor K (0: carried, not used)
+    /// The shaft and the IMU gimbal angles at the mark, when read.
+    struct Optics {
+        double shaft_rad = 0.0;
+        geometry::GimbalAngles gimbals;
+    };
+    std::optional<Optics> optics;
+};
+
+/// How the sextant sits: the IMU's REFSMMAT (v_sm = refsmmat * v_brcs), when known, and the
+/// shaft axis's offset in the navigation base (docs/model.md §5).
+struct SextantMount {
+    std::optional<Eigen::Matrix3d> refsmmat;
+    double shaft_offset_rad = constants::optics_shaft_offset_note_rad;
+};
+
+/// A sighting's geometry at its time: the CSM relative to `body` from the ephemeris; the star's
+/// direction at the date with parallax for the CSM's barycentric position, aberrated by the
+/// CSM's barycentric velocity (Vsp + V), in BRCS; with optics and a REFSMMAT, the sextant lines
+/// of sight, v_brcs = refsmmat' * nb_from_sm' * v_nb; all rotated to body-fixed axes by theta(t).
+MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const SextantMount& mount,
+                           const astro::CsmEphemeris& csm);
+
+/// A deck's mark as a MarkSighting (its star resolved in `catalog`).
+/// @throws Error(bad_input) naming the card for a star the catalog does not hold.
+MarkSighting deck_sighting(const deck::Mark& mark, const astro::StarCatalog& catalog);
+
+/// The deck's REFSMMAT and shaft offset.
+SextantMount deck_mount(const deck::Deck& deck);
+
+/// mark_geometry of a deck's mark: deck_sighting, deck_mount and the batch's body.
 MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, const deck::Mark& mark,
                            const astro::CsmEphemeris& csm, const astro::StarCatalog& catalog);
 
