@@ -40,7 +40,8 @@ FileId identify(const std::string& path) {
         id.null_device = S_ISCHR(st.st_mode) && major(st.st_rdev) == 1 && minor(st.st_rdev) == 3;
     }
     std::error_code ec;
-    id.spelled = path == "-" ? std::string("<standard output>") : fs::weakly_canonical(fs::absolute(path, ec), ec).string();
+    id.spelled = path == "-" ? std::string("<standard output>")
+                             : fs::weakly_canonical(fs::absolute(path, ec), ec).string();
     return id;
 }
 
@@ -57,7 +58,9 @@ std::string describe(const std::string& option, const std::string& path) {
 // so that "cannot write" can say why.
 class FdBuffer : public std::streambuf {
 public:
-    explicit FdBuffer(int fd) : fd_(fd), buffer_(1 << 16) { setp(buffer_.data(), buffer_.data() + buffer_.size()); }
+    explicit FdBuffer(int fd) : fd_(fd), buffer_(1 << 16) {
+        setp(buffer_.data(), buffer_.data() + buffer_.size());
+    }
     FdBuffer(const FdBuffer&) = delete;
     FdBuffer& operator=(const FdBuffer&) = delete;
     ~FdBuffer() override = default;
@@ -158,7 +161,8 @@ void Outputs::check() const {
                                  " would mix on standard output: give one of them a file");
             }
             if (same_file(id, identify(used[k].second)) && !id.null_device) {
-                throw UsageError(describe(other.option, used[k].second) + " and " + describe(o.option, used[i].second) +
+                throw UsageError(describe(other.option, used[k].second) + " and " +
+                                 describe(o.option, used[i].second) +
                                  " are the same file: each output needs its own");
             }
         }
@@ -199,7 +203,9 @@ void Outputs::write_all() {
             std::error_code ec;
             Pending p{o.option, o.path, exists ? fs::canonical(o.path, ec) : fs::absolute(o.path, ec), {}};
             if (ec) cannot_write(o.option, o.path, ec.message());
-            std::string name = (p.destination.parent_path() / ("." + p.destination.filename().string() + ".XXXXXX")).string();
+            std::string name =
+                (p.destination.parent_path() / ("." + p.destination.filename().string() + ".XXXXXX"))
+                    .string();
             const int fd = ::mkstemp(name.data());
             if (fd < 0) cannot_write(o.option, o.path, std::strerror(errno));
             p.temporary = name;

@@ -22,19 +22,19 @@
 #include "cli_outputs.hpp"
 #include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
-#include "starhorizon/output/analysis_output.hpp"
-#include "starhorizon/output/table_output.hpp"
+#include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/astro/data_check.hpp"
+#include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/astro/time.hpp"
-#include "starhorizon/astro/data_check.hpp"
-#include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/values.hpp"
-#include "starhorizon/processing/process.hpp"
+#include "starhorizon/output/analysis_output.hpp"
 #include "starhorizon/output/report.hpp"
-#include "starhorizon/analysis/simulator.hpp"
 #include "starhorizon/output/simulation_output.hpp"
+#include "starhorizon/output/table_output.hpp"
+#include "starhorizon/processing/process.hpp"
 #include "starhorizon/starhorizon.hpp"
 
 namespace sh = starhorizon;
@@ -72,7 +72,8 @@ std::uint64_t parse_seed(const std::string& text) {
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
     const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
     if (!digits || ec != std::errc() || end != text.data() + text.size()) {
-        throw sh::cli::UsageError("--seed '" + text + "' is not a whole number from 0 to 18446744073709551615");
+        throw sh::cli::UsageError("--seed '" + text +
+                                  "' is not a whole number from 0 to 18446744073709551615");
     }
     return seed;
 }
@@ -87,7 +88,8 @@ int run_process(const ProcessArgs& a) {
     Outputs outputs;
     deck_inputs(outputs, a.deck, deck);
     sh::ProcessResult result;
-    outputs.primary("--report", a.report, [&](std::ostream& os) { sh::report::write_report(os, deck, result); });
+    outputs.primary("--report", a.report,
+                    [&](std::ostream& os) { sh::report::write_report(os, deck, result); });
     outputs.output("--json", a.json, [&](std::ostream& os) { sh::report::write_json(os, deck, result); });
     outputs.output("--csv", a.csv, [&](std::ostream& os) { os << sh::report::format_csv(deck, result); });
     outputs.check();
@@ -115,8 +117,10 @@ int run_ephem(const EphemArgs& a) {
     Outputs outputs;
     deck_inputs(outputs, a.deck, deck);
     sh::ProcessResult result;
-    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::report::format_mark_states(deck, result); });
-    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::report::mark_states_json(deck, result); });
+    outputs.primary("--report", a.report,
+                    [&](std::ostream& os) { os << sh::report::format_mark_states(deck, result); });
+    outputs.output("--json", a.json,
+                   [&](std::ostream& os) { os << sh::report::mark_states_json(deck, result); });
     outputs.check();
     result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     outputs.write_all();
@@ -136,7 +140,8 @@ int run_stars(const StarsArgs& a) {
     Outputs outputs;
     bundled_inputs(outputs);
     sh::report::MeanPlaces places;
-    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::report::format_mean_places(places); });
+    outputs.primary("--report", a.report,
+                    [&](std::ostream& os) { os << sh::report::format_mean_places(places); });
     outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::report::mean_places_json(places); });
     outputs.check();
     // The option values are checked as the DATE and BRCS cards are.
@@ -148,7 +153,8 @@ int run_stars(const StarsArgs& a) {
         try {
             date_tt = sh::astro::tt_from_utc(sh::astro::UtcTime{*date, 0.0});
         } catch (const sh::Error& e) {
-            throw sh::Error(sh::ErrorCode::bad_input, "--date '" + a.date + "' cannot be converted to TT: " + e.what());
+            throw sh::Error(sh::ErrorCode::bad_input,
+                            "--date '" + a.date + "' cannot be converted to TT: " + e.what());
         }
     }
     if (a.brcs_year) {
@@ -158,7 +164,9 @@ int run_stars(const StarsArgs& a) {
             throw sh::Error(sh::ErrorCode::bad_input, "--brcs '" + std::to_string(*a.brcs_year) + "' " + why);
         }
     }
-    const double year = a.brcs_year ? *a.brcs_year : date_tt ? sh::astro::nearest_besselian_year(*date_tt) : 1970.0;
+    const double year = a.brcs_year ? *a.brcs_year
+                        : date_tt   ? sh::astro::nearest_besselian_year(*date_tt)
+                                    : 1970.0;
     if (const std::string why = sh::deck::values::brcs_year(year); !a.brcs_year && !why.empty()) {
         throw sh::Error(sh::ErrorCode::bad_input, "--date '" + a.date + "': the BRCS of its Besselian year " +
                                                       std::to_string(static_cast<int>(year)) + " " + why +
@@ -197,7 +205,8 @@ int run_simulate(const SimulateArgs& a) {
     sh::deck::WrittenDeck written = sh::deck::write_deck_cards(sim.deck);
     text = std::move(written.text);
     for (std::size_t b = 0; b < sim.truth.size(); ++b) {
-        for (std::size_t k = 0; k < sim.truth[b].marks.size(); ++k) sim.truth[b].marks[k].card = written.mark_cards.at(b).at(k);
+        for (std::size_t k = 0; k < sim.truth[b].marks.size(); ++k)
+            sim.truth[b].marks[k].card = written.mark_cards.at(b).at(k);
     }
     outputs.write_all();
     return ok;
@@ -264,7 +273,8 @@ int run_plan(const PlanArgs& a) {
     outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_plan(plan); });
     outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::plan_json(plan); });
     outputs.check();
-    plan = scenario ? sh::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled) : sh::plan_deck(*deck, bundled);
+    plan = scenario ? sh::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled)
+                    : sh::plan_deck(*deck, bundled);
     outputs.write_all();
     for (const auto& s : plan.solutions) {
         if (s.failure) return not_solved;
@@ -289,8 +299,8 @@ int run_check_ephemeris(const CheckEphemerisArgs& a) {
     check = sh::check_ephemeris(path);
     outputs.write_all();
     if (!check.provenance_matches()) {
-        std::cerr << "starhorizon: '" << path << "' is not the file its provenance (" << check.provenance->path
-                  << ") describes: size or SHA-256 differs\n";
+        std::cerr << "starhorizon: '" << path << "' is not the file its provenance ("
+                  << check.provenance->path << ") describes: size or SHA-256 differs\n";
         return bad_input;
     }
     return ok;
@@ -309,14 +319,15 @@ int flushed(int status) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-    CLI::App app{"starhorizon " + sh::version() +
-                 ": estimates the sighted horizon altitude and the sextant trunnion bias from spacecraft\n"
-                 "star-horizon sightings (the Apollo RTCC H-2 star-horizon observation processor, rebuilt).\n"
-                 "Every output option takes a FILE, or - for standard output; the report goes to standard output\n"
-                 "unless --report names a file or another output is -. Outputs are written whole or not at all,\n"
-                 "and never over an input or another output.\n"
-                 "Exit status: 0 done, 1 bad command line, 2 bad input or an unwritable output, 3 a batch not\n"
-                 "solved, 4 internal error, 5 solved but suspect."};
+    CLI::App app{
+        "starhorizon " + sh::version() +
+        ": estimates the sighted horizon altitude and the sextant trunnion bias from spacecraft\n"
+        "star-horizon sightings (the Apollo RTCC H-2 star-horizon observation processor, rebuilt).\n"
+        "Every output option takes a FILE, or - for standard output; the report goes to standard output\n"
+        "unless --report names a file or another output is -. Outputs are written whole or not at all,\n"
+        "and never over an input or another output.\n"
+        "Exit status: 0 done, 1 bad command line, 2 bad input or an unwritable output, 3 a batch not\n"
+        "solved, 4 internal error, 5 solved but suspect."};
     app.set_version_flag("--version", "starhorizon " + sh::version());
     app.require_subcommand(1);
     const char* report_help = "write the report to FILE (default: standard output)";
@@ -325,7 +336,8 @@ int main(int argc, char** argv) try {
     CLI::App* p = app.add_subcommand("process", "process a deck of card images and print the report");
     p->add_option("deck", process.deck, "the deck (docs/deck-format.md)")->required();
     p->add_option("--report", process.report, report_help);
-    p->add_option("--json", process.json, "also write everything in the report as JSON (docs/json-schema.md)");
+    p->add_option("--json", process.json,
+                  "also write everything in the report as JSON (docs/json-schema.md)");
     p->add_option("--csv", process.csv, "also write the final residual tables as CSV");
 
     EphemArgs ephem;
@@ -336,37 +348,45 @@ int main(int argc, char** argv) try {
 
     StarsArgs stars;
     CLI::App* s = app.add_subcommand("stars", "list the star catalog with each star's BRCS unit vector");
-    s->add_option("--brcs", stars.brcs_year, "Besselian year of the BRCS (default: nearest --date, else 1970)");
+    s->add_option("--brcs", stars.brcs_year,
+                  "Besselian year of the BRCS (default: nearest --date, else 1970)");
     s->add_option("--date", stars.date, "UTC date YYYY-MM-DD of the mean places (default: the BRCS epoch)");
     s->add_option("--report", stars.report, report_help);
     s->add_option("--json", stars.json, "also write the list as JSON (docs/json-schema.md)");
 
     SimulateArgs simulate;
-    CLI::App* m = app.add_subcommand("simulate", "write the deck a scenario's sightings would give (docs/scenario-format.md)");
+    CLI::App* m = app.add_subcommand(
+        "simulate", "write the deck a scenario's sightings would give (docs/scenario-format.md)");
     m->add_option("scenario", simulate.scenario, "the scenario (JSON)")->required();
     m->add_option("--seed", simulate.seed, "noise seed, 0 to 2^64 - 1 (default 1)");
     m->add_option("--deck", simulate.deck, "write the deck to FILE (default: standard output)");
-    m->add_option("--truth", simulate.truth, "write the truth JSON to FILE (default: DECK.truth.json with --deck FILE)");
+    m->add_option("--truth", simulate.truth,
+                  "write the truth JSON to FILE (default: DECK.truth.json with --deck FILE)");
 
     MonteCarloArgs mc;
-    CLI::App* c = app.add_subcommand("montecarlo", "estimate many simulated decks of a scenario: consistency statistics");
-    c->add_option("scenario", mc.scenario, "the scenario (JSON; docs/scenario-format.md, \"dispersions\")")->required();
+    CLI::App* c = app.add_subcommand("montecarlo",
+                                     "estimate many simulated decks of a scenario: consistency statistics");
+    c->add_option("scenario", mc.scenario, "the scenario (JSON; docs/scenario-format.md, \"dispersions\")")
+        ->required();
     c->add_option("--runs", mc.runs, "number of runs (default 1000)")->check(CLI::Range(2, 100000000));
     c->add_option("--threads", mc.threads, "threads, at most 64 (default: all the machine's)")
         ->check(CLI::Range(0, max_threads));
-    c->add_option("--seed", mc.seed, "seed, 0 to 2^64 - 1 (default 1); the result does not depend on --threads");
+    c->add_option("--seed", mc.seed,
+                  "seed, 0 to 2^64 - 1 (default 1); the result does not depend on --threads");
     c->add_option("--report", mc.report, report_help);
     c->add_option("--json", mc.json, "also write the statistics as JSON");
 
     PlanArgs plan;
-    CLI::App* n = app.add_subcommand("plan", "the covariance a set of planned marks would give, and each mark's share");
-    n->add_option("input", plan.input, "a scenario (JSON) or a deck (its measured angles are not used)")->required();
+    CLI::App* n =
+        app.add_subcommand("plan", "the covariance a set of planned marks would give, and each mark's share");
+    n->add_option("input", plan.input, "a scenario (JSON) or a deck (its measured angles are not used)")
+        ->required();
     n->add_option("--report", plan.report, report_help);
     n->add_option("--json", plan.json, "also write the plan as JSON");
 
     CheckEphemerisArgs check;
-    CLI::App* k = app.add_subcommand("check-ephemeris",
-                                     "check every record of an SPK file, and the bundled one against its provenance");
+    CLI::App* k = app.add_subcommand(
+        "check-ephemeris", "check every record of an SPK file, and the bundled one against its provenance");
     k->add_option("file", check.file, "the SPK file (default: the bundled DE440 excerpt)");
     k->add_option("--report", check.report, report_help);
     k->add_option("--json", check.json, "also write the check as JSON (docs/json-schema.md)");

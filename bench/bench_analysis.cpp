@@ -2,10 +2,10 @@
 // 5 iterations. Goal: 10,000 a second.  Run: make bench (or build/bin/bench_analysis)
 #include <benchmark/benchmark.h>
 
+#include "sixty_marks.hpp"
 #include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
 #include "starhorizon/output/analysis_output.hpp"
-#include "sixty_marks.hpp"
 
 namespace sh = starhorizon;
 
@@ -25,6 +25,10 @@ void BM_MonteCarloSolutionsPerSecond(benchmark::State& state) {
         benchmark::Counter(static_cast<double>(settings.runs) * static_cast<double>(state.iterations()),
                            benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MonteCarloSolutionsPerSecond)->Args({20000, 1})->Args({20000, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MonteCarloSolutionsPerSecond)
+    ->Args({20000, 1})
+    ->Args({20000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace

@@ -2,11 +2,11 @@
 // and the report. Goal: under 20 ms.  Run: make bench (or build/bin/bench_processor)
 #include <benchmark/benchmark.h>
 
-#include "starhorizon/deck/deck.hpp"
-#include "starhorizon/processing/process.hpp"
-#include "starhorizon/output/report.hpp"
-#include "starhorizon/analysis/simulator.hpp"
 #include "sixty_marks.hpp"
+#include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/deck/deck.hpp"
+#include "starhorizon/output/report.hpp"
+#include "starhorizon/processing/process.hpp"
 
 namespace sh = starhorizon;
 
@@ -23,7 +23,8 @@ void BM_ProcessSixtyMarkDeck(benchmark::State& state) {
     const std::string text = sixty_mark_deck(catalog);
     for (auto _ : state) {
         const sh::deck::Deck deck = sh::deck::read_deck(text, "bench.deck", catalog);
-        const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::ProcessResult result =
+            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         benchmark::DoNotOptimize(sh::report::format_report(deck, result));
         state.counters["marks"] = static_cast<double>(deck.batches.at(0).marks.size());
     }

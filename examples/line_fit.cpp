@@ -70,9 +70,9 @@ int main() {
     const est::Matrix<2> p = normal.inverse();
     const est::Vector<2> x = p * rhs;
 
-    std::printf("estimator:   a = %.9f +- %.9f m, b = %.9f +- %.9f m/s, S = %.4f for %d points, %s\n", last.x(0),
-                std::sqrt(last.covariance(0, 0)), last.x(1), std::sqrt(last.covariance(1, 1)), last.statistics.cost,
-                last.statistics.used, e.converged ? "converged" : "not converged");
+    std::printf("estimator:   a = %.9f +- %.9f m, b = %.9f +- %.9f m/s, S = %.4f for %d points, %s\n",
+                last.x(0), std::sqrt(last.covariance(0, 0)), last.x(1), std::sqrt(last.covariance(1, 1)),
+                last.statistics.cost, last.statistics.used, e.converged ? "converged" : "not converged");
     std::printf("closed form: a = %.9f +- %.9f m, b = %.9f +- %.9f m/s\n", x(0), std::sqrt(p(0, 0)), x(1),
                 std::sqrt(p(1, 1)));
     const double difference = (last.x - x).norm() + (last.covariance - p).norm();

@@ -4,6 +4,8 @@
 
 namespace starhorizon {
 
-std::string version() { return STARHORIZON_VERSION; }
+std::string version() {
+    return STARHORIZON_VERSION;
+}
 
 }  // namespace starhorizon

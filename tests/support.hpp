@@ -6,14 +6,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <vector>
 #include <random>
 #include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
-#include <Eigen/Core>
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "starhorizon/astro/star_catalog.hpp"
@@ -34,8 +34,8 @@ inline constexpr double first_order = 1e-5;        // an effect against its firs
 
 // Rounding of O(1) values (unit vectors, their components, angles in rad, rotation matrices)
 // against exact values or closed forms; double's unit roundoff u is 2^-53 = 1.1e-16.
-inline constexpr double one_rounding = 1e-16;     // about u: a value one or two operations from exact
-inline constexpr double few_roundings = 1e-15;    // under 10 u: a handful of operations
+inline constexpr double one_rounding = 1e-16;   // about u: a value one or two operations from exact
+inline constexpr double few_roundings = 1e-15;  // under 10 u: a handful of operations
 /// A 3 x 3 rotation built from sines and cosines (products of elementary rotations): its
 /// orthonormality, determinant and rebuild from angles, about 10 u in each of nine elements.
 inline constexpr double rotation_matrix = 1e-14;
@@ -49,7 +49,9 @@ constexpr double last_decimal(int decimals) {
 }
 /// Half a unit in the last place: the rounding of a value quoted to `decimals` places, when the
 /// value computed is exact to far more.
-constexpr double half_last_decimal(int decimals) { return 0.5 * last_decimal(decimals); }
+constexpr double half_last_decimal(int decimals) {
+    return 0.5 * last_decimal(decimals);
+}
 
 /// Identities through P = N^-1 of a star-horizon normal matrix (trace P N = 2, det ratios,
 /// P N = I): N's condition number (h in km against bT in mrad: 1e3 to 1e4 for the test
@@ -158,10 +160,12 @@ inline bool same_report_line(const std::string& a, const std::string& b) {
         if (!more_a || !more_b) return more_a == more_b;
         if (x == y) continue;
         std::smatch mx, my;
-        if (!std::regex_match(x, mx, number) || !std::regex_match(y, my, number) || mx[1].length() != my[1].length()) {
+        if (!std::regex_match(x, mx, number) || !std::regex_match(y, my, number) ||
+            mx[1].length() != my[1].length()) {
             return false;
         }
-        if (std::fabs(std::stod(x) - std::stod(y)) > 1.01 * std::pow(10.0, -static_cast<double>(mx[1].length()))) {
+        if (std::fabs(std::stod(x) - std::stod(y)) >
+            1.01 * std::pow(10.0, -static_cast<double>(mx[1].length()))) {
             return false;
         }
     }

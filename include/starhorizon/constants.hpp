@@ -28,8 +28,7 @@ inline constexpr double moon_radius_km = 1738.09;
 
 /// Offset of the optics shaft axis from +Z_NB toward +X_NB, rad. The note's value,
 /// 32 deg 31' 23.15" (69-FM-326 sec. 8.2), is the default.
-inline constexpr double optics_shaft_offset_note_rad =
-    (32.0 + 31.0 / 60.0 + 23.15 / 3600.0) * deg_to_rad;
+inline constexpr double optics_shaft_offset_note_rad = (32.0 + 31.0 / 60.0 + 23.15 / 3600.0) * deg_to_rad;
 /// The same offset as coded in the flight program (Comanche055), 32.523 deg, rad.
 inline constexpr double optics_shaft_offset_flight_rad = 32.523 * deg_to_rad;
 

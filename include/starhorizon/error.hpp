@@ -28,18 +28,30 @@ enum class ErrorCode {
 /// Short, stable name of an error code ("star_occulted", ...), for reports and JSON.
 constexpr std::string_view to_string(ErrorCode code) noexcept {
     switch (code) {
-        case ErrorCode::invalid_argument: return "invalid_argument";
-        case ErrorCode::non_finite_input: return "non_finite_input";
-        case ErrorCode::vehicle_inside_body: return "vehicle_inside_body";
-        case ErrorCode::star_along_radius: return "star_along_radius";
-        case ErrorCode::star_occulted: return "star_occulted";
-        case ErrorCode::degenerate_geometry: return "degenerate_geometry";
-        case ErrorCode::trunnion_out_of_range: return "trunnion_out_of_range";
-        case ErrorCode::gimbal_lock: return "gimbal_lock";
-        case ErrorCode::not_converged: return "not_converged";
-        case ErrorCode::singular_matrix: return "singular_matrix";
-        case ErrorCode::bad_input: return "bad_input";
-        case ErrorCode::io: return "io";
+        case ErrorCode::invalid_argument:
+            return "invalid_argument";
+        case ErrorCode::non_finite_input:
+            return "non_finite_input";
+        case ErrorCode::vehicle_inside_body:
+            return "vehicle_inside_body";
+        case ErrorCode::star_along_radius:
+            return "star_along_radius";
+        case ErrorCode::star_occulted:
+            return "star_occulted";
+        case ErrorCode::degenerate_geometry:
+            return "degenerate_geometry";
+        case ErrorCode::trunnion_out_of_range:
+            return "trunnion_out_of_range";
+        case ErrorCode::gimbal_lock:
+            return "gimbal_lock";
+        case ErrorCode::not_converged:
+            return "not_converged";
+        case ErrorCode::singular_matrix:
+            return "singular_matrix";
+        case ErrorCode::bad_input:
+            return "bad_input";
+        case ErrorCode::io:
+            return "io";
     }
     return "unknown";
 }

@@ -23,8 +23,6 @@ namespace starhorizon {
 
 namespace {
 
-
-
 // A Monte Carlo needs only x and P: the final residuals are not evaluated (unless editing).
 EstimatorSettings mc_settings(const deck::Batch& batch, Method method) {
     EstimatorSettings s = batch_estimator_settings(batch, method);
@@ -131,7 +129,8 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
         BatchModel m;
         m.batch = &batch;
         m.truth_reference = batch_reference(batch);
-        m.estimator_reference = settings.estimator_reference ? *settings.estimator_reference : m.truth_reference;
+        m.estimator_reference =
+            settings.estimator_reference ? *settings.estimator_reference : m.truth_reference;
         const deck::TimeSpan span = deck::batch_span(batch);
         m.first_tt_s = span.first_tt_s;
         m.last_tt_s = span.last_tt_s;
@@ -150,8 +149,9 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
         const ProcessResult nominal_result = process_deck(deck, all_stars, options);
         for (const auto& run : nominal_result.batches) {
             for (const auto& est : run.solutions) {
-                consider.push_back(est.consider ? std::optional<Eigen::Matrix2d>(est.consider->with_vector.covariance)
-                                                : std::nullopt);
+                consider.push_back(est.consider
+                                       ? std::optional<Eigen::Matrix2d>(est.consider->with_vector.covariance)
+                                       : std::nullopt);
             }
         }
     }
@@ -200,18 +200,21 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
                 bias += disp.sigma_bias_mrad * truth_offset.y();
             }
             std::optional<astro::CsmEphemeris> truth_csm;
-            if (true_vector) truth_csm.emplace(*true_vector, m.first_tt_s, m.last_tt_s, env, options.predictor);
+            if (true_vector)
+                truth_csm.emplace(*true_vector, m.first_tt_s, m.last_tt_s, env, options.predictor);
             std::vector<MarkInput> inputs;
             bool ok = true;
             for (const MarkGeometry& g : m.marks) {
                 MarkInput in = g.input;
-                const geometry::Sighting truth = truth_csm ? sighting_along(g, *truth_csm, m.batch->body) : g.input.sighting;
+                const geometry::Sighting truth =
+                    truth_csm ? sighting_along(g, *truth_csm, m.batch->body) : g.input.sighting;
                 try {
                     const geometry::ComputedObservation obs =
                         geometry::computed_observation_method1(m.truth_reference, h, bias * 1e-3, truth);
                     in.measured_rad = obs.m_rad + m.noise_mrad * 1e-3 * normal();
                     if (m.machine_marks) {
-                        in.measured_rad = geometry::cdu::trunnion_rad(geometry::cdu::trunnion_counts(in.measured_rad));
+                        in.measured_rad =
+                            geometry::cdu::trunnion_rad(geometry::cdu::trunnion_counts(in.measured_rad));
                     }
                     // The sextant on the true horizon seen from the true position (geometric line).
                     in.u_landmark = (obs.r_horizon_km - truth.r_vehicle_km).normalized();
@@ -227,7 +230,8 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
                 if (!ok || (m.batch->apriori.from_previous && previous.empty())) continue;
                 const Apriori apriori = batch_apriori(*m.batch, previous);
                 const EstimateResult est =
-                    StarHorizonEstimator(m.estimator_reference, inputs, mc_settings(*m.batch, method)).run(apriori);
+                    StarHorizonEstimator(m.estimator_reference, inputs, mc_settings(*m.batch, method))
+                        .run(apriori);
                 if (!est.ok()) continue;
                 const Solution& s = est.final_iteration().solution;
                 out.ok = true;
@@ -242,8 +246,9 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
     // The runs go in rounds of at most `round_runs`: the threads share a round's runs, then the
     // calling thread folds its outcomes into the statistics in run order. The sums are the same
     // whatever the threads, and memory does not grow with the run count.
-    const int wanted = settings.threads > 0 ? settings.threads
-                                            : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+    const int wanted = settings.threads > 0
+                           ? settings.threads
+                           : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
     constexpr int round_runs = 4096;
     std::vector<std::vector<RunOutcome>> rows(static_cast<std::size_t>(std::min(settings.runs, round_runs)),
                                               std::vector<RunOutcome>(slots));
@@ -302,9 +307,10 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
     result.threads = threads_used;
     result.seed = settings.seed;
     result.vector_dispersed = disp.vector;
-    result.truth_dispersion = disp.truth == ScenarioDispersions::Truth::fixed     ? "fixed truth"
-                              : disp.truth == ScenarioDispersions::Truth::apriori ? "truth drawn from the a priori N(x0, B0)"
-                                                                                  : "truth dispersed by sigmas";
+    result.truth_dispersion = disp.truth == ScenarioDispersions::Truth::fixed ? "fixed truth"
+                              : disp.truth == ScenarioDispersions::Truth::apriori
+                                  ? "truth drawn from the a priori N(x0, B0)"
+                                  : "truth dispersed by sigmas";
     std::size_t slot = 0;
     for (const BatchModel& model : models) {
         for (const Method method : model.methods) {
@@ -317,6 +323,5 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
     }
     return result;
 }
-
 
 }  // namespace starhorizon

@@ -8,8 +8,8 @@
 
 namespace starhorizon {
 
-
-PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, const ProcessOptions& options) {
+PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
+                     const ProcessOptions& options) {
     PlanResult plan;
     plan.source = deck.source;
     const astro::StarCatalog all_stars = deck::catalog_with_user_stars(catalog, deck);
@@ -47,17 +47,21 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
                 current.push_back(ps);
                 continue;
             }
-            ps.apriori = Solution{apriori.h_km, apriori.bias_mrad, apriori_covariance(apriori), apriori.sigma_h_km,
-                                  apriori.sigma_bias_mrad, apriori.rho};
+            ps.apriori = Solution{apriori.h_km,       apriori.bias_mrad,       apriori_covariance(apriori),
+                                  apriori.sigma_h_km, apriori.sigma_bias_mrad, apriori.rho};
             // The estimator's normal equations at x0, and its singularity test.
-            const StarHorizonEstimator estimator(batch_reference(batch), inputs, batch_estimator_settings(batch, method));
+            const StarHorizonEstimator estimator(batch_reference(batch), inputs,
+                                                 batch_estimator_settings(batch, method));
             const std::vector<ObservationResult> obs = estimator.evaluate(apriori.h_km, apriori.bias_mrad);
             const estimation::Prior<2> prior = prior_of(apriori);
-            const std::optional<Eigen::Matrix2d> inverse = estimation::invert_normal(
-                estimation::normal_equations(obs, prior, prior.x0).normal, estimation::EstimatorSettings{}.min_reciprocal_condition);
+            const std::optional<Eigen::Matrix2d> inverse =
+                estimation::invert_normal(estimation::normal_equations(obs, prior, prior.x0).normal,
+                                          estimation::EstimatorSettings{}.min_reciprocal_condition);
             const Eigen::Matrix2d p = inverse ? *inverse : Eigen::Matrix2d::Zero();
             if (!inverse) {
-                ps.failure = "the normal matrix is singular: h and bT are not separable from these sightings; give a priori sigmas";
+                ps.failure =
+                    "the normal matrix is singular: h and bT are not separable from these sightings; give a "
+                    "priori sigmas";
             } else {
                 ps.planned = make_solution(apriori.h_km, apriori.bias_mrad, p);
             }
@@ -90,7 +94,8 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, 
     return plan;
 }
 
-PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& catalog, const ProcessOptions& options) {
+PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& catalog,
+                         const ProcessOptions& options) {
     Scenario quiet = scenario;
     for (auto& b : quiet.batches) b.noise_mrad = 0.0;
     // Each planned mark with the card it has in the deck simulate writes.
@@ -105,6 +110,5 @@ PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& cat
     plan.source = scenario.source;
     return plan;
 }
-
 
 }  // namespace starhorizon

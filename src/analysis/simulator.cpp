@@ -5,7 +5,6 @@
 #include <random>
 #include <sstream>
 
-
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/error.hpp"
@@ -17,7 +16,6 @@
 namespace starhorizon {
 
 namespace {
-
 
 // ---------------------------------------------------------------------------------------------
 // Simulating.
@@ -41,15 +39,17 @@ struct OpticsSolution {
 };
 
 // The attitude for a mark: the scenario's shaft angle, or the one (by 1 deg) keeping |MG| least.
-OpticsSolution attitude(const Eigen::Vector3d& landmark_brcs, const Eigen::Vector3d& star_brcs, double trunnion_rad,
-                        const Eigen::Matrix3d& refsmmat, double eps, const std::optional<double>& shaft_deg) {
+OpticsSolution attitude(const Eigen::Vector3d& landmark_brcs, const Eigen::Vector3d& star_brcs,
+                        double trunnion_rad, const Eigen::Matrix3d& refsmmat, double eps,
+                        const std::optional<double>& shaft_deg) {
     OpticsSolution best;
     double best_mg = 1e9;
     const Eigen::Vector3d l_nb = geometry::landmark_los_nb(eps);
     for (int k = 0; k < 360; ++k) {
         const double sa = shaft_deg ? *shaft_deg * constants::deg_to_rad : k * constants::deg_to_rad;
         const Eigen::Vector3d s_nb = geometry::star_los_nb({sa, trunnion_rad}, eps);
-        const Eigen::Matrix3d nb_from_sm = nb_from_brcs_for(landmark_brcs, star_brcs, l_nb, s_nb) * refsmmat.transpose();
+        const Eigen::Matrix3d nb_from_sm =
+            nb_from_brcs_for(landmark_brcs, star_brcs, l_nb, s_nb) * refsmmat.transpose();
         try {
             const geometry::GimbalAngles g = geometry::gimbal_angles(nb_from_sm);
             if (std::fabs(g.middle_rad) < best_mg) {
@@ -107,7 +107,8 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
         SimulatedBatch truth{batch.name, sb.true_h_km, sb.true_bias_mrad, sb.noise_mrad, {}};
         deck::TimeSpan span;
         for (const auto& s : sb.sightings) span.add(deck::tt_of_clock(d, s.clock_s));
-        if (span.empty()) span.first_tt_s = 1e300, span.last_tt_s = -1e300;  // as the predictor takes no sightings
+        if (span.empty())
+            span.first_tt_s = 1e300, span.last_tt_s = -1e300;  // as the predictor takes no sightings
         const astro::CsmEphemeris csm(vector, span.first_tt_s, span.last_tt_s, env, options.predictor);
         const geometry::Ellipsoid reference = batch_reference(batch);
         const bool optics = batch.methods != deck::MethodSelection::trunnion;
@@ -126,8 +127,9 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
             std::string last_error;
             bool found = false;
             for (std::size_t t = 0; t < tries && !found; ++t) {
-                mark.star = plan.star == "AUTO" ? catalog.stars()[(auto_next + t) % catalog.stars().size()].name
-                                                : plan.star;
+                mark.star = plan.star == "AUTO"
+                                ? catalog.stars()[(auto_next + t) % catalog.stars().size()].name
+                                : plan.star;
                 try {
                     g = mark_geometry(d, batch, mark, csm, catalog);
                     obs = geometry::computed_observation_method1(reference, sb.true_h_km,
@@ -139,7 +141,8 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
                         continue;
                     }
                     if (!(ta_deg > 0.0 && ta_deg < 90.0)) {
-                        last_error = "trunnion angle " + std::to_string(ta_deg) + " deg is outside [0, 90) deg";
+                        last_error =
+                            "trunnion angle " + std::to_string(ta_deg) + " deg is outside [0, 90) deg";
                         continue;
                     }
                     found = true;
@@ -149,7 +152,8 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
                 }
             }
             if (!found) {
-                throw Error(ErrorCode::bad_input, scenario.source + ": " + describe(sb, plan, k) + ": " + last_error);
+                throw Error(ErrorCode::bad_input,
+                            scenario.source + ": " + describe(sb, plan, k) + ": " + last_error);
             }
             if (plan.star == "AUTO") {
                 const astro::Star* s = catalog.find(mark.star);
@@ -161,12 +165,14 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
                 // The sextant on the apparent horizon and the apparent star.
                 const Eigen::Matrix3d theta = csm.body_fixed_from_brcs(batch.body, mark.time.tt_s);
                 const Eigen::Vector3d landmark_brcs = theta.transpose() * obs.u_apparent_los;
-                const double ta = std::atan2(landmark_brcs.cross(g.u_star_brcs).norm(), landmark_brcs.dot(g.u_star_brcs));
-                const OpticsSolution o = attitude(landmark_brcs, g.u_star_brcs, ta, *d.refsmmat, d.shaft_offset_rad,
-                                                  sb.shaft_deg);
-                mark.optics = deck::OpticsReadout{card_degrees(o.shaft_rad, 6),
-                                                  {card_degrees(o.gimbals.inner_rad, 6), card_degrees(o.gimbals.middle_rad, 6),
-                                                   card_degrees(o.gimbals.outer_rad, 6)}};
+                const double ta =
+                    std::atan2(landmark_brcs.cross(g.u_star_brcs).norm(), landmark_brcs.dot(g.u_star_brcs));
+                const OpticsSolution o =
+                    attitude(landmark_brcs, g.u_star_brcs, ta, *d.refsmmat, d.shaft_offset_rad, sb.shaft_deg);
+                mark.optics = deck::OpticsReadout{
+                    card_degrees(o.shaft_rad, 6),
+                    {card_degrees(o.gimbals.inner_rad, 6), card_degrees(o.gimbals.middle_rad, 6),
+                     card_degrees(o.gimbals.outer_rad, 6)}};
             }
             if (sb.machine_marks) {
                 deck::MarkCounts counts;
@@ -178,22 +184,23 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
                     counts.inner = geometry::cdu::angle_counts(mark.optics->gimbals.inner_rad);
                     counts.middle = geometry::cdu::angle_counts(mark.optics->gimbals.middle_rad);
                     counts.outer = geometry::cdu::angle_counts(mark.optics->gimbals.outer_rad);
-                    mark.optics = deck::OpticsReadout{geometry::cdu::shaft_rad(*counts.shaft),
-                                                      {geometry::cdu::gimbal_rad(*counts.inner),
-                                                       geometry::cdu::gimbal_rad(*counts.middle),
-                                                       geometry::cdu::gimbal_rad(*counts.outer)}};
+                    mark.optics = deck::OpticsReadout{
+                        geometry::cdu::shaft_rad(*counts.shaft),
+                        {geometry::cdu::gimbal_rad(*counts.inner), geometry::cdu::gimbal_rad(*counts.middle),
+                         geometry::cdu::gimbal_rad(*counts.outer)}};
                 }
                 mark.counts = counts;
             }
-            truth.marks.push_back({0, mark.time.tt_s, mark.star, mark.horizon, obs.m_rad, noise, mark.trunnion_rad,
-                                   g.csm_brcs.r_km.norm()});
+            truth.marks.push_back({0, mark.time.tt_s, mark.star, mark.horizon, obs.m_rad, noise,
+                                   mark.trunnion_rad, g.csm_brcs.r_km.norm()});
             batch.marks.push_back(mark);
         }
         // Marks in time order, as the reader sorts them.
         std::vector<std::size_t> order(batch.marks.size());
         for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-        std::stable_sort(order.begin(), order.end(),
-                         [&](std::size_t a, std::size_t b) { return batch.marks[a].time.tt_s < batch.marks[b].time.tt_s; });
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            return batch.marks[a].time.tt_s < batch.marks[b].time.tt_s;
+        });
         deck::Batch sorted = batch;
         SimulatedBatch sorted_truth = truth;
         for (std::size_t k = 0; k < order.size(); ++k) {

@@ -9,8 +9,8 @@
 #include <memory>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <nettle/sha2.h>
+#include <nlohmann/json.hpp>
 
 #include "starhorizon/error.hpp"
 #include "starhorizon/starhorizon.hpp"
@@ -55,7 +55,8 @@ std::optional<Provenance> provenance_of(const std::string& data_path) {
         if (key == "Size:") size = static_cast<bool>(std::istringstream(value) >> prov.size_bytes);
     }
     if (!size || prov.sha256.size() != 64) {
-        throw Error(ErrorCode::bad_input, "provenance file '" + prov.path + "' lacks its 'Size:' or 'sha256:' line");
+        throw Error(ErrorCode::bad_input,
+                    "provenance file '" + prov.path + "' lacks its 'Size:' or 'sha256:' line");
     }
     return prov;
 }
@@ -72,15 +73,16 @@ EphemerisCheck check_ephemeris(const std::string& path) {
             continue;
         }
         bool known = false;
-        for (const auto& p : pairs) known = known || (p.target_id == s.target_id && p.center_id == s.center_id);
+        for (const auto& p : pairs)
+            known = known || (p.target_id == s.target_id && p.center_id == s.center_id);
         if (!known) pairs.push_back({s.target_id, s.center_id});
     }
     const astro::SpkFile file(path, pairs);
     for (const auto& p : pairs) {
         for (const astro::SpkType2Segment& s : file.trajectory(p.target_id, p.center_id).segments()) {
             const astro::SpkJoins joins = s.check_every_record();
-            check.segments.push_back(
-                {s.summary(), s.degree(), s.record_count(), s.record_span_s(), joins.largest_km, joins.largest_km_s});
+            check.segments.push_back({s.summary(), s.degree(), s.record_count(), s.record_span_s(),
+                                      joins.largest_km, joins.largest_km_s});
         }
     }
     check.size_bytes = std::filesystem::file_size(path);
@@ -92,30 +94,35 @@ EphemerisCheck check_ephemeris(const std::string& path) {
 std::string format_ephemeris_check(const EphemerisCheck& c) {
     std::ostringstream out;
     out << "STARHORIZON " << version() << "   CHECK OF THE SPK FILE " << c.path << "\n";
-    out << text::format("  %zu BYTES, %zu TYPE-2 SEGMENTS: EVERY RECORD READ, ITS COEFFICIENTS FINITE, AND EVERY JOIN OF "
-                        "CONSECUTIVE RECORDS WITHIN %.3g M AND %.3g MM/S\n",
-                        static_cast<std::size_t>(c.size_bytes), c.segments.size(), astro::spk_join_tolerance_km * 1e3,
-                        astro::spk_join_tolerance_km_s * 1e6);
+    out << text::format(
+        "  %zu BYTES, %zu TYPE-2 SEGMENTS: EVERY RECORD READ, ITS COEFFICIENTS FINITE, AND EVERY JOIN OF "
+        "CONSECUTIVE RECORDS WITHIN %.3g M AND %.3g MM/S\n",
+        static_cast<std::size_t>(c.size_bytes), c.segments.size(), astro::spk_join_tolerance_km * 1e3,
+        astro::spk_join_tolerance_km_s * 1e6);
     for (const SegmentCheck& s : c.segments) {
-        out << text::format("  %3d/%-3d %-28s %6zu RECORDS OF %5.1f DAYS, DEGREE %2d; JOINS WITHIN %.2g MM AND %.2g MM/S  OK\n",
-                            s.summary.target_id, s.summary.center_id, ("'" + s.summary.name + "'").c_str(), s.records,
-                            s.record_span_s / 86400.0, s.degree, s.largest_join_km * 1e6, s.largest_join_km_s * 1e6);
+        out << text::format(
+            "  %3d/%-3d %-28s %6zu RECORDS OF %5.1f DAYS, DEGREE %2d; JOINS WITHIN %.2g MM AND %.2g MM/S  "
+            "OK\n",
+            s.summary.target_id, s.summary.center_id, ("'" + s.summary.name + "'").c_str(), s.records,
+            s.record_span_s / 86400.0, s.degree, s.largest_join_km * 1e6, s.largest_join_km_s * 1e6);
     }
     for (const auto& s : c.unchecked) {
-        out << text::format("  %3d/%-3d %-28s SPK TYPE %d: NOT READ\n", s.target_id, s.center_id, ("'" + s.name + "'").c_str(),
-                            s.data_type);
+        out << text::format("  %3d/%-3d %-28s SPK TYPE %d: NOT READ\n", s.target_id, s.center_id,
+                            ("'" + s.name + "'").c_str(), s.data_type);
     }
     if (c.provenance) {
         const Provenance& p = *c.provenance;
         out << "  PROVENANCE " << p.path << "\n";
-        out << text::format("    SIZE     %zu BYTES, THE PROVENANCE SAYS %zu  %s\n", static_cast<std::size_t>(c.size_bytes),
-                            static_cast<std::size_t>(p.size_bytes), c.size_bytes == p.size_bytes ? "OK" : "DIFFERS");
-        out << "    SHA-256  " << c.sha256 << "  " << (c.sha256 == p.sha256 ? "OK" : "DIFFERS: THE PROVENANCE SAYS " + p.sha256)
-            << "\n";
+        out << text::format("    SIZE     %zu BYTES, THE PROVENANCE SAYS %zu  %s\n",
+                            static_cast<std::size_t>(c.size_bytes), static_cast<std::size_t>(p.size_bytes),
+                            c.size_bytes == p.size_bytes ? "OK" : "DIFFERS");
+        out << "    SHA-256  " << c.sha256 << "  "
+            << (c.sha256 == p.sha256 ? "OK" : "DIFFERS: THE PROVENANCE SAYS " + p.sha256) << "\n";
     } else {
         out << "  NO PROVENANCE FILE BESIDE IT: THE CHECKSUM IS NOT CHECKED\n";
     }
-    out << (c.provenance_matches() ? "RESULT: OK\n" : "RESULT: THE FILE IS NOT THE ONE ITS PROVENANCE DESCRIBES\n");
+    out << (c.provenance_matches() ? "RESULT: OK\n"
+                                   : "RESULT: THE FILE IS NOT THE ONE ITS PROVENANCE DESCRIBES\n");
     return out.str();
 }
 
@@ -134,7 +141,8 @@ std::string ephemeris_check_json(const EphemerisCheck& c) {
     }
     json unchecked = json::array();
     for (const auto& s : c.unchecked) {
-        unchecked.push_back({{"name", s.name}, {"target", s.target_id}, {"center", s.center_id}, {"type", s.data_type}});
+        unchecked.push_back(
+            {{"name", s.name}, {"target", s.target_id}, {"center", s.center_id}, {"type", s.data_type}});
     }
     json provenance = nullptr;
     if (c.provenance) {

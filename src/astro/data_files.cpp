@@ -22,7 +22,8 @@ namespace {
 // the executable it is linked into.
 fs::path library_file() {
     Dl_info info{};
-    if (dladdr(reinterpret_cast<void*>(&data_file), &info) != 0 && info.dli_fname != nullptr && *info.dli_fname) {
+    if (dladdr(reinterpret_cast<void*>(&data_file), &info) != 0 && info.dli_fname != nullptr &&
+        *info.dli_fname) {
         std::error_code ec;
         const fs::path p = fs::canonical(info.dli_fname, ec);
         if (!ec) return p;
@@ -56,7 +57,9 @@ std::vector<std::string> search_path() {
 
 }  // namespace
 
-std::vector<std::string> data_folders() { return search_path(); }
+std::vector<std::string> data_folders() {
+    return search_path();
+}
 
 std::string data_file(const std::string& name) {
     std::string searched;

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/astro/spk.hpp"
 #include "starhorizon/astro/time.hpp"
-#include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/error.hpp"
 
 namespace starhorizon::astro {
@@ -170,6 +170,8 @@ std::string SolarSystemEphemeris::describe() const {
     return s + "; coverage " + utc_or_seconds(start_tt_s_) + " to " + utc_or_seconds(end_tt_s_);
 }
 
-SolarBody solar_body(Body body) { return body == Body::earth ? SolarBody::earth : SolarBody::moon; }
+SolarBody solar_body(Body body) {
+    return body == Body::earth ? SolarBody::earth : SolarBody::moon;
+}
 
 }  // namespace starhorizon::astro

@@ -10,7 +10,8 @@ namespace starhorizon::astro {
 
 ZonalField ZonalField::of(Body body) {
     if (body == Body::earth) {
-        return {constants::gm_earth_km3_s2, constants::earth_gravity_radius_km,
+        return {constants::gm_earth_km3_s2,
+                constants::earth_gravity_radius_km,
                 {0.0, 0.0, constants::earth_j2, constants::earth_j3, constants::earth_j4}};
     }
     return {constants::gm_moon_km3_s2, constants::moon_gravity_radius_km, {0.0, 0.0, constants::moon_j2}};
@@ -88,10 +89,10 @@ Eigen::Vector3d ForceModel::acceleration(double tt_s, const Eigen::Vector3d& r_b
     }
     if (options_.other_body) {
         const bool earth = central_ == Body::earth;
-        a += third_body(earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2,
-                        brcs_from_gcrs_ *
-                            ephemeris_->position(earth ? SolarBody::moon : SolarBody::earth, centre, tt_s),
-                        r_brcs_km);
+        a += third_body(
+            earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2,
+            brcs_from_gcrs_ * ephemeris_->position(earth ? SolarBody::moon : SolarBody::earth, centre, tt_s),
+            r_brcs_km);
     }
     return a;
 }

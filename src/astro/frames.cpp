@@ -25,12 +25,14 @@ void require_finite_time(double tt_s) {
 
 }  // namespace
 
-const char* to_string(Body body) { return body == Body::earth ? "EARTH" : "MOON"; }
+const char* to_string(Body body) {
+    return body == Body::earth ? "EARTH" : "MOON";
+}
 
 Eigen::Matrix3d brcs_from_gcrs(double besselian_year) {
     if (!(std::isfinite(besselian_year) && besselian_year > 1800.0 && besselian_year < 2200.0)) {
-        throw Error(ErrorCode::invalid_argument, "BRCS Besselian year must be within 1800-2200, got " +
-                                                     std::to_string(besselian_year));
+        throw Error(ErrorCode::invalid_argument,
+                    "BRCS Besselian year must be within 1800-2200, got " + std::to_string(besselian_year));
     }
     double djm0 = 0.0, djm = 0.0;
     eraEpb2jd(besselian_year, &djm0, &djm);
@@ -123,16 +125,15 @@ LunarOrientation lunar_orientation(double tt_s) {
     o.pole_ra_rad = (269.9949 + 0.0031 * t - 3.8787 * sin(e1) - 0.1204 * sin(e2) + 0.0700 * sin(e3) -
                      0.0172 * sin(e4) + 0.0072 * sin(e6) - 0.0052 * sin(e10) + 0.0043 * sin(e13)) *
                     deg;
-    o.pole_dec_rad = (66.5392 + 0.0130 * t + 1.5419 * cos(e1) + 0.0239 * cos(e2) - 0.0278 * cos(e3) +
-                      0.0068 * cos(e4) - 0.0029 * cos(e6) + 0.0009 * cos(e7) + 0.0008 * cos(e10) -
-                      0.0009 * cos(e13)) *
-                     deg;
-    o.prime_meridian_rad =
-        (38.3213 + 13.17635815 * d - 1.4e-12 * d * d + 3.5610 * sin(e1) + 0.1208 * sin(e2) -
-         0.0642 * sin(e3) + 0.0158 * sin(e4) + 0.0252 * sin(e5) - 0.0066 * sin(e6) - 0.0047 * sin(e7) -
-         0.0046 * sin(e8) + 0.0028 * sin(e9) + 0.0052 * sin(e10) + 0.0040 * sin(e11) +
-         0.0019 * sin(e12) - 0.0044 * sin(e13)) *
+    o.pole_dec_rad =
+        (66.5392 + 0.0130 * t + 1.5419 * cos(e1) + 0.0239 * cos(e2) - 0.0278 * cos(e3) + 0.0068 * cos(e4) -
+         0.0029 * cos(e6) + 0.0009 * cos(e7) + 0.0008 * cos(e10) - 0.0009 * cos(e13)) *
         deg;
+    o.prime_meridian_rad = (38.3213 + 13.17635815 * d - 1.4e-12 * d * d + 3.5610 * sin(e1) +
+                            0.1208 * sin(e2) - 0.0642 * sin(e3) + 0.0158 * sin(e4) + 0.0252 * sin(e5) -
+                            0.0066 * sin(e6) - 0.0047 * sin(e7) - 0.0046 * sin(e8) + 0.0028 * sin(e9) +
+                            0.0052 * sin(e10) + 0.0040 * sin(e11) + 0.0019 * sin(e12) - 0.0044 * sin(e13)) *
+                           deg;
     return o;
 }
 

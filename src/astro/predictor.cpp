@@ -20,7 +20,6 @@ using State = std::array<double, 6>;  // r (km), v (km/s)
 
 constexpr long max_steps = 200000;  // a runaway guard, far beyond any cislunar arc
 
-
 double body_radius_km(Body body) {
     return body == Body::earth ? constants::fischer1960_polar_km : constants::moon_radius_km;
 }
@@ -52,19 +51,21 @@ CsmEphemeris::CsmEphemeris(const CsmVector& vector, double start_tt_s, double en
     }
     if (!(vector.brcs.r_km.norm() > body_radius_km(vector.central_body))) {
         throw Error(ErrorCode::invalid_argument,
-                    std::string("CSM vector lies inside the ") + to_string(vector.central_body) + " (|r| = " +
-                        std::to_string(vector.brcs.r_km.norm()) + " km)");
+                    std::string("CSM vector lies inside the ") + to_string(vector.central_body) +
+                        " (|r| = " + std::to_string(vector.brcs.r_km.norm()) + " km)");
     }
     if (settings.chebyshev_points < 4 || settings.chebyshev_points > 40) {
         throw Error(ErrorCode::invalid_argument, "chebyshev_points must be within 4-40");
     }
     start_tt_s_ = std::min(start_tt_s, vector.epoch_tt_s);
     end_tt_s_ = std::max(end_tt_s, vector.epoch_tt_s);
-    if (env.ephemeris && (start_tt_s_ < env.ephemeris->start_tt_s() || end_tt_s_ > env.ephemeris->end_tt_s())) {
-        throw Error(ErrorCode::invalid_argument,
-                    "predictor span " + format_utc(start_tt_s_) + " to " + format_utc(end_tt_s_) +
-                        " lies outside the solar-system ephemeris (" + format_utc(env.ephemeris->start_tt_s()) +
-                        " to " + format_utc(env.ephemeris->end_tt_s()) + ")");
+    if (env.ephemeris &&
+        (start_tt_s_ < env.ephemeris->start_tt_s() || end_tt_s_ > env.ephemeris->end_tt_s())) {
+        throw Error(ErrorCode::invalid_argument, "predictor span " + format_utc(start_tt_s_) + " to " +
+                                                     format_utc(end_tt_s_) +
+                                                     " lies outside the solar-system ephemeris (" +
+                                                     format_utc(env.ephemeris->start_tt_s()) + " to " +
+                                                     format_utc(env.ephemeris->end_tt_s()) + ")");
     }
     const Eigen::Vector3d pole =
         body_pole_brcs(vector.central_body, env.brcs_from_gcrs, 0.5 * (start_tt_s_ + end_tt_s_));
@@ -85,13 +86,13 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
         ++evaluations_;
         const Eigen::Vector3d a =
             forces.acceleration(epoch + direction * tau, Eigen::Vector3d(x[0], x[1], x[2]));
-        dxdtau = {direction * x[3], direction * x[4], direction * x[5],
+        dxdtau = {direction * x[3],  direction * x[4],  direction * x[5],
                   direction * a.x(), direction * a.y(), direction * a.z()};
     };
     const State x0 = {vector_.brcs.r_km.x(),   vector_.brcs.r_km.y(),   vector_.brcs.r_km.z(),
                       vector_.brcs.v_km_s.x(), vector_.brcs.v_km_s.y(), vector_.brcs.v_km_s.z()};
-    odeint::bulirsch_stoer_dense_out<State> stepper(settings_.absolute_tolerance, settings_.relative_tolerance,
-                                                    1.0, 1.0, 0.0, true);
+    odeint::bulirsch_stoer_dense_out<State> stepper(settings_.absolute_tolerance,
+                                                    settings_.relative_tolerance, 1.0, 1.0, 0.0, true);
     const double tau_end = std::fabs(to_s);
     stepper.initialize(x0, 0.0, 60.0);
 
@@ -102,7 +103,8 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
     long taken = 0;
     while (stepper.current_time() < tau_end) {
         if (++taken > max_steps) {
-            throw Error(ErrorCode::not_converged, "predictor exceeded " + std::to_string(max_steps) + " steps");
+            throw Error(ErrorCode::not_converged,
+                        "predictor exceeded " + std::to_string(max_steps) + " steps");
         }
         const auto [tau_old, tau_new] = stepper.do_step(rhs);
         const double t_new = direction * tau_new;
@@ -117,8 +119,8 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
             interpolator.fit(samples.data() + c, 6, seg.coeffs.data() + c, 6);
         }
         if (!std::all_of(seg.coeffs.begin(), seg.coeffs.end(), [](double v) { return std::isfinite(v); })) {
-            throw Error(ErrorCode::not_converged, "predictor state became non-finite at " +
-                                                      format_utc(epoch + t_new));
+            throw Error(ErrorCode::not_converged,
+                        "predictor state became non-finite at " + format_utc(epoch + t_new));
         }
         segments_.push_back(std::move(seg));
     }
@@ -126,8 +128,9 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
 
 StateVector CsmEphemeris::central_state_brcs(double tt_s) const {
     if (!(tt_s >= start_tt_s_ && tt_s <= end_tt_s_)) {
-        throw Error(ErrorCode::invalid_argument, "time " + format_utc(tt_s) + " is outside the predicted span " +
-                                                     format_utc(start_tt_s_) + " to " + format_utc(end_tt_s_));
+        throw Error(ErrorCode::invalid_argument,
+                    "time " + format_utc(tt_s) + " is outside the predicted span " + format_utc(start_tt_s_) +
+                        " to " + format_utc(end_tt_s_));
     }
     const double t = tt_s - vector_.epoch_tt_s;
     if (segments_.empty()) return vector_.brcs;  // zero-length span at the epoch

@@ -49,7 +49,6 @@ constexpr std::size_t fward_at = 76, bward_at = 80, free_at = 84, locfmt_at = 88
 constexpr char ftp_string[] = "FTPSTR:\r:\n:\r\n:\r\0:\x81:\x10\xCE:ENDFTP";
 constexpr std::size_t ftp_chars = sizeof ftp_string - 1;  // 28
 
-
 std::int32_t load_int32(const unsigned char* p, ByteOrder order) {
     std::uint32_t u = 0;
     std::memcpy(&u, p, sizeof u);
@@ -141,7 +140,8 @@ public:
         }
         const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
         if (fd < 0) {
-            throw Error(ErrorCode::io, file_prefix(path) + "cannot be opened for reading: " + std::strerror(errno));
+            throw Error(ErrorCode::io,
+                        file_prefix(path) + "cannot be opened for reading: " + std::strerror(errno));
         }
         struct stat st {};
         if (::fstat(fd, &st) != 0) {
@@ -155,7 +155,8 @@ public:
             if (p == MAP_FAILED) {
                 const int e = errno;
                 ::close(fd);
-                throw Error(ErrorCode::io, file_prefix(path) + "cannot be mapped into memory: " + std::strerror(e));
+                throw Error(ErrorCode::io,
+                            file_prefix(path) + "cannot be mapped into memory: " + std::strerror(e));
             }
             data_ = static_cast<const unsigned char*>(p);
         }
@@ -218,8 +219,7 @@ FileRecord parse_file_record(const unsigned char* r, const std::string& path) {
     } else if (f.binary_format == "BIG-IEEE") {
         f.order = ByteOrder::big;
     } else {
-        throw Error(ErrorCode::bad_input, bad + "binary format (LOCFMT) is " +
-                                              printable(r + locfmt_at, 8) +
+        throw Error(ErrorCode::bad_input, bad + "binary format (LOCFMT) is " + printable(r + locfmt_at, 8) +
                                               "; only 'LTL-IEEE' and 'BIG-IEEE' are read");
     }
     const std::int32_t nd = load_int32(r + nd_at, f.order);
@@ -265,7 +265,8 @@ std::vector<SpkSegmentSummary> read_summaries(const SpkBytes& file, const FileRe
         if (++visited > records_in_file) {
             throw Error(ErrorCode::bad_input, bad + "the summary records form a loop");
         }
-        const unsigned char* bytes = file.at((static_cast<std::uintmax_t>(record) - 1) * record_bytes, 2 * record_bytes);
+        const unsigned char* bytes =
+            file.at((static_cast<std::uintmax_t>(record) - 1) * record_bytes, 2 * record_bytes);
         const auto word = [&](std::size_t i) { return load_double(bytes + i * word_bytes, f.order); };
         const double next = word(0), prev = word(1), count = word(2);
         if (!is_whole_number(next, 0, static_cast<double>(records_in_file)) || prev != previous ||
@@ -362,8 +363,8 @@ SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<cons
     : summary_(std::move(summary)), bytes_(std::move(bytes)), bad_(segment_prefix(file_path, summary_)) {
     const std::size_t words = static_cast<std::size_t>(summary_.end_address - summary_.begin_address) + 1;
     if (words < 4) {
-        throw Error(ErrorCode::bad_input, bad_ + "holds " + std::to_string(words) +
-                                              " words, fewer than its 4-word directory");
+        throw Error(ErrorCode::bad_input,
+                    bad_ + "holds " + std::to_string(words) + " words, fewer than its 4-word directory");
     }
     const unsigned char* directory =
         bytes_->at((static_cast<std::uintmax_t>(summary_.end_address) - 4) * word_bytes, 4 * word_bytes);
@@ -406,8 +407,10 @@ SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<cons
 }
 
 SpkType2Segment::Record SpkType2Segment::record(std::size_t i) const {
-    const std::uintmax_t first_word = static_cast<std::uintmax_t>(summary_.begin_address) - 1 + i * record_size_;
-    return Record(bytes_->at(first_word * word_bytes, record_size_ * word_bytes), record_size_, bytes_->order());
+    const std::uintmax_t first_word =
+        static_cast<std::uintmax_t>(summary_.begin_address) - 1 + i * record_size_;
+    return Record(bytes_->at(first_word * word_bytes, record_size_ * word_bytes), record_size_,
+                  bytes_->order());
 }
 
 // A record's position (km) and velocity (km/s) at its start (s = -1) or end (s = +1): there
@@ -496,7 +499,8 @@ SpkType2Segment::DecodedRecords::~DecodedRecords() {
 
 const double* SpkType2Segment::DecodedRecords::publish(std::size_t i, std::unique_ptr<double[]> words) const {
     double* expected = nullptr;
-    if (slots_[i].compare_exchange_strong(expected, words.get(), std::memory_order_acq_rel)) return words.release();
+    if (slots_[i].compare_exchange_strong(expected, words.get(), std::memory_order_acq_rel))
+        return words.release();
     return expected;  // another thread's, the same words
 }
 
@@ -515,9 +519,10 @@ void SpkType2Segment::check_words(std::size_t i) const {
         const double slack_s = 1e-6 * intlen_s_;  // rounding only
         const double mid = init_s_ + (static_cast<double>(i) + 0.5) * intlen_s_;
         if (!(std::fabs(words[0] - mid) <= slack_s && std::fabs(words[1] - 0.5 * intlen_s_) <= slack_s)) {
-            throw Error(ErrorCode::bad_input, bad_ + which + " has MID = " + number(words[0]) + " s, RADIUS = " +
-                                                  number(words[1]) + " s; the directory implies MID = " +
-                                                  number(mid) + " s, RADIUS = " + number(0.5 * intlen_s_) + " s");
+            throw Error(ErrorCode::bad_input, bad_ + which + " has MID = " + number(words[0]) +
+                                                  " s, RADIUS = " + number(words[1]) +
+                                                  " s; the directory implies MID = " + number(mid) +
+                                                  " s, RADIUS = " + number(0.5 * intlen_s_) + " s");
         }
         for (std::size_t k = 2; k < record_size_; ++k) {
             if (!std::isfinite(words[k])) {
@@ -650,7 +655,8 @@ const SpkType2Segment& SpkTrajectory::segment_at(double tdb_s) const {
 void SpkTrajectory::check_records(double start_tdb_s, double end_tdb_s) const {
     for (const auto& s : segments_) {
         if (s.summary().end_tdb_s >= start_tdb_s && s.summary().start_tdb_s <= end_tdb_s) {
-            s.check_records(std::max(start_tdb_s, s.summary().start_tdb_s), std::min(end_tdb_s, s.summary().end_tdb_s));
+            s.check_records(std::max(start_tdb_s, s.summary().start_tdb_s),
+                            std::min(end_tdb_s, s.summary().end_tdb_s));
         }
     }
 }
@@ -666,7 +672,8 @@ StateVector SpkTrajectory::state(double tdb_s) const {
 // ---------------------------------------------------------------------------------------------
 // SpkFile
 
-SpkFile::SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed, SpkCheck check) : path_(path) {
+SpkFile::SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed, SpkCheck check)
+    : path_(path) {
     auto mapped = std::make_shared<SpkBytes>(path);
     const SpkBytes& file = *mapped;
     const std::string bad = file_prefix(path);

@@ -14,9 +14,9 @@
 #include <erfa.h>
 #include <erfam.h>
 
+#include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
-#include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/error.hpp"
 #include "util/text.hpp"
 
@@ -50,7 +50,7 @@ enum Column : std::size_t {
 
 using constants::mas_to_rad;
 static_assert(constants::mas_to_rad == ERFA_DMAS2R, "the library's milliarcsecond is ERFA's");
-constexpr double days_per_julian_year = ERFA_DJY;        // ERFA: 365.25 days
+constexpr double days_per_julian_year = ERFA_DJY;  // ERFA: 365.25 days
 
 // The Apollo star codes are octal 01..45 (decimal 1..37); 00 is a crew-entered star and 46, 47,
 // 50 the Sun, Earth and Moon, none of which is a catalog star.
@@ -119,10 +119,13 @@ std::string format_number(double value) {
 double parse_number(const FieldLocation& where, Column column, std::string_view field) {
     double value = 0.0;
     switch (text::parse_double(trim(field), value)) {
-        case text::NumberStatus::ok: return value;
-        case text::NumberStatus::not_finite: throw where.error(column, field, "is not finite");
+        case text::NumberStatus::ok:
+            return value;
+        case text::NumberStatus::not_finite:
+            throw where.error(column, field, "is not finite");
         case text::NumberStatus::not_a_number:
-        case text::NumberStatus::out_of_range: break;
+        case text::NumberStatus::out_of_range:
+            break;
     }
     throw where.error(column, field, "is not a number");
 }

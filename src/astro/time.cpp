@@ -16,13 +16,12 @@ static_assert(j2000_jd == ERFA_DJ00, "J2000.0 is ERFA's");
 static_assert(seconds_per_day == ERFA_DAYSEC, "a day is ERFA's");
 static_assert(tt_minus_tai_s == ERFA_TTMTAI, "TT - TAI is ERFA's");
 
-
 namespace {
 
 std::string describe(const UtcTime& utc) {
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%04d-%02d-%02d + %.6f s", utc.date.year, utc.date.month,
-                  utc.date.day, utc.seconds_of_day);
+    std::snprintf(buf, sizeof buf, "%04d-%02d-%02d + %.6f s", utc.date.year, utc.date.month, utc.date.day,
+                  utc.seconds_of_day);
     return buf;
 }
 
@@ -40,8 +39,8 @@ JulianDate utc_julian_date(const UtcTime& utc) {
         seconds = utc.seconds_of_day - hours * 3600.0 - minutes * 60.0;
     }
     JulianDate jd;
-    const int status = eraDtf2d("UTC", utc.date.year, utc.date.month, utc.date.day, hours, minutes,
-                                seconds, &jd.jd1, &jd.jd2);
+    const int status = eraDtf2d("UTC", utc.date.year, utc.date.month, utc.date.day, hours, minutes, seconds,
+                                &jd.jd1, &jd.jd2);
     // ERFA: +1 dubious year (accepted), +2/+3 time after the end of the day, < 0 invalid field.
     if (status < 0 || status >= 2) {
         const char* why = status == -1   ? "year before -4799"
@@ -118,7 +117,9 @@ UtcTime utc_from_tt(double tt_s) {
     return out;
 }
 
-JulianDate tt_julian_date(double tt_s) { return {j2000_jd, tt_s / seconds_per_day}; }
+JulianDate tt_julian_date(double tt_s) {
+    return {j2000_jd, tt_s / seconds_per_day};
+}
 
 JulianDate ut1_julian_date(double tt_s, double dut1_s) {
     if (!std::isfinite(dut1_s)) throw Error(ErrorCode::non_finite_input, "UT1 - UTC must be finite");

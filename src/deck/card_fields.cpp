@@ -56,8 +56,8 @@ std::string Problems::message() const {
         out += sorted[i].text;
     }
     if (count_ > max_listed) {
-        out += "\n" + source_ + ": and " + std::to_string(count_ - max_listed) + " more problems (the first " +
-               std::to_string(max_listed) + " are listed)";
+        out += "\n" + source_ + ": and " + std::to_string(count_ - max_listed) +
+               " more problems (the first " + std::to_string(max_listed) + " are listed)";
     }
     return out;
 }

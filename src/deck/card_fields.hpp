@@ -115,7 +115,9 @@ public:
     bool require(bool ok, int k, std::string_view name, const std::string& why);
     /// Reports "'raw' why" for field k unless `why` is empty (a deck_values check); returns
     /// whether it is.
-    bool check(int k, std::string_view name, const std::string& why) { return require(why.empty(), k, name, why); }
+    bool check(int k, std::string_view name, const std::string& why) {
+        return require(why.empty(), k, name, why);
+    }
     /// Reports "'raw' why" for field k.
     void error(int k, std::string_view name, const std::string& why);
     /// Reports "what" for the whole card.

@@ -107,7 +107,8 @@ void DeckReader::apriori(const CardFields&, FieldReader& f) {
     const bool sh_ok = sh && f.check(3, "sigma h", values::sigma_h_km(*sh));
     const bool sb_ok = sb && f.check(4, "sigma bT", values::sigma_bias_mrad(*sb));
     bool rho_ok = rho && f.check(5, "correlation rho", values::rho(*rho));
-    if (rho_ok && sh_ok && sb_ok) rho_ok = f.check(5, "correlation rho", values::rho_with_sigmas(*rho, *sh, *sb));
+    if (rho_ok && sh_ok && sb_ok)
+        rho_ok = f.check(5, "correlation rho", values::rho_with_sigmas(*rho, *sh, *sb));
     if (!(h_ok && b_ok && sh_ok && sb_ok && rho_ok)) return;
     a.h_km = *h;
     a.bias_mrad = *b;
@@ -148,7 +149,8 @@ void DeckReader::limits(const CardFields&, FieldReader& f) {
     if (!f.expect_count({2}, "LIMITS max_observations max_span_hours")) return;
     const auto n = f.integer(1, "maximum observations");
     const auto hours = f.number(2, "maximum span");
-    const bool n_ok = n && f.check(1, "maximum observations", values::max_observations(static_cast<double>(*n)));
+    const bool n_ok =
+        n && f.check(1, "maximum observations", values::max_observations(static_cast<double>(*n)));
     const bool h_ok = hours && f.check(2, "maximum span", values::max_span_hours(*hours));
     if (!(n_ok && h_ok)) return;
     deck_.batches.back().max_observations = static_cast<int>(*n);

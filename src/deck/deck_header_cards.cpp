@@ -6,7 +6,6 @@
 
 #include <Eigen/Eigenvalues>
 
-
 #include "deck/deck_reader.hpp"
 #include "starhorizon/error.hpp"
 #include "util/text.hpp"
@@ -183,7 +182,8 @@ void DeckReader::vecsigma(const CardFields& card, FieldReader& f) {
     bool ok = true;
     for (int k = 1; k <= static_cast<int>(f.count()); ++k) {
         const auto s = f.number(k, names[k - 1]);
-        if (s && f.check(k, names[k - 1], k <= 3 ? values::position_sigma_km(*s) : values::velocity_sigma_km_s(*s))) {
+        if (s && f.check(k, names[k - 1],
+                         k <= 3 ? values::position_sigma_km(*s) : values::velocity_sigma_km_s(*s))) {
             cov(k - 1, k - 1) = *s * *s;
         } else {
             ok = false;
@@ -202,11 +202,12 @@ void DeckReader::veccov(const CardFields& card, FieldReader& f) {
     const auto [it, added] = veccov_rows_.emplace(*row, CovarianceRow{card.number, std::nullopt});
     if (!added) {
         f.error(1, "row",
-                "is given twice: row " + std::to_string(*row) + " is on card " + std::to_string(it->second.card) +
-                    " too");
+                "is given twice: row " + std::to_string(*row) + " is on card " +
+                    std::to_string(it->second.card) + " too");
         return;
     }
-    static const char* const names[6] = {"element 1", "element 2", "element 3", "element 4", "element 5", "element 6"};
+    static const char* const names[6] = {"element 1", "element 2", "element 3",
+                                         "element 4", "element 5", "element 6"};
     Eigen::Matrix<double, 6, 1> values;
     for (int k = 0; k < 6; ++k) {
         const auto v = f.number(k + 2, names[k]);
@@ -220,8 +221,8 @@ void DeckReader::veccov(const CardFields& card, FieldReader& f) {
 void DeckReader::finish_vector_covariance() {
     if (vecsigma_card_ > 0 && !veccov_cards_.empty()) {
         problems_.card(veccov_cards_.front(), "VECCOV",
-                       "the vector covariance is given twice: VECSIGMA on card " + std::to_string(vecsigma_card_) +
-                           " and VECCOV; give one");
+                       "the vector covariance is given twice: VECSIGMA on card " +
+                           std::to_string(vecsigma_card_) + " and VECCOV; give one");
         return;
     }
     if (veccov_cards_.empty()) return;
@@ -230,15 +231,17 @@ void DeckReader::finish_vector_covariance() {
     }
     if (veccov_bad_ || veccov_rows_.size() < 6) {
         if (!veccov_bad_) {
-            problems_.card(veccov_cards_.front(), "VECCOV",
-                           "VECCOV has " + std::to_string(veccov_rows_.size()) + " of its 6 rows: give all six");
+            problems_.card(
+                veccov_cards_.front(), "VECCOV",
+                "VECCOV has " + std::to_string(veccov_rows_.size()) + " of its 6 rows: give all six");
         }
         return;
     }
     Eigen::Matrix<double, 6, 6> m;
     for (long row = 1; row <= 6; ++row) m.row(row - 1) = veccov_rows_.at(row).row->transpose();
     if (const std::string why = values::vector_covariance(m); !why.empty()) {
-        problems_.card(veccov_cards_.back(), "VECCOV", "the covariance of cards " + list_cards(veccov_cards_) + " " + why);
+        problems_.card(veccov_cards_.back(), "VECCOV",
+                       "the covariance of cards " + list_cards(veccov_cards_) + " " + why);
         return;
     }
     deck_.vector_covariance = m;
@@ -285,10 +288,9 @@ void DeckReader::star(const CardFields& card, FieldReader& f) {
         const auto a = f.number(4, "proper motion in RA");
         const auto d = f.number(5, "proper motion in Dec");
         const auto p = f.number(6, "parallax");
-        const bool a_ok =
-            a && f.check(4, "proper motion in RA", values::proper_motion_mas_per_yr(*a)) &&
-            f.require(!(dec_ok && std::fabs(*dec) == 90.0 && *a != 0.0), 4, "proper motion in RA",
-                      "must be 0 at a pole (dRA/dt is undefined there)");
+        const bool a_ok = a && f.check(4, "proper motion in RA", values::proper_motion_mas_per_yr(*a)) &&
+                          f.require(!(dec_ok && std::fabs(*dec) == 90.0 && *a != 0.0), 4,
+                                    "proper motion in RA", "must be 0 at a pole (dRA/dt is undefined there)");
         const bool d_ok = d && f.check(5, "proper motion in Dec", values::proper_motion_mas_per_yr(*d));
         const bool p_ok = p && f.check(6, "parallax", values::parallax_mas(*p));
         ok = ok && a_ok && d_ok && p_ok;
@@ -383,7 +385,8 @@ void DeckReader::finish_vector() {
     // Each component read and ERADIUS good: the CSM outside its central body, slower than light.
     if (!vector_read_ || !eradius_ok_) return;
     if (position_card_ > 0 && position_ok_) {
-        const std::string why = values::csm_position(deck_.vector.r_er * deck_.earth_radius_unit_km, deck_.vector.body);
+        const std::string why =
+            values::csm_position(deck_.vector.r_er * deck_.earth_radius_unit_km, deck_.vector.body);
         if (!why.empty()) problems_.card(position_card_, "POSITION", "the position " + why);
     }
     if (velocity_card_ > 0 && velocity_ok_) {
@@ -412,7 +415,8 @@ void DeckReader::finish_refsmmat() {
     Eigen::Matrix3d m;
     for (long row = 1; row <= 3; ++row) m.row(row - 1) = refsmmat_rows_.at(row).row->transpose();
     if (const std::string why = values::refsmmat(m); !why.empty()) {
-        problems_.card(refsmmat_cards_.back(), "REFSMMAT", "the matrix of cards " + list_cards(refsmmat_cards_) + " " + why);
+        problems_.card(refsmmat_cards_.back(), "REFSMMAT",
+                       "the matrix of cards " + list_cards(refsmmat_cards_) + " " + why);
         return;
     }
     deck_.refsmmat = m;

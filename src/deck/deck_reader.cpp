@@ -9,8 +9,8 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -155,8 +155,9 @@ void DeckReader::read_line(int number, std::string_view line, std::size_t length
     const bool blank = trimmed.empty();
     const bool comment = !trimmed.empty() && trimmed.front() == '*';
     if (!any_card_ && !comment && !trimmed.empty() && trimmed.front() == '{') {
-        problems_.deck("this is JSON, not a deck of cards (its first card begins with '{'): a scenario is read by "
-                       "'starhorizon simulate', 'montecarlo' and 'plan'");
+        problems_.deck(
+            "this is JSON, not a deck of cards (its first card begins with '{'): a scenario is read by "
+            "'starhorizon simulate', 'montecarlo' and 'plan'");
         stop();
         return;
     }
@@ -174,9 +175,7 @@ void DeckReader::read_line(int number, std::string_view line, std::size_t length
             const auto byte = static_cast<unsigned char>(line[bad]);
             char hex[8];
             std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(byte));
-            const std::string name = byte == '\t'   ? " (TAB)"
-                                     : byte == '\r' ? " (CR)"
-                                                    : "";
+            const std::string name = byte == '\t' ? " (TAB)" : byte == '\r' ? " (CR)" : "";
             problems_.line(number, static_cast<int>(bad + 1),
                            "byte " + std::string(hex) + name +
                                " is not allowed: a card holds printable ASCII characters, its fields "
@@ -208,7 +207,8 @@ void DeckReader::end(const CardFields& card) {
     keywords_present_.insert("END");
     end_card_ = card.number;
     if (!card.fields.empty()) {
-        problems_.card(card.number, "END", "END takes no fields (" + std::to_string(card.fields.size()) + " given)");
+        problems_.card(card.number, "END",
+                       "END takes no fields (" + std::to_string(card.fields.size()) + " given)");
     }
 }
 
@@ -343,8 +343,8 @@ double tt_of_clock(const Deck& deck, double clock_s) {
 
 std::optional<EllipsoidSpec> named_ellipsoid(const std::string& name) {
     if (name == "FISCHER") {
-        return EllipsoidSpec{"FISCHER", constants::fischer1960_equatorial_km, constants::fischer1960_equatorial_km,
-                             constants::fischer1960_polar_km};
+        return EllipsoidSpec{"FISCHER", constants::fischer1960_equatorial_km,
+                             constants::fischer1960_equatorial_km, constants::fischer1960_polar_km};
     }
     if (name == "WGS84") {
         const double a_km = GeographicLib::Constants::WGS84_a() / 1e3;
@@ -355,7 +355,8 @@ std::optional<EllipsoidSpec> named_ellipsoid(const std::string& name) {
 
 EllipsoidSpec default_ellipsoid(astro::Body body) {
     if (body == astro::Body::moon) {
-        return EllipsoidSpec{"SPHERE", constants::moon_radius_km, constants::moon_radius_km, constants::moon_radius_km};
+        return EllipsoidSpec{"SPHERE", constants::moon_radius_km, constants::moon_radius_km,
+                             constants::moon_radius_km};
     }
     return *named_ellipsoid("FISCHER");
 }

@@ -17,12 +17,11 @@
 #include <Eigen/Core>
 
 #include "deck/card_fields.hpp"
-#include "starhorizon/deck/values.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/deck/deck.hpp"
+#include "starhorizon/deck/values.hpp"
 
 namespace starhorizon::deck::detail {
-
 
 enum class Section { deck, batch };
 
@@ -210,7 +209,7 @@ private:
     std::optional<double> liftoff_tt_s_;
     int vector_card_ = 0, position_card_ = 0, velocity_card_ = 0;
     bool vector_read_ = false, position_ok_ = false, velocity_ok_ = false;  // read without a problem
-    bool eradius_ok_ = true;  // no ERADIUS card: the default
+    bool eradius_ok_ = true;                                                // no ERADIUS card: the default
     std::optional<ClockReading> vector_clock_;
     struct RefsmmatRow {
         int card = 0;

@@ -527,6 +527,8 @@ WrittenDeck write_deck_cards(const Deck& deck) {
     return written;
 }
 
-std::string write_deck(const Deck& deck) { return write_deck_cards(deck).text; }
+std::string write_deck(const Deck& deck) {
+    return write_deck_cards(deck).text;
+}
 
 }  // namespace starhorizon::deck

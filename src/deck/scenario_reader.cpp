@@ -14,9 +14,9 @@
 
 #include "deck/card_fields.hpp"
 #include "starhorizon/constants.hpp"
+#include "starhorizon/deck/scenario.hpp"
 #include "starhorizon/deck/values.hpp"
 #include "starhorizon/error.hpp"
-#include "starhorizon/deck/scenario.hpp"
 #include "util/text.hpp"
 
 namespace starhorizon {
@@ -29,7 +29,8 @@ namespace values = deck::values;
 // The message of a library exception without its "[json.exception.type.N] " prefix.
 std::string without_prefix(const std::string& what) {
     const std::size_t close = what.find("] ");
-    return what.rfind("[json.exception.", 0) == 0 && close != std::string::npos ? what.substr(close + 2) : what;
+    return what.rfind("[json.exception.", 0) == 0 && close != std::string::npos ? what.substr(close + 2)
+                                                                                : what;
 }
 
 // "line L, column C" of a byte offset.
@@ -47,15 +48,16 @@ public:
     explicit Problems(std::string source) : source_(std::move(source)) {}
     void add(const std::string& path, const std::string& what) {
         ++count_;
-        if (listed_.size() < max_listed) listed_.push_back(source_ + ": " + (path.empty() ? "" : path + ": ") + what);
+        if (listed_.size() < max_listed)
+            listed_.push_back(source_ + ": " + (path.empty() ? "" : path + ": ") + what);
     }
     [[nodiscard]] bool empty() const { return count_ == 0; }
     [[nodiscard]] std::string message() const {
         std::string out;
         for (const auto& p : listed_) out += (out.empty() ? "" : "\n") + p;
         if (count_ > max_listed) {
-            out += "\n" + source_ + ": and " + std::to_string(count_ - max_listed) + " more problems (the first " +
-                   std::to_string(max_listed) + " are listed)";
+            out += "\n" + source_ + ": and " + std::to_string(count_ - max_listed) +
+                   " more problems (the first " + std::to_string(max_listed) + " are listed)";
         }
         return out;
     }
@@ -67,8 +69,12 @@ private:
     std::size_t count_ = 0;
 };
 
-std::string key_path(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
-std::string index_path(const std::string& path, std::size_t k) { return path + "[" + std::to_string(k) + "]"; }
+std::string key_path(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+}
+std::string index_path(const std::string& path, std::size_t k) {
+    return path + "[" + std::to_string(k) + "]";
+}
 
 // A value as the message quotes it: a string as it is, a number in its shortest form, anything
 // else as JSON.
@@ -76,7 +82,8 @@ std::string raw(const json& j) {
     if (j.is_string()) return j.get<std::string>();
     if (j.is_number() && std::isfinite(j.get<double>())) {
         const double v = j.get<double>();
-        return v == std::floor(v) && std::fabs(v) < 1e15 ? text::format("%.0f", v) : text::format_round_trip(v);
+        return v == std::floor(v) && std::fabs(v) < 1e15 ? text::format("%.0f", v)
+                                                         : text::format_round_trip(v);
     }
     return j.dump();
 }
@@ -127,12 +134,14 @@ private:
         }
         return v;
     }
-    std::optional<double> number(const json& j, const std::string& path, const char* key, bool required = true) {
+    std::optional<double> number(const json& j, const std::string& path, const char* key,
+                                 bool required = true) {
         const json* m = member(j, path, key, required);
         return m ? number(*m, key_path(path, key)) : std::nullopt;
     }
     // A whole number: 3 and 3.0, not 2.7.
-    std::optional<double> whole(const json& j, const std::string& path, const char* key, bool required = true) {
+    std::optional<double> whole(const json& j, const std::string& path, const char* key,
+                                bool required = true) {
         const auto v = number(j, path, key, required);
         if (v && *v != std::floor(*v)) {
             fail(key_path(path, key), "'" + raw(j.at(key)) + "' is not a whole number");
@@ -156,11 +165,13 @@ private:
         }
         return j.get<std::string>();
     }
-    std::optional<std::string> text(const json& j, const std::string& path, const char* key, bool required = true) {
+    std::optional<std::string> text(const json& j, const std::string& path, const char* key,
+                                    bool required = true) {
         const json* m = member(j, path, key, required);
         return m ? text(*m, key_path(path, key)) : std::nullopt;
     }
-    std::optional<std::string> word(const json& j, const std::string& path, std::initializer_list<const char*> words) {
+    std::optional<std::string> word(const json& j, const std::string& path,
+                                    std::initializer_list<const char*> words) {
         const auto s = text(j, path);
         if (!s) return std::nullopt;
         std::string list;
@@ -217,7 +228,8 @@ private:
     void read_stars(const json& root);
     void read_batches(const json& root);
     void read_batch(const json& j, const std::string& path, std::size_t index);
-    std::optional<deck::EllipsoidSpec> read_ellipsoid(const json& batch, const std::string& path, astro::Body body);
+    std::optional<deck::EllipsoidSpec> read_ellipsoid(const json& batch, const std::string& path,
+                                                      astro::Body body);
     bool read_apriori(const json& j, const std::string& path, deck::AprioriCard& a, std::size_t index);
     void read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb);
     void check_sighting_times(const ScenarioBatch& sb, const std::string& path);
@@ -252,9 +264,10 @@ Scenario ScenarioReader::read(const std::string& json_text) {
     }
     sc_.source = source_;
     sc_.deck.source = source_;
-    if (object(root, "", {"title", "date", "liftoff", "times", "brcs_year", "earth_radius_km", "ut1_utc_s", "optics",
-                          "vector", "vector_sigma", "vector_covariance", "refsmmat", "stars", "batches",
-                          "dispersions"})) {
+    if (object(
+            root, "",
+            {"title", "date", "liftoff", "times", "brcs_year", "earth_radius_km", "ut1_utc_s", "optics",
+             "vector", "vector_sigma", "vector_covariance", "refsmmat", "stars", "batches", "dispersions"})) {
         read_header(root);
         read_vector(root);
         read_vector_uncertainty(root);
@@ -288,7 +301,8 @@ void ScenarioReader::read_header(const json& root) {
     if (const json* liftoff = member(root, "", "liftoff", false)) {
         if (const auto clock = this->clock(*liftoff, "liftoff", false); clock && date_ok_) {
             try {
-                d.liftoff = deck::CardTime{*clock, deck::TimeBase::gmt, astro::tt_from_gmt_clock(d.date_zero, *clock)};
+                d.liftoff = deck::CardTime{*clock, deck::TimeBase::gmt,
+                                           astro::tt_from_gmt_clock(d.date_zero, *clock)};
             } catch (const Error& e) {
                 fail("liftoff", "cannot be converted to TT: " + std::string(e.what()));
             }
@@ -306,20 +320,23 @@ void ScenarioReader::read_header(const json& root) {
         }
     }
     if (d.times == deck::TimeBase::get && !d.liftoff) times_ok_ = false;
-    if (const auto year = number(root, "", "brcs_year", false); year && check("brcs_year", root.at("brcs_year"), values::brcs_year(*year))) {
+    if (const auto year = number(root, "", "brcs_year", false);
+        year && check("brcs_year", root.at("brcs_year"), values::brcs_year(*year))) {
         d.brcs_year = *year;
     }
     if (const auto km = number(root, "", "earth_radius_km", false);
         km && check("earth_radius_km", root.at("earth_radius_km"), values::earth_radius_unit_km(*km))) {
         d.earth_radius_unit_km = *km;
     }
-    if (const auto s = number(root, "", "ut1_utc_s", false); s && check("ut1_utc_s", root.at("ut1_utc_s"), values::ut1_utc_s(*s))) {
+    if (const auto s = number(root, "", "ut1_utc_s", false);
+        s && check("ut1_utc_s", root.at("ut1_utc_s"), values::ut1_utc_s(*s))) {
         d.dut1_s = *s;
     }
     d.shaft_offset_rad = constants::optics_shaft_offset_note_rad;
     if (const json* o = member(root, "", "optics", false)) {
         if (o->is_number()) {
-            if (const auto deg = number(*o, "optics"); deg && check("optics", *o, values::shaft_offset_deg(*deg))) {
+            if (const auto deg = number(*o, "optics");
+                deg && check("optics", *o, values::shaft_offset_deg(*deg))) {
                 d.shaft_offset_rad = *deg * constants::deg_to_rad;
             }
         } else if (const auto w = word(*o, "optics", {"NOTE", "FLIGHT"})) {
@@ -357,7 +374,8 @@ void ScenarioReader::read_vector(const json& root) {
     std::optional<Eigen::Vector3d> r_km, v_km_s;
     const double er = d.earth_radius_unit_km;
     if (v->contains("r_km") || v->contains("v_km_s")) {
-        if (v->contains("r_er") || v->contains("v_er_per_hr")) fail("vector", "give r_km and v_km_s, or r_er and v_er_per_hr");
+        if (v->contains("r_er") || v->contains("v_er_per_hr"))
+            fail("vector", "give r_km and v_km_s, or r_er and v_er_per_hr");
         if (const json* r = member(*v, "vector", "r_km")) r_km = vector3(*r, "vector.r_km");
         if (const json* w = member(*v, "vector", "v_km_s")) v_km_s = vector3(*w, "vector.v_km_s");
         if (r_km) d.vector.r_er = *r_km / er;
@@ -397,7 +415,8 @@ void ScenarioReader::read_vector_uncertainty(const json& root) {
         if (!object(*s, "vector_sigma", {"position_km", "velocity_km_s"})) return;
         Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
         bool ok = true;
-        for (const auto& [key, velocity] : {std::pair<const char*, bool>{"position_km", false}, {"velocity_km_s", true}}) {
+        for (const auto& [key, velocity] :
+             {std::pair<const char*, bool>{"position_km", false}, {"velocity_km_s", true}}) {
             const json* m = member(*s, "vector_sigma", key, !velocity);
             if (!m) {
                 ok = ok && velocity;
@@ -409,8 +428,11 @@ void ScenarioReader::read_vector_uncertainty(const json& root) {
             if (!sigma) continue;
             for (std::size_t i = 0; i < 3; ++i) {
                 const double x = (*sigma)[static_cast<long>(i)];
-                ok = check(index_path(path, i), (*m)[i], velocity ? values::velocity_sigma_km_s(x) : values::position_sigma_km(x)) && ok;
-                cov(static_cast<long>(i + (velocity ? 3 : 0)), static_cast<long>(i + (velocity ? 3 : 0))) = x * x;
+                ok = check(index_path(path, i), (*m)[i],
+                           velocity ? values::velocity_sigma_km_s(x) : values::position_sigma_km(x)) &&
+                     ok;
+                cov(static_cast<long>(i + (velocity ? 3 : 0)), static_cast<long>(i + (velocity ? 3 : 0))) =
+                    x * x;
             }
         }
         if (ok) d.vector_covariance = cov;
@@ -475,8 +497,9 @@ void ScenarioReader::read_stars(const json& root) {
     for (std::size_t k = 0; k < stars->size(); ++k) {
         const json& s = (*stars)[k];
         const std::string p = index_path("stars", k);
-        if (!object(s, p, {"name", "u_brcs", "ra_deg", "dec_deg", "pmra_cosdec_mas_per_yr", "pmdec_mas_per_yr",
-                           "parallax_mas"})) {
+        if (!object(s, p,
+                    {"name", "u_brcs", "ra_deg", "dec_deg", "pmra_cosdec_mas_per_yr", "pmdec_mas_per_yr",
+                     "parallax_mas"})) {
             continue;
         }
         deck::StarCard card;
@@ -499,8 +522,10 @@ void ScenarioReader::read_stars(const json& root) {
         } else {
             const auto ra = number(s, p, "ra_deg");
             const auto dec = number(s, p, "dec_deg");
-            const bool ra_ok = ra && check(key_path(p, "ra_deg"), s.at("ra_deg"), values::right_ascension_deg(*ra));
-            const bool dec_ok = dec && check(key_path(p, "dec_deg"), s.at("dec_deg"), values::declination_deg(*dec));
+            const bool ra_ok =
+                ra && check(key_path(p, "ra_deg"), s.at("ra_deg"), values::right_ascension_deg(*ra));
+            const bool dec_ok =
+                dec && check(key_path(p, "dec_deg"), s.at("dec_deg"), values::declination_deg(*dec));
             const auto pmra = number(s, p, "pmra_cosdec_mas_per_yr", false);
             const auto pmdec = number(s, p, "pmdec_mas_per_yr", false);
             const auto parallax = number(s, p, "parallax_mas", false);
@@ -510,7 +535,8 @@ void ScenarioReader::read_stars(const json& root) {
                                 values::proper_motion_mas_per_yr(*pmra)) &&
                           rest_ok;
                 if (dec_ok && std::fabs(*dec) == 90.0 && *pmra != 0.0) {
-                    fail(key_path(p, "pmra_cosdec_mas_per_yr"), "must be 0 at a pole (dRA/dt is undefined there)");
+                    fail(key_path(p, "pmra_cosdec_mas_per_yr"),
+                         "must be 0 at a pole (dRA/dt is undefined there)");
                     rest_ok = false;
                 }
             }
@@ -519,13 +545,17 @@ void ScenarioReader::read_stars(const json& root) {
                                 values::proper_motion_mas_per_yr(*pmdec)) &&
                           rest_ok;
             }
-            if (parallax) rest_ok = check(key_path(p, "parallax_mas"), s.at("parallax_mas"), values::parallax_mas(*parallax)) && rest_ok;
+            if (parallax)
+                rest_ok = check(key_path(p, "parallax_mas"), s.at("parallax_mas"),
+                                values::parallax_mas(*parallax)) &&
+                          rest_ok;
             ok = ok && ra_ok && dec_ok && rest_ok;
             if (ra_ok && dec_ok) {
                 card.star.ra_rad = *ra * constants::deg_to_rad;
                 card.star.dec_rad = *dec * constants::deg_to_rad;
                 const double pm = pmra.value_or(0.0);
-                card.star.pm_ra_rad_per_year = pm == 0.0 ? 0.0 : pm * constants::mas_to_rad / std::cos(card.star.dec_rad);
+                card.star.pm_ra_rad_per_year =
+                    pm == 0.0 ? 0.0 : pm * constants::mas_to_rad / std::cos(card.star.dec_rad);
                 card.star.pm_dec_rad_per_year = pmdec.value_or(0.0) * constants::mas_to_rad;
                 card.star.parallax_arcsec = parallax.value_or(0.0) / 1000.0;
             }
@@ -555,7 +585,8 @@ std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& ba
             return std::nullopt;
         }
         if (body == astro::Body::moon) {
-            fail(p, "'" + named->name + "' is an Earth ellipsoid: a MOON batch needs {\"sphere_km\": r} or [a, b, c]");
+            fail(p, "'" + named->name +
+                        "' is an Earth ellipsoid: a MOON batch needs {\"sphere_km\": r} or [a, b, c]");
             return std::nullopt;
         }
         return named;
@@ -563,18 +594,21 @@ std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& ba
     if (e->is_object()) {
         if (!object(*e, p, {"sphere_km"})) return std::nullopt;
         const auto r = number(*e, p, "sphere_km");
-        if (!r || !check(key_path(p, "sphere_km"), e->at("sphere_km"), values::semi_axis_km(*r))) return std::nullopt;
+        if (!r || !check(key_path(p, "sphere_km"), e->at("sphere_km"), values::semi_axis_km(*r)))
+            return std::nullopt;
         return deck::EllipsoidSpec{"SPHERE", *r, *r, *r};
     }
     const auto abc = vector3(*e, p);
     if (!abc) return std::nullopt;
     bool ok = true;
-    for (std::size_t i = 0; i < 3; ++i) ok = check(index_path(p, i), (*e)[i], values::semi_axis_km((*abc)[static_cast<long>(i)])) && ok;
+    for (std::size_t i = 0; i < 3; ++i)
+        ok = check(index_path(p, i), (*e)[i], values::semi_axis_km((*abc)[static_cast<long>(i)])) && ok;
     if (!ok) return std::nullopt;
     return deck::EllipsoidSpec{"CUSTOM", abc->x(), abc->y(), abc->z()};
 }
 
-bool ScenarioReader::read_apriori(const json& j, const std::string& path, deck::AprioriCard& a, std::size_t index) {
+bool ScenarioReader::read_apriori(const json& j, const std::string& path, deck::AprioriCard& a,
+                                  std::size_t index) {
     if (j.is_string()) {
         if (j.get<std::string>() != "PREVIOUS") {
             fail(path, "'" + j.get<std::string>() + "' is not \"PREVIOUS\" (or an object)");
@@ -599,11 +633,14 @@ bool ScenarioReader::read_apriori(const json& j, const std::string& path, deck::
         const auto sb = number(j, path, "sigma_bias_mrad");
         const auto rho = number(j, path, "rho", false);
         const bool h_ok = h && check(key_path(path, "h_km"), j.at("h_km"), values::apriori_h_km(*h));
-        const bool b_ok = b && check(key_path(path, "bias_mrad"), j.at("bias_mrad"), values::apriori_bias_mrad(*b));
-        const bool sh_ok = sh && check(key_path(path, "sigma_h_km"), j.at("sigma_h_km"), values::sigma_h_km(*sh));
-        const bool sb_ok =
-            sb && check(key_path(path, "sigma_bias_mrad"), j.at("sigma_bias_mrad"), values::sigma_bias_mrad(*sb));
-        bool rho_ok = !j.contains("rho") || (rho && check(key_path(path, "rho"), j.at("rho"), values::rho(*rho)));
+        const bool b_ok =
+            b && check(key_path(path, "bias_mrad"), j.at("bias_mrad"), values::apriori_bias_mrad(*b));
+        const bool sh_ok =
+            sh && check(key_path(path, "sigma_h_km"), j.at("sigma_h_km"), values::sigma_h_km(*sh));
+        const bool sb_ok = sb && check(key_path(path, "sigma_bias_mrad"), j.at("sigma_bias_mrad"),
+                                       values::sigma_bias_mrad(*sb));
+        bool rho_ok =
+            !j.contains("rho") || (rho && check(key_path(path, "rho"), j.at("rho"), values::rho(*rho)));
         if (rho && rho_ok && sh_ok && sb_ok) {
             rho_ok = check(key_path(path, "rho"), j.at("rho"), values::rho_with_sigmas(*rho, *sh, *sb));
         }
@@ -632,7 +669,7 @@ void ScenarioReader::read_batches(const json& root) {
         const std::string key = text::lower(sc_.batches.back().batch.name);
         if (!key.empty() && !names.emplace(key, b).second) {
             fail(key_path(p, "name"), "'" + sc_.batches.back().batch.name + "' is the name of batches[" +
-                                           std::to_string(names[key]) + "] too");
+                                          std::to_string(names[key]) + "] too");
         }
     }
 }
@@ -640,8 +677,10 @@ void ScenarioReader::read_batches(const json& root) {
 void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t index) {
     batch_methods_ok_.resize(index + 1, false);
     ScenarioBatch& sb = sc_.batches.emplace_back();
-    if (!object(j, p, {"name", "body", "ellipsoid", "truth", "noise_mrad", "apriori", "sigma_mrad", "iterations", "method",
-                       "limits", "edit_k", "machine_marks", "attitude", "auto_trunnion_deg", "sightings", "plan"})) {
+    if (!object(j, p,
+                {"name", "body", "ellipsoid", "truth", "noise_mrad", "apriori", "sigma_mrad", "iterations",
+                 "method", "limits", "edit_k", "machine_marks", "attitude", "auto_trunnion_deg", "sightings",
+                 "plan"})) {
         return;
     }
     deck::Batch& batch = sb.batch;
@@ -665,7 +704,8 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
         ok = ok && e;
         if (e) batch.ellipsoid = *e;
     }
-    if (const json* a = member(j, p, "apriori")) ok = read_apriori(*a, key_path(p, "apriori"), batch.apriori, index) && ok;
+    if (const json* a = member(j, p, "apriori"))
+        ok = read_apriori(*a, key_path(p, "apriori"), batch.apriori, index) && ok;
     if (const auto sc = number(j, p, "sigma_mrad")) {
         ok = check(key_path(p, "sigma_mrad"), j.at("sigma_mrad"), values::sigma_sc_mrad(*sc)) && ok;
         batch.trunnion_sigma_mrad = *sc;
@@ -709,7 +749,8 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
                                                             : previous != deck::MethodSelection::trunnion;
         if (!has) {
             fail(key_path(key_path(p, "apriori"), "previous"),
-                 "'" + std::to_string(batch.apriori.previous_method) + "': the previous batch runs only method " +
+                 "'" + std::to_string(batch.apriori.previous_method) +
+                     "': the previous batch runs only method " +
                      (previous == deck::MethodSelection::trunnion ? "1" : "2"));
             ok = false;
         }
@@ -721,8 +762,8 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
             const auto h = number(*limits, lp, "max_span_hours");
             const bool n_ok = n && check(key_path(lp, "max_observations"), limits->at("max_observations"),
                                          values::max_observations(*n));
-            const bool h_ok =
-                h && check(key_path(lp, "max_span_hours"), limits->at("max_span_hours"), values::max_span_hours(*h));
+            const bool h_ok = h && check(key_path(lp, "max_span_hours"), limits->at("max_span_hours"),
+                                         values::max_span_hours(*h));
             if (n_ok) batch.max_observations = static_cast<int>(*n);
             if (h_ok) batch.max_span_hours = *h;
             ok = ok && n_ok && h_ok;
@@ -745,7 +786,8 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
             const auto h = number(*truth, tp, "h_km");
             const auto b = number(*truth, tp, "bias_mrad");
             const bool h_ok = h && check(key_path(tp, "h_km"), truth->at("h_km"), values::apriori_h_km(*h));
-            const bool b_ok = b && check(key_path(tp, "bias_mrad"), truth->at("bias_mrad"), values::apriori_bias_mrad(*b));
+            const bool b_ok =
+                b && check(key_path(tp, "bias_mrad"), truth->at("bias_mrad"), values::apriori_bias_mrad(*b));
             if (h_ok) sb.true_h_km = *h;
             if (b_ok) sb.true_bias_mrad = *b;
             ok = ok && h_ok && b_ok;
@@ -757,7 +799,9 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
     }
     if (const auto noise = number(j, p, "noise_mrad", false)) {
         // As SC: a sextant's noise, 0 for none.
-        const std::string why = *noise == 0.0 ? "" : *noise < 0.0 ? "must be >= 0 mrad" : values::sigma_sc_mrad(*noise);
+        const std::string why = *noise == 0.0  ? ""
+                                : *noise < 0.0 ? "must be >= 0 mrad"
+                                               : values::sigma_sc_mrad(*noise);
         ok = check(key_path(p, "noise_mrad"), j.at("noise_mrad"), why) && ok;
         sb.noise_mrad = *noise;
     } else if (j.contains("noise_mrad")) {
@@ -772,7 +816,8 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
         const std::string ap = key_path(p, "attitude");
         if (object(*attitude, ap, {"shaft_deg"})) {
             const auto sa = number(*attitude, ap, "shaft_deg");
-            if (sa && check(key_path(ap, "shaft_deg"), attitude->at("shaft_deg"), values::optics_angle_deg(*sa))) {
+            if (sa &&
+                check(key_path(ap, "shaft_deg"), attitude->at("shaft_deg"), values::optics_angle_deg(*sa))) {
                 sb.shaft_deg = *sa;
             } else {
                 ok = false;
@@ -812,15 +857,18 @@ void ScenarioReader::read_sightings(const json& batch, const std::string& path, 
     bool any = false;
     const auto known_star = [&](const std::string& star, const std::string& p) {
         if (star == "AUTO" || lookup_.find(star) != nullptr) return true;
-        fail(p, "'" + star + "' is not a star of the catalog or of the scenario (a DSKY star code 01-45, which is octal: no "
-                "digit 8 or 9; a catalog name; the name of one of its stars; or AUTO)");
+        fail(p, "'" + star +
+                    "' is not a star of the catalog or of the scenario (a DSKY star code 01-45, which is "
+                    "octal: no "
+                    "digit 8 or 9; a catalog name; the name of one of its stars; or AUTO)");
         return false;
     };
     if (const json* list = array(batch, path, "sightings")) {
         any = true;
         if (list->size() > limit) {
-            fail(key_path(path, "sightings"), std::to_string(list->size()) + " sightings, more than the batch's limit of " +
-                                                  std::to_string(limit) + " marks; limits.max_observations raises it");
+            fail(key_path(path, "sightings"),
+                 std::to_string(list->size()) + " sightings, more than the batch's limit of " +
+                     std::to_string(limit) + " marks; limits.max_observations raises it");
             return;
         }
         for (std::size_t k = 0; k < list->size(); ++k) {
@@ -854,7 +902,8 @@ void ScenarioReader::read_sightings(const json& batch, const std::string& path, 
         const std::string p = key_path(path, "plan");
         if (!object(*plan, p, {"start", "interval_s", "count", "stars", "horizons"})) return;
         const json* start_json = member(*plan, p, "start");
-        const auto start = start_json ? this->clock(*start_json, key_path(p, "start"), negative_allowed) : std::nullopt;
+        const auto start =
+            start_json ? this->clock(*start_json, key_path(p, "start"), negative_allowed) : std::nullopt;
         const auto interval = number(*plan, p, "interval_s");
         const auto count = whole(*plan, p, "count");
         bool ok = start && interval && count;
@@ -863,7 +912,8 @@ void ScenarioReader::read_sightings(const json& batch, const std::string& path, 
             ok = false;
         }
         // The count against the batch's limit before a single sighting is made (1e8 would not fit).
-        if (count && !(*count >= 1.0 && *count + static_cast<double>(sb.sightings.size()) <= static_cast<double>(limit))) {
+        if (count && !(*count >= 1.0 &&
+                       *count + static_cast<double>(sb.sightings.size()) <= static_cast<double>(limit))) {
             fail(key_path(p, "count"), "'" + raw(plan->at("count")) + "' " +
                                            (*count < 1.0 ? std::string("must be >= 1")
                                                          : "makes more sightings than the batch's limit of " +
@@ -903,7 +953,8 @@ void ScenarioReader::read_sightings(const json& batch, const std::string& path, 
         }
         if (ok) {
             for (int k = 0; k < static_cast<int>(*count); ++k) {
-                sb.sightings.push_back({*start + k * *interval, stars[static_cast<std::size_t>(k) % stars.size()],
+                sb.sightings.push_back({*start + k * *interval,
+                                        stars[static_cast<std::size_t>(k) % stars.size()],
                                         horizons[static_cast<std::size_t>(k) % horizons.size()], 1.0});
             }
         }
@@ -922,7 +973,8 @@ void ScenarioReader::check_sighting_times(const ScenarioBatch& sb, const std::st
         const auto [it, added] = seen.emplace(t, k);
         if (!added) {
             fail(path, "sightings " + std::to_string(it->second + 1) + " and " + std::to_string(k + 1) +
-                           " are both at " + deck::format_clock(t) + ": two marks of a batch at the same time");
+                           " are both at " + deck::format_clock(t) +
+                           ": two marks of a batch at the same time");
         }
         first = std::min(first, t);
         last = std::max(last, t);
@@ -932,11 +984,13 @@ void ScenarioReader::check_sighting_times(const ScenarioBatch& sb, const std::st
     }
     if (sb.sightings.size() > static_cast<std::size_t>(sb.batch.max_observations)) {
         fail(path, std::to_string(sb.sightings.size()) + " sightings, more than the batch's limit of " +
-                       std::to_string(sb.batch.max_observations) + " marks; limits.max_observations raises it");
+                       std::to_string(sb.batch.max_observations) +
+                       " marks; limits.max_observations raises it");
     }
     const double span_h = (last - first) / 3600.0;
     if (span_h > sb.batch.max_span_hours) {
-        fail(path, "the sightings span " + deck::detail::format_for_message(span_h) + " h, more than the batch's limit of " +
+        fail(path, "the sightings span " + deck::detail::format_for_message(span_h) +
+                       " h, more than the batch's limit of " +
                        deck::detail::format_for_message(sb.batch.max_span_hours) +
                        " h; limits.max_span_hours raises it");
     }
@@ -949,13 +1003,15 @@ void ScenarioReader::read_dispersions(const json& root) {
     if (const json* t = member(*j, "dispersions", "truth", false)) {
         if (t->is_string()) {
             if (const auto w = word(*t, "dispersions.truth", {"FIXED", "APRIORI"})) {
-                d.truth = *w == "APRIORI" ? ScenarioDispersions::Truth::apriori : ScenarioDispersions::Truth::fixed;
+                d.truth =
+                    *w == "APRIORI" ? ScenarioDispersions::Truth::apriori : ScenarioDispersions::Truth::fixed;
             }
         } else if (object(*t, "dispersions.truth", {"h_km", "bias_mrad"})) {
             d.truth = ScenarioDispersions::Truth::sigmas;
             const auto h = number(*t, "dispersions.truth", "h_km", false);
             const auto b = number(*t, "dispersions.truth", "bias_mrad", false);
-            if (h && check("dispersions.truth.h_km", t->at("h_km"), values::sigma_h_km(*h))) d.sigma_h_km = *h;
+            if (h && check("dispersions.truth.h_km", t->at("h_km"), values::sigma_h_km(*h)))
+                d.sigma_h_km = *h;
             if (b && check("dispersions.truth.bias_mrad", t->at("bias_mrad"), values::sigma_bias_mrad(*b))) {
                 d.sigma_bias_mrad = *b;
             }
@@ -963,7 +1019,8 @@ void ScenarioReader::read_dispersions(const json& root) {
     }
     if (const auto v = boolean(*j, "dispersions", "vector")) {
         d.vector = *v;
-        if (d.vector && !sc_.deck.vector_covariance && !root.contains("vector_sigma") && !root.contains("vector_covariance")) {
+        if (d.vector && !sc_.deck.vector_covariance && !root.contains("vector_sigma") &&
+            !root.contains("vector_covariance")) {
             fail("dispersions.vector", "needs the scenario's vector_sigma or vector_covariance");
         }
     }
@@ -971,7 +1028,8 @@ void ScenarioReader::read_dispersions(const json& root) {
 
 }  // namespace
 
-Scenario read_scenario(const std::string& json_text, const std::string& source, const astro::StarCatalog& catalog) {
+Scenario read_scenario(const std::string& json_text, const std::string& source,
+                       const astro::StarCatalog& catalog) {
     return ScenarioReader(source, catalog).read(json_text);
 }
 
@@ -985,7 +1043,8 @@ Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& c
     text.resize(static_cast<std::size_t>(in.gcount()));
     const std::size_t slash = path.find_last_of('/');
     const std::string source = slash == std::string::npos ? path : path.substr(slash + 1);
-    if (text.size() > max_bytes) throw Error(ErrorCode::bad_input, source + ": more than 10 MB: no scenario is that large");
+    if (text.size() > max_bytes)
+        throw Error(ErrorCode::bad_input, source + ": more than 10 MB: no scenario is that large");
     return read_scenario(text, source, catalog);
 }
 

@@ -7,8 +7,8 @@
 #include <Eigen/Eigenvalues>
 
 #include "deck/card_fields.hpp"
-#include "util/text.hpp"
 #include "starhorizon/constants.hpp"
+#include "util/text.hpp"
 
 namespace starhorizon::deck::values {
 
@@ -16,11 +16,17 @@ namespace {
 
 using detail::format_for_message;
 
-std::string number(double v) { return format_for_message(v, 15); }
+std::string number(double v) {
+    return format_for_message(v, 15);
+}
 
-bool whole(double n) { return std::isfinite(n) && n == std::floor(n); }
+bool whole(double n) {
+    return std::isfinite(n) && n == std::floor(n);
+}
 
-bool is_leap_year(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
+bool is_leap_year(int y) {
+    return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+}
 
 int days_in_month(int year, int month) {
     static constexpr int days[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
@@ -58,20 +64,30 @@ std::optional<astro::CalendarDate> parse_date(std::string_view s, std::string& w
     return astro::CalendarDate{year, month, day};
 }
 
-std::string brcs_year(double year) { return year >= 1900.0 && year <= 2100.0 ? "" : "is outside 1900-2100"; }
+std::string brcs_year(double year) {
+    return year >= 1900.0 && year <= 2100.0 ? "" : "is outside 1900-2100";
+}
 
 std::string earth_radius_unit_km(double km) {
     if (!(km > 0.0)) return "must be > 0 km";
     return km <= max_earth_radius_unit_km ? "" : "is more than " + number(max_earth_radius_unit_km) + " km";
 }
 
-std::string ut1_utc_s(double s) { return std::fabs(s) < 1.0 ? "" : "is outside (-1, 1) s"; }
+std::string ut1_utc_s(double s) {
+    return std::fabs(s) < 1.0 ? "" : "is outside (-1, 1) s";
+}
 
-std::string shaft_offset_deg(double deg) { return deg > 0.0 && deg < 90.0 ? "" : "is outside (0, 90) deg"; }
+std::string shaft_offset_deg(double deg) {
+    return deg > 0.0 && deg < 90.0 ? "" : "is outside (0, 90) deg";
+}
 
-std::string right_ascension_deg(double deg) { return deg >= 0.0 && deg < 360.0 ? "" : "is outside [0, 360) deg"; }
+std::string right_ascension_deg(double deg) {
+    return deg >= 0.0 && deg < 360.0 ? "" : "is outside [0, 360) deg";
+}
 
-std::string declination_deg(double deg) { return std::fabs(deg) <= 90.0 ? "" : "is outside [-90, 90] deg"; }
+std::string declination_deg(double deg) {
+    return std::fabs(deg) <= 90.0 ? "" : "is outside [-90, 90] deg";
+}
 
 std::string proper_motion_mas_per_yr(double mas) {
     return std::fabs(mas) <= max_proper_motion_mas_per_yr
@@ -89,16 +105,18 @@ std::string parallax_mas(double mas) {
 
 std::string position_sigma_km(double km) {
     if (!(km >= 0.0)) return "must be >= 0 km";
-    return km <= max_position_sigma_km ? ""
-                                       : "is more than " + number(max_position_sigma_km) +
-                                             " km: a consider covariance is linear, and means nothing that far";
+    return km <= max_position_sigma_km
+               ? ""
+               : "is more than " + number(max_position_sigma_km) +
+                     " km: a consider covariance is linear, and means nothing that far";
 }
 
 std::string velocity_sigma_km_s(double km_s) {
     if (!(km_s >= 0.0)) return "must be >= 0 km/s";
-    return km_s <= max_velocity_sigma_km_s ? ""
-                                           : "is more than " + number(max_velocity_sigma_km_s) +
-                                                 " km/s: a consider covariance is linear, and means nothing that far";
+    return km_s <= max_velocity_sigma_km_s
+               ? ""
+               : "is more than " + number(max_velocity_sigma_km_s) +
+                     " km/s: a consider covariance is linear, and means nothing that far";
 }
 
 std::string semi_axis_km(double km) {
@@ -116,9 +134,9 @@ std::string apriori_h_km(double km) {
 }
 
 std::string apriori_bias_mrad(double mrad) {
-    return std::fabs(mrad) <= max_apriori_bias_mrad
-               ? ""
-               : "is outside -" + number(max_apriori_bias_mrad) + " to " + number(max_apriori_bias_mrad) + " mrad";
+    return std::fabs(mrad) <= max_apriori_bias_mrad ? ""
+                                                    : "is outside -" + number(max_apriori_bias_mrad) +
+                                                          " to " + number(max_apriori_bias_mrad) + " mrad";
 }
 
 std::string sigma_h_km(double km) {
@@ -131,7 +149,9 @@ std::string sigma_bias_mrad(double mrad) {
     return mrad <= max_apriori_bias_mrad ? "" : "is more than " + number(max_apriori_bias_mrad) + " mrad";
 }
 
-std::string rho(double rho) { return std::fabs(rho) < 1.0 ? "" : "is outside (-1, 1)"; }
+std::string rho(double rho) {
+    return std::fabs(rho) < 1.0 ? "" : "is outside (-1, 1)";
+}
 
 std::string rho_with_sigmas(double rho, double sigma_h_km, double sigma_bias_mrad) {
     return (sigma_h_km == 0.0 || sigma_bias_mrad == 0.0) && rho != 0.0
@@ -152,28 +172,39 @@ std::string iterations(double n) {
     return n >= 1.0 && n <= max_iterations ? "" : "is outside 1-100";
 }
 
-std::string edit_k(double k) { return k >= 1.0 && k <= 100.0 ? "" : "is outside 1-100 scales"; }
+std::string edit_k(double k) {
+    return k >= 1.0 && k <= 100.0 ? "" : "is outside 1-100 scales";
+}
 
 std::string max_observations(double n) {
     if (!whole(n)) return "is not a whole number";
     if (!(n > 0.0)) return "must be > 0";
-    return n <= static_cast<double>(max_limit_observations) ? "" : "is more than " + std::to_string(max_limit_observations);
+    return n <= static_cast<double>(max_limit_observations)
+               ? ""
+               : "is more than " + std::to_string(max_limit_observations);
 }
 
-std::string max_span_hours(double hours) { return hours > 0.0 ? "" : "must be > 0 hours"; }
+std::string max_span_hours(double hours) {
+    return hours > 0.0 ? "" : "must be > 0 hours";
+}
 
 std::string weight_k(double k) {
     if (k < 0.0) return "is negative: K must be >= 0 (0: carried, not used)";
-    return k <= max_weight_k ? ""
-                             : "is more than " + number(max_weight_k) +
-                                   ": K scales the mark's weight 1/SC^2 (1 for a good mark, 0 for one not used)";
+    return k <= max_weight_k
+               ? ""
+               : "is more than " + number(max_weight_k) +
+                     ": K scales the mark's weight 1/SC^2 (1 for a good mark, 0 for one not used)";
 }
 
 std::string trunnion_deg(double deg) {
-    return deg >= 0.0 && deg < 90.0 && deg * constants::deg_to_rad < constants::pi / 2.0 ? "" : "is outside [0, 90) deg";
+    return deg >= 0.0 && deg < 90.0 && deg * constants::deg_to_rad < constants::pi / 2.0
+               ? ""
+               : "is outside [0, 90) deg";
 }
 
-std::string optics_angle_deg(double deg) { return std::fabs(deg) <= 360.0 ? "" : "is outside [-360, 360] deg"; }
+std::string optics_angle_deg(double deg) {
+    return std::fabs(deg) <= 360.0 ? "" : "is outside [-360, 360] deg";
+}
 
 std::string refsmmat(const Eigen::Matrix3d& m) {
     const double off = (m * m.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
@@ -189,7 +220,8 @@ std::string vector_covariance(const Eigen::Matrix<double, 6, 6>& m) {
     if ((m - m.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) return "is not symmetric";
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(m, Eigen::EigenvaluesOnly);
     if (eigen.eigenvalues().minCoeff() < -1e-12 * scale) {
-        return "is not positive semi-definite (eigenvalue " + format_for_message(eigen.eigenvalues().minCoeff(), 3) + ")";
+        return "is not positive semi-definite (eigenvalue " +
+               format_for_message(eigen.eigenvalues().minCoeff(), 3) + ")";
     }
     for (int i = 0; i < 6; ++i) {
         const double sigma = std::sqrt(std::fmax(m(i, i), 0.0));
@@ -213,27 +245,32 @@ std::string csm_position(const Eigen::Vector3d& r_km, astro::Body central_body) 
     const geometry::Ellipsoid body = default_reference(central_body);
     if (body.F(r_km) > 1.0) return "";
     const bool moon = central_body == astro::Body::moon;
-    return "puts the CSM inside the " + std::string(moon ? "Moon" : "Earth") + ": |R| = " + format_for_message(r_km.norm(), 7) +
-           " km, inside the " + (moon ? "1738.09 km sphere" : "Fischer ellipsoid (6378.166 km, polar 6356.784 km)");
+    return "puts the CSM inside the " + std::string(moon ? "Moon" : "Earth") +
+           ": |R| = " + format_for_message(r_km.norm(), 7) + " km, inside the " +
+           (moon ? "1738.09 km sphere" : "Fischer ellipsoid (6378.166 km, polar 6356.784 km)");
 }
 
 std::string csm_velocity(const Eigen::Vector3d& v_km_s) {
     return v_km_s.norm() < constants::speed_of_light_km_s
                ? ""
-               : "is faster than light: |V| = " + format_for_message(v_km_s.norm(), 7) + " km/s (c = 299792.458 km/s)";
+               : "is faster than light: |V| = " + format_for_message(v_km_s.norm(), 7) +
+                     " km/s (c = 299792.458 km/s)";
 }
 
 std::string name(const std::string& name) {
-    if (name.empty() || name.find(' ') != std::string::npos || detail::first_bad_byte(name) != std::string::npos) {
+    if (name.empty() || name.find(' ') != std::string::npos ||
+        detail::first_bad_byte(name) != std::string::npos) {
         return "is not one token of printable ASCII characters";
     }
-    return name.size() <= max_name_chars ? ""
-                                         : "is longer than " + std::to_string(max_name_chars) +
-                                               " characters (every card that carries it must fit in 80 columns)";
+    return name.size() <= max_name_chars
+               ? ""
+               : "is longer than " + std::to_string(max_name_chars) +
+                     " characters (every card that carries it must fit in 80 columns)";
 }
 
 std::string title(const std::string& title) {
-    if (detail::first_bad_byte(title) != std::string::npos) return "holds a character that is not printable ASCII";
+    if (detail::first_bad_byte(title) != std::string::npos)
+        return "holds a character that is not printable ASCII";
     return title.size() <= max_title_chars ? ""
                                            : "is longer than " + std::to_string(max_title_chars) +
                                                  " characters (the TITLE card has 80 columns)";
@@ -243,7 +280,8 @@ std::string user_star_name(const std::string& name, const astro::StarCatalog& ca
     if (const std::string why = values::name(name); !why.empty()) return why;
     if (digits(name)) return "is all digits: it would read as a DSKY star code";
     if (const astro::Star* s = catalog.find(name)) {
-        return "is the name of a catalog star (" + s->name + (s->code.empty() ? "" : ", code " + s->code) + ")";
+        return "is the name of a catalog star (" + s->name + (s->code.empty() ? "" : ", code " + s->code) +
+               ")";
     }
     return "";
 }
@@ -251,7 +289,8 @@ std::string user_star_name(const std::string& name, const astro::StarCatalog& ca
 std::string star_unit_vector(const Eigen::Vector3d& u) {
     return std::fabs(u.norm() - 1.0) <= starvec_norm_tolerance
                ? ""
-               : "is not a unit vector: |v| = " + format_for_message(u.norm(), 10) + ", | |v| - 1 | must be <= 1e-06";
+               : "is not a unit vector: |v| = " + format_for_message(u.norm(), 10) +
+                     ", | |v| - 1 | must be <= 1e-06";
 }
 
 }  // namespace starhorizon::deck::values
@@ -279,12 +318,11 @@ std::string format_clock(double clock_s) {
     // Round to the millisecond first so that 59.9996 s prints as the next minute.
     const long long ms = std::llround(std::fabs(clock_s) * 1000.0);
     return text::format("%s%03lld:%02lld:%02lld.%03lld", negative ? "-" : "", ms / 3600000, ms / 60000 % 60,
-                         ms / 1000 % 60, ms % 1000);
+                        ms / 1000 % 60, ms % 1000);
 }
 
 std::string format_card_time(const deck::CardTime& time) {
     return std::string(time.base == deck::TimeBase::get ? "GET " : "GMT ") + format_clock(time.clock_s);
 }
-
 
 }  // namespace starhorizon::deck

@@ -7,27 +7,32 @@
 
 namespace starhorizon::estimation {
 
-StarHorizonModel::StarHorizonModel(const geometry::Ellipsoid& reference, std::vector<MarkInput> marks, Method method,
-                                   const geometry::NewtonSettings& newton)
+StarHorizonModel::StarHorizonModel(const geometry::Ellipsoid& reference, std::vector<MarkInput> marks,
+                                   Method method, const geometry::NewtonSettings& newton)
     : reference_(reference), marks_(std::move(marks)), method_(method), newton_(newton) {
     for (std::size_t j = 0; j < marks_.size(); ++j) {
         if (!std::isfinite(marks_[j].measured_rad)) {
-            throw Error(ErrorCode::invalid_argument, "mark " + std::to_string(j + 1) + ": the measured trunnion angle must be finite");
+            throw Error(ErrorCode::invalid_argument,
+                        "mark " + std::to_string(j + 1) + ": the measured trunnion angle must be finite");
         }
         if (method_ == Method::line_of_sight && !marks_[j].u_landmark) {
-            throw Error(ErrorCode::invalid_argument, "mark " + std::to_string(j + 1) + ": method 2 needs the landmark line of sight");
+            throw Error(ErrorCode::invalid_argument,
+                        "mark " + std::to_string(j + 1) + ": method 2 needs the landmark line of sight");
         }
     }
 }
 
-std::vector<Parameter> StarHorizonModel::parameters() const { return {{"h", "h", "km"}, {"bias", "bT", "mrad"}}; }
+std::vector<Parameter> StarHorizonModel::parameters() const {
+    return {{"h", "h", "km"}, {"bias", "bT", "mrad"}};
+}
 
 geometry::ComputedObservation StarHorizonModel::observation(const Vector<2>& x, std::size_t j) const {
     const MarkInput& mark = marks_[j];
     const double bias_rad = x(1) * constants::mrad_to_rad;
     return method_ == Method::trunnion
                ? geometry::computed_observation_method1(reference_, x(0), bias_rad, mark.sighting, newton_)
-               : geometry::computed_observation_method2(reference_, x(0), bias_rad, mark.sighting, *mark.u_landmark);
+               : geometry::computed_observation_method2(reference_, x(0), bias_rad, mark.sighting,
+                                                        *mark.u_landmark);
 }
 
 void StarHorizonModel::evaluate(const Vector<2>& x, std::size_t j, Evaluation<2>& out) const {

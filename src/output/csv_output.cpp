@@ -15,7 +15,9 @@ std::string number(double v) {
     std::snprintf(buf, sizeof buf, "%.10g", v);
     return buf;
 }
-std::string optional_number(const std::optional<double>& v) { return v ? number(*v) : ""; }
+std::string optional_number(const std::optional<double>& v) {
+    return v ? number(*v) : "";
+}
 // RFC 4180: quote a field holding a comma, a quote or a line break.
 std::string field(const std::string& s) {
     if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -27,7 +29,8 @@ std::string field(const std::string& s) {
 
 std::string format_csv(const deck::Deck& deck, const ProcessResult& result) {
     std::ostringstream out;
-    out << "batch,method,card,time,time_utc,star,horizon,trunnion_deg,weight_k,residual_mrad,dm_dh_mrad_per_km,"
+    out << "batch,method,card,time,time_utc,star,horizon,trunnion_deg,weight_k,residual_mrad,dm_dh_mrad_per_"
+           "km,"
            "effective_height_km,weight,used,sfov_deg,nrot_deg,rejection,edit\n";
     for (const BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
@@ -44,9 +47,10 @@ std::string format_csv(const deck::Deck& deck, const ProcessResult& result) {
                     << number(mark.trunnion_rad * constants::rad_to_deg) << ',' << number(mark.weight) << ','
                     << (o.evaluated() ? number(o.residual) : "") << ','
                     << (o.evaluated() ? number(dm_dh_mrad_per_km(o)) : "") << ','
-                    << (o.evaluated() ? number(effective_height_km(last, o)) : "") << ',' << number(o.weight) << ','
-                    << (o.used ? "true" : "false") << ',' << optional_number(m.sfov_deg) << ','
-                    << optional_number(m.nrot_deg) << ',' << field(o.rejection) << ',' << field(o.edit) << '\n';
+                    << (o.evaluated() ? number(effective_height_km(last, o)) : "") << ',' << number(o.weight)
+                    << ',' << (o.used ? "true" : "false") << ',' << optional_number(m.sfov_deg) << ','
+                    << optional_number(m.nrot_deg) << ',' << field(o.rejection) << ',' << field(o.edit)
+                    << '\n';
             }
         }
     }

@@ -8,8 +8,8 @@
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/cdu.hpp"
-#include "starhorizon/processing/quality.hpp"
 #include "starhorizon/output/report.hpp"
+#include "starhorizon/processing/quality.hpp"
 #include "starhorizon/starhorizon.hpp"
 #include "util/json_stream.hpp"
 
@@ -19,8 +19,12 @@ namespace {
 
 using nlohmann::json;
 
-json optional_value(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
-json vector3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json optional_value(const std::optional<double>& v) {
+    return v ? json(*v) : json(nullptr);
+}
+json vector3(const Eigen::Vector3d& v) {
+    return json::array({v.x(), v.y(), v.z()});
+}
 
 json solution_json(const Solution& s) {
     return {{"h_km", s.h_km},
@@ -118,8 +122,8 @@ json deck_json(const deck::Deck& deck) {
            {"title", deck.title},
            {"notes", notes},
            {"date_zero", std::to_string(deck.date_zero.year) + "-" + (deck.date_zero.month < 10 ? "0" : "") +
-                             std::to_string(deck.date_zero.month) + "-" + (deck.date_zero.day < 10 ? "0" : "") +
-                             std::to_string(deck.date_zero.day)},
+                             std::to_string(deck.date_zero.month) + "-" +
+                             (deck.date_zero.day < 10 ? "0" : "") + std::to_string(deck.date_zero.day)},
            {"times", deck.times == deck::TimeBase::get ? "GET" : "GMT"},
            {"earth_radius_km", deck.earth_radius_unit_km},
            {"ut1_utc_s", deck.dut1_s},
@@ -187,13 +191,14 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
             const char* test = pass.test == EditTest::robust     ? "median_mad"
                                : pass.test == EditTest::mu_sigma ? "mu_sigma"
                                                                  : "leave_one_out";
-            passes.push_back({{"pass", pass.pass},
-                              {"test", test},
-                              {"largest_t", pass.test == EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
-                              {"robust", pass.robust},
-                              {"centre_mrad", pass.centre},
-                              {"scale_mrad", pass.scale},
-                              {"edited_cards", cards}});
+            passes.push_back(
+                {{"pass", pass.pass},
+                 {"test", test},
+                 {"largest_t", pass.test == EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
+                 {"robust", pass.robust},
+                 {"centre_mrad", pass.centre},
+                 {"scale_mrad", pass.scale},
+                 {"edited_cards", cards}});
         }
         s["editing"] = {{"k", *batch.edit_k}, {"passes", passes}};
     } else {
@@ -204,14 +209,18 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
 
 }  // namespace
 
-void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
+void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& result,
+                const ReportOptions& options) {
     using Stream = detail::JsonStream;
     Stream out(os);
-    const json root{{"version", version()}, {"ephemeris", result.ephemeris_description}, {"ok", result.ok() && !result.suspect()}};
+    const json root{{"version", version()},
+                    {"ephemeris", result.ephemeris_description},
+                    {"ok", result.ok() && !result.suspect()}};
     const auto write_deck = [&](Stream& s) {
         s.write_object(deck_json(deck), {{"cards", [&](Stream& c) {
                                               c.begin_array();
-                                              for (const auto& card : deck.cards) c.value({{"number", card.number}, {"text", card.text}});
+                                              for (const auto& card : deck.cards)
+                                                  c.value({{"number", card.number}, {"text", card.text}});
                                               c.end_array();
                                           }}});
     };
@@ -221,7 +230,9 @@ void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& r
                      {"card", batch.card},
                      {"body", astro::to_string(batch.body)},
                      {"ellipsoid",
-                      {{"name", batch.ellipsoid.name}, {"a_km", batch.ellipsoid.a_km}, {"b_km", batch.ellipsoid.b_km},
+                      {{"name", batch.ellipsoid.name},
+                       {"a_km", batch.ellipsoid.a_km},
+                       {"b_km", batch.ellipsoid.b_km},
                        {"c_km", batch.ellipsoid.c_km}}},
                      {"brcs_year", run.brcs_year},
                      {"trunnion_sigma_mrad", batch.trunnion_sigma_mrad},
@@ -247,7 +258,8 @@ void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& r
                 list.write_object(solution_summary_json(batch, run, est, run.verdicts.at(k)),
                                   {{"observations", [&](Stream& o) {
                                         o.begin_array();
-                                        for (std::size_t j = 0; j < est.final_iteration().observations.size(); ++j) {
+                                        for (std::size_t j = 0; j < est.final_iteration().observations.size();
+                                             ++j) {
                                             o.value(observation_json(batch, run, est, options, j));
                                         }
                                         o.end_array();
@@ -258,10 +270,11 @@ void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& r
         s.write_object(b, {{"marks", write_marks}, {"solutions", write_solutions}});
     };
     out.write_object(root, {{"deck", write_deck}, {"batches", [&](Stream& s) {
-                                 s.begin_array();
-                                 for (const BatchRun& run : result.batches) write_batch(s, run);
-                                 s.end_array();
-                             }}});
+                                                       s.begin_array();
+                                                       for (const BatchRun& run : result.batches)
+                                                           write_batch(s, run);
+                                                       s.end_array();
+                                                   }}});
     os << "\n";
 }
 

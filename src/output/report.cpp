@@ -56,8 +56,9 @@ private:
 };
 
 const char* method_title(Method m) {
-    return m == Method::trunnion ? "METHOD 1  TRUNNION ONLY (HORIZON POINT FROM THE LIMB CONDITIONS)"
-                                 : "METHOD 2  SEXTANT LINE OF SIGHT (HORIZON POINT IN THE PLANE OF RV AND THE LANDMARK LINE)";
+    return m == Method::trunnion
+               ? "METHOD 1  TRUNNION ONLY (HORIZON POINT FROM THE LIMB CONDITIONS)"
+               : "METHOD 2  SEXTANT LINE OF SIGHT (HORIZON POINT IN THE PLANE OF RV AND THE LANDMARK LINE)";
 }
 std::string optional_number(const std::optional<double>& v, const char* format, int field) {
     return v ? text::format(format, *v) : text::format("%*s", field, "N/A");
@@ -112,31 +113,34 @@ void print_deck_summary(Printer& p, const deck::Deck& deck, const ProcessResult&
     p.rule('=');
     p.line("DECK SUMMARY");
     p.line(text::format("  TITLE      %s", deck.title.c_str()));
-    std::string zero = text::format("  TIME ZERO  %04d-%02d-%02d 0H GMT", deck.date_zero.year, deck.date_zero.month,
-                                     deck.date_zero.day);
+    std::string zero = text::format("  TIME ZERO  %04d-%02d-%02d 0H GMT", deck.date_zero.year,
+                                    deck.date_zero.month, deck.date_zero.day);
     if (deck.liftoff) {
         zero += text::format("    LIFTOFF GMT %s = %s", format_clock(deck.liftoff->clock_s).c_str(),
-                              astro::format_utc(deck.liftoff->tt_s).c_str());
+                             astro::format_utc(deck.liftoff->tt_s).c_str());
     }
     zero += deck.times == deck::TimeBase::get ? "    CARD TIMES ARE GET" : "    CARD TIMES ARE GMT";
     p.line(zero);
     const double year = result.batches.empty() ? deck_brcs_year(deck) : result.batches.front().brcs_year;
-    p.line(text::format("  BRCS       MEAN EQUATOR AND EQUINOX OF B%.1f%s    1 E.R. = %.3f KM    UT1-UTC %.3f S",
-                         year, deck.brcs_year ? "" : " (NEAREST THE DATA)", deck.earth_radius_unit_km, deck.dut1_s));
-    p.line(text::format("  OPTICS     SHAFT-AXIS OFFSET EPS %.6f DEG", deck.shaft_offset_rad * constants::rad_to_deg));
+    p.line(text::format(
+        "  BRCS       MEAN EQUATOR AND EQUINOX OF B%.1f%s    1 E.R. = %.3f KM    UT1-UTC %.3f S", year,
+        deck.brcs_year ? "" : " (NEAREST THE DATA)", deck.earth_radius_unit_km, deck.dut1_s));
+    p.line(text::format("  OPTICS     SHAFT-AXIS OFFSET EPS %.6f DEG",
+                        deck.shaft_offset_rad * constants::rad_to_deg));
     print_wrapped(p, "  EPHEMERIS  ", ephemeris_without_folder(result.ephemeris_description));
     const deck::VectorCards& v = deck.vector;
-    p.line(text::format("  CSM VECTOR EPOCH %s = %s, RELATIVE TO THE %s, BRCS", format_card_time(v.epoch).c_str(),
-                         astro::format_utc(v.epoch.tt_s).c_str(), astro::to_string(v.body)));
-    p.line(text::format("             R (E.R.)    %16.10f %16.10f %16.10f    |R| %12.3f KM", v.r_er.x(), v.r_er.y(),
-                         v.r_er.z(), v.r_er.norm() * deck.earth_radius_unit_km));
-    p.line(text::format("             V (E.R./HR) %16.10f %16.10f %16.10f    |V| %12.6f KM/S", v.v_er_per_hr.x(),
-                         v.v_er_per_hr.y(), v.v_er_per_hr.z(),
-                         v.v_er_per_hr.norm() * deck.earth_radius_unit_km / 3600.0));
+    p.line(text::format("  CSM VECTOR EPOCH %s = %s, RELATIVE TO THE %s, BRCS",
+                        format_card_time(v.epoch).c_str(), astro::format_utc(v.epoch.tt_s).c_str(),
+                        astro::to_string(v.body)));
+    p.line(text::format("             R (E.R.)    %16.10f %16.10f %16.10f    |R| %12.3f KM", v.r_er.x(),
+                        v.r_er.y(), v.r_er.z(), v.r_er.norm() * deck.earth_radius_unit_km));
+    p.line(text::format("             V (E.R./HR) %16.10f %16.10f %16.10f    |V| %12.6f KM/S",
+                        v.v_er_per_hr.x(), v.v_er_per_hr.y(), v.v_er_per_hr.z(),
+                        v.v_er_per_hr.norm() * deck.earth_radius_unit_km / 3600.0));
     if (deck.refsmmat) {
         for (int i = 0; i < 3; ++i) {
             p.line(text::format("  %-10s ROW %d %16.12f %16.12f %16.12f", i == 0 ? "REFSMMAT" : "", i + 1,
-                                 (*deck.refsmmat)(i, 0), (*deck.refsmmat)(i, 1), (*deck.refsmmat)(i, 2)));
+                                (*deck.refsmmat)(i, 0), (*deck.refsmmat)(i, 1), (*deck.refsmmat)(i, 2)));
         }
     }
     p.line();
@@ -145,17 +149,20 @@ void print_deck_summary(Printer& p, const deck::Deck& deck, const ProcessResult&
 void print_marks(Printer& p, const deck::Batch& batch, const BatchRun& run) {
     p.keep(6);
     p.line("  MARKS (AS MEASURED; RANGE FROM THE PREDICTED CSM EPHEMERIS)");
-    p.line("    CARD  TIME                 UTC                          STAR               N/F   TR (DEG)     K    RANGE (KM)"
-           "   SA (DEG)");
+    p.line(
+        "    CARD  TIME                 UTC                          STAR               N/F   TR (DEG)     K "
+        "   RANGE (KM)"
+        "   SA (DEG)");
     for (std::size_t k = 0; k < batch.marks.size(); ++k) {
         const deck::Mark& m = batch.marks[k];
         // The geometry (catalog name, range) exists unless the batch failed before it was made.
         const bool has_geometry = k < run.marks.size();
-        std::string line = text::format(
-            "    %4d  %-19s  %-27s  %-18s  %s  %11.6f %5.2f %13s", m.card, format_card_time(m.time).c_str(),
-            astro::format_utc(m.time.tt_s).c_str(), (has_geometry ? star_label(run.marks[k]) : m.star).c_str(),
-            geometry::to_string(m.horizon), m.trunnion_rad * constants::rad_to_deg, m.weight,
-            has_geometry ? text::format("%.1f", run.marks[k].csm_brcs.r_km.norm()).c_str() : "");
+        std::string line =
+            text::format("    %4d  %-19s  %-27s  %-18s  %s  %11.6f %5.2f %13s", m.card,
+                         format_card_time(m.time).c_str(), astro::format_utc(m.time.tt_s).c_str(),
+                         (has_geometry ? star_label(run.marks[k]) : m.star).c_str(),
+                         geometry::to_string(m.horizon), m.trunnion_rad * constants::rad_to_deg, m.weight,
+                         has_geometry ? text::format("%.1f", run.marks[k].csm_brcs.r_km.norm()).c_str() : "");
         if (m.optics) line += text::format("  %9.4f", m.optics->shaft_rad * constants::rad_to_deg);
         p.line(line);
     }
@@ -164,17 +171,18 @@ void print_marks(Printer& p, const deck::Batch& batch, const BatchRun& run) {
 
 void print_solution_block(Printer& p, const char* label, const Solution& s) {
     p.line(text::format("  %-13s %12.6f %11.3f %11.4f %13.6f %13.3f %11.4f %9.5f", label, s.bias_mrad,
-                         geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad), s.h_km, s.sigma_bias_mrad, geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad), s.sigma_h_km,
-                         s.rho));
+                        geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad), s.h_km, s.sigma_bias_mrad,
+                        geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad), s.sigma_h_km, s.rho));
 }
 
 void print_statistics(Printer& p, const IterationRecord& it) {
     const ResidualStatistics& st = it.statistics;
     std::string line = text::format("  ITERATION %3d  MU %s  SIGMA %s MRAD  S %12.4f  N %3d", it.iteration,
-                                     optional_number(st.mu, "%10.6f", 10).c_str(),
-                                     optional_number(st.sigma, "%10.6f", 10).c_str(), st.cost, st.used);
+                                    optional_number(st.mu, "%10.6f", 10).c_str(),
+                                    optional_number(st.sigma, "%10.6f", 10).c_str(), st.cost, st.used);
     if (it.iteration > 0) {
-        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD", it.correction_h_km, it.correction_bias_mrad);
+        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD", it.correction_h_km,
+                             it.correction_bias_mrad);
     }
     p.line(line);
 }
@@ -185,16 +193,19 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
     const bool method2 = est.method == Method::line_of_sight;
     p.keep(8);
     if (est.failure) {
-        p.line(text::format("  RESIDUALS, METHOD %d, AT ITERATION %d, THE LAST BEFORE THE ESTIMATE STOPPED (H %.4f KM, BT %.6f MRAD: "
-                             "NOT A SOLUTION)",
-                             static_cast<int>(est.method), last.iteration, last.solution.h_km, last.solution.bias_mrad));
+        p.line(text::format(
+            "  RESIDUALS, METHOD %d, AT ITERATION %d, THE LAST BEFORE THE ESTIMATE STOPPED (H %.4f KM, BT "
+            "%.6f MRAD: "
+            "NOT A SOLUTION)",
+            static_cast<int>(est.method), last.iteration, last.solution.h_km, last.solution.bias_mrad));
     } else {
         p.line(text::format("  FINAL RESIDUALS, METHOD %d, AT ITERATION %d (H %.4f KM, BT %.6f MRAD)",
-                             static_cast<int>(est.method), last.iteration, last.solution.h_km, last.solution.bias_mrad));
+                            static_cast<int>(est.method), last.iteration, last.solution.h_km,
+                            last.solution.bias_mrad));
     }
-    p.line(text::format("  %4s  %-19s  %-14s  %-3s  %-2s %11s %15s %10s %11s %11s %11s", "CARD", "TIME", "STAR", "N/F", "FL",
-                         "DM (MRAD)", "DM/DH (MR/KM)", "H (KM)", "W (1/MR2)", method2 ? "SFOV (DEG)" : "",
-                         "NROT (DEG)"));
+    p.line(text::format("  %4s  %-19s  %-14s  %-3s  %-2s %11s %15s %10s %11s %11s %11s", "CARD", "TIME",
+                        "STAR", "N/F", "FL", "DM (MRAD)", "DM/DH (MR/KM)", "H (KM)", "W (1/MR2)",
+                        method2 ? "SFOV (DEG)" : "", "NROT (DEG)"));
     std::vector<std::pair<std::string, std::string>> rejections;  // lead, text
     for (std::size_t k = 0; k < last.observations.size(); ++k) {
         const ObservationResult& o = last.observations[k];
@@ -210,10 +221,12 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
             flag = "0";
         }
         if (m.nrot_deg && std::fabs(*m.nrot_deg) > options.nrot_flag_deg) flag += "*";
-        std::string line = text::format("  %4d  %-19s  %-14s  %-3s  %-2s", m.card, format_card_time(batch.marks[k].time).c_str(),
-                                         star_label(m).substr(0, 14).c_str(), geometry::to_string(m.horizon), flag.c_str());
+        std::string line = text::format(
+            "  %4d  %-19s  %-14s  %-3s  %-2s", m.card, format_card_time(batch.marks[k].time).c_str(),
+            star_label(m).substr(0, 14).c_str(), geometry::to_string(m.horizon), flag.c_str());
         if (o.evaluated()) {
-            line += text::format(" %11.6f %15.8f %10.4f", o.residual, dm_dh_mrad_per_km(o), effective_height_km(last, o));
+            line += text::format(" %11.6f %15.8f %10.4f", o.residual, dm_dh_mrad_per_km(o),
+                                 effective_height_km(last, o));
         } else {
             line += text::format(" %11s %15s %10s", "-", "-", "-");
         }
@@ -230,7 +243,8 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
 void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
                    const Verdict& v) {
     const auto card = [&](int mark) {
-        return mark >= 0 ? text::format("CARD %d", run.marks.at(static_cast<std::size_t>(mark)).card) : std::string("-");
+        return mark >= 0 ? text::format("CARD %d", run.marks.at(static_cast<std::size_t>(mark)).card)
+                         : std::string("-");
     };
     const auto check = [&p](const char* label, const std::string& what, std::optional<bool> passed) {
         std::string line = text::format("    %-17s %s", label, what.c_str());
@@ -241,7 +255,8 @@ void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, co
     p.line("  QUALITY CHECKS (A SOLUTION THAT FAILS ONE IS SUSPECT)");
     const ResidualScaleCheck& rs = v.residual_scale;
     check("RESIDUAL SCALE",
-          rs.tested ? text::format("S %.4f FOR %d DEGREES OF FREEDOM: CHI-SQUARE P %.3g, FAILS BELOW 0.001", rs.cost, rs.dof, rs.p)
+          rs.tested ? text::format("S %.4f FOR %d DEGREES OF FREEDOM: CHI-SQUARE P %.3g, FAILS BELOW 0.001",
+                                   rs.cost, rs.dof, rs.p)
                     : std::string("NOT TESTED: NO DEGREES OF FREEDOM"),
           rs.tested ? std::optional<bool>(rs.passed) : std::nullopt);
     const LeaveOneOutCheck& lo = v.leave_one_out;
@@ -253,13 +268,15 @@ void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, co
     const BoundsCheck& b = v.bounds;
     const Solution& s = est.final_iteration().solution;
     check("HORIZON ALTITUDE",
-          text::format("H %.4f KM, WITHIN %g TO %g KM FOR THE %s", s.h_km, b.h_min_km, b.h_max_km, astro::to_string(batch.body)),
+          text::format("H %.4f KM, WITHIN %g TO %g KM FOR THE %s", s.h_km, b.h_min_km, b.h_max_km,
+                       astro::to_string(batch.body)),
           b.h_passed);
-    check("TRUNNION BIAS", text::format("|BT| %.6f MRAD, AT MOST %g MRAD", std::fabs(s.bias_mrad), b.max_abs_bias_mrad),
+    check("TRUNNION BIAS",
+          text::format("|BT| %.6f MRAD, AT MOST %g MRAD", std::fabs(s.bias_mrad), b.max_abs_bias_mrad),
           b.bias_passed);
     check("CSM RANGE",
-          text::format("FARTHEST %.0f KM FROM THE BODY (%s), AT MOST %.0f KM", b.farthest_km, card(b.farthest_mark).c_str(),
-                       b.max_range_km),
+          text::format("FARTHEST %.0f KM FROM THE BODY (%s), AT MOST %.0f KM", b.farthest_km,
+                       card(b.farthest_mark).c_str(), b.max_range_km),
           b.range_passed);
     for (const std::string& reason : v.reasons) print_wrapped(p, "  SUSPECT: ", reason);
 }
@@ -268,7 +285,9 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
                     const Verdict& verdict, const ReportOptions& options) {
     p.keep(10);
     p.line(method_title(est.method));
-    p.line("                   BT (MRAD)  BT (COUNTS)      H (KM)  SIG BT (MRAD) SIG BT (COUNTS)  SIG H (KM)       RHO");
+    p.line(
+        "                   BT (MRAD)  BT (COUNTS)      H (KM)  SIG BT (MRAD) SIG BT (COUNTS)  SIG H (KM)    "
+        "   RHO");
     print_solution_block(p, "A PRIORI", est.iterations.front().solution);
     print_statistics(p, est.iterations.front());
     for (std::size_t i = 1; i < est.iterations.size(); ++i) {
@@ -277,19 +296,24 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
         print_statistics(p, est.iterations[i]);
     }
     if (!est.editing.empty()) {
-        p.line(text::format("  RESIDUAL EDITING: %zu PASS%s (EACH A FULL ESTIMATE; THE ITERATIONS ABOVE ARE THE LAST PASS'S)",
-                             est.editing.size(), est.editing.size() == 1 ? "" : "ES"));
+        p.line(text::format(
+            "  RESIDUAL EDITING: %zu PASS%s (EACH A FULL ESTIMATE; THE ITERATIONS ABOVE ARE THE LAST PASS'S)",
+            est.editing.size(), est.editing.size() == 1 ? "" : "ES"));
         for (const EditPass& pass : est.editing) {
             std::string cards;
-            for (int j : pass.edited) cards += text::format(" %d", run.marks.at(static_cast<std::size_t>(j)).card);
+            for (int j : pass.edited)
+                cards += text::format(" %d", run.marks.at(static_cast<std::size_t>(j)).card);
             if (pass.test == EditTest::leave_one_out) {
-                print_wrapped(p, text::format("    PASS %d  LEAVE-ONE-OUT  LARGEST |T| %.2f SIGMA > K  EDITED CARD: ", pass.pass,
-                                               pass.largest_t),
-                              cards);
+                print_wrapped(
+                    p,
+                    text::format("    PASS %d  LEAVE-ONE-OUT  LARGEST |T| %.2f SIGMA > K  EDITED CARD: ",
+                                 pass.pass, pass.largest_t),
+                    cards);
                 continue;
             }
-            print_wrapped(p, text::format("    PASS %d  %-6s %10.6f MRAD  SCALE %10.6f MRAD  EDITED CARDS: ", pass.pass,
-                                           pass.robust ? "MEDIAN" : "MU", pass.centre, pass.scale),
+            print_wrapped(p,
+                          text::format("    PASS %d  %-6s %10.6f MRAD  SCALE %10.6f MRAD  EDITED CARDS: ",
+                                       pass.pass, pass.robust ? "MEDIAN" : "MU", pass.centre, pass.scale),
                           cards.empty() ? " NONE" : cards);
         }
     }
@@ -297,23 +321,30 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
         print_wrapped(p, "  ESTIMATE STOPPED, NO SOLUTION: ", *est.failure);
     } else {
         p.line(est.converged ? "  CONVERGED: THE LAST CORRECTION IS BELOW 1E-6 KM AND 1E-6 MRAD"
-                             : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS 1E-6 KM OR 1E-6 MRAD (ASK FOR MORE ITERATIONS)");
+                             : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS 1E-6 KM OR 1E-6 MRAD (ASK FOR "
+                               "MORE ITERATIONS)");
     }
     if (est.consider) {
         const ConsiderAnalysis& c = *est.consider;
         p.keep(7);
-        p.line("  CONSIDER COVARIANCE: THE CSM VECTOR'S UNCERTAINTY (VECSIGMA/VECCOV) MAPPED THROUGH THE PREDICTOR");
+        p.line(
+            "  CONSIDER COVARIANCE: THE CSM VECTOR'S UNCERTAINTY (VECSIGMA/VECCOV) MAPPED THROUGH THE "
+            "PREDICTOR");
         p.line("                              SIG BT (MRAD) SIG BT (COUNTS)  SIG H (KM)       RHO");
-        for (const auto& [label, s] : {std::pair<const char*, const Solution*>{"SIGHTING NOISE ONLY", &c.noise_only},
-                                       {"NOISE AND CSM VECTOR", &c.with_vector}}) {
-            p.line(text::format("    %-24s %13.6f %15.3f %11.4f %9.5f", label, s->sigma_bias_mrad, geometry::cdu::trunnion_counts_from_mrad(s->sigma_bias_mrad),
-                                 s->sigma_h_km, s->rho));
+        for (const auto& [label, s] :
+             {std::pair<const char*, const Solution*>{"SIGHTING NOISE ONLY", &c.noise_only},
+              {"NOISE AND CSM VECTOR", &c.with_vector}}) {
+            p.line(text::format("    %-24s %13.6f %15.3f %11.4f %9.5f", label, s->sigma_bias_mrad,
+                                geometry::cdu::trunnion_counts_from_mrad(s->sigma_bias_mrad), s->sigma_h_km,
+                                s->rho));
         }
         const auto& k = c.sensitivity;
-        p.line(text::format("    SENSITIVITY  DH/DR  %11.4e %11.4e %11.4e KM/KM     DH/DV  %11.4e %11.4e %11.4e KM/(KM/S)",
-                             k(0, 0), k(0, 1), k(0, 2), k(0, 3), k(0, 4), k(0, 5)));
-        p.line(text::format("                 DBT/DR %11.4e %11.4e %11.4e MRAD/KM   DBT/DV %11.4e %11.4e %11.4e MRAD/(KM/S)",
-                             k(1, 0), k(1, 1), k(1, 2), k(1, 3), k(1, 4), k(1, 5)));
+        p.line(text::format(
+            "    SENSITIVITY  DH/DR  %11.4e %11.4e %11.4e KM/KM     DH/DV  %11.4e %11.4e %11.4e KM/(KM/S)",
+            k(0, 0), k(0, 1), k(0, 2), k(0, 3), k(0, 4), k(0, 5)));
+        p.line(text::format(
+            "                 DBT/DR %11.4e %11.4e %11.4e MRAD/KM   DBT/DV %11.4e %11.4e %11.4e MRAD/(KM/S)",
+            k(1, 0), k(1, 1), k(1, 2), k(1, 3), k(1, 4), k(1, 5)));
     }
     if (!est.failure) print_verdict(p, batch, run, est, verdict);
     p.line();
@@ -340,21 +371,28 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
             const char* status = to_string(solution_status(est, run.verdicts.at(k)));
             const int iterations = est.final_iteration().iteration;
             if (est.failure) {
-                p.line(text::format("  %-12s  %6d %10s %11s%s %12s %14s%s %8s %6d  %s", name.c_str(), static_cast<int>(est.method),
-                                     "-", "-", consider ? text::format(" %9s", "-").c_str() : "", "-", "-",
-                                     consider ? text::format(" %9s", "-").c_str() : "", "-", iterations, status));
+                p.line(text::format(
+                    "  %-12s  %6d %10s %11s%s %12s %14s%s %8s %6d  %s", name.c_str(),
+                    static_cast<int>(est.method), "-", "-", consider ? text::format(" %9s", "-").c_str() : "",
+                    "-", "-", consider ? text::format(" %9s", "-").c_str() : "", "-", iterations, status));
                 continue;
             }
             const Solution& s = est.final_iteration().solution;
-            const auto consider_sigma = [&](double sigma) { return consider ? text::format(" %9.4f", sigma) : std::string(); };
+            const auto consider_sigma = [&](double sigma) {
+                return consider ? text::format(" %9.4f", sigma) : std::string();
+            };
             const Solution* c = est.consider ? &est.consider->with_vector : nullptr;
             p.line(text::format("  %-12s  %6d %10.4f %11.4f%s %12.6f %14.6f%s %8.4f %6d  %s", name.c_str(),
-                                 static_cast<int>(est.method), s.h_km, s.sigma_h_km,
-                                 consider_sigma(c ? c->sigma_h_km : 0.0).c_str(), s.bias_mrad, s.sigma_bias_mrad,
-                                 consider_sigma(c ? c->sigma_bias_mrad : 0.0).c_str(), s.rho, iterations, status));
+                                static_cast<int>(est.method), s.h_km, s.sigma_h_km,
+                                consider_sigma(c ? c->sigma_h_km : 0.0).c_str(), s.bias_mrad,
+                                s.sigma_bias_mrad, consider_sigma(c ? c->sigma_bias_mrad : 0.0).c_str(),
+                                s.rho, iterations, status));
         }
     }
-    if (consider) p.line("  CONSIDER: THE SIGMAS WITH THE CSM VECTOR'S UNCERTAINTY (VECSIGMA/VECCOV), NEXT TO THE SIGHTING NOISE ONLY");
+    if (consider)
+        p.line(
+            "  CONSIDER: THE SIGMAS WITH THE CSM VECTOR'S UNCERTAINTY (VECSIGMA/VECCOV), NEXT TO THE "
+            "SIGHTING NOISE ONLY");
 }
 
 void print_legend(Printer& p, const ReportOptions& options) {
@@ -362,33 +400,48 @@ void print_legend(Printer& p, const ReportOptions& options) {
     p.rule('=');
     p.line("LEGEND");
     const char* lines[] = {
-        "  BT        TRUNNION BIAS (MRAD; COUNTS = MRAD x 20.861, THE TRUNNION CDU'S 2 PI / 2^17 RAD A COUNT)",
-        "  H         HORIZON ALTITUDE ABOVE THE REFERENCE ELLIPSOID (KM); THE SIGHTED HORIZON IS (A0+H, B0+H, C0+H)",
+        "  BT        TRUNNION BIAS (MRAD; COUNTS = MRAD x 20.861, THE TRUNNION CDU'S 2 PI / 2^17 RAD A "
+        "COUNT)",
+        "  H         HORIZON ALTITUDE ABOVE THE REFERENCE ELLIPSOID (KM); THE SIGHTED HORIZON IS (A0+H, "
+        "B0+H, C0+H)",
         "  SIG, RHO  STANDARD DEVIATIONS AND CORRELATION FROM THE COVARIANCE (A PRIORI: B0; SOLUTION I: P_I)",
         "  MU        (1/N) SUM K_J DM_J, N = MARKS USED (K_J > 0, MODEL EVALUATED)",
         "  SIGMA     SQRT((SUM (K_J DM_J)^2 - N MU^2) / (N - 1))",
         "  S         SUM W_J DM_J^2 + (X - X0)' B0^-1 (X - X0), THE COST MINIMISED (DIMENSIONLESS)",
         "  ITERATION 0 GIVES THE PREFIT STATISTICS AT THE A PRIORI X0; ITERATION I THOSE AT THE SOLUTION X_I",
-        "  DM        RESIDUAL TR - M (MRAD): MEASURED TRUNNION MINUS COMPUTED M = BT + ANGLE(APPARENT HORIZON, APPARENT STAR)",
-        "  DM/DH     PARTIAL OF M WITH RESPECT TO H (MRAD/KM): NEGATIVE FOR NEAR (N), POSITIVE FOR FAR (F) HORIZONS",
+        "  DM        RESIDUAL TR - M (MRAD): MEASURED TRUNNION MINUS COMPUTED M = BT + ANGLE(APPARENT "
+        "HORIZON, APPARENT STAR)",
+        "  DM/DH     PARTIAL OF M WITH RESPECT TO H (MRAD/KM): NEGATIVE FOR NEAR (N), POSITIVE FOR FAR (F) "
+        "HORIZONS",
         "  H (TABLE) EFFECTIVE HEIGHT H + DM / (DM/DH): THE ALTITUDE THAT ZEROES THE MARK'S RESIDUAL",
         "  W         WEIGHT K / SC^2 (1/MRAD^2), K THE WEIGHT SCALE FACTOR, SC THE TRUNNION SIGMA",
-        "  SFOV      STAR FIELD-OF-VIEW ERROR ASIN(U . UN) (DEG): THE STAR'S DISTANCE FROM THE MEASUREMENT PLANE",
-        "  NROT      NORMAL ROTATION ERROR (DEG): ROTATION OF THE MEASUREMENT PLANE ABOUT THE STAR FROM THE VERTICAL",
+        "  SFOV      STAR FIELD-OF-VIEW ERROR ASIN(U . UN) (DEG): THE STAR'S DISTANCE FROM THE MEASUREMENT "
+        "PLANE",
+        "  NROT      NORMAL ROTATION ERROR (DEG): ROTATION OF THE MEASUREMENT PLANE ABOUT THE STAR FROM THE "
+        "VERTICAL",
         "  N/F       NEAR OR FAR HORIZON        TR  MEASURED TRUNNION ANGLE        SA  SHAFT ANGLE",
-        "  FL        R: THE MODEL COULD NOT BE EVALUATED (THE REASON FOLLOWS THE TABLE); 0: K = 0, CARRIED BUT NOT USED;",
-        "            E: EDITED OUT BY THE BATCH'S EDIT RULE (WEIGHT 0, NOT IN N; THE REASON FOLLOWS THE TABLE);",
+        "  FL        R: THE MODEL COULD NOT BE EVALUATED (THE REASON FOLLOWS THE TABLE); 0: K = 0, CARRIED "
+        "BUT NOT USED;",
+        "            E: EDITED OUT BY THE BATCH'S EDIT RULE (WEIGHT 0, NOT IN N; THE REASON FOLLOWS THE "
+        "TABLE);",
     };
     for (const char* l : lines) p.line(l);
-    p.line(text::format("            *: |NROT| > %.2f DEG, THE MEASUREMENT PLANE IS TILTED FROM THE VERTICAL: METHOD 2 IS THE BETTER MODEL",
-                         options.nrot_flag_deg));
+    p.line(
+        text::format("            *: |NROT| > %.2f DEG, THE MEASUREMENT PLANE IS TILTED FROM THE VERTICAL: "
+                     "METHOD 2 IS THE BETTER MODEL",
+                     options.nrot_flag_deg));
     p.line("  TIMES     UTC FROM THE CARDS' GMT OR GET (GET COUNTS SI SECONDS FROM LIFTOFF)");
     const char* checks[] = {
-        "  CHECKS    RESIDUAL SCALE: S AGAINST CHI-SQUARE WITH N + N0 - 2 DEGREES OF FREEDOM (N0 A PRIORI SIGMAS GIVEN), FAILS AT P < 0.001;",
-        "            LEAVE-ONE-OUT: EACH MARK AGAINST THE FIT OF THE OTHERS, |T| = |DM| SQRT(W) / SQRT(1 - LEVERAGE), FAILS ABOVE",
-        "            Z(1 - 0.001 / 2N) SIGMA; BOUNDS OF H (EARTH 0-100 KM, MOON -20-20 KM), |BT| (1 MRAD) AND THE CSM RANGE (1.5E6 KM)",
-        "  STATUS    CONVERGED: SOLVED, EVERY CHECK PASSED.  SUSPECT: SOLVED, A CHECK FAILED (EXIT STATUS 5).  NOT CONVERGED: THE LAST",
-        "            CORRECTION EXCEEDS THE TOLERANCE (SUSPECT).  NO MARKS USED, TOO FEW MARKS (FEWER THAN THE 2 PARAMETERS), STOPPED",
+        "  CHECKS    RESIDUAL SCALE: S AGAINST CHI-SQUARE WITH N + N0 - 2 DEGREES OF FREEDOM (N0 A PRIORI "
+        "SIGMAS GIVEN), FAILS AT P < 0.001;",
+        "            LEAVE-ONE-OUT: EACH MARK AGAINST THE FIT OF THE OTHERS, |T| = |DM| SQRT(W) / SQRT(1 - "
+        "LEVERAGE), FAILS ABOVE",
+        "            Z(1 - 0.001 / 2N) SIGMA; BOUNDS OF H (EARTH 0-100 KM, MOON -20-20 KM), |BT| (1 MRAD) "
+        "AND THE CSM RANGE (1.5E6 KM)",
+        "  STATUS    CONVERGED: SOLVED, EVERY CHECK PASSED.  SUSPECT: SOLVED, A CHECK FAILED (EXIT STATUS "
+        "5).  NOT CONVERGED: THE LAST",
+        "            CORRECTION EXCEEDS THE TOLERANCE (SUSPECT).  NO MARKS USED, TOO FEW MARKS (FEWER THAN "
+        "THE 2 PARAMETERS), STOPPED",
         "            (SINGULAR NORMAL MATRIX, A NON-FINITE VALUE): NO SOLUTION (EXIT STATUS 3)",
     };
     for (const char* l : checks) p.line(l);
@@ -402,23 +455,27 @@ std::string format_report(const deck::Deck& deck, const ProcessResult& result, c
     return out.str();
 }
 
-void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
-    Printer p(out, "STARHORIZON " + version() + "   STAR-HORIZON OBSERVATION PROCESSOR   " + deck.title, options.page_lines);
+void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult& result,
+                  const ReportOptions& options) {
+    Printer p(out, "STARHORIZON " + version() + "   STAR-HORIZON OBSERVATION PROCESSOR   " + deck.title,
+              options.page_lines);
     print_cards(p, deck);
     print_deck_summary(p, deck, result);
     for (const BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
         p.keep(12);
         p.rule('=');
-        p.line(text::format("BATCH %s   (CARD %d)   HORIZON BODY %s   ELLIPSOID %s A0 %.3f B0 %.3f C0 %.3f KM",
-                             batch.name.c_str(), batch.card, astro::to_string(batch.body), batch.ellipsoid.name.c_str(),
-                             batch.ellipsoid.a_km, batch.ellipsoid.b_km, batch.ellipsoid.c_km));
+        p.line(text::format(
+            "BATCH %s   (CARD %d)   HORIZON BODY %s   ELLIPSOID %s A0 %.3f B0 %.3f C0 %.3f KM",
+            batch.name.c_str(), batch.card, astro::to_string(batch.body), batch.ellipsoid.name.c_str(),
+            batch.ellipsoid.a_km, batch.ellipsoid.b_km, batch.ellipsoid.c_km));
         std::string span;
         if (!batch.marks.empty()) {
-            span = text::format("   SPAN %.3f HR", (batch.marks.back().time.tt_s - batch.marks.front().time.tt_s) / 3600.0);
+            span = text::format("   SPAN %.3f HR",
+                                (batch.marks.back().time.tt_s - batch.marks.front().time.tt_s) / 3600.0);
         }
-        p.line(text::format("  %zu MARKS%s   SC %.4f MRAD   %d ITERATIONS   BRCS B%.1f", batch.marks.size(), span.c_str(),
-                             batch.trunnion_sigma_mrad, batch.iterations, run.brcs_year));
+        p.line(text::format("  %zu MARKS%s   SC %.4f MRAD   %d ITERATIONS   BRCS B%.1f", batch.marks.size(),
+                            span.c_str(), batch.trunnion_sigma_mrad, batch.iterations, run.brcs_year));
         p.line();
         print_marks(p, batch, run);
         if (run.error) {

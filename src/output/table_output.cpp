@@ -18,21 +18,22 @@ std::string format_mark_states(const deck::Deck& deck, const ProcessResult& resu
     text << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
     for (const BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
-        text << "\nBATCH " << batch.name << "   BODY " << astro::to_string(batch.body) << "   BRCS B" << run.brcs_year
-             << "\n";
+        text << "\nBATCH " << batch.name << "   BODY " << astro::to_string(batch.body) << "   BRCS B"
+             << run.brcs_year << "\n";
         if (run.error) {
             text << "  NOT PROCESSED: " << *run.error << "\n";
             continue;
         }
-        text << "  CARD  TIME                 UTC                               X (KM)           Y (KM)           Z (KM)"
+        text << "  CARD  TIME                 UTC                               X (KM)           Y (KM)      "
+                "     Z (KM)"
                 "       VX (KM/S)      VY (KM/S)      VZ (KM/S)\n";
         for (std::size_t k = 0; k < run.marks.size(); ++k) {
             const MarkGeometry& m = run.marks[k];
             const Eigen::Vector3d& r = m.csm_brcs.r_km;
             const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
             text << text::format("  %4d  %-19s  %-27s %16.6f %16.6f %16.6f %14.9f %14.9f %14.9f\n", m.card,
-                                 deck::format_card_time(batch.marks[k].time).c_str(), astro::format_utc(m.tt_s).c_str(),
-                                 r.x(), r.y(), r.z(), v.x(), v.y(), v.z());
+                                 deck::format_card_time(batch.marks[k].time).c_str(),
+                                 astro::format_utc(m.tt_s).c_str(), r.x(), r.y(), r.z(), v.x(), v.y(), v.z());
         }
     }
     return text.str();
@@ -42,7 +43,8 @@ std::string mark_states_json(const deck::Deck& deck, const ProcessResult& result
     nlohmann::json batches = nlohmann::json::array();
     for (const BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
-        nlohmann::json jb{{"name", batch.name}, {"body", astro::to_string(batch.body)}, {"brcs_year", run.brcs_year}};
+        nlohmann::json jb{
+            {"name", batch.name}, {"body", astro::to_string(batch.body)}, {"brcs_year", run.brcs_year}};
         if (run.error) {
             jb["error"] = *run.error;
             batches.push_back(jb);
@@ -87,8 +89,8 @@ std::string format_mean_places(const MeanPlaces& places) {
     for (std::size_t i = 0; i < places.stars.size(); ++i) {
         const astro::Star& s = places.stars[i];
         const Eigen::Vector3d& u = places.u_brcs[i];
-        text << text::format("%-4s  %-12s %6d  %14.10f  %14.10f  %14.10f\n", s.code.c_str(), s.name.c_str(), s.hip,
-                             u.x(), u.y(), u.z());
+        text << text::format("%-4s  %-12s %6d  %14.10f  %14.10f  %14.10f\n", s.code.c_str(), s.name.c_str(),
+                             s.hip, u.x(), u.y(), u.z());
     }
     return text.str();
 }
@@ -98,7 +100,8 @@ std::string mean_places_json(const MeanPlaces& places) {
     for (std::size_t i = 0; i < places.stars.size(); ++i) {
         const astro::Star& s = places.stars[i];
         const Eigen::Vector3d& u = places.u_brcs[i];
-        stars.push_back({{"code", s.code}, {"name", s.name}, {"hip", s.hip}, {"u_brcs", {u.x(), u.y(), u.z()}}});
+        stars.push_back(
+            {{"code", s.code}, {"name", s.name}, {"hip", s.hip}, {"u_brcs", {u.x(), u.y(), u.z()}}});
     }
     return nlohmann::json{{"version", version()},
                           {"brcs_year", places.brcs_year},

@@ -13,13 +13,15 @@ namespace {
 // inverse well defined.
 void validate(const Apriori& a) {
     const auto finite = [](double v) { return std::isfinite(v); };
-    if (!(finite(a.h_km) && finite(a.bias_mrad) && finite(a.sigma_h_km) && finite(a.sigma_bias_mrad) && finite(a.rho))) {
+    if (!(finite(a.h_km) && finite(a.bias_mrad) && finite(a.sigma_h_km) && finite(a.sigma_bias_mrad) &&
+          finite(a.rho))) {
         throw Error(ErrorCode::non_finite_input, "a priori values must be finite");
     }
     if (a.sigma_h_km < 0.0 || a.sigma_bias_mrad < 0.0) {
         throw Error(ErrorCode::invalid_argument, "a priori sigmas must be >= 0");
     }
-    if (!(std::fabs(a.rho) < 1.0)) throw Error(ErrorCode::invalid_argument, "a priori correlation must satisfy |rho| < 1");
+    if (!(std::fabs(a.rho) < 1.0))
+        throw Error(ErrorCode::invalid_argument, "a priori correlation must satisfy |rho| < 1");
     if ((a.sigma_h_km == 0.0 || a.sigma_bias_mrad == 0.0) && a.rho != 0.0) {
         throw Error(ErrorCode::invalid_argument,
                     "a priori correlation must be 0 when a sigma is 0 (no a priori information)");
@@ -56,15 +58,17 @@ Solution make_solution(double h_km, double bias_mrad, const Eigen::Matrix2d& cov
     s.covariance = covariance;
     s.sigma_h_km = std::sqrt(std::fmax(covariance(0, 0), 0.0));
     s.sigma_bias_mrad = std::sqrt(std::fmax(covariance(1, 1), 0.0));
-    s.rho = s.sigma_h_km > 0.0 && s.sigma_bias_mrad > 0.0 ? covariance(0, 1) / (s.sigma_h_km * s.sigma_bias_mrad) : 0.0;
+    s.rho = s.sigma_h_km > 0.0 && s.sigma_bias_mrad > 0.0
+                ? covariance(0, 1) / (s.sigma_h_km * s.sigma_bias_mrad)
+                : 0.0;
     return s;
 }
 
 Eigen::Matrix2d apriori_covariance(const Apriori& a) {
     validate(a);
     Eigen::Matrix2d b;
-    b << a.sigma_h_km * a.sigma_h_km, a.rho * a.sigma_h_km * a.sigma_bias_mrad, a.rho * a.sigma_h_km * a.sigma_bias_mrad,
-        a.sigma_bias_mrad * a.sigma_bias_mrad;
+    b << a.sigma_h_km * a.sigma_h_km, a.rho * a.sigma_h_km * a.sigma_bias_mrad,
+        a.rho * a.sigma_h_km * a.sigma_bias_mrad, a.sigma_bias_mrad * a.sigma_bias_mrad;
     return b;
 }
 
@@ -72,7 +76,9 @@ estimation::Prior<2> prior_of(const Apriori& a) {
     return estimation::Prior<2>::from_covariance(Eigen::Vector2d(a.h_km, a.bias_mrad), apriori_covariance(a));
 }
 
-Eigen::Matrix2d apriori_information(const Apriori& a) { return prior_of(a).information; }
+Eigen::Matrix2d apriori_information(const Apriori& a) {
+    return prior_of(a).information;
+}
 
 StarHorizonEstimator::StarHorizonEstimator(const geometry::Ellipsoid& reference, std::vector<MarkInput> marks,
                                            const EstimatorSettings& settings)
@@ -101,13 +107,15 @@ EstimateResult StarHorizonEstimator::run(const Apriori& apriori) const {
         result.horizon_points_km.assign(last.observations.size(), Eigen::Vector3d::Zero());
         const Eigen::Vector2d x(last.solution.h_km, last.solution.bias_mrad);
         for (std::size_t j = 0; j < last.observations.size(); ++j) {
-            if (last.observations[j].evaluated()) result.horizon_points_km[j] = model_.observation(x, j).r_horizon_km;
+            if (last.observations[j].evaluated())
+                result.horizon_points_km[j] = model_.observation(x, j).r_horizon_km;
         }
     }
     return result;
 }
 
-ConsiderAnalysis consider_covariance(const EstimateResult& estimate, const std::vector<Eigen::Matrix<double, 1, 6>>& dm_dx0,
+ConsiderAnalysis consider_covariance(const EstimateResult& estimate,
+                                     const std::vector<Eigen::Matrix<double, 1, 6>>& dm_dx0,
                                      const Eigen::Matrix<double, 6, 6>& vector_covariance) {
     const IterationRecord& last = estimate.final_iteration();
     // The estimator's own normal equations at the final iterate (estimation::consider_covariance).

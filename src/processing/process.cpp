@@ -14,7 +14,6 @@ namespace starhorizon {
 
 namespace {
 
-
 const std::shared_ptr<const astro::SolarSystemEphemeris>& bundled_ephemeris() {
     static const auto bundled =
         std::make_shared<const astro::SolarSystemEphemeris>(astro::SolarSystemEphemeris::bundled());
@@ -24,9 +23,10 @@ const std::shared_ptr<const astro::SolarSystemEphemeris>& bundled_ephemeris() {
 // dm_j/dX0 by central differences along the perturbed trajectories (theta(t) and the star as
 // nominal: the aberration's dependence on V is 1e-5 of the geometry's), then the consider
 // covariance of every solution.
-void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astro::CsmVector& vector, double first,
-                             double last, const astro::PredictorEnvironment& env,
-                             const astro::PredictorSettings& predictor, const Eigen::Matrix<double, 6, 6>& covariance) {
+void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astro::CsmVector& vector,
+                             double first, double last, const astro::PredictorEnvironment& env,
+                             const astro::PredictorSettings& predictor,
+                             const Eigen::Matrix<double, 6, 6>& covariance) {
     const astro::PerturbedEphemerides perturbed(vector, first, last, env, predictor);
     const auto inputs_along = [&](const astro::CsmEphemeris& csm) {
         std::vector<MarkInput> inputs;
@@ -46,11 +46,14 @@ void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astr
         if (!est.ok()) continue;
         const IterationRecord& last = est.final_iteration();
         const Eigen::Vector2d x(last.solution.h_km, last.solution.bias_mrad);
-        std::vector<Eigen::Matrix<double, 1, 6>> dm_dx0(run.marks.size(), Eigen::Matrix<double, 1, 6>::Zero());
+        std::vector<Eigen::Matrix<double, 1, 6>> dm_dx0(run.marks.size(),
+                                                        Eigen::Matrix<double, 1, 6>::Zero());
         estimation::Evaluation<2> at_plus, at_minus;
         for (int i = 0; i < 6; ++i) {
-            const estimation::StarHorizonModel mp(run.reference, plus[static_cast<std::size_t>(i)], est.method);
-            const estimation::StarHorizonModel mm(run.reference, minus[static_cast<std::size_t>(i)], est.method);
+            const estimation::StarHorizonModel mp(run.reference, plus[static_cast<std::size_t>(i)],
+                                                  est.method);
+            const estimation::StarHorizonModel mm(run.reference, minus[static_cast<std::size_t>(i)],
+                                                  est.method);
             for (std::size_t j = 0; j < run.marks.size(); ++j) {
                 try {
                     mp.evaluate(x, j, at_plus);
@@ -89,13 +92,18 @@ Apriori apriori_from_card(const deck::AprioriCard& card) {
     return {card.h_km, card.bias_mrad, card.sigma_h_km, card.sigma_bias_mrad, card.rho};
 }
 
-Apriori apriori_from_solution(const Solution& s) { return {s.h_km, s.bias_mrad, s.sigma_h_km, s.sigma_bias_mrad, s.rho}; }
+Apriori apriori_from_solution(const Solution& s) {
+    return {s.h_km, s.bias_mrad, s.sigma_h_km, s.sigma_bias_mrad, s.rho};
+}
 
 std::vector<Method> batch_methods(const deck::Batch& batch) {
     switch (batch.methods) {
-        case deck::MethodSelection::trunnion: return {Method::trunnion};
-        case deck::MethodSelection::line_of_sight: return {Method::line_of_sight};
-        case deck::MethodSelection::both: return {Method::trunnion, Method::line_of_sight};
+        case deck::MethodSelection::trunnion:
+            return {Method::trunnion};
+        case deck::MethodSelection::line_of_sight:
+            return {Method::line_of_sight};
+        case deck::MethodSelection::both:
+            return {Method::trunnion, Method::line_of_sight};
     }
     return {};
 }
@@ -103,14 +111,16 @@ std::vector<Method> batch_methods(const deck::Batch& batch) {
 Apriori batch_apriori(const deck::Batch& batch, const std::vector<MethodSolution>& previous) {
     if (!batch.apriori.from_previous) return apriori_from_card(batch.apriori);
     for (auto it = previous.rbegin(); it != previous.rend(); ++it) {
-        if (batch.apriori.previous_method == 0 || static_cast<int>(it->method) == batch.apriori.previous_method) {
+        if (batch.apriori.previous_method == 0 ||
+            static_cast<int>(it->method) == batch.apriori.previous_method) {
             return apriori_from_solution(it->solution);
         }
     }
-    throw Error(ErrorCode::bad_input,
-                "batch " + batch.name + ": APRIORI PREVIOUS" +
-                    (batch.apriori.previous_method ? " " + std::to_string(batch.apriori.previous_method) : "") +
-                    ", but the previous batch has no solution of that method");
+    throw Error(
+        ErrorCode::bad_input,
+        "batch " + batch.name + ": APRIORI PREVIOUS" +
+            (batch.apriori.previous_method ? " " + std::to_string(batch.apriori.previous_method) : "") +
+            ", but the previous batch has no solution of that method");
 }
 
 EstimatorSettings batch_estimator_settings(const deck::Batch& batch, Method method) {
@@ -174,19 +184,20 @@ geometry::Ellipsoid batch_reference(const deck::Batch& batch) {
 }
 
 std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::Deck& deck,
-                                                                 const ProcessOptions& options) {
+                                                                  const ProcessOptions& options) {
     if (options.ephemeris) return options.ephemeris;
     if (deck.ephemeris_path) {
         try {
             auto ephemeris = std::make_shared<const astro::SolarSystemEphemeris>(*deck.ephemeris_path);
             // The records the deck will use, checked now: a corrupted one is the card's error.
             const deck::TimeSpan span = deck::deck_span(deck);
-            ephemeris->check_records(span.first_tt_s - astro::seconds_per_day, span.last_tt_s + astro::seconds_per_day);
+            ephemeris->check_records(span.first_tt_s - astro::seconds_per_day,
+                                     span.last_tt_s + astro::seconds_per_day);
             return ephemeris;
         } catch (const Error& e) {
             // The file is the deck's input: name its card (a missing or bad file is bad input).
-            throw Error(ErrorCode::bad_input,
-                        deck.source + ": card " + std::to_string(deck.ephemeris_card) + " (EPHEMERIS): " + e.what());
+            throw Error(ErrorCode::bad_input, deck.source + ": card " + std::to_string(deck.ephemeris_card) +
+                                                  " (EPHEMERIS): " + e.what());
         }
     }
     return bundled_ephemeris();
@@ -195,7 +206,8 @@ std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::De
 MarkSighting deck_sighting(const deck::Mark& mark, const astro::StarCatalog& catalog) {
     const astro::Star* star = catalog.find(mark.star);
     if (star == nullptr) {
-        throw Error(ErrorCode::bad_input, "card " + std::to_string(mark.card) + ": unknown star '" + mark.star + "'");
+        throw Error(ErrorCode::bad_input,
+                    "card " + std::to_string(mark.card) + ": unknown star '" + mark.star + "'");
     }
     MarkSighting s;
     s.card = mark.card;
@@ -238,7 +250,8 @@ MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const
     const Eigen::Vector3d observer_bary_km = body_bary.r_km + brcs_from_gcrs.transpose() * g.csm_brcs.r_km;
     const Eigen::Vector3d um_brcs =
         brcs_from_gcrs * astro::star_direction_gcrs(star, t, observer_bary_km, brcs_from_gcrs);
-    g.u_star_brcs = geometry::apparent_star_direction(um_brcs, brcs_from_gcrs * body_bary.v_km_s, g.csm_brcs.v_km_s);
+    g.u_star_brcs =
+        geometry::apparent_star_direction(um_brcs, brcs_from_gcrs * body_bary.v_km_s, g.csm_brcs.v_km_s);
 
     const Eigen::Matrix3d theta = csm.body_fixed_from_brcs(body, t);
     g.body_fixed_from_brcs = theta;
@@ -254,7 +267,8 @@ MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const
         const Eigen::Matrix3d brcs_from_nb =
             mount.refsmmat->transpose() * geometry::nb_from_sm(sighting.optics->gimbals).transpose();
         const double eps = mount.shaft_offset_rad;
-        g.star_los_brcs = brcs_from_nb * geometry::star_los_nb({sighting.optics->shaft_rad, sighting.trunnion_rad}, eps);
+        g.star_los_brcs =
+            brcs_from_nb * geometry::star_los_nb({sighting.optics->shaft_rad, sighting.trunnion_rad}, eps);
         g.landmark_los_brcs = brcs_from_nb * geometry::landmark_los_nb(eps);
         // The landmark line is an apparent direction (the CSM moves): method 2's plane takes the
         // geometric one, unit(U' - V/c) to first order (a (v/c)^2 ~ 1e-10 rad approximation).
@@ -265,9 +279,9 @@ MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const
             theta * brcs_from_nb * geometry::measurement_plane_normal_nb(sighting.optics->shaft_rad, eps);
         g.sfov_deg = geometry::star_fov_error_rad(g.input.sighting.u_star, un) * constants::rad_to_deg;
         try {
-            g.nrot_deg =
-                geometry::normal_rotation_error_rad(g.input.sighting.u_star, g.input.sighting.r_vehicle_km, un) *
-                constants::rad_to_deg;
+            g.nrot_deg = geometry::normal_rotation_error_rad(g.input.sighting.u_star,
+                                                             g.input.sighting.r_vehicle_km, un) *
+                         constants::rad_to_deg;
         } catch (const Error&) {
             g.nrot_deg.reset();  // star along the radius: no vertical plane
         }
@@ -277,7 +291,8 @@ MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const
 
 std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Batch& batch,
                                          const astro::PredictorEnvironment& env,
-                                         const astro::PredictorSettings& predictor, const astro::StarCatalog& catalog) {
+                                         const astro::PredictorSettings& predictor,
+                                         const astro::StarCatalog& catalog) {
     deck::TimeSpan span = deck::batch_span(batch);
     if (span.empty()) span.add(deck.vector.epoch.tt_s);
     const astro::CsmEphemeris csm(deck_vector(deck), span.first_tt_s, span.last_tt_s, env, predictor);
@@ -287,7 +302,8 @@ std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Bat
     return marks;
 }
 
-geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphemeris& csm, astro::Body body) {
+geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphemeris& csm,
+                                  astro::Body body) {
     geometry::Sighting sighting = mark.input.sighting;
     const astro::StateVector s = csm.state_brcs(body, mark.tt_s);
     sighting.r_vehicle_km = mark.body_fixed_from_brcs * s.r_km;
@@ -295,7 +311,8 @@ geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphe
     return sighting;
 }
 
-ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, const ProcessOptions& options) {
+ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
+                           const ProcessOptions& options) {
     ProcessResult result;
     const astro::PredictorEnvironment env = deck_environment(deck, options);
     result.ephemeris_description = env.ephemeris->describe();
@@ -320,14 +337,15 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
             }
             const Apriori apriori = batch_apriori(batch, previous);
             for (const Method method : batch_methods(batch)) {
-                const StarHorizonEstimator estimator(run.reference, inputs, batch_estimator_settings(batch, method));
+                const StarHorizonEstimator estimator(run.reference, inputs,
+                                                     batch_estimator_settings(batch, method));
                 run.solutions.push_back(estimator.run(apriori));
             }
             if (deck.vector_covariance) {
                 deck::TimeSpan span = deck::batch_span(batch);
                 if (span.empty()) span.add(vector.epoch_tt_s);
-                add_consider_covariance(run, batch, vector, span.first_tt_s, span.last_tt_s, env, options.predictor,
-                                        *deck.vector_covariance);
+                add_consider_covariance(run, batch, vector, span.first_tt_s, span.last_tt_s, env,
+                                        options.predictor, *deck.vector_covariance);
             }
             judge_solutions(run, batch);
         } catch (const Error& e) {

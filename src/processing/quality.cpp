@@ -65,7 +65,8 @@ LeaveOneOutCheck leave_one_out(const EstimateResult& estimate, const QualityLimi
     return c;
 }
 
-BoundsCheck bounds(const EstimateResult& estimate, const QualityContext& context, const QualityLimits& limits) {
+BoundsCheck bounds(const EstimateResult& estimate, const QualityContext& context,
+                   const QualityLimits& limits) {
     BoundsCheck c;
     const Solution& s = estimate.final_iteration().solution;
     const bool moon = context.body == astro::Body::moon;
@@ -102,23 +103,26 @@ Verdict assess(const EstimateResult& estimate, const QualityContext& context, co
     v.residual_scale = residual_scale(estimate, limits);
     if (!v.residual_scale.passed) {
         const ResidualScaleCheck& c = v.residual_scale;
-        v.reasons.push_back(text::format(
-            "the residuals are far above the sextant's sigma SC: S = %.6g for %d degrees of freedom, chi-square "
-            "p = %.2g < %.2g (the residuals are about %.3g times SC / sqrt(K))",
-            c.cost, c.dof, c.p, limits.p_min, std::sqrt(c.cost / c.dof)));
+        v.reasons.push_back(
+            text::format("the residuals are far above the sextant's sigma SC: S = %.6g for %d degrees of "
+                         "freedom, chi-square "
+                         "p = %.2g < %.2g (the residuals are about %.3g times SC / sqrt(K))",
+                         c.cost, c.dof, c.p, limits.p_min, std::sqrt(c.cost / c.dof)));
     }
     v.leave_one_out = leave_one_out(estimate, limits);
     if (!v.leave_one_out.passed) {
         const LeaveOneOutCheck& c = v.leave_one_out;
-        v.reasons.push_back(text::format(
-            "%s is %.3g sigma off the fit of the other marks (leave-one-out), above the limit of %.3g sigma for "
-            "%d marks: a blunder the fit absorbed? (an EDIT card leaves such marks out)",
-            mark_name(context, c.mark).c_str(), c.largest_t, c.limit, last.statistics.used));
+        v.reasons.push_back(
+            text::format("%s is %.3g sigma off the fit of the other marks (leave-one-out), above the limit "
+                         "of %.3g sigma for "
+                         "%d marks: a blunder the fit absorbed? (an EDIT card leaves such marks out)",
+                         mark_name(context, c.mark).c_str(), c.largest_t, c.limit, last.statistics.used));
     }
     v.bounds = bounds(estimate, context, limits);
     if (!v.bounds.h_passed) {
-        v.reasons.push_back(text::format("h = %.4g km is outside the %s's range of sighted horizons, %g to %g km",
-                                         s.h_km, body, v.bounds.h_min_km, v.bounds.h_max_km));
+        v.reasons.push_back(
+            text::format("h = %.4g km is outside the %s's range of sighted horizons, %g to %g km", s.h_km,
+                         body, v.bounds.h_min_km, v.bounds.h_max_km));
     }
     if (!v.bounds.bias_passed) {
         v.reasons.push_back(text::format("|bT| = %.4g mrad is more than a working sextant's %g mrad",
@@ -126,8 +130,8 @@ Verdict assess(const EstimateResult& estimate, const QualityContext& context, co
     }
     if (!v.bounds.range_passed) {
         v.reasons.push_back(mark_name(context, v.bounds.farthest_mark) + ": the CSM is " +
-                            grouped(v.bounds.farthest_km) + " km from the " + body + ", outside cislunar space (" +
-                            grouped(v.bounds.max_range_km) +
+                            grouped(v.bounds.farthest_km) + " km from the " + body +
+                            ", outside cislunar space (" + grouped(v.bounds.max_range_km) +
                             " km): are the POSITION and VELOCITY cards in e.r. and e.r./hour?");
     }
     v.suspect = !v.reasons.empty();
@@ -136,11 +140,15 @@ Verdict assess(const EstimateResult& estimate, const QualityContext& context, co
 
 SolutionStatus solution_status(const EstimateResult& estimate, const Verdict& verdict) {
     switch (estimate.failure_kind) {
-        case FailureKind::no_marks_used: return SolutionStatus::no_marks_used;
-        case FailureKind::too_few_marks: return SolutionStatus::too_few_marks;
+        case FailureKind::no_marks_used:
+            return SolutionStatus::no_marks_used;
+        case FailureKind::too_few_marks:
+            return SolutionStatus::too_few_marks;
         case FailureKind::singular:
-        case FailureKind::non_finite: return SolutionStatus::stopped;
-        case FailureKind::none: break;
+        case FailureKind::non_finite:
+            return SolutionStatus::stopped;
+        case FailureKind::none:
+            break;
     }
     if (estimate.failure) return SolutionStatus::stopped;
     if (!estimate.converged) return SolutionStatus::not_converged;
@@ -149,12 +157,18 @@ SolutionStatus solution_status(const EstimateResult& estimate, const Verdict& ve
 
 const char* to_string(SolutionStatus status) {
     switch (status) {
-        case SolutionStatus::converged: return "CONVERGED";
-        case SolutionStatus::not_converged: return "NOT CONVERGED";
-        case SolutionStatus::suspect: return "SUSPECT";
-        case SolutionStatus::no_marks_used: return "NO MARKS USED";
-        case SolutionStatus::too_few_marks: return "TOO FEW MARKS";
-        case SolutionStatus::stopped: return "STOPPED";
+        case SolutionStatus::converged:
+            return "CONVERGED";
+        case SolutionStatus::not_converged:
+            return "NOT CONVERGED";
+        case SolutionStatus::suspect:
+            return "SUSPECT";
+        case SolutionStatus::no_marks_used:
+            return "NO MARKS USED";
+        case SolutionStatus::too_few_marks:
+            return "TOO FEW MARKS";
+        case SolutionStatus::stopped:
+            return "STOPPED";
     }
     return "STOPPED";
 }

@@ -56,7 +56,8 @@ public:
 
     /// An object whose small members are in `small` and whose large ones each generator writes
     /// (a value, or a begin/end pair), all in sorted key order, as nlohmann's objects are.
-    void write_object(const nlohmann::json& small, const std::vector<std::pair<std::string, Generator>>& large) {
+    void write_object(const nlohmann::json& small,
+                      const std::vector<std::pair<std::string, Generator>>& large) {
         std::vector<std::string> keys;
         for (auto it = small.begin(); it != small.end(); ++it) keys.push_back(it.key());
         for (const auto& [k, generator] : large) keys.push_back(k);
@@ -64,7 +65,8 @@ public:
         begin_object();
         for (const std::string& k : keys) {
             key(k);
-            const auto generator = std::find_if(large.begin(), large.end(), [&](const auto& g) { return g.first == k; });
+            const auto generator =
+                std::find_if(large.begin(), large.end(), [&](const auto& g) { return g.first == k; });
             if (generator != large.end()) {
                 generator->second(*this);
             } else {

@@ -4,10 +4,10 @@
 #include <thread>
 
 #include "starhorizon/analysis/monte_carlo.hpp"
-#include "starhorizon/analysis/simulator.hpp"
 #include "starhorizon/analysis/plan.hpp"
-#include "starhorizon/output/analysis_output.hpp"
+#include "starhorizon/analysis/simulator.hpp"
 #include "starhorizon/deck/deck.hpp"
+#include "starhorizon/output/analysis_output.hpp"
 
 #include "support.hpp"
 
@@ -19,7 +19,8 @@ namespace {
 const auto& catalog = sh::test::bundled_catalog;
 
 sh::Scenario scenario(const std::string& name, Truth truth = Truth::apriori) {
-    sh::Scenario s = sh::read_scenario_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/" + name, catalog());
+    sh::Scenario s =
+        sh::read_scenario_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/" + name, catalog());
     s.dispersions.truth = truth;
     return s;
 }
@@ -53,19 +54,20 @@ constexpr int plan_monte_carlo_runs = 2000;
 }  // namespace
 
 TEST(MonteCarlo, BundledScenariosAreConsistent) {
-    for (const char* name : {"apollo8-translunar.json", "apollo10-lunar-approach.json", "apollo8-sequential.json",
-                             "apollo8-machine-marks.json"}) {
+    for (const char* name : {"apollo8-translunar.json", "apollo10-lunar-approach.json",
+                             "apollo8-sequential.json", "apollo8-machine-marks.json"}) {
         const sh::MonteCarloResult r = run(scenario(name), 300);
         for (const auto& s : r.solutions) {
-            SCOPED_TRACE(std::string(name) + " " + s.batch + " method " + std::to_string(static_cast<int>(s.method)));
+            SCOPED_TRACE(std::string(name) + " " + s.batch + " method " +
+                         std::to_string(static_cast<int>(s.method)));
             EXPECT_EQ(s.failed, 0);
-            EXPECT_TRUE(s.consistent()) << "NEES " << s.nees_mean << " in [" << s.nees_lower << ", " << s.nees_upper
-                                        << "], mean error " << s.mean_error_h_km << " km " << s.mean_error_bias_mrad
-                                        << " mrad, SE " << s.standard_error_h_km << " km "
-                                        << s.standard_error_bias_mrad << " mrad";
+            EXPECT_TRUE(s.consistent())
+                << "NEES " << s.nees_mean << " in [" << s.nees_lower << ", " << s.nees_upper
+                << "], mean error " << s.mean_error_h_km << " km " << s.mean_error_bias_mrad << " mrad, SE "
+                << s.standard_error_h_km << " km " << s.standard_error_bias_mrad << " mrad";
             EXPECT_NEAR(s.inside.two_sigma, s.expected.two_sigma, inside_two_sigma_of_300);
-            expect_sigma_within_sampling_error(std::sqrt(s.sample_covariance(0, 0)), std::sqrt(s.formal_covariance(0, 0)),
-                                               s.runs, "sigma h");
+            expect_sigma_within_sampling_error(std::sqrt(s.sample_covariance(0, 0)),
+                                               std::sqrt(s.formal_covariance(0, 0)), s.runs, "sigma h");
         }
     }
 }
@@ -80,7 +82,8 @@ TEST(MonteCarlo, TheSameWhateverTheThreadCount) {
         EXPECT_EQ(one.solutions[k].sample_covariance, three.solutions[k].sample_covariance);
         EXPECT_EQ(one.solutions[k].nees_mean, three.solutions[k].nees_mean);
     }
-    EXPECT_NE(run(s, 40, 2, 12).solutions[0].mean_error_h_km, one.solutions[0].mean_error_h_km);  // the seed matters
+    EXPECT_NE(run(s, 40, 2, 12).solutions[0].mean_error_h_km,
+              one.solutions[0].mean_error_h_km);  // the seed matters
 }
 
 TEST(MonteCarlo, InjectedModelErrorIsDetected) {
@@ -106,7 +109,8 @@ TEST(Plan, MatchesTheMonteCarloSampleCovariance) {
         const sh::Solution& p = *plan.solutions[k].planned;
         const Eigen::Matrix2d& c = mc.solutions[k].sample_covariance;
         expect_sigma_within_sampling_error(std::sqrt(c(0, 0)), p.sigma_h_km, mc.solutions[k].runs, "sigma h");
-        expect_sigma_within_sampling_error(std::sqrt(c(1, 1)), p.sigma_bias_mrad, mc.solutions[k].runs, "sigma bT");
+        expect_sigma_within_sampling_error(std::sqrt(c(1, 1)), p.sigma_bias_mrad, mc.solutions[k].runs,
+                                           "sigma bT");
         // A sample correlation's standard error is (1 - rho^2) / sqrt(n), at most 1 / sqrt(n).
         EXPECT_NEAR(c(0, 1) / std::sqrt(c(0, 0) * c(1, 1)), p.rho,
                     sampling_standard_errors / std::sqrt(mc.solutions[k].runs));
@@ -118,7 +122,8 @@ TEST(Plan, MarksOfAScenarioCarryTheCardsOfItsDeck) {
     // code and name are apart, as in process's JSON.
     const sh::Scenario s = scenario("apollo8-translunar.json");
     const sh::PlanResult plan = sh::plan_scenario(s, catalog());
-    const sh::deck::Deck deck = sh::deck::read_deck(sh::deck::write_deck(sh::simulate(s, 1, catalog()).deck), "d", catalog());
+    const sh::deck::Deck deck =
+        sh::deck::read_deck(sh::deck::write_deck(sh::simulate(s, 1, catalog()).deck), "d", catalog());
     ASSERT_FALSE(plan.solutions.empty());
     const auto& marks = plan.solutions[0].marks;
     ASSERT_EQ(marks.size(), deck.batches[0].marks.size());
@@ -157,7 +162,8 @@ TEST(Plan, InformationFractionsByHand) {
     const sh::PlanResult without = sh::plan_scenario(fewer, catalog());
     const double det = p.planned->covariance.determinant();
     const double det_without = without.solutions.at(0).planned->covariance.determinant();
-    EXPECT_NEAR(det / det_without, 1.0 - p.marks[best].information_fraction, sh::test::tol::normal_matrix_inverse);
+    EXPECT_NEAR(det / det_without, 1.0 - p.marks[best].information_fraction,
+                sh::test::tol::normal_matrix_inverse);
 }
 
 namespace {
@@ -171,7 +177,8 @@ Eigen::Matrix2d planned_covariance_by_hand(const sh::deck::AprioriCard& card,
                                            const std::vector<sh::PlannedMark>& marks) {
     const double sh2 = card.sigma_h_km * card.sigma_h_km, sb2 = card.sigma_bias_mrad * card.sigma_bias_mrad;
     const double det_b0 = sh2 * sb2 * (1.0 - card.rho * card.rho);
-    double nhh = sb2 / det_b0, nhb = -card.rho * card.sigma_h_km * card.sigma_bias_mrad / det_b0, nbb = sh2 / det_b0;
+    double nhh = sb2 / det_b0, nhb = -card.rho * card.sigma_h_km * card.sigma_bias_mrad / det_b0,
+           nbb = sh2 / det_b0;
     for (const sh::PlannedMark& m : marks) {
         if (!m.rejection.empty()) continue;
         nhh += m.weight * m.dm_dh_mrad_per_km * m.dm_dh_mrad_per_km;
@@ -188,7 +195,8 @@ Eigen::Matrix2d planned_covariance_by_hand(const sh::deck::AprioriCard& card,
 // to 6, rho to 5, what a reader of the plan sees.
 std::string planned_line(double sigma_h_km, double sigma_bias_mrad, double rho) {
     char line[80];
-    std::snprintf(line, sizeof line, "  PLANNED       %11.4f %14.6f %9.5f\n", sigma_h_km, sigma_bias_mrad, rho);
+    std::snprintf(line, sizeof line, "  PLANNED       %11.4f %14.6f %9.5f\n", sigma_h_km, sigma_bias_mrad,
+                  rho);
     return line;
 }
 
@@ -199,7 +207,8 @@ TEST(Plan, DeckAndSingularCase) {
     // that sum worked by hand, and against the scatter of the estimates of its scenario's Monte
     // Carlo (the bundled deck is what the scenario makes); it reads no measured angle; near-only
     // marks at one range without a priori are singular and say so.
-    const auto deck = sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
+    const auto deck = sh::deck::read_deck_file(
+        std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
     const sh::PlanResult plan = sh::plan_deck(deck, catalog());
     ASSERT_EQ(plan.solutions.size(), 2U);
     const std::string text = sh::format_plan(plan);
@@ -218,15 +227,17 @@ TEST(Plan, DeckAndSingularCase) {
         // Each mark's information is its leverage w a' P a.
         for (const sh::PlannedMark& m : s.marks) {
             const Eigen::Vector2d a(m.dm_dh_mrad_per_km, 1.0);
-            EXPECT_NEAR(m.information_fraction, m.weight * a.dot(p * a),
-                        sh::test::tol::closed_form) << "card " << m.card;
+            EXPECT_NEAR(m.information_fraction, m.weight * a.dot(p * a), sh::test::tol::closed_form)
+                << "card " << m.card;
         }
         // The text prints these numbers under the batch's heading, the JSON holds them.
-        const std::string heading = "BATCH TLC1   METHOD " + std::to_string(static_cast<int>(s.method)) + "\n";
+        const std::string heading =
+            "BATCH TLC1   METHOD " + std::to_string(static_cast<int>(s.method)) + "\n";
         const std::size_t at = text.find(heading);
         ASSERT_NE(at, std::string::npos) << heading;
         EXPECT_EQ(text.find("  PLANNED", at), text.find(planned_line(sigma_h, sigma_bias, rho), at))
-            << "wanted " << planned_line(sigma_h, sigma_bias, rho) << "in\n" << text.substr(at, 400);
+            << "wanted " << planned_line(sigma_h, sigma_bias, rho) << "in\n"
+            << text.substr(at, 400);
         const nlohmann::json& planned = json.at("solutions").at(k).at("planned");
         EXPECT_REL_NEAR(planned.at("sigma_h_km").get<double>(), sigma_h, sh::test::tol::closed_form);
         EXPECT_REL_NEAR(planned.at("sigma_bias_mrad").get<double>(), sigma_bias, sh::test::tol::closed_form);
@@ -244,23 +255,28 @@ TEST(Plan, DeckAndSingularCase) {
                   << " km, sample " << std::sqrt(m.sample_covariance(0, 0)) << "; sigma bT planned "
                   << p.sigma_bias_mrad << " mrad, sample " << std::sqrt(m.sample_covariance(1, 1)) << " ("
                   << m.runs << " runs)\n";
-        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)), p.sigma_h_km, m.runs, "sigma h");
-        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)), p.sigma_bias_mrad, m.runs, "sigma bT");
+        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)), p.sigma_h_km, m.runs,
+                                           "sigma h");
+        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)), p.sigma_bias_mrad, m.runs,
+                                           "sigma bT");
     }
     auto changed = deck;
     for (auto& m : changed.batches[0].marks) m.trunnion_rad = 0.5;  // measurements do not enter
-    EXPECT_DOUBLE_EQ(sh::plan_deck(changed, catalog()).solutions[0].planned->sigma_h_km, plan.solutions[0].planned->sigma_h_km);
+    EXPECT_DOUBLE_EQ(sh::plan_deck(changed, catalog()).solutions[0].planned->sigma_h_km,
+                     plan.solutions[0].planned->sigma_h_km);
     auto one_mark = deck;
     one_mark.batches[0].marks.resize(1);
     one_mark.batches[0].apriori = {false, 0, 24.0, 0.0, 0.0, 0.0, 0.0};
     const sh::PlanResult singular = sh::plan_deck(one_mark, catalog());
     ASSERT_TRUE(singular.solutions[0].failure);
     EXPECT_NE(singular.solutions[0].failure->find("not separable"), std::string::npos);
-    EXPECT_NE(sh::format_plan(singular).find("  NO PLAN: " + *singular.solutions[0].failure), std::string::npos);
+    EXPECT_NE(sh::format_plan(singular).find("  NO PLAN: " + *singular.solutions[0].failure),
+              std::string::npos);
 }
 
 TEST(Consider, EqualsTheNoiseCovarianceWithoutVectorUncertainty) {
-    auto deck = sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
+    auto deck = sh::deck::read_deck_file(
+        std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
     deck.vector_covariance = Eigen::Matrix<double, 6, 6>::Zero();
     const sh::ProcessResult r = sh::process_deck(deck, catalog());
     for (const auto& est : r.batches[0].solutions) {
@@ -285,11 +301,12 @@ TEST(Consider, MatchesAMonteCarloWithDispersedVectors) {
     const sh::MonteCarloSolution& m = mc.solutions.at(0);
     ASSERT_TRUE(m.consider_covariance);
     std::cout << "sigma h: sample " << std::sqrt(m.sample_covariance(0, 0)) << " km, consider "
-              << std::sqrt((*m.consider_covariance)(0, 0)) << ", noise only " << std::sqrt(m.formal_covariance(0, 0)) << "\n";
-    expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)), std::sqrt((*m.consider_covariance)(0, 0)),
-                                       m.runs, "sigma h");
-    expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)), std::sqrt((*m.consider_covariance)(1, 1)),
-                                       m.runs, "sigma bT");
+              << std::sqrt((*m.consider_covariance)(0, 0)) << ", noise only "
+              << std::sqrt(m.formal_covariance(0, 0)) << "\n";
+    expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)),
+                                       std::sqrt((*m.consider_covariance)(0, 0)), m.runs, "sigma h");
+    expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)),
+                                       std::sqrt((*m.consider_covariance)(1, 1)), m.runs, "sigma bT");
     EXPECT_TRUE(m.consistent()) << "NEES " << m.nees_mean;
     EXPECT_GT(std::sqrt(m.sample_covariance(0, 0)), 1.5 * std::sqrt(m.formal_covariance(0, 0)));
 }

@@ -7,9 +7,9 @@
 #include <erfa.h>
 
 #include "astro/synthetic_spk.hpp"
+#include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/astro/ephemeris.hpp"
 #include "starhorizon/astro/time.hpp"
-#include "starhorizon/astro/data_files.hpp"
 #include "support.hpp"
 
 namespace sh = starhorizon;

@@ -81,7 +81,8 @@ TEST(Frames, PrecessionOfThePoleToB1970ByHand) {
     // Half a year of precession is about 25 arcsec (docs/model.md §3): BRCS 1969 vs 1970 x axes.
     const Eigen::Vector3d x69 = a::brcs_from_gcrs(1969.0).row(0).transpose();
     const Eigen::Vector3d x70 = a::brcs_from_gcrs(1970.0).row(0).transpose();
-    EXPECT_NEAR(angle_between(x69, x70) / arcsec, 50.3, general_precession_arcsec);  // general precession, a year
+    EXPECT_NEAR(angle_between(x69, x70) / arcsec, 50.3,
+                general_precession_arcsec);  // general precession, a year
 }
 
 TEST(Frames, EarthPoleOfDateIsTheMeanPoleUpToNutation) {
@@ -95,13 +96,15 @@ TEST(Frames, EarthPoleOfDateIsTheMeanPoleUpToNutation) {
         const double tt = a::tt_from_besselian_epoch(1970.0) + day * 86400.0;
         const Eigen::Matrix3d theta = a::body_fixed_from_brcs(a::Body::earth, brcs, tt, 0.0);
         const Eigen::Vector3d true_pole_in_gcrs = (theta * brcs).row(2).transpose();
-        const Eigen::Vector3d mean_pole_in_gcrs = a::brcs_from_gcrs(a::besselian_epoch(tt)).row(2).transpose();
+        const Eigen::Vector3d mean_pole_in_gcrs =
+            a::brcs_from_gcrs(a::besselian_epoch(tt)).row(2).transpose();
         const double nutation = angle_between(true_pole_in_gcrs, mean_pole_in_gcrs) / arcsec;
         EXPECT_LT(nutation, 11.6) << day;
         worst_nutation = std::max(worst_nutation, nutation);
         const Eigen::Vector3d brcs_pole_in_gcrs = brcs.row(2).transpose();
         EXPECT_NEAR(angle_between(mean_pole_in_gcrs, brcs_pole_in_gcrs) / arcsec,
-                    20.04 * std::fabs(day) / 365.25, precession_in_declination_arcsec) << day;
+                    20.04 * std::fabs(day) / 365.25, precession_in_declination_arcsec)
+            << day;
     }
     EXPECT_GT(worst_nutation, 5.0);  // nutation is really applied
 }
@@ -127,7 +130,8 @@ TEST(Frames, MoonPoleNearTheEclipticPole) {
         const double tt = a::tt_from_utc({{year, 3, 1}, 0.0});
         const Eigen::Vector3d pole = a::moon_fixed_from_gcrs(tt).row(2).transpose();
         EXPECT_NEAR(angle_between(pole, ecliptic_pole) * sh::constants::rad_to_deg, 1.54,
-                    cassini_inclination_deg) << year;
+                    cassini_inclination_deg)
+            << year;
     }
 }
 
@@ -160,8 +164,7 @@ TEST(Frames, MoonRotatesOnceASiderealMonth) {
     EXPECT_NEAR(std::remainder(o1.prime_meridian_rad - o0.prime_meridian_rad, 2 * sh::constants::pi), 0.0,
                 meridian_after_a_month_rad);
     EXPECT_NEAR(o0.pole_ra_rad * sh::constants::rad_to_deg,
-                269.9949 - 3.8787 * std::sin(125.045 * sh::constants::deg_to_rad),
-                pole_ra_deg);
+                269.9949 - 3.8787 * std::sin(125.045 * sh::constants::deg_to_rad), pole_ra_deg);
 }
 
 TEST(Frames, BadYear) {
@@ -189,7 +192,8 @@ TEST(Frames, InterpolatedEarthOrientationIsTheExactOneToRounding) {
         const auto [ipsi, ieps] = orientation.nutation_rad(tt);
         worst_angle = std::max({worst_angle, std::fabs(ipsi - dpsi), std::fabs(ieps - deps)});
         const Eigen::Matrix3d exact = a::earth_fixed_from_gcrs(tt, 0.2);
-        worst_rotation = std::max(worst_rotation, (orientation.fixed_from_gcrs(tt) - exact).cwiseAbs().maxCoeff());
+        worst_rotation =
+            std::max(worst_rotation, (orientation.fixed_from_gcrs(tt) - exact).cwiseAbs().maxCoeff());
     }
     EXPECT_LE(worst_angle, angle_bound_rad);
     EXPECT_LE(worst_rotation, rotation_rounding);
@@ -200,9 +204,11 @@ TEST(Frames, InterpolatedEarthOrientationIsTheExactOneToRounding) {
         threads.emplace_back([&, t] {
             for (int k = 0; k < 200; ++k) {
                 const double tt = -950e6 + 97.0 * (2 * k + t);
-                errors[static_cast<std::size_t>(t)] = std::max(
-                    errors[static_cast<std::size_t>(t)],
-                    (orientation.fixed_from_gcrs(tt) - a::earth_fixed_from_gcrs(tt, 0.2)).cwiseAbs().maxCoeff());
+                errors[static_cast<std::size_t>(t)] =
+                    std::max(errors[static_cast<std::size_t>(t)],
+                             (orientation.fixed_from_gcrs(tt) - a::earth_fixed_from_gcrs(tt, 0.2))
+                                 .cwiseAbs()
+                                 .maxCoeff());
             }
         });
     }

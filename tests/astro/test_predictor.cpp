@@ -72,7 +72,8 @@ a::StateVector kepler(const a::StateVector& s0, double mu, double dt) {
     const double n = std::sqrt(mu / (sma * sma * sma));
     double de = n * dt;
     for (int i = 0; i < 100; ++i) {
-        const double f = de + sigma0 / std::sqrt(sma) * (1 - std::cos(de)) - (1 - r0 / sma) * std::sin(de) - n * dt;
+        const double f =
+            de + sigma0 / std::sqrt(sma) * (1 - std::cos(de)) - (1 - r0 / sma) * std::sin(de) - n * dt;
         const double df = 1 + sigma0 / std::sqrt(sma) * std::sin(de) - (1 - r0 / sma) * std::cos(de);
         const double step = f / df;
         de -= step;
@@ -107,7 +108,8 @@ TEST(Chebyshev, InterpolatorIsFitToTheBitAndExactForPolynomials) {
         const double exact = j == 0 ? 2.0 : j == 1 ? -3.0 : j == 3 ? 0.5 : 0.0;
         EXPECT_NEAR(by_fit[j], exact, 8 * sh::test::tol::closed_form) << j;
     }
-    EXPECT_NEAR(cheb::value(by_fit, 1, n, 0.3), 2.0 - 0.9 + 0.5 * (4 * 0.027 - 0.9), 8 * sh::test::tol::closed_form);
+    EXPECT_NEAR(cheb::value(by_fit, 1, n, 0.3), 2.0 - 0.9 + 0.5 * (4 * 0.027 - 0.9),
+                8 * sh::test::tol::closed_form);
 }
 
 TEST(Predictor, TwoBodyMatchesKeplerOver30Hours) {
@@ -136,7 +138,8 @@ TEST(Predictor, MoonCentredTwoBodyMatchesKepler) {
     v.central_body = a::Body::moon;
     const double r = 1738.0 + 110.0;
     v.brcs.r_km = Eigen::Vector3d(r, 0.0, 0.0);
-    v.brcs.v_km_s = Eigen::Vector3d(0.0, 0.3, 1.0).normalized() * std::sqrt(sh::constants::gm_moon_km3_s2 / r) * 1.01;
+    v.brcs.v_km_s =
+        Eigen::Vector3d(0.0, 0.3, 1.0).normalized() * std::sqrt(sh::constants::gm_moon_km3_s2 / r) * 1.01;
     const a::CsmEphemeris eph(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, {}, two_body);
     for (double t = 0; t <= 30 * hour; t += 0.5 * hour) {
         const a::StateVector k = kepler(v.brcs, sh::constants::gm_moon_km3_s2, t);
@@ -222,7 +225,8 @@ TEST(Predictor, EnergyWithZonalsIsConserved) {
         const double q = field.radius_km / r;
         const double mu = field.gm_km3_s2;
         return 0.5 * s.v_km_s.squaredNorm() - mu / r +
-               mu / r * (field.j[2] * q * q * p2 + field.j[3] * q * q * q * p3 + field.j[4] * std::pow(q, 4) * p4);
+               mu / r *
+                   (field.j[2] * q * q * p2 + field.j[3] * q * q * q * p3 + field.j[4] * std::pow(q, 4) * p4);
     };
     const double e0 = energy(v.brcs);
     double worst = 0.0;
@@ -256,7 +260,8 @@ TEST(Predictor, TenTimesTighterToleranceAgreesWithinOneMetre) {
     double worst = 0.0;
     for (double t = 0; t <= 30 * hour; t += 0.5 * hour) {
         worst = std::max(worst, (normal.central_state_brcs(v.epoch_tt_s + t).r_km -
-                                 finer.central_state_brcs(v.epoch_tt_s + t).r_km).norm());
+                                 finer.central_state_brcs(v.epoch_tt_s + t).r_km)
+                                    .norm());
     }
     std::cout << "default vs 10x tighter tolerance: " << worst * 1e6 << " mm (" << normal.steps() << " vs "
               << finer.steps() << " steps)\n";
@@ -294,8 +299,9 @@ TEST(Predictor, BadInput) {
     v.epoch_tt_s = a::tt_from_utc({{2045, 1, 1}, 0.0});  // beyond the bundled ephemeris
     EXPECT_THROW(a::CsmEphemeris(v, v.epoch_tt_s, v.epoch_tt_s + hour, shared_environment()), sh::Error);
     // Third bodies without an ephemeris.
-    EXPECT_THROW(a::CsmEphemeris(translunar_vector(), epoch_1968, epoch_1968 + hour, a::PredictorEnvironment{}),
-                 sh::Error);
+    EXPECT_THROW(
+        a::CsmEphemeris(translunar_vector(), epoch_1968, epoch_1968 + hour, a::PredictorEnvironment{}),
+        sh::Error);
 }
 
 TEST(Predictor, AgreesWithTheIndependentFixture) {
@@ -319,8 +325,8 @@ TEST(Predictor, AgreesWithTheIndependentFixture) {
             worst = std::max(worst, d);
             EXPECT_LE(d, cm_km) << "at " << sample.at("tt_s");
         }
-        std::cout << arc.at("name").get<std::string>() << ": worst difference from the fixture " << worst * 1e3
-                  << " m\n";
+        std::cout << arc.at("name").get<std::string>() << ": worst difference from the fixture "
+                  << worst * 1e3 << " m\n";
     }
 }
 

@@ -6,9 +6,9 @@
 #include <iterator>
 
 #include "astro/synthetic_spk.hpp"
-#include "starhorizon/astro/spk.hpp"
 #include "starhorizon/astro/data_check.hpp"
 #include "starhorizon/astro/data_files.hpp"
+#include "starhorizon/astro/spk.hpp"
 #include "support.hpp"
 
 namespace sh = starhorizon;
@@ -89,10 +89,10 @@ void expect_bad_file(const std::string& path, const std::string& fragment,
 // is rejected as it opens; checked on first use, it opens, and the bad record's first use
 // throws the same message (records at the segment's ends use one join, the others two).
 void expect_bad_record(const std::string& path, const std::string& fragment) {
-    expect_error([&] { astro::SpkFile spk(path, moon_only, astro::SpkCheck::every_record); }, ErrorCode::bad_input,
-                 fragment);
-    expect_error([&] { astro::SpkFile spk(path, moon_only, astro::SpkCheck::every_record); }, ErrorCode::bad_input,
-                 path);
+    expect_error([&] { astro::SpkFile spk(path, moon_only, astro::SpkCheck::every_record); },
+                 ErrorCode::bad_input, fragment);
+    expect_error([&] { astro::SpkFile spk(path, moon_only, astro::SpkCheck::every_record); },
+                 ErrorCode::bad_input, path);
     const astro::SpkFile lazy(path, moon_only);
     const astro::SpkTrajectory& moon = lazy.trajectory(301, 3);
     std::string first_failure;
@@ -305,9 +305,10 @@ TEST(SpkReader, RecordsThatDoNotJoinAreCorrupted) {
     EXPECT_LE(joins.largest_km_s, exact_join_km_s);
     auto s = cubic_moon_segment();
     s.words[14 + 2 + 4 + 2] += 1e-3;  // record 2, y, c2: +1 m
-    expect_bad_record(write_spk(dir, {s}),
-                      "segment 'CUBIC MOON' (Moon [301] relative to Earth-Moon barycentre [3]): record 1 of 2 is "
-                      "corrupted: records 1 and 2 do not join at");
+    expect_bad_record(
+        write_spk(dir, {s}),
+        "segment 'CUBIC MOON' (Moon [301] relative to Earth-Moon barycentre [3]): record 1 of 2 is "
+        "corrupted: records 1 and 2 do not join at");
     s = cubic_moon_segment();
     s.words[14 + 2 + 1] += 1e-8 * cubic_intlen_s;  // record 2, x, c1: the velocity alone, by 2e-8 km/s
     s.words[14 + 2 + 0] += 1e-8 * cubic_intlen_s;  // (c0 with it keeps the position at s = -1)
@@ -321,27 +322,32 @@ TEST(SpkReader, AnyFlippedByteThatMovesTheMoonIsCaught) {
     // 1969 (c0, c3 and c12 of x).
     const std::string bundled = sh::data_file("ephemeris/de440-1960-2040.bsp");
     std::ifstream in(bundled, std::ios::binary);
-    const std::vector<unsigned char> original((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::vector<unsigned char> original((std::istreambuf_iterator<char>(in)),
+                                              std::istreambuf_iterator<char>());
     const astro::SpkFile file(bundled, moon_only);
     const astro::SpkType2Segment& moon = file.trajectory(301, 3).segments().front();
     const double t = -30.5 * 365.25 * day_s;  // mid-1969
-    const std::size_t record = static_cast<std::size_t>(std::floor((t - moon.summary().start_tdb_s) / moon.record_span_s()));
+    const std::size_t record =
+        static_cast<std::size_t>(std::floor((t - moon.summary().start_tdb_s) / moon.record_span_s()));
     const std::size_t rsize = 2 + 3 * static_cast<std::size_t>(moon.degree() + 1);
     const TempDir dir;
     int caught = 0, harmless = 0;
     for (const int k : {0, 3, 12}) {
         for (int byte = 0; byte < 8; ++byte) {
             std::vector<unsigned char> bytes = original;
-            const std::size_t word = static_cast<std::size_t>(moon.summary().begin_address - 1) + record * rsize + 2 + k;
+            const std::size_t word =
+                static_cast<std::size_t>(moon.summary().begin_address - 1) + record * rsize + 2 + k;
             bytes[8 * word + static_cast<std::size_t>(byte)] ^= 0xFF;
             const std::string path = dir.write("flip.bsp", bytes);
             try {
                 const astro::SpkFile flipped(path, moon_only);
                 double moved = 0.0;
                 for (int i = 0; i <= 32; ++i) {
-                    const double ti = moon.summary().start_tdb_s + (static_cast<double>(record) + i / 32.0) * moon.record_span_s();
+                    const double ti = moon.summary().start_tdb_s +
+                                      (static_cast<double>(record) + i / 32.0) * moon.record_span_s();
                     moved = std::max(moved, (flipped.trajectory(301, 3).position_km(ti) -
-                                             file.trajectory(301, 3).position_km(ti)).norm());
+                                             file.trajectory(301, 3).position_km(ti))
+                                                .norm());
                 }
                 EXPECT_LE(moved, astro::spk_join_tolerance_km) << "c" << k << " byte " << byte;
                 ++harmless;

@@ -22,7 +22,8 @@ TEST(Time, TaiMinusUtcOnApolloDates) {
     // MJDs by hand: 1968-12-21 = 40211, 1969-07-16 = 40418, 1970-04-11 = 40687.
     EXPECT_NEAR(a::tai_minus_utc_s({{1968, 12, 21}, 0.0}), drift_1968_1971(40211, 0.0), same_formula_s);
     EXPECT_NEAR(a::tai_minus_utc_s({{1968, 12, 21}, 0.0}), 7.025490, tol::last_decimal(6));
-    EXPECT_NEAR(a::tai_minus_utc_s({{1969, 7, 16}, 13.5 * 3600}), drift_1968_1971(40418, 13.5 / 24), same_formula_s);
+    EXPECT_NEAR(a::tai_minus_utc_s({{1969, 7, 16}, 13.5 * 3600}), drift_1968_1971(40418, 13.5 / 24),
+                same_formula_s);
     EXPECT_NEAR(a::tai_minus_utc_s({{1969, 7, 16}, 0.0}), 7.562034, tol::last_decimal(6));
     EXPECT_NEAR(a::tai_minus_utc_s({{1970, 4, 11}, 0.0}), 8.259282, tol::last_decimal(6));
     // Apollo 17, after the 1972-07-01 leap second: 11 s exactly.
@@ -33,7 +34,8 @@ TEST(Time, TtFromUtc) {
     // TT - UTC = (TAI - UTC) + 32.184 s.
     const double tt = a::tt_from_utc({{1969, 7, 16}, 13 * 3600 + 32 * 60});
     const double utc_seconds_since_j2000 = (2440418.5 - 2451545.0) * 86400.0 + 13 * 3600 + 32 * 60;
-    EXPECT_NEAR(tt - utc_seconds_since_j2000, drift_1968_1971(40418, (13 + 32 / 60.0) / 24) + 32.184, tol::time_s);
+    EXPECT_NEAR(tt - utc_seconds_since_j2000, drift_1968_1971(40418, (13 + 32 / 60.0) / 24) + 32.184,
+                tol::time_s);
     // J2000.0 itself: 2000-01-01 11:58:55.816 UTC (TAI - UTC = 32 s).
     EXPECT_NEAR(a::tt_from_utc({{2000, 1, 1}, 11 * 3600 + 58 * 60 + 55.816}), 0.0, tol::time_s);
 }
@@ -48,7 +50,8 @@ TEST(Time, LeapSecondBoundaries) {
     // The 1972-01-01 step from rubber seconds: TAI - UTC went from 9.892242 to 10 s.
     const double end_1971 = a::tt_from_utc({{1971, 12, 31}, 86399.0});
     const double start_1972 = a::tt_from_utc({{1972, 1, 1}, 0.0});
-    EXPECT_NEAR(start_1972 - end_1971, 1.0 + (10.0 - 9.892242) - 0.002592 / 86400.0, 2.0 * tol::time_s);  // two times
+    EXPECT_NEAR(start_1972 - end_1971, 1.0 + (10.0 - 9.892242) - 0.002592 / 86400.0,
+                2.0 * tol::time_s);  // two times
     // 2016-12-31 23:59:60 existed; 2017-06-30 23:59:60 did not.
     EXPECT_NO_THROW((void)a::tt_from_utc({{2016, 12, 31}, 86400.2}));
     EXPECT_THROW((void)a::tt_from_utc({{2017, 6, 30}, 86400.2}), sh::Error);
@@ -75,9 +78,10 @@ TEST(Time, GmtClockAndGet) {
 TEST(Time, UtcRoundTrip) {
     sh::test::Random rng(3);
     for (int i = 0; i < 500; ++i) {
-        const a::UtcTime in{{1960 + static_cast<int>(rng.uniform(0, 80)), 1 + static_cast<int>(rng.uniform(0, 12)),
-                             1 + static_cast<int>(rng.uniform(0, 28))},
-                            rng.uniform(0.0, 86399.0)};
+        const a::UtcTime in{
+            {1960 + static_cast<int>(rng.uniform(0, 80)), 1 + static_cast<int>(rng.uniform(0, 12)),
+             1 + static_cast<int>(rng.uniform(0, 28))},
+            rng.uniform(0.0, 86399.0)};
         const a::UtcTime out = a::utc_from_tt(a::tt_from_utc(in));
         EXPECT_EQ(out.date.year, in.date.year);
         EXPECT_EQ(out.date.month, in.date.month);
@@ -96,7 +100,8 @@ TEST(Time, Ut1) {
 
 TEST(Time, BesselianEpochs) {
     // B1970.0 = JD 2415020.31352 + 70 * 365.242198781 (Lieske 1979) = JD 2440587.267434 TT.
-    EXPECT_NEAR(a::tt_from_besselian_epoch(1970.0) / 86400.0 + 2451545.0, 2440587.26743, tol::last_decimal(5));
+    EXPECT_NEAR(a::tt_from_besselian_epoch(1970.0) / 86400.0 + 2451545.0, 2440587.26743,
+                tol::last_decimal(5));
     EXPECT_NEAR(a::besselian_epoch(a::tt_from_besselian_epoch(1969.54)), 1969.54, tol::round_trip);
     // The flight software's BRCS choices (docs/model.md §3).
     EXPECT_EQ(a::nearest_besselian_year(a::tt_from_utc({{1968, 12, 21}, 12 * 3600.0})), 1969);  // Apollo 8

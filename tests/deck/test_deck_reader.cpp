@@ -391,7 +391,8 @@ TEST(DeckReader, ACutDeckIsCaughtAnywhereInItsLastCards) {
     // inside a number leaves a valid number). Only the END card's own line end may go.
     for (const char* name : {"apollo8-translunar", "apollo8-sequential", "apollo10-lunar-approach",
                              "apollo8-machine-marks", "apollo8-uncertain-vector"}) {
-        std::ifstream in(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck", std::ios::binary);
+        std::ifstream in(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck",
+                         std::ios::binary);
         const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         ASSERT_EQ(text.substr(text.size() - 4), "END\n") << name;
         const std::size_t last_mark = text.rfind('\n', text.size() - 6) + 1;
@@ -400,7 +401,8 @@ TEST(DeckReader, ACutDeckIsCaughtAnywhereInItsLastCards) {
                 (void)deck::read_deck(text.substr(0, cut), name, catalog());
                 ADD_FAILURE() << name << " cut at byte " << cut << " was read";
             } catch (const sh::Error& e) {
-                EXPECT_NE(std::string(e.what()).find("no END card: the deck may be truncated"), std::string::npos)
+                EXPECT_NE(std::string(e.what()).find("no END card: the deck may be truncated"),
+                          std::string::npos)
                     << name << " cut at " << cut << ": " << e.what();
             }
         }
@@ -434,18 +436,22 @@ TEST(DeckReader, ListsTheFirstHundredProblemsThenHowManyMore) {
     } catch (const sh::Error& e) {
         const std::string message = e.what();
         EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 100);  // 100 problems and one more line
-        EXPECT_EQ(message.rfind("test.deck: card 12 (FROB): 'FROB' is not a card keyword", 0), 0U) << message.substr(0, 200);
+        EXPECT_EQ(message.rfind("test.deck: card 12 (FROB): 'FROB' is not a card keyword", 0), 0U)
+            << message.substr(0, 200);
         EXPECT_NE(message.find("test.deck: card 111 (FROB)"), std::string::npos);
         EXPECT_EQ(message.find("card 112 (FROB)"), std::string::npos);
-        EXPECT_NE(message.find("test.deck: and 4900 more problems (the first 100 are listed)"), std::string::npos)
+        EXPECT_NE(message.find("test.deck: and 4900 more problems (the first 100 are listed)"),
+                  std::string::npos)
             << message.substr(message.rfind('\n'));
     }
 }
 
 TEST(DeckReader, EndClosesTheDeck) {
-    sh::test::expect_error([] { read(minimal_deck() + "OBS 005:40:00.000 15 N 31.25 1\n"); }, sh::ErrorCode::bad_input,
-                           "test.deck: card 13 (OBS): a card after the END card (card 12): END closes the deck");
-    sh::test::expect_error([] { read(replaced(minimal_deck(), "END\n", "END NOW\n")); }, sh::ErrorCode::bad_input,
+    sh::test::expect_error(
+        [] { read(minimal_deck() + "OBS 005:40:00.000 15 N 31.25 1\n"); }, sh::ErrorCode::bad_input,
+        "test.deck: card 13 (OBS): a card after the END card (card 12): END closes the deck");
+    sh::test::expect_error([] { read(replaced(minimal_deck(), "END\n", "END NOW\n")); },
+                           sh::ErrorCode::bad_input,
                            "test.deck: card 12 (END): END takes no fields (1 given)");
     sh::test::expect_error([] { read(replaced(minimal_deck(), "END\n", "")); }, sh::ErrorCode::bad_input,
                            "test.deck: no END card: the deck may be truncated");

@@ -90,7 +90,8 @@ void expect_round_trip(const deck::Deck& d, const sh::test::DeckTolerances& tol 
     for (std::size_t b = 0; b < back.batches.size(); ++b) {
         ASSERT_EQ(numbered.mark_cards[b].size(), back.batches[b].marks.size());
         for (std::size_t k = 0; k < back.batches[b].marks.size(); ++k) {
-            EXPECT_EQ(numbered.mark_cards[b][k], back.batches[b].marks[k].card) << "batch " << b << " mark " << k;
+            EXPECT_EQ(numbered.mark_cards[b][k], back.batches[b].marks[k].card)
+                << "batch " << b << " mark " << k;
         }
     }
     const std::string canonical = deck::write_deck(back);
@@ -219,7 +220,8 @@ TEST(DeckWriter, WritesTimesThatReadBackExactly) {
     for (const double clock : to_picoseconds) {
         d.vector.epoch.clock_s = clock;
         d.vector.epoch.tt_s = astro::tt_from_get(d.liftoff->tt_s, clock);
-        EXPECT_NEAR(read(deck::write_deck(d)).vector.epoch.clock_s, clock, sh::test::tol::last_decimal(12)) << clock;
+        EXPECT_NEAR(read(deck::write_deck(d)).vector.epoch.clock_s, clock, sh::test::tol::last_decimal(12))
+            << clock;
     }
 }
 

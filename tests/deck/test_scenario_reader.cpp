@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "starhorizon/deck/deck.hpp"
 #include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/deck/deck.hpp"
 #include "support.hpp"
 
 namespace sh = starhorizon;
@@ -88,7 +88,8 @@ TEST(BadScenarioCorpus, EveryScenarioHasItsMessage) {
 
 TEST(ScenarioReader, ReadsTheBundledScenarios) {
     for (const auto& name : stems(bundled_dir, ".json")) {
-        EXPECT_NO_THROW((void)sh::read_scenario_file((bundled_dir / (name + ".json")).string(), catalog())) << name;
+        EXPECT_NO_THROW((void)sh::read_scenario_file((bundled_dir / (name + ".json")).string(), catalog()))
+            << name;
     }
 }
 
@@ -100,7 +101,7 @@ TEST(ScenarioReader, AcceptsExactlyWhatTheDeckReaderAccepts) {
     const std::string deck = sh::deck::write_deck(sh::simulate(scenario, 1, catalog()).deck);
     ASSERT_TRUE(deck_reads(deck));
     struct Case {
-        std::string key;  // a JSON pointer into the scenario
+        std::string key;   // a JSON pointer into the scenario
         std::string card;  // the card's keyword; the card is written from the value
         std::string (*card_for)(const std::string& value);
     };
@@ -111,14 +112,19 @@ TEST(ScenarioReader, AcceptsExactlyWhatTheDeckReaderAccepts) {
         {"/ut1_utc_s", "UT1UTC", [](const std::string& v) { return "UT1UTC " + v; }},
         {"/optics", "OPTICS", [](const std::string& v) { return "OPTICS " + v; }},
         {"/brcs_year", "BRCS", [](const std::string& v) { return "BRCS " + v; }},
-        {"/batches/0/apriori/h_km", "APRIORI", [](const std::string& v) { return "APRIORI " + v + " 0 10 0.1 0"; }},
-        {"/batches/0/apriori/bias_mrad", "APRIORI", [](const std::string& v) { return "APRIORI 24 " + v + " 10 0.1 0"; }},
-        {"/batches/0/apriori/sigma_h_km", "APRIORI", [](const std::string& v) { return "APRIORI 24 0 " + v + " 0.1 0"; }},
-        {"/batches/0/apriori/rho", "APRIORI", [](const std::string& v) { return "APRIORI 24 0 10 0.1 " + v; }},
+        {"/batches/0/apriori/h_km", "APRIORI",
+         [](const std::string& v) { return "APRIORI " + v + " 0 10 0.1 0"; }},
+        {"/batches/0/apriori/bias_mrad", "APRIORI",
+         [](const std::string& v) { return "APRIORI 24 " + v + " 10 0.1 0"; }},
+        {"/batches/0/apriori/sigma_h_km", "APRIORI",
+         [](const std::string& v) { return "APRIORI 24 0 " + v + " 0.1 0"; }},
+        {"/batches/0/apriori/rho", "APRIORI",
+         [](const std::string& v) { return "APRIORI 24 0 10 0.1 " + v; }},
     };
-    const std::vector<std::string> numbers = {"-1e300", "-101", "-2", "-1", "-0.999", "0", "1e-300", "0.0001", "0.05",
-                                              "0.5",    "0.999", "1",  "2",  "5",      "10",  "10.5", "89.9",   "100",
-                                              "101",    "1969", "1969.5", "2100", "2101", "1000", "1001", "1e300"};
+    const std::vector<std::string> numbers = {"-1e300", "-101", "-2",   "-1",    "-0.999", "0",    "1e-300",
+                                              "0.0001", "0.05", "0.5",  "0.999", "1",      "2",    "5",
+                                              "10",     "10.5", "89.9", "100",   "101",    "1969", "1969.5",
+                                              "2100",   "2101", "1000", "1001",  "1e300"};
     int checked = 0, accepted = 0;
     for (const Case& c : cases) {
         for (const std::string& v : numbers) {
@@ -132,13 +138,16 @@ TEST(ScenarioReader, AcceptsExactlyWhatTheDeckReaderAccepts) {
             } else if (deck.find("\n" + c.card + " ") != std::string::npos) {
                 text = with_card(deck, c.card, c.card_for(v));
             } else {
-                text = with_card(deck, "VECTOR", c.card_for(v) + "\n" + deck.substr(deck.find("VECTOR "), deck.find('\n', deck.find("VECTOR ")) - deck.find("VECTOR ")));
+                text = with_card(deck, "VECTOR",
+                                 c.card_for(v) + "\n" +
+                                     deck.substr(deck.find("VECTOR "), deck.find('\n', deck.find("VECTOR ")) -
+                                                                           deck.find("VECTOR ")));
             }
             EXPECT_EQ(scenario_ok, deck_reads(text)) << c.key << " = " << v << " (card " << c.card << ")";
             ++checked;
         }
     }
     EXPECT_EQ(checked, static_cast<int>(cases.size() * numbers.size()));
-    EXPECT_GT(accepted, 40);            // both outcomes, many times
+    EXPECT_GT(accepted, 40);  // both outcomes, many times
     EXPECT_LT(accepted, checked - 100);
 }

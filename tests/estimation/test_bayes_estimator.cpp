@@ -17,17 +17,21 @@ namespace {
 // y = a + b t; the point j is unevaluable when `bad` says so.
 class Line final : public est::MeasurementModel<2> {
 public:
-    Line(std::vector<double> t, std::vector<double> y, std::vector<double> k = {}) : t_(std::move(t)), y_(std::move(y)), k_(std::move(k)) {
+    Line(std::vector<double> t, std::vector<double> y, std::vector<double> k = {})
+        : t_(std::move(t)), y_(std::move(y)), k_(std::move(k)) {
         if (k_.empty()) k_.assign(t_.size(), 1.0);
     }
     std::vector<std::size_t> bad;
-    [[nodiscard]] std::vector<est::Parameter> parameters() const override { return {{"intercept", "a", "m"}, {"slope", "b", "m/s"}}; }
+    [[nodiscard]] std::vector<est::Parameter> parameters() const override {
+        return {{"intercept", "a", "m"}, {"slope", "b", "m/s"}};
+    }
     [[nodiscard]] std::size_t size() const override { return t_.size(); }
     [[nodiscard]] double weight_scale(std::size_t j) const override { return k_[j]; }
     [[nodiscard]] std::string measurement_name() const override { return "point"; }
     void evaluate(const est::Vector<2>& x, std::size_t j, est::Evaluation<2>& out) const override {
         if (std::find(bad.begin(), bad.end(), j) != bad.end()) {
-            throw sh::Error(sh::ErrorCode::degenerate_geometry, "point " + std::to_string(j) + " cannot be evaluated");
+            throw sh::Error(sh::ErrorCode::degenerate_geometry,
+                            "point " + std::to_string(j) + " cannot be evaluated");
         }
         out.computed = x(0) + x(1) * t_[j];
         out.residual = y_[j] - out.computed;
@@ -41,15 +45,18 @@ private:
 // y = sum_i c_i t^i, degree chosen at run time (a dynamic-size state).
 class Polynomial final : public est::MeasurementModel<Eigen::Dynamic> {
 public:
-    Polynomial(int degree, std::vector<double> t, std::vector<double> y) : degree_(degree), t_(std::move(t)), y_(std::move(y)) {}
+    Polynomial(int degree, std::vector<double> t, std::vector<double> y)
+        : degree_(degree), t_(std::move(t)), y_(std::move(y)) {}
     [[nodiscard]] std::vector<est::Parameter> parameters() const override {
         std::vector<est::Parameter> p;
-        for (int i = 0; i <= degree_; ++i) p.push_back({"c" + std::to_string(i), "c" + std::to_string(i), ""});
+        for (int i = 0; i <= degree_; ++i)
+            p.push_back({"c" + std::to_string(i), "c" + std::to_string(i), ""});
         return p;
     }
     [[nodiscard]] std::size_t size() const override { return t_.size(); }
     [[nodiscard]] double weight_scale(std::size_t) const override { return 1.0; }
-    void evaluate(const Eigen::VectorXd& x, std::size_t j, est::Evaluation<Eigen::Dynamic>& out) const override {
+    void evaluate(const Eigen::VectorXd& x, std::size_t j,
+                  est::Evaluation<Eigen::Dynamic>& out) const override {
         out.partials.resize(degree_ + 1);
         double power = 1.0;
         out.computed = 0.0;
@@ -88,7 +95,9 @@ est::EstimatorSettings settings(double sigma = 0.03, int iterations = 3) {
     return s;
 }
 
-est::Prior<2> no_prior() { return est::Prior<2>::from_covariance(est::Vector<2>::Zero(), est::Matrix<2>::Zero()); }
+est::Prior<2> no_prior() {
+    return est::Prior<2>::from_covariance(est::Vector<2>::Zero(), est::Matrix<2>::Zero());
+}
 
 }  // namespace
 
@@ -103,7 +112,8 @@ TEST(BayesEstimator, StraightLineIsOrdinaryLeastSquares) {
     double tbar = 0.0, ybar = 0.0;
     for (int j = 0; j < 25; ++j) tbar += p.t[j] / n, ybar += p.y[j] / n;
     double sxx = 0.0, sxy = 0.0;
-    for (int j = 0; j < 25; ++j) sxx += (p.t[j] - tbar) * (p.t[j] - tbar), sxy += (p.t[j] - tbar) * (p.y[j] - ybar);
+    for (int j = 0; j < 25; ++j)
+        sxx += (p.t[j] - tbar) * (p.t[j] - tbar), sxy += (p.t[j] - tbar) * (p.y[j] - ybar);
     const double b = sxy / sxx, a = ybar - b * tbar, s2 = 0.03 * 0.03;
     const est::Iteration<2>& last = e.final_iteration();
     EXPECT_NEAR(last.x(0), a, tol::closed_form);
@@ -159,11 +169,14 @@ TEST(BayesEstimator, AStateOfAnySize) {
     std::vector<double> t, y;
     for (int j = 0; j < 30; ++j) {
         t.push_back(-1.0 + j / 15.0);
-        y.push_back(1.0 - 2.0 * t.back() + 0.5 * t.back() * t.back() + 0.25 * std::pow(t.back(), 3) + 0.01 * std::sin(7.0 * j));
+        y.push_back(1.0 - 2.0 * t.back() + 0.5 * t.back() * t.back() + 0.25 * std::pow(t.back(), 3) +
+                    0.01 * std::sin(7.0 * j));
     }
     const Polynomial model(3, t, y);
-    const auto prior = est::Prior<Eigen::Dynamic>::from_covariance(Eigen::VectorXd::Zero(4), Eigen::MatrixXd::Zero(4, 4));
-    const est::Estimate<Eigen::Dynamic> e = est::BayesEstimator<Eigen::Dynamic>(model, settings(0.01, 2)).run(prior);
+    const auto prior =
+        est::Prior<Eigen::Dynamic>::from_covariance(Eigen::VectorXd::Zero(4), Eigen::MatrixXd::Zero(4, 4));
+    const est::Estimate<Eigen::Dynamic> e =
+        est::BayesEstimator<Eigen::Dynamic>(model, settings(0.01, 2)).run(prior);
     ASSERT_TRUE(e.ok()) << *e.failure;
     Eigen::MatrixXd v(30, 4);
     for (int j = 0; j < 30; ++j) {
@@ -182,20 +195,24 @@ TEST(BayesEstimator, NoSolutionFromTooFewOrInseparableMeasurements) {
     const est::Estimate<2> few = est::BayesEstimator<2>(one, settings()).run(no_prior());
     ASSERT_FALSE(few.ok());
     EXPECT_EQ(few.failure_kind, est::FailureKind::too_few_marks);
-    EXPECT_NE(few.failure->find("only 1 point used (of 1: 0 rejected by the model, 0 with K = 0, 0 edited), fewer than "
-                                "the 2 parameters solved for (a, b)"),
+    EXPECT_NE(few.failure->find(
+                  "only 1 point used (of 1: 0 rejected by the model, 0 with K = 0, 0 edited), fewer than "
+                  "the 2 parameters solved for (a, b)"),
               std::string::npos)
         << *few.failure;
     const Line same_t({1.0, 1.0, 1.0}, {2.4, 2.5, 2.6});
     const est::Estimate<2> singular = est::BayesEstimator<2>(same_t, settings()).run(no_prior());
     ASSERT_FALSE(singular.ok());
     EXPECT_EQ(singular.failure_kind, est::FailureKind::singular);
-    EXPECT_NE(singular.failure->find("a and b are not separable from these points; give a priori sigmas"), std::string::npos)
+    EXPECT_NE(singular.failure->find("a and b are not separable from these points; give a priori sigmas"),
+              std::string::npos)
         << *singular.failure;
     // An a priori on the slope separates them.
     est::Matrix<2> b0 = est::Matrix<2>::Zero();
     b0(1, 1) = 0.01;
-    EXPECT_TRUE(est::BayesEstimator<2>(same_t, settings()).run(est::Prior<2>::from_covariance(est::Vector<2>(0, 0.5), b0)).ok());
+    EXPECT_TRUE(est::BayesEstimator<2>(same_t, settings())
+                    .run(est::Prior<2>::from_covariance(est::Vector<2>(0, 0.5), b0))
+                    .ok());
 }
 
 TEST(BayesEstimator, AMeasurementTheModelCannotEvaluateIsLeftOut) {
@@ -237,7 +254,8 @@ TEST(BayesEstimator, EditingTakesOutABlunderAndLeaveOneOutIsTheDropInCost) {
         k[j] = 0.0;
         const est::Estimate<2> left = est::BayesEstimator<2>(Line(q.t, q.y, k), settings()).run(no_prior());
         ASSERT_TRUE(t[j]);
-        EXPECT_NEAR(*t[j] * *t[j], full.final_iteration().statistics.cost - left.final_iteration().statistics.cost,
+        EXPECT_NEAR(*t[j] * *t[j],
+                    full.final_iteration().statistics.cost - left.final_iteration().statistics.cost,
                     tol::closed_form * full.final_iteration().statistics.cost)
             << j;
     }

@@ -67,10 +67,12 @@ std::vector<sh::MarkInput> synthetic_batch(const Plan& plan, Random& rng) {
         m.sighting.u_star = rng.unit_vector();
         m.sighting.horizon = plan.near_only || marks.size() % 2 == 0 ? g::Horizon::near : g::Horizon::far;
         try {
-            const auto truth = g::computed_observation_method1(*plan.body, h_true, bias_true * 1e-3, m.sighting);
+            const auto truth =
+                g::computed_observation_method1(*plan.body, h_true, bias_true * 1e-3, m.sighting);
             if (truth.m_rad - bias_true * 1e-3 > 1.5) continue;  // beyond the trunnion's 90 deg
             Eigen::Vector3d los = (truth.r_horizon_km - m.sighting.r_vehicle_km).normalized();
-            los = (los + plan.landmark_error_rad * los.cross(m.sighting.r_vehicle_km).normalized()).normalized();
+            los = (los + plan.landmark_error_rad * los.cross(m.sighting.r_vehicle_km).normalized())
+                      .normalized();
             m.u_landmark = los;
             m.measured_rad = truth.m_rad + plan.noise_mrad * 1e-3 * noise.normal();
             marks.push_back(m);
@@ -111,7 +113,8 @@ TEST(Estimator, NoiseFreeAtTruthStaysAtTruth) {
 TEST(Estimator, NoiseFreeFromAFarAprioriConvergesToTruth) {
     Random rng(2);
     const sh::StarHorizonEstimator est(fischer, synthetic_batch({}, rng), settings(sh::Method::trunnion));
-    const sh::EstimateResult r = est.run({h_true + 8.0, bias_true - 0.2, 0.0, 0.0, 0.0});  // no a priori weight
+    const sh::EstimateResult r =
+        est.run({h_true + 8.0, bias_true - 0.2, 0.0, 0.0, 0.0});  // no a priori weight
     ASSERT_TRUE(r.ok());
     EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, at_truth_h_km);
     EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, at_truth_bias_mrad);
@@ -128,10 +131,11 @@ TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
     plan.marks = 40;
     for (int trial = 0; trial < 10; ++trial) {
         const auto marks = synthetic_batch(plan, rng);
-        const sh::EstimateResult r1 =
-            sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+        const sh::EstimateResult r1 = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion))
+                                          .run({20.0, 0.0, 0.0, 0.0, 0.0});
         const sh::EstimateResult r2 =
-            sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::line_of_sight)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+            sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::line_of_sight))
+                .run({20.0, 0.0, 0.0, 0.0, 0.0});
         ASSERT_TRUE(r1.ok() && r2.ok());
         const sh::Solution& s1 = r1.final_iteration().solution;
         const sh::Solution& s2 = r2.final_iteration().solution;
@@ -160,7 +164,8 @@ TEST(Estimator, NearOnlyMarksCorrelateHAndBias) {
         sh::StarHorizonEstimator(moon, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
     ASSERT_FALSE(none.ok());
     EXPECT_NE(none.failure->find("h and bT are not separable from these marks; give a priori sigmas"),
-              std::string::npos) << *none.failure;
+              std::string::npos)
+        << *none.failure;
     // Near marks: dm/dh < 0, so a larger h and a larger bT explain them alike (rho > 0).
     Plan near_only;
     near_only.near_only = true;
@@ -169,14 +174,17 @@ TEST(Estimator, NearOnlyMarksCorrelateHAndBias) {
     near_only.max_range_km = 80000.0;
     const auto near_marks = synthetic_batch(near_only, rng);
     const sh::EstimateResult with_apriori =
-        sh::StarHorizonEstimator(fischer, near_marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 10.0, 0.1, 0.0});
+        sh::StarHorizonEstimator(fischer, near_marks, settings(sh::Method::trunnion))
+            .run({20.0, 0.0, 10.0, 0.1, 0.0});
     ASSERT_TRUE(with_apriori.ok());
     EXPECT_GT(with_apriori.final_iteration().solution.rho, 0.9);
     Plan mixed = near_only;
     mixed.near_only = false;
-    const sh::EstimateResult both = sh::StarHorizonEstimator(fischer, synthetic_batch(mixed, rng), settings(sh::Method::trunnion))
-                                        .run({20.0, 0.0, 10.0, 0.1, 0.0});
-    EXPECT_LT(std::fabs(both.final_iteration().solution.rho), std::fabs(with_apriori.final_iteration().solution.rho));
+    const sh::EstimateResult both =
+        sh::StarHorizonEstimator(fischer, synthetic_batch(mixed, rng), settings(sh::Method::trunnion))
+            .run({20.0, 0.0, 10.0, 0.1, 0.0});
+    EXPECT_LT(std::fabs(both.final_iteration().solution.rho),
+              std::fabs(with_apriori.final_iteration().solution.rho));
 }
 
 TEST(Estimator, AprioriIsAnchoredAtX0) {
@@ -186,7 +194,8 @@ TEST(Estimator, AprioriIsAnchoredAtX0) {
     Plan plan;
     plan.noise_mrad = 0.05;
     plan.marks = 12;
-    const sh::StarHorizonEstimator est(fischer, synthetic_batch(plan, rng), settings(sh::Method::trunnion, 8));
+    const sh::StarHorizonEstimator est(fischer, synthetic_batch(plan, rng),
+                                       settings(sh::Method::trunnion, 8));
     const sh::Apriori apriori{20.0, 0.0, 2.0, 0.02, 0.3};
     const sh::EstimateResult r = est.run(apriori);
     const sh::IterationRecord& last = r.final_iteration();
@@ -213,7 +222,8 @@ TEST(Estimator, AprioriCovarianceAndInformation) {
     EXPECT_DOUBLE_EQ(half(0, 0), 1.0 / 9.0);
     EXPECT_DOUBLE_EQ(half(1, 1), 0.0);
     EXPECT_TRUE(sh::apriori_information({24.0, 0.0, 0.0, 0.0, 0.0}).isZero());
-    EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, 3.0, 0.0, 0.5}), sh::Error);  // rho with a zero sigma
+    EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, 3.0, 0.0, 0.5}),
+                 sh::Error);  // rho with a zero sigma
     EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, 3.0, 0.1, 1.0}), sh::Error);
     EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, -3.0, 0.1, 0.0}), sh::Error);
     EXPECT_THROW((void)sh::apriori_information({std::nan(""), 0.0, 3.0, 0.1, 0.0}), sh::Error);
@@ -249,20 +259,23 @@ TEST(Estimator, StatisticsByHand) {
     const auto& o = r.iterations[0].observations[0];
     const double h_effective = sh::effective_height_km(r.iterations[0], o);
     EXPECT_GT(std::fabs(h_effective - h_true), 1.0);
-    EXPECT_LT(std::fabs(est.evaluate(h_effective, bias_true)[0].residual), second_order_share * std::fabs(o.residual));
+    EXPECT_LT(std::fabs(est.evaluate(h_effective, bias_true)[0].residual),
+              second_order_share * std::fabs(o.residual));
 }
 
 TEST(Estimator, RejectedMarksAreReportedNotFatal) {
     Random rng(7);
     auto marks = synthetic_batch({}, rng);
     marks[3].sighting.u_star = -marks[3].sighting.r_vehicle_km.normalized();  // star along the radius
-    marks[5].sighting.r_vehicle_km = marks[5].sighting.r_vehicle_km.normalized() * 6000.0;  // inside the Earth
-    const sh::EstimateResult r =
-        sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run({h_true, bias_true, 0.0, 0.0, 0.0});
+    marks[5].sighting.r_vehicle_km =
+        marks[5].sighting.r_vehicle_km.normalized() * 6000.0;  // inside the Earth
+    const sh::EstimateResult r = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion))
+                                     .run({h_true, bias_true, 0.0, 0.0, 0.0});
     ASSERT_TRUE(r.ok());
     const auto& obs = r.final_iteration().observations;
     EXPECT_FALSE(obs[3].used);
-    EXPECT_NE(obs[3].rejection.find("parallel to the vehicle radius vector"), std::string::npos) << obs[3].rejection;
+    EXPECT_NE(obs[3].rejection.find("parallel to the vehicle radius vector"), std::string::npos)
+        << obs[3].rejection;
     EXPECT_FALSE(obs[5].used);
     EXPECT_NE(obs[5].rejection.find("inside the horizon ellipsoid"), std::string::npos) << obs[5].rejection;
     EXPECT_EQ(r.final_iteration().statistics.used, static_cast<int>(marks.size()) - 2);
@@ -280,7 +293,8 @@ TEST(Estimator, BadSettings) {
     EXPECT_THROW(sh::StarHorizonEstimator(fischer, marks, s), sh::Error);
     auto no_landmark = marks;
     no_landmark[0].u_landmark.reset();
-    EXPECT_THROW(sh::StarHorizonEstimator(fischer, no_landmark, settings(sh::Method::line_of_sight)), sh::Error);
+    EXPECT_THROW(sh::StarHorizonEstimator(fischer, no_landmark, settings(sh::Method::line_of_sight)),
+                 sh::Error);
     auto negative = marks;
     negative[1].weight_k = -1.0;
     EXPECT_THROW(sh::StarHorizonEstimator(fischer, negative, settings(sh::Method::trunnion)), sh::Error);
@@ -303,8 +317,10 @@ TEST(Estimator, EditingRemovesAnInjectedBlunder) {
     edit.editing.enabled = true;
     edit.editing.k = 4.0;
     const sh::EstimateResult edited = sh::StarHorizonEstimator(fischer, blundered, edit).run(apriori);
-    const sh::EstimateResult clean = sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion)).run(apriori);
-    const sh::EstimateResult off = sh::StarHorizonEstimator(fischer, blundered, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult clean =
+        sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult off =
+        sh::StarHorizonEstimator(fischer, blundered, settings(sh::Method::trunnion)).run(apriori);
     ASSERT_TRUE(edited.ok());
     ASSERT_GE(edited.editing.size(), 2U);
     EXPECT_TRUE(edited.editing[0].robust);
@@ -321,13 +337,16 @@ TEST(Estimator, EditingRemovesAnInjectedBlunder) {
                                                             [](const auto& r) { return r.edited(); }));
     EXPECT_EQ(edited_count, 1);
     // The same sums, the edited mark at weight 0: the same solution to rounding.
-    EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, tol::closed_form);
+    EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km,
+                    tol::closed_form);
     EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad,
                     tol::closed_form);
-    EXPECT_REL_NEAR(edited.final_iteration().solution.sigma_h_km,
-                    clean.final_iteration().solution.sigma_h_km, tol::closed_form);
+    EXPECT_REL_NEAR(edited.final_iteration().solution.sigma_h_km, clean.final_iteration().solution.sigma_h_km,
+                    tol::closed_form);
     // The blunder pulls the unedited solution off.
-    EXPECT_GT(std::fabs(off.final_iteration().solution.bias_mrad - clean.final_iteration().solution.bias_mrad), 0.01);
+    EXPECT_GT(
+        std::fabs(off.final_iteration().solution.bias_mrad - clean.final_iteration().solution.bias_mrad),
+        0.01);
     EXPECT_TRUE(off.editing.empty());
     for (const auto& r : off.final_iteration().observations) EXPECT_FALSE(r.edited());
 }
@@ -339,9 +358,11 @@ TEST(Estimator, EditingLeavesCleanAndNoiseFreeBatchesAlone) {
     auto edit = settings(sh::Method::trunnion);
     edit.editing.enabled = true;
     edit.editing.k = 4.0;
-    const sh::EstimateResult noisy = sh::StarHorizonEstimator(fischer, synthetic_batch(plan, rng), edit).run({24, 0, 10, 0.1, 0});
+    const sh::EstimateResult noisy =
+        sh::StarHorizonEstimator(fischer, synthetic_batch(plan, rng), edit).run({24, 0, 10, 0.1, 0});
     for (const auto& r : noisy.final_iteration().observations) EXPECT_FALSE(r.edited());
-    const sh::EstimateResult exact = sh::StarHorizonEstimator(fischer, synthetic_batch({}, rng), edit).run({24, 0, 10, 0.1, 0});
+    const sh::EstimateResult exact =
+        sh::StarHorizonEstimator(fischer, synthetic_batch({}, rng), edit).run({24, 0, 10, 0.1, 0});
     for (const auto& r : exact.final_iteration().observations) EXPECT_FALSE(r.edited());
 }
 
@@ -352,9 +373,11 @@ TEST(Estimator, ConsiderCovarianceByHand) {
     Plan plan;
     plan.noise_mrad = 0.05;
     const auto marks = synthetic_batch(plan, rng);
-    const sh::EstimateResult r = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run({24, 0, 10, 0.1, 0});
+    const sh::EstimateResult r =
+        sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run({24, 0, 10, 0.1, 0});
     std::vector<Eigen::Matrix<double, 1, 6>> c(marks.size(), Eigen::Matrix<double, 1, 6>::Zero());
-    for (std::size_t j = 0; j < c.size(); ++j) c[j](0) = sh::dm_dh_mrad_per_km(r.final_iteration().observations[j]);
+    for (std::size_t j = 0; j < c.size(); ++j)
+        c[j](0) = sh::dm_dh_mrad_per_km(r.final_iteration().observations[j]);
     // C = dm/dh in component 0: a vector error there acts like an h error, so S(0, 0) = 1.
     const sh::ConsiderAnalysis zero = sh::consider_covariance(r, c, Eigen::Matrix<double, 6, 6>::Zero());
     EXPECT_LE((zero.with_vector.covariance - zero.noise_only.covariance).norm(), tol::few_roundings);
@@ -380,14 +403,16 @@ TEST(Estimator, NoMarksOrTooFewMarksIsNoSolution) {
     auto marks = synthetic_batch(plan, rng);
     for (auto& m : marks) m.weight_k = 0.0;
     const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
-    const sh::EstimateResult none = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult none =
+        sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
     ASSERT_FALSE(none.ok());
     EXPECT_EQ(none.failure_kind, sh::FailureKind::no_marks_used);
     EXPECT_NE(none.failure->find("no marks used (of 6: 0 rejected by the model, 6 with K = 0, 0 edited)"),
               std::string::npos)
         << *none.failure;
     marks[2].weight_k = 1.0;
-    const sh::EstimateResult one = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    const sh::EstimateResult one =
+        sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
     ASSERT_FALSE(one.ok());
     EXPECT_EQ(one.failure_kind, sh::FailureKind::too_few_marks);
     EXPECT_NE(one.failure->find("only 1 mark used"), std::string::npos) << *one.failure;
@@ -417,8 +442,8 @@ TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
         without[j].weight_k = 0.0;
         const sh::EstimateResult r = sh::StarHorizonEstimator(fischer, without, est).run(apriori);
         const double drop = full.final_iteration().statistics.cost - r.final_iteration().statistics.cost;
-        EXPECT_NEAR(*t[j] * *t[j], drop,
-                    leave_one_out_nonlinearity * full.final_iteration().statistics.cost) << "mark " << j;
+        EXPECT_NEAR(*t[j] * *t[j], drop, leave_one_out_nonlinearity * full.final_iteration().statistics.cost)
+            << "mark " << j;
     }
 }
 
@@ -453,8 +478,10 @@ TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
             EXPECT_FALSE(edited.final_iteration().observations[j].edited()) << j;
         }
     }
-    const sh::EstimateResult clean = sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
-    EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km, tol::closed_form);
+    const sh::EstimateResult clean =
+        sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
+    EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km,
+                    tol::closed_form);
     EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad,
                     tol::closed_form);
     // Without the leave-one-out pass, the robust pass alone leaves it in.
@@ -463,5 +490,6 @@ TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
     const sh::EstimateResult missed = sh::StarHorizonEstimator(fischer, blundered, scatter_only).run(apriori);
     ASSERT_TRUE(missed.ok());
     EXPECT_FALSE(missed.final_iteration().observations[3].edited());
-    EXPECT_GT(std::fabs(missed.final_iteration().solution.h_km - clean.final_iteration().solution.h_km), 10.0);
+    EXPECT_GT(std::fabs(missed.final_iteration().solution.h_km - clean.final_iteration().solution.h_km),
+              10.0);
 }

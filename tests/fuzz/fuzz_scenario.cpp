@@ -5,15 +5,15 @@
 // crash, a hang or an AddressSanitizer/UndefinedBehaviorSanitizer report is a finding. A
 // scenario that reads must give a deck that write_deck writes and read_deck reads: its cards,
 // and a mark for each planned sighting (a made-up angle: the simulator's geometry is not run).
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <algorithm>
 #include <string>
 
 #include "starhorizon/deck/deck.hpp"
-#include "starhorizon/error.hpp"
 #include "starhorizon/deck/scenario.hpp"
+#include "starhorizon/error.hpp"
 
 namespace {
 
@@ -31,7 +31,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         scenario = starhorizon::read_scenario(text, "fuzz.json", catalog);
     } catch (const starhorizon::Error& e) {
-        if (e.code() != starhorizon::ErrorCode::bad_input) finding("an error that is not bad_input", e.what());
+        if (e.code() != starhorizon::ErrorCode::bad_input)
+            finding("an error that is not bad_input", e.what());
         return 0;
     }
     starhorizon::deck::Deck deck = scenario.deck;
@@ -62,7 +63,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         (void)starhorizon::deck::read_deck(cards, "fuzz.deck", catalog);
     } catch (const starhorizon::Error& e) {
-        finding("read_deck refused the deck of a scenario read_scenario accepted", std::string(e.what()) + "\n" + cards);
+        finding("read_deck refused the deck of a scenario read_scenario accepted",
+                std::string(e.what()) + "\n" + cards);
     }
     return 0;
 }

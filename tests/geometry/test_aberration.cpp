@@ -53,8 +53,12 @@ TEST(Aberration, StarAndHorizonFormulas) {
     const Eigen::Vector3d um = Eigen::Vector3d(0.3, -0.4, 0.5).normalized();
     const Eigen::Vector3d vsp(29.0, 3.0, -1.0), v(2.0, -1.0, 0.5);
     EXPECT_LE((g::apparent_star_direction(um, vsp, v) -
-               (um + (vsp + v) / sh::constants::speed_of_light_km_s).normalized()).norm(), tol::one_rounding);
+               (um + (vsp + v) / sh::constants::speed_of_light_km_s).normalized())
+                  .norm(),
+              tol::one_rounding);
     const Eigen::Vector3d los(-5000.0, 2000.0, 100.0);
     EXPECT_LE((g::apparent_horizon_los(los, v) -
-               (los.normalized() + v / sh::constants::speed_of_light_km_s).normalized()).norm(), tol::one_rounding);
+               (los.normalized() + v / sh::constants::speed_of_light_km_s).normalized())
+                  .norm(),
+              tol::one_rounding);
 }

@@ -7,7 +7,8 @@ using sh::test::tol::half_last_decimal;  // the flight software's constants, as 
 
 TEST(Cdu, FlightSoftwareConstants) {
     // 7200 trunnion counts = 19.775 deg (the trunnion CDU zero).
-    EXPECT_NEAR(7200 * sh::constants::trunnion_rad_per_count * sh::constants::rad_to_deg, 19.775, half_last_decimal(3));
+    EXPECT_NEAR(7200 * sh::constants::trunnion_rad_per_count * sh::constants::rad_to_deg, 19.775,
+                half_last_decimal(3));
     EXPECT_DOUBLE_EQ(cdu::trunnion_rad(-7200), 0.0);
     EXPECT_NEAR(cdu::trunnion_rad(0) * sh::constants::rad_to_deg, 19.775, half_last_decimal(3));
     // 20.861 trunnion counts per mrad, 0.047937 mrad a count.
@@ -26,8 +27,8 @@ TEST(Cdu, RoundTripsAndRanges) {
         EXPECT_EQ(cdu::angle_counts(cdu::shaft_rad(n)), n);
         EXPECT_EQ(cdu::angle_counts(cdu::gimbal_rad(n - 32768)), n);  // signed reading, same angle
     }
-    EXPECT_THROW((void)cdu::trunnion_rad(-7201), sh::Error);        // TA < 0
-    EXPECT_THROW((void)cdu::trunnion_rad(32768 - 7200), sh::Error); // TA = 90 deg
+    EXPECT_THROW((void)cdu::trunnion_rad(-7201), sh::Error);         // TA < 0
+    EXPECT_THROW((void)cdu::trunnion_rad(32768 - 7200), sh::Error);  // TA = 90 deg
     EXPECT_THROW((void)cdu::shaft_rad(32768), sh::Error);
     EXPECT_THROW((void)cdu::gimbal_rad(-32769), sh::Error);
 }

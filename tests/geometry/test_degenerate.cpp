@@ -49,9 +49,8 @@ TEST(Degenerate, StarAlongTheRadiusVector) {
     expect_error([&] { (void)g::computed_observation_method1(fischer, 24.0, 0.0, s); },
                  sh::ErrorCode::star_along_radius, "parallel");
     g::Sighting s2 = good_sighting();
-    expect_error([&] {
-        (void)g::computed_observation_method2(fischer, 24.0, 0.0, s2, s2.r_vehicle_km);
-    }, sh::ErrorCode::star_along_radius, "landmark line of sight");
+    expect_error([&] { (void)g::computed_observation_method2(fischer, 24.0, 0.0, s2, s2.r_vehicle_km); },
+                 sh::ErrorCode::star_along_radius, "landmark line of sight");
 }
 
 TEST(Degenerate, OccultedStar) {
@@ -95,8 +94,8 @@ TEST(Degenerate, NewtonNotConvergingIsAResultThenATypedError) {
     g::Sighting s = good_sighting();
     g::NewtonSettings one_step;
     one_step.max_iterations = 1;
-    const g::HorizonPoint p = g::solve_horizon_method1(triaxial.augmented(24.0), s.r_vehicle_km,
-                                                       s.u_star, s.horizon, one_step);
+    const g::HorizonPoint p =
+        g::solve_horizon_method1(triaxial.augmented(24.0), s.r_vehicle_km, s.u_star, s.horizon, one_step);
     EXPECT_FALSE(p.converged());
     EXPECT_EQ(p.status, g::SolveStatus::iteration_limit);
     EXPECT_EQ(p.iterations, 1);
@@ -120,9 +119,11 @@ TEST(Degenerate, StarOnTheHorizonLineOfSight) {
 
 TEST(Degenerate, TrunnionOutsideItsRange) {
     for (const double ta_deg : {-0.1, 90.0, 120.0}) {
-        expect_error([&] {
-            (void)g::star_los_nb({0.0, ta_deg * sh::constants::deg_to_rad});
-        }, sh::ErrorCode::trunnion_out_of_range, "outside [0, 90) deg");
+        expect_error(
+            [&] {
+                (void)g::star_los_nb({0.0, ta_deg * sh::constants::deg_to_rad});
+            },
+            sh::ErrorCode::trunnion_out_of_range, "outside [0, 90) deg");
     }
     // A direction behind the sextant needs TA > 90 deg.
     expect_error([&] { (void)g::sextant_angles(-g::landmark_los_nb()); },
@@ -130,9 +131,11 @@ TEST(Degenerate, TrunnionOutsideItsRange) {
 }
 
 TEST(Degenerate, GimbalLock) {
-    expect_error([&] {
-        (void)g::gimbal_angles(g::nb_from_sm({0.3, sh::constants::pi / 2.0, 1.1}));
-    }, sh::ErrorCode::gimbal_lock, "gimbal lock");
+    expect_error(
+        [&] {
+            (void)g::gimbal_angles(g::nb_from_sm({0.3, sh::constants::pi / 2.0, 1.1}));
+        },
+        sh::ErrorCode::gimbal_lock, "gimbal lock");
     EXPECT_TRUE(g::near_gimbal_lock({0.0, 61.0 * sh::constants::deg_to_rad, 0.0}));
     EXPECT_FALSE(g::near_gimbal_lock({0.0, 59.0 * sh::constants::deg_to_rad, 0.0}));
 }

@@ -72,7 +72,8 @@ LimbScan scan_limb(const g::Ellipsoid& body, const Eigen::Vector3d& rv, const Ei
     const Eigen::Vector3d e2 = q.normalized().cross(e1);
     const double sign = horizon == g::Horizon::near ? 1.0 : -1.0;  // minimise sign * angle
     const auto point = [&](double phi) {
-        return Eigen::Vector3d((centre + radius * (std::cos(phi) * e1 + std::sin(phi) * e2)).cwiseProduct(axes));
+        return Eigen::Vector3d(
+            (centre + radius * (std::cos(phi) * e1 + std::sin(phi) * e2)).cwiseProduct(axes));
     };
     const auto cost = [&](double phi) { return sign * g::detail::limb_angle(point(phi), rv, u); };
     const double step = 2.0 * sh::constants::pi / samples;
@@ -84,7 +85,10 @@ LimbScan scan_limb(const g::Ellipsoid& body, const Eigen::Vector3d& rv, const Ei
     const double ratio = (std::sqrt(5.0) - 1.0) / 2.0;
     for (int it = 0; it < 80; ++it) {
         const double x1 = hi - ratio * (hi - lo), x2 = lo + ratio * (hi - lo);
-        if (cost(x1) < cost(x2)) hi = x2; else lo = x1;
+        if (cost(x1) < cost(x2))
+            hi = x2;
+        else
+            lo = x1;
     }
     const double phi = 0.5 * (lo + hi);
     return {sign * cost(phi), point(phi)};
@@ -114,8 +118,7 @@ TEST(HorizonEllipsoid, LimbConditionsHoldOnRandomGeometries) {
 TEST(HorizonEllipsoid, FischerEarthConvergesInAtMostFourSteps) {
     Random rng(1969);
     const g::Ellipsoid fischer(sh::constants::fischer1960_equatorial_km,
-                               sh::constants::fischer1960_equatorial_km,
-                               sh::constants::fischer1960_polar_km);
+                               sh::constants::fischer1960_equatorial_km, sh::constants::fischer1960_polar_km);
     for (int i = 0; i < 2000; ++i) {
         const double h = rng.uniform(0.0, 60.0);
         const g::Ellipsoid body = fischer.augmented(h);
@@ -152,8 +155,8 @@ TEST(HorizonEllipsoid, SphereLimit) {
             u = rng.unit_vector();
         } while (!sh::test::star_visible(sphere, rv, u) || std::fabs(u.dot(rv.normalized())) > 0.99);
         const auto horizon = rng.coin() ? g::Horizon::near : g::Horizon::far;
-        const Eigen::Vector3d r_sphere = g::tangent_point_in_plane(
-            sphere, rv, u, horizon == g::Horizon::near ? 1.0 : -1.0);
+        const Eigen::Vector3d r_sphere =
+            g::tangent_point_in_plane(sphere, rv, u, horizon == g::Horizon::near ? 1.0 : -1.0);
         const double f = 1e-9;  // flattening: moves the point by O(f a) = 6 micrometres
         const g::Ellipsoid nearly(6378.0, 6378.0, 6378.0 * (1.0 - f));
         const g::HorizonPoint p = g::solve_horizon_method1(nearly, rv, u, horizon);
@@ -189,14 +192,15 @@ TEST(HorizonEllipsoid, StronglyTriaxialConvergesToTheExtremumOrSaysSo) {
         const LimbScan scan = scan_limb(body, rv, u, horizon);
         const double angle = g::detail::limb_angle(p.r_km, rv, u);
         if (horizon == g::Horizon::near) {
-            EXPECT_LE(angle, scan.angle_rad + extremum_angle_rad) << "case " << i << " not the global minimum";
+            EXPECT_LE(angle, scan.angle_rad + extremum_angle_rad)
+                << "case " << i << " not the global minimum";
         } else {
-            EXPECT_GE(angle, scan.angle_rad - extremum_angle_rad) << "case " << i << " not the global maximum";
+            EXPECT_GE(angle, scan.angle_rad - extremum_angle_rad)
+                << "case " << i << " not the global maximum";
         }
         EXPECT_LE((p.r_km - scan.point_km).norm(), scan_point * body.semi_axes_km().x()) << "case " << i;
     }
-    std::cout << "3:2:1 body: " << converged << " converged, " << reported
-              << " reported as not converged\n";
+    std::cout << "3:2:1 body: " << converged << " converged, " << reported << " reported as not converged\n";
     EXPECT_GT(converged, 1000);
 }
 
@@ -233,7 +237,8 @@ TEST(HorizonEllipsoid, MethodsAgreeWhenLandmarkLineLiesInTheMeasurementPlane) {
         const auto obs1 = g::computed_observation_method1(geo.body, geo.h_km, 0.0, geo.sighting);
         const Eigen::Vector3d u_landmark = (obs1.r_horizon_km - geo.sighting.r_vehicle_km).normalized();
         const auto obs2 = g::computed_observation_method2(geo.body, geo.h_km, 0.0, geo.sighting, u_landmark);
-        EXPECT_REL_NEAR(obs2.r_horizon_km, obs1.r_horizon_km, g::NewtonSettings{}.step_tolerance) << "case " << i;
+        EXPECT_REL_NEAR(obs2.r_horizon_km, obs1.r_horizon_km, g::NewtonSettings{}.step_tolerance)
+            << "case " << i;
         EXPECT_NEAR(obs2.m_rad, obs1.m_rad, methods_agree_rad) << "case " << i;
     }
 }

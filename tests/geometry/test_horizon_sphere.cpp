@@ -72,8 +72,8 @@ TEST(HorizonSphere, NearAndFarAgainstClosedForm) {
         c.horizon = rng.coin() ? g::Horizon::near : g::Horizon::far;
         // visible star, away from the limb and the zenith: alpha in (rho + 0.02, pi - rho - 0.02)
         c.alpha_rad = rng.uniform(rho + 0.02, sh::constants::pi - rho - 0.02);
-        SCOPED_TRACE(testing::Message() << "case " << i << " range " << c.range_km << " alpha "
-                                        << c.alpha_rad);
+        SCOPED_TRACE(testing::Message()
+                     << "case " << i << " range " << c.range_km << " alpha " << c.alpha_rad);
         check_sphere_case(c);
     }
 }

@@ -38,7 +38,8 @@ TEST(Optics, TrunnionIsTheAngleBetweenTheLinesAndThePlaneNormalIsTheirCross) {
         const Eigen::Vector3d s = g::star_los_nb(a);
         const Eigen::Vector3d l = g::landmark_los_nb();
         EXPECT_NEAR(std::atan2(s.cross(l).norm(), s.dot(l)), a.trunnion_rad, trunnion_from_lines_rad);
-        EXPECT_LE((g::measurement_plane_normal_nb(a.shaft_rad) - s.cross(l).normalized()).norm(), plane_normal);
+        EXPECT_LE((g::measurement_plane_normal_nb(a.shaft_rad) - s.cross(l).normalized()).norm(),
+                  plane_normal);
         EXPECT_NEAR(s.norm(), 1.0, tol::few_roundings);
     }
 }

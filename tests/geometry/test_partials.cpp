@@ -81,7 +81,8 @@ TEST(Partials, Method2ExactAgainstCentralDifferences) {
             return g::computed_observation_method2(geo.reference, h, 0.0, geo.sighting, u_landmark).m_rad;
         };
         const double fd = (m_at(geo.h_km + dh_km) - m_at(geo.h_km - dh_km)) / (2.0 * dh_km);
-        const auto obs = g::computed_observation_method2(geo.reference, geo.h_km, 0.0, geo.sighting, u_landmark);
+        const auto obs =
+            g::computed_observation_method2(geo.reference, geo.h_km, 0.0, geo.sighting, u_landmark);
         EXPECT_REL_NEAR(obs.dm_dh_rad_per_km, fd, sh::test::tol::finite_difference) << "case " << i;
         EXPECT_EQ(obs.dm_dh_rad_per_km < 0.0, geo.sighting.horizon == g::Horizon::near) << "case " << i;
     }
@@ -90,8 +91,8 @@ TEST(Partials, Method2ExactAgainstCentralDifferences) {
 namespace {
 // docs/model.md §5: dm/dh = -(U.n)(dp/dh) / (|L| sin m'),  n = unit(N(Rs)),
 //         dp/dh = (a nx^2 + b ny^2 + c nz^2) / sqrt(a^2 nx^2 + b^2 ny^2 + c^2 nz^2)
-double closed_form_dm_dh(const g::Ellipsoid& body, const Eigen::Vector3d& rs,
-                         const g::Sighting& s, double m_prime) {
+double closed_form_dm_dh(const g::Ellipsoid& body, const Eigen::Vector3d& rs, const g::Sighting& s,
+                         double m_prime) {
     const Eigen::Vector3d n = body.N(rs).normalized();
     const Eigen::Vector3d& abc = body.semi_axes_km();
     const Eigen::Vector3d n2 = n.cwiseProduct(n);
@@ -113,17 +114,18 @@ TEST(Partials, Method1AgainstClosedForm) {
         const auto obs = g::computed_observation_method1(geo.reference, geo.h_km, 0.0, still);
         const double closed = closed_form_dm_dh(body, obs.r_horizon_km, still, obs.m_rad);
         EXPECT_REL_NEAR(obs.dm_dh_rad_per_km, closed, sh::test::tol::closed_form) << "case " << i;
-        worst_without_aberration = std::max(worst_without_aberration,
-                                            sh::test::relative_difference(obs.dm_dh_rad_per_km, closed));
+        worst_without_aberration =
+            std::max(worst_without_aberration, sh::test::relative_difference(obs.dm_dh_rad_per_km, closed));
         // With aberration (which the closed form leaves out) they differ by O((v/c) / sin m').
         const auto moving = g::computed_observation_method1(geo.reference, geo.h_km, 0.0, geo.sighting);
         const double closed_moving = closed_form_dm_dh(body, moving.r_horizon_km, geo.sighting, moving.m_rad);
         const double v_over_c = geo.sighting.v_vehicle_km_s.norm() / sh::constants::speed_of_light_km_s;
-        EXPECT_REL_NEAR(moving.dm_dh_rad_per_km, closed_moving, aberration_factor * v_over_c / std::sin(moving.m_rad))
+        EXPECT_REL_NEAR(moving.dm_dh_rad_per_km, closed_moving,
+                        aberration_factor * v_over_c / std::sin(moving.m_rad))
             << "case " << i;
     }
-    std::cout << "worst relative difference from the closed form (V = 0): "
-              << worst_without_aberration << "\n";
+    std::cout << "worst relative difference from the closed form (V = 0): " << worst_without_aberration
+              << "\n";
 }
 
 TEST(Partials, EarthLimbAt45DegreesLatitude) {
@@ -136,10 +138,10 @@ TEST(Partials, EarthLimbAt45DegreesLatitude) {
     const g::Ellipsoid body = fischer.augmented(h);
     const double a = body.semi_axes_km().x(), c = body.semi_axes_km().z();
     const double lat = 45.0 * sh::constants::deg_to_rad;
-    const Eigen::Vector3d n(std::cos(lat), 0.0, std::sin(lat));       // unit normal
+    const Eigen::Vector3d n(std::cos(lat), 0.0, std::sin(lat));  // unit normal
     const double p = std::sqrt(a * a * n.x() * n.x() + c * c * n.z() * n.z());
     const Eigen::Vector3d rs(a * a * n.x() / p, 0.0, c * c * n.z() / p);  // point with normal n
-    const Eigen::Vector3d tangent = Eigen::Vector3d(0, 1, 0).cross(n);     // east-west: along y
+    const Eigen::Vector3d tangent = Eigen::Vector3d(0, 1, 0).cross(n);    // east-west: along y
     for (const Eigen::Vector3d& los_dir : {Eigen::Vector3d(0, 1, 0), tangent.normalized()}) {
         g::Sighting s;
         s.r_vehicle_km = rs - 100000.0 * los_dir;
@@ -153,7 +155,8 @@ TEST(Partials, EarthLimbAt45DegreesLatitude) {
         const double los = (rs - s.r_vehicle_km).norm();
         const double deficit = 1.0 - std::fabs(obs.dm_dh_rad_per_km) * los;
         const double dp_dh = (a + c) / std::sqrt(2.0 * (a * a + c * c));  // nx^2 = nz^2 = 1/2
-        EXPECT_NEAR(deficit, 1.0 - dp_dh, sh::test::tol::closed_form);  // relative to |dm/dh| |L| ~ 1
-        EXPECT_NEAR(deficit, 1.4 * micro, sh::test::tol::half_last_decimal(1) * micro);  // as docs/model.md quotes it
+        EXPECT_NEAR(deficit, 1.0 - dp_dh, sh::test::tol::closed_form);    // relative to |dm/dh| |L| ~ 1
+        EXPECT_NEAR(deficit, 1.4 * micro,
+                    sh::test::tol::half_last_decimal(1) * micro);  // as docs/model.md quotes it
     }
 }

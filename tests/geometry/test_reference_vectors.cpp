@@ -13,8 +13,8 @@ TEST(ReferenceVectors, ComputedObservationsBothMethods) {
     double worst_point = 0, worst_m = 0, worst_partial = 0;
     int index = 0;
     for (const auto& c : data.at("geometry")) {
-        SCOPED_TRACE(testing::Message() << "geometry case " << index++ << " (" << c.at("body")
-                                        << ", method " << c.at("method") << ", " << c.at("horizon") << ")");
+        SCOPED_TRACE(testing::Message() << "geometry case " << index++ << " (" << c.at("body") << ", method "
+                                        << c.at("method") << ", " << c.at("horizon") << ")");
         const Eigen::Vector3d axes = to_vector(c.at("axes0_km"));
         const g::Ellipsoid reference(axes.x(), axes.y(), axes.z());
         g::Sighting s;
@@ -28,20 +28,22 @@ TEST(ReferenceVectors, ComputedObservationsBothMethods) {
             c.at("method") == 1
                 ? g::computed_observation_method1(reference, h, bias, s)
                 : g::computed_observation_method2(reference, h, bias, s, to_vector(c.at("u_landmark")));
-        const double d_point = sh::test::relative_difference(obs.r_horizon_km, to_vector(c.at("r_horizon_km")));
+        const double d_point =
+            sh::test::relative_difference(obs.r_horizon_km, to_vector(c.at("r_horizon_km")));
         const double d_m = sh::test::relative_difference(obs.m_rad, c.at("m_rad").get<double>());
         const double d_partial =
             sh::test::relative_difference(obs.dm_dh_rad_per_km, c.at("dm_dh_rad_per_km").get<double>());
         EXPECT_LE(d_point, sh::test::tol::reference_point);
-        EXPECT_LE((obs.u_apparent_los - to_vector(c.at("u_apparent_los"))).norm(), sh::test::tol::reference_point);
+        EXPECT_LE((obs.u_apparent_los - to_vector(c.at("u_apparent_los"))).norm(),
+                  sh::test::tol::reference_point);
         EXPECT_LE(d_m, sh::test::tol::reference_point);
         EXPECT_LE(d_partial, sh::test::tol::reference_partial);
         worst_point = std::max(worst_point, d_point);
         worst_m = std::max(worst_m, d_m);
         worst_partial = std::max(worst_partial, d_partial);
     }
-    std::cout << "worst relative difference: point " << worst_point << ", m " << worst_m
-              << ", dm/dh " << worst_partial << "\n";
+    std::cout << "worst relative difference: point " << worst_point << ", m " << worst_m << ", dm/dh "
+              << worst_partial << "\n";
 }
 
 TEST(ReferenceVectors, OpticsAndImuChain) {
@@ -70,10 +72,12 @@ TEST(ReferenceVectors, OpticsAndImuChain) {
 
         // v_brcs = refsmmat' * nb_from_sm' * v_nb
         const Eigen::Matrix3d brcs_from_nb = refsmmat.transpose() * nb_from_sm.transpose();
-        EXPECT_LE((brcs_from_nb * star_nb - to_vector(c.at("star_los_brcs"))).norm(), sh::test::tol::round_trip);
+        EXPECT_LE((brcs_from_nb * star_nb - to_vector(c.at("star_los_brcs"))).norm(),
+                  sh::test::tol::round_trip);
         EXPECT_LE((brcs_from_nb * landmark_nb - to_vector(c.at("landmark_los_brcs"))).norm(),
                   sh::test::tol::round_trip);
-        const Eigen::Vector3d normal_brcs = brcs_from_nb * g::measurement_plane_normal_nb(sextant.shaft_rad, eps);
+        const Eigen::Vector3d normal_brcs =
+            brcs_from_nb * g::measurement_plane_normal_nb(sextant.shaft_rad, eps);
         EXPECT_LE((normal_brcs - to_vector(c.at("plane_normal_brcs"))).norm(), sh::test::tol::round_trip);
 
         // The inverses recover the angles (CALCGA, CALCSXA).

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "starhorizon/deck/deck.hpp"
-#include "starhorizon/processing/process.hpp"
 #include "starhorizon/output/report.hpp"
+#include "starhorizon/processing/process.hpp"
 #include "starhorizon/starhorizon.hpp"
 
 #include "support.hpp"
@@ -27,8 +27,8 @@ const Processed& bundled_deck() {
     static const Processed p = [] {
         const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
         Processed out;
-        out.deck = sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck",
-                                            catalog);
+        out.deck = sh::deck::read_deck_file(
+            std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog);
         out.result = sh::process_deck(out.deck, sh::deck::catalog_with_user_stars(catalog, out.deck));
         return out;
     }();
@@ -63,8 +63,9 @@ TEST(Outputs, ReportFitsTheLinePrinter) {
         std::snprintf(label, sizeof label, "  %4d  ", card.number);
         EXPECT_NE(report.find(label + card.text), std::string::npos) << "card " << card.number;
     }
-    for (const char* block : {"A PRIORI", "SOLUTION 6", "ITERATION   0", "FINAL RESIDUALS, METHOD 1", "FINAL RESIDUALS, METHOD 2",
-                              "SFOV (DEG)", "NROT (DEG)", "LEGEND", "CONVERGED"}) {
+    for (const char* block :
+         {"A PRIORI", "SOLUTION 6", "ITERATION   0", "FINAL RESIDUALS, METHOD 1", "FINAL RESIDUALS, METHOD 2",
+          "SFOV (DEG)", "NROT (DEG)", "LEGEND", "CONVERGED"}) {
         EXPECT_NE(report.find(block), std::string::npos) << block;
     }
 }
@@ -75,30 +76,33 @@ TEST(Outputs, JsonHasTheDocumentedKeys) {
     EXPECT_TRUE(j.at("ok").get<bool>());
     EXPECT_TRUE(j.at("ephemeris").is_string());
     const json& deck = j.at("deck");
-    for (const char* key : {"source", "title", "cards", "notes", "date_zero", "times", "liftoff", "earth_radius_km",
-                            "ut1_utc_s", "shaft_offset_deg", "vector", "refsmmat"}) {
+    for (const char* key : {"source", "title", "cards", "notes", "date_zero", "times", "liftoff",
+                            "earth_radius_km", "ut1_utc_s", "shaft_offset_deg", "vector", "refsmmat"}) {
         EXPECT_TRUE(deck.contains(key)) << "deck." << key;
     }
     EXPECT_EQ(deck.at("cards").size(), bundled_deck().deck.cards.size());
     ASSERT_EQ(j.at("batches").size(), 1U);
     const json& batch = j.at("batches")[0];
-    for (const char* key : {"name", "card", "body", "ellipsoid", "brcs_year", "trunnion_sigma_mrad", "iterations_requested",
-                            "apriori_from_previous", "error", "marks", "solutions"}) {
+    for (const char* key : {"name", "card", "body", "ellipsoid", "brcs_year", "trunnion_sigma_mrad",
+                            "iterations_requested", "apriori_from_previous", "error", "marks", "solutions"}) {
         EXPECT_TRUE(batch.contains(key)) << "batch." << key;
     }
     EXPECT_EQ(batch.at("name"), "TLC1");
     EXPECT_EQ(batch.at("body"), "EARTH");
     ASSERT_EQ(batch.at("solutions").size(), 2U);
-    const auto solution_keys = {"h_km", "bias_mrad", "bias_counts", "sigma_h_km", "sigma_bias_mrad", "sigma_bias_counts",
-                                "rho", "covariance"};
+    const auto solution_keys = {"h_km",       "bias_mrad",       "bias_counts",
+                                "sigma_h_km", "sigma_bias_mrad", "sigma_bias_counts",
+                                "rho",        "covariance"};
     for (const json& s : batch.at("solutions")) {
         const int method = s.at("method");
         EXPECT_TRUE(method == 1 || method == 2);
-        for (const char* key : solution_keys) EXPECT_TRUE(s.at("apriori").at(key).is_number() || s.at("apriori").at(key).is_array()) << key;
+        for (const char* key : solution_keys)
+            EXPECT_TRUE(s.at("apriori").at(key).is_number() || s.at("apriori").at(key).is_array()) << key;
         EXPECT_EQ(s.at("iterations").size(), 7U);
         for (const json& it : s.at("iterations")) {
-            for (const char* key : {"iteration", "h_km", "bias_mrad", "bias_counts", "sigma_h_km", "sigma_bias_mrad", "rho",
-                                    "mu_mrad", "sigma_mrad", "S", "used", "correction_h_km", "correction_bias_mrad"}) {
+            for (const char* key :
+                 {"iteration", "h_km", "bias_mrad", "bias_counts", "sigma_h_km", "sigma_bias_mrad", "rho",
+                  "mu_mrad", "sigma_mrad", "S", "used", "correction_h_km", "correction_bias_mrad"}) {
                 EXPECT_TRUE(it.at(key).is_number()) << "iterations[]." << key;
             }
         }
@@ -107,12 +111,13 @@ TEST(Outputs, JsonHasTheDocumentedKeys) {
         EXPECT_FALSE(s.at("suspect").get<bool>());
         EXPECT_TRUE(s.at("suspect_reasons").is_array() && s.at("suspect_reasons").empty());
         const json& checks = s.at("checks");
-        for (const char* key : {"tested", "S", "dof", "p", "passed"}) EXPECT_TRUE(checks.at("residual_scale").contains(key)) << key;
+        for (const char* key : {"tested", "S", "dof", "p", "passed"})
+            EXPECT_TRUE(checks.at("residual_scale").contains(key)) << key;
         for (const char* key : {"tested", "card", "largest_t", "limit", "passed"}) {
             EXPECT_TRUE(checks.at("leave_one_out").contains(key)) << key;
         }
-        for (const char* key : {"h_range_km", "h_passed", "max_abs_bias_mrad", "bias_passed", "max_range_km", "farthest_card",
-                                "farthest_km", "range_passed"}) {
+        for (const char* key : {"h_range_km", "h_passed", "max_abs_bias_mrad", "bias_passed", "max_range_km",
+                                "farthest_card", "farthest_km", "range_passed"}) {
             EXPECT_TRUE(checks.at("bounds").contains(key)) << key;
         }
         EXPECT_EQ(checks.at("residual_scale").at("dof"), 30);
@@ -120,10 +125,27 @@ TEST(Outputs, JsonHasTheDocumentedKeys) {
         EXPECT_TRUE(s.at("editing").is_null());  // no EDIT card
         ASSERT_EQ(s.at("observations").size(), 30U);
         for (const json& o : s.at("observations")) {
-            for (const char* key : {"card", "time", "time_utc", "tt_s", "star", "star_name", "horizon", "trunnion_deg",
-                                    "weight_k", "prefit_residual_mrad", "residual_mrad", "computed_mrad",
-                                    "dm_dh_mrad_per_km", "effective_height_km", "weight", "used", "rejection", "edit",
-                                    "r_horizon_km", "range_km", "nrot_flag"}) {
+            for (const char* key : {"card",
+                                    "time",
+                                    "time_utc",
+                                    "tt_s",
+                                    "star",
+                                    "star_name",
+                                    "horizon",
+                                    "trunnion_deg",
+                                    "weight_k",
+                                    "prefit_residual_mrad",
+                                    "residual_mrad",
+                                    "computed_mrad",
+                                    "dm_dh_mrad_per_km",
+                                    "effective_height_km",
+                                    "weight",
+                                    "used",
+                                    "rejection",
+                                    "edit",
+                                    "r_horizon_km",
+                                    "range_km",
+                                    "nrot_flag"}) {
                 EXPECT_TRUE(o.contains(key)) << "observations[]." << key;
             }
             EXPECT_TRUE(o.at("horizon") == "N" || o.at("horizon") == "F");
@@ -139,8 +161,7 @@ TEST(Outputs, JsonHasTheDocumentedKeys) {
     EXPECT_DOUBLE_EQ(batch.at("solutions")[0].at("iterations").back().at("h_km").get<double>(), final1.h_km);
     // 20.861 counts a mrad, as quoted: good to half a unit of its last decimal.
     EXPECT_NEAR(batch.at("solutions")[0].at("iterations").back().at("bias_counts").get<double>(),
-                final1.bias_mrad * 20.861,
-                sh::test::tol::half_last_decimal(3) * std::fabs(final1.bias_mrad));
+                final1.bias_mrad * 20.861, sh::test::tol::half_last_decimal(3) * std::fabs(final1.bias_mrad));
 }
 
 TEST(Outputs, ASuspectSolutionIsNotOk) {
@@ -148,7 +169,8 @@ TEST(Outputs, ASuspectSolutionIsNotOk) {
     // the JSON says so with the report's own sentences.
     sh::deck::Deck deck = bundled_deck().deck;
     deck.batches[0].trunnion_sigma_mrad = 0.02;
-    const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), deck));
+    const sh::ProcessResult result =
+        sh::process_deck(deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), deck));
     EXPECT_TRUE(result.ok());
     EXPECT_TRUE(result.suspect());
     const json j = json::parse(sh::report::format_json(deck, result));
@@ -192,9 +214,10 @@ TEST(Outputs, StreamedJsonIsWhatOneTreeWouldDump) {
     // document: parsing it and dumping it again gives the same bytes, sorted keys included.
     for (const char* name : {"apollo8-translunar", "apollo8-uncertain-vector", "apollo8-sequential"}) {
         const sh::astro::StarCatalog& catalog = sh::test::bundled_catalog();
-        const sh::deck::Deck deck =
-            sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck", catalog);
-        const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::deck::Deck deck = sh::deck::read_deck_file(
+            std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck", catalog);
+        const sh::ProcessResult result =
+            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         const std::string text = sh::report::format_json(deck, result);
         EXPECT_EQ(json::parse(text).dump(1) + "\n", text) << name;
     }

@@ -11,11 +11,11 @@
 
 #include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
-#include "starhorizon/output/analysis_output.hpp"
-#include "starhorizon/deck/deck.hpp"
-#include "starhorizon/processing/process.hpp"
-#include "starhorizon/output/report.hpp"
 #include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/deck/deck.hpp"
+#include "starhorizon/output/analysis_output.hpp"
+#include "starhorizon/output/report.hpp"
+#include "starhorizon/processing/process.hpp"
 #include "support.hpp"
 
 namespace sh = starhorizon;
@@ -24,8 +24,9 @@ using nlohmann::json;
 namespace {
 
 const std::string source_dir = STARHORIZON_SOURCE_DIR;
-const std::vector<std::string> bundled_decks = {"apollo8-translunar", "apollo8-sequential", "apollo10-lunar-approach",
-                                                "apollo8-machine-marks", "apollo8-uncertain-vector"};
+const std::vector<std::string> bundled_decks = {"apollo8-translunar", "apollo8-sequential",
+                                                "apollo10-lunar-approach", "apollo8-machine-marks",
+                                                "apollo8-uncertain-vector"};
 
 bool updating() {
     const char* update = std::getenv("STARHORIZON_UPDATE_GOLDEN");
@@ -54,10 +55,12 @@ void expect_golden(const std::string& name, const std::string& text, bool as_jso
         };
         std::vector<std::string> differences;
         constexpr double json_numbers = 1e-10;  // relative: sums taken in another order (above)
-        sh::test::compare_json(without_folder(json::parse(golden)), without_folder(json::parse(text)), "", json_numbers,
-                               differences);
-        for (std::size_t i = 0; i < differences.size() && i < 10; ++i) ADD_FAILURE() << name << ": " << differences[i];
-        EXPECT_TRUE(differences.empty()) << name << ": " << differences.size() << " differences; if on purpose: make golden";
+        sh::test::compare_json(without_folder(json::parse(golden)), without_folder(json::parse(text)), "",
+                               json_numbers, differences);
+        for (std::size_t i = 0; i < differences.size() && i < 10; ++i)
+            ADD_FAILURE() << name << ": " << differences[i];
+        EXPECT_TRUE(differences.empty())
+            << name << ": " << differences.size() << " differences; if on purpose: make golden";
         return;
     }
     const auto want = sh::test::lines_of(golden), got = sh::test::lines_of(text);
@@ -66,7 +69,8 @@ void expect_golden(const std::string& name, const std::string& text, bool as_jso
     for (std::size_t i = 0; i < want.size() && differences < 10; ++i) {
         if (!sh::test::same_report_line(got[i], want[i])) {
             ++differences;
-            ADD_FAILURE() << name << " line " << i + 1 << "\n  golden: " << want[i] << "\n  now:    " << got[i];
+            ADD_FAILURE() << name << " line " << i + 1 << "\n  golden: " << want[i]
+                          << "\n  now:    " << got[i];
         }
     }
     EXPECT_EQ(differences, 0) << name << ": if the change is on purpose: make golden";
@@ -78,8 +82,10 @@ TEST(Regression, BundledDecksReportsAndJson) {
     const auto& catalog = sh::test::bundled_catalog();
     for (const std::string& name : bundled_decks) {
         SCOPED_TRACE(name);
-        const sh::deck::Deck deck = sh::deck::read_deck_file(source_dir + "/data/decks/" + name + ".deck", catalog);
-        const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::deck::Deck deck =
+            sh::deck::read_deck_file(source_dir + "/data/decks/" + name + ".deck", catalog);
+        const sh::ProcessResult result =
+            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         expect_golden(name + ".report", sh::report::format_report(deck, result), false);
         expect_golden(name + ".json", sh::report::format_json(deck, result), true);
     }
@@ -93,14 +99,17 @@ TEST(Regression, MonteCarloAndPlans) {
     settings.runs = 64;
     settings.threads = 2;
     settings.seed = 7;
-    expect_golden("montecarlo-apollo8-uncertain-vector.json", sh::monte_carlo_json(sh::monte_carlo(scenario, settings, catalog)),
-                  true);
+    expect_golden("montecarlo-apollo8-uncertain-vector.json",
+                  sh::monte_carlo_json(sh::monte_carlo(scenario, settings, catalog)), true);
     expect_golden("plan-apollo8-sequential.json",
                   sh::plan_json(sh::plan_scenario(
-                      sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-sequential.json", catalog), catalog)),
+                      sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-sequential.json", catalog),
+                      catalog)),
                   true);
-    expect_golden("plan-apollo10-lunar-approach.json",
-                  sh::plan_json(sh::plan_deck(
-                      sh::deck::read_deck_file(source_dir + "/data/decks/apollo10-lunar-approach.deck", catalog), catalog)),
-                  true);
+    expect_golden(
+        "plan-apollo10-lunar-approach.json",
+        sh::plan_json(sh::plan_deck(
+            sh::deck::read_deck_file(source_dir + "/data/decks/apollo10-lunar-approach.deck", catalog),
+            catalog)),
+        true);
 }

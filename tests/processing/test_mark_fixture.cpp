@@ -145,7 +145,9 @@ struct Worst {
     double prefit_m_rad = 0, prefit_dm_dh_relative = 0;
 };
 
-void keep(double& worst, double value) { worst = std::max(worst, value); }
+void keep(double& worst, double value) {
+    worst = std::max(worst, value);
+}
 
 // One method's horizon point, m and dm/dh from the geometry core, and the estimator's prefit m and
 // dm/dh at the a priori (h0, bT0), against the fixture.

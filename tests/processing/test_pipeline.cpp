@@ -4,9 +4,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "starhorizon/analysis/simulator.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/processing/process.hpp"
-#include "starhorizon/analysis/simulator.hpp"
 
 #include "support.hpp"
 
@@ -56,7 +56,8 @@ sh::Scenario translunar(double noise_mrad, bool apriori_at_truth) {
     sh::Scenario s = sh::read_scenario_file(scenario_path("apollo8-translunar.json"), catalog());
     s.batches[0].noise_mrad = noise_mrad;
     if (apriori_at_truth) {
-        s.batches[0].batch.apriori = {false, 0, s.batches[0].true_h_km, s.batches[0].true_bias_mrad, 10.0, 0.1, 0.0};
+        s.batches[0].batch.apriori = {false, 0,  s.batches[0].true_h_km, s.batches[0].true_bias_mrad, 10.0,
+                                      0.1,   0.0};
     }
     return s;
 }
@@ -111,7 +112,8 @@ TEST(Pipeline, NearOnlyDeckShowsTheStrongCorrelation) {
 }
 
 TEST(Pipeline, SequentialBatchTakesThePreviousSolution) {
-    const Processed run = simulate_and_process(sh::read_scenario_file(scenario_path("apollo8-sequential.json"), catalog()));
+    const Processed run =
+        simulate_and_process(sh::read_scenario_file(scenario_path("apollo8-sequential.json"), catalog()));
     ASSERT_TRUE(run.result.ok());
     const sh::Solution& first = run.result.batches[0].solutions[0].final_iteration().solution;
     const sh::Apriori& second = run.result.batches[1].solutions[0].apriori;
@@ -139,8 +141,8 @@ TEST(Pipeline, MachineMarksAndMoonHorizon) {
 
 TEST(Pipeline, BundledDecksAreWhatTheirScenariosMake) {
     // data/decks/NAME.deck = starhorizon simulate data/scenarios/NAME.json --seed 1
-    for (const char* name : {"apollo8-translunar", "apollo8-sequential", "apollo10-lunar-approach", "apollo8-machine-marks",
-                             "apollo8-uncertain-vector"}) {
+    for (const char* name : {"apollo8-translunar", "apollo8-sequential", "apollo10-lunar-approach",
+                             "apollo8-machine-marks", "apollo8-uncertain-vector"}) {
         SCOPED_TRACE(name);
         sh::Scenario s = sh::read_scenario_file(scenario_path(std::string(name) + ".json"), catalog());
         s.deck.source = std::string(name) + ".deck";
@@ -157,7 +159,8 @@ TEST(Pipeline, EditCardRemovesABlunderAsIfTheMarkWereNotThere) {
     sh::Simulation sim = sh::simulate(s, 3, catalog());
     sh::deck::Batch& batch = sim.deck.batches[0];
     batch.marks[7].trunnion_rad += 1e-3;  // a 1 mrad blunder
-    const sh::deck::Deck with_blunder = sh::deck::read_deck(sh::deck::write_deck(sim.deck), "blunder.deck", catalog());
+    const sh::deck::Deck with_blunder =
+        sh::deck::read_deck(sh::deck::write_deck(sim.deck), "blunder.deck", catalog());
     sh::deck::Deck without = sim.deck;
     without.batches[0].marks.erase(without.batches[0].marks.begin() + 7);
     without.batches[0].edit_k.reset();
@@ -172,7 +175,7 @@ TEST(Pipeline, EditCardRemovesABlunderAsIfTheMarkWereNotThere) {
         // The same sums, the edited mark at weight 0: the same solution to rounding.
         EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km,
                         tol::closed_form);
-        EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad,
-                        tol::closed_form);
+        EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad,
+                        clean.final_iteration().solution.bias_mrad, tol::closed_form);
     }
 }

@@ -100,7 +100,8 @@ TEST(Quality, ResidualsFarAboveScAreSuspect) {
     EXPECT_TRUE(v.suspect);
     EXPECT_FALSE(v.residual_scale.passed);
     EXPECT_LT(v.residual_scale.p, sh::QualityLimits{}.p_min);
-    EXPECT_REL_NEAR(v.residual_scale.p, chi_square_tail_even_dof(30, v.residual_scale.cost), tol::closed_form);
+    EXPECT_REL_NEAR(v.residual_scale.p, chi_square_tail_even_dof(30, v.residual_scale.cost),
+                    tol::closed_form);
     ASSERT_FALSE(v.reasons.empty());
     EXPECT_NE(v.reasons[0].find("far above the sextant's sigma SC"), std::string::npos) << v.reasons[0];
     EXPECT_EQ(sh::solution_status(r, v), sh::SolutionStatus::suspect);

@@ -23,10 +23,11 @@ int main(int argc, char** argv) try {
     {
         const starhorizon::astro::SpkFile file(path, {{target, center}});
         const auto& segment = file.trajectory(target, center).segments().front();
-        const auto record = static_cast<std::size_t>((t - segment.summary().start_tdb_s) / segment.record_span_s());
+        const auto record =
+            static_cast<std::size_t>((t - segment.summary().start_tdb_s) / segment.record_span_s());
         const std::size_t rsize = 2 + 3 * static_cast<std::size_t>(segment.degree() + 1);
-        const std::size_t word = static_cast<std::size_t>(segment.summary().begin_address - 1) + record * rsize + 2 +
-                                 static_cast<std::size_t>(k);
+        const std::size_t word = static_cast<std::size_t>(segment.summary().begin_address - 1) +
+                                 record * rsize + 2 + static_cast<std::size_t>(k);
         offset = 8 * word + static_cast<std::size_t>(byte);
     }
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);

@@ -42,7 +42,7 @@ struct MonteCarloSolution {
     int failed = 0;  ///< runs whose estimate failed (singular normal matrix), left out
     double mean_error_h_km = 0.0;
     double mean_error_bias_mrad = 0.0;
-    double standard_error_h_km = 0.0;  ///< of the mean error of h
+    double standard_error_h_km = 0.0;       ///< of the mean error of h
     double standard_error_bias_mrad = 0.0;  ///< of the mean error of bT
     Eigen::Matrix2d sample_covariance = Eigen::Matrix2d::Zero();
     Eigen::Matrix2d formal_covariance = Eigen::Matrix2d::Zero();  ///< mean of the estimator's P
@@ -68,7 +68,7 @@ struct MonteCarloResult {
     int threads = 0;
     std::uint64_t seed = 0;
     bool vector_dispersed = false;
-    std::string truth_dispersion;  ///< how the truth was drawn, for the report
+    std::string truth_dispersion;               ///< how the truth was drawn, for the report
     std::vector<MonteCarloSolution> solutions;  ///< batch order, method 1 first
 };
 
@@ -80,6 +80,5 @@ struct MonteCarloResult {
 ///     runs < 2.
 MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings& settings,
                              const astro::StarCatalog& catalog, const ProcessOptions& options = {});
-
 
 }  // namespace starhorizon

@@ -52,11 +52,11 @@ struct PlanResult {
 /// The a posteriori covariance a deck's marks would give, with no measurement: partials at the a
 /// priori x0, P = (sum A' w A + B0^-1)^-1, and each mark's information. The measured angles are
 /// not read. APRIORI PREVIOUS batches take the previous batch's planned P.
-PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog, const ProcessOptions& options = {});
+PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
+                     const ProcessOptions& options = {});
 
 /// The plan of a scenario: its noise-free deck, planned.
 PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& catalog,
                          const ProcessOptions& options = {});
-
 
 }  // namespace starhorizon

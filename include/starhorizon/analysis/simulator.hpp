@@ -51,5 +51,4 @@ struct Simulation {
 Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::StarCatalog& catalog,
                     const ProcessOptions& options = {});
 
-
 }  // namespace starhorizon

@@ -23,9 +23,8 @@ inline void fit(const double* f, std::size_t f_stride, std::size_t n, double* c,
     for (std::size_t j = 0; j < n; ++j) {
         double sum = 0.0;
         for (std::size_t k = 0; k < n; ++k) {
-            sum += f[k * f_stride] *
-                   std::cos(constants::pi * static_cast<double>(j) * (static_cast<double>(k) + 0.5) /
-                            static_cast<double>(n));
+            sum += f[k * f_stride] * std::cos(constants::pi * static_cast<double>(j) *
+                                              (static_cast<double>(k) + 0.5) / static_cast<double>(n));
         }
         c[j * c_stride] = (j == 0 ? 1.0 : 2.0) * sum / static_cast<double>(n);
     }
@@ -39,8 +38,8 @@ public:
         for (std::size_t k = 0; k < n; ++k) nodes_[k] = node(k, n);
         for (std::size_t j = 0; j < n; ++j) {
             for (std::size_t k = 0; k < n; ++k) {
-                cosines_[j * n + k] = std::cos(constants::pi * static_cast<double>(j) * (static_cast<double>(k) + 0.5) /
-                                               static_cast<double>(n));
+                cosines_[j * n + k] = std::cos(constants::pi * static_cast<double>(j) *
+                                               (static_cast<double>(k) + 0.5) / static_cast<double>(n));
             }
         }
     }

@@ -19,9 +19,9 @@ std::string sha256_of_file(const std::string& path);
 /// What a data file's provenance file (beside it, its extension replaced by ".provenance", as
 /// data/ephemeris/de440-1960-2040.provenance) states of it.
 struct Provenance {
-    std::string path;                ///< the provenance file
-    std::uintmax_t size_bytes = 0;   ///< its "Size:" line
-    std::string sha256;              ///< its "sha256:" line
+    std::string path;               ///< the provenance file
+    std::uintmax_t size_bytes = 0;  ///< its "Size:" line
+    std::string sha256;             ///< its "sha256:" line
 };
 
 /// The provenance of a data file, if a provenance file is beside it.
@@ -34,7 +34,7 @@ struct SegmentCheck {
     int degree = 0;
     std::size_t records = 0;
     double record_span_s = 0.0;
-    double largest_join_km = 0.0;    ///< of consecutive records at their shared boundaries
+    double largest_join_km = 0.0;  ///< of consecutive records at their shared boundaries
     double largest_join_km_s = 0.0;
 };
 

@@ -86,7 +86,7 @@ LunarOrientation lunar_orientation(double tt_s);
 Eigen::Matrix3d moon_fixed_from_gcrs(double tt_s);
 
 /// theta(t): BRCS -> body-fixed, v_bf = theta * v_brcs = body_fixed_from_gcrs * brcs_from_gcrs'.
-Eigen::Matrix3d body_fixed_from_brcs(Body body, const Eigen::Matrix3d& brcs_from_gcrs_matrix,
-                                     double tt_s, double dut1_s);
+Eigen::Matrix3d body_fixed_from_brcs(Body body, const Eigen::Matrix3d& brcs_from_gcrs_matrix, double tt_s,
+                                     double dut1_s);
 
 }  // namespace starhorizon::astro

@@ -25,7 +25,7 @@ namespace starhorizon::astro {
 struct CsmVector {
     double epoch_tt_s = 0.0;  ///< TT seconds since J2000.0
     Body central_body = Body::earth;
-    StateVector brcs;         ///< km, km/s, relative to the central body, BRCS
+    StateVector brcs;  ///< km, km/s, relative to the central body, BRCS
 };
 
 /// Integration and force-model settings.
@@ -113,9 +113,9 @@ private:
 /// a translunar arc, and the predictor's own noise, 1e-13 relative, is far below the step).
 class PerturbedEphemerides {
 public:
-    PerturbedEphemerides(const CsmVector& vector, double start_tt_s, double end_tt_s, const PredictorEnvironment& env,
-                         const PredictorSettings& settings = {}, double position_step_km = 1e-2,
-                         double velocity_step_km_s = 1e-5);
+    PerturbedEphemerides(const CsmVector& vector, double start_tt_s, double end_tt_s,
+                         const PredictorEnvironment& env, const PredictorSettings& settings = {},
+                         double position_step_km = 1e-2, double velocity_step_km_s = 1e-5);
     /// The ephemeris of the vector with component i (0-2 position, 3-5 velocity) moved by
     /// sign * step(i), sign +1 or -1.
     [[nodiscard]] const CsmEphemeris& perturbed(int i, int sign) const;

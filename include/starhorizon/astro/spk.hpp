@@ -130,7 +130,8 @@ public:
     /// @param[in] bytes  the mapped file, which holds words begin_address .. end_address
     /// @param[in] file_path  the file, for messages
     /// @throws Error(bad_input) for an inconsistent directory or coverage.
-    SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<const SpkBytes> bytes, const std::string& file_path);
+    SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<const SpkBytes> bytes,
+                    const std::string& file_path);
 
     [[nodiscard]] const SpkSegmentSummary& summary() const { return summary_; }
     [[nodiscard]] int degree() const { return coefficients_per_axis_ - 1; }
@@ -161,12 +162,12 @@ public:
     [[nodiscard]] StateVector state(double tdb_s) const;
 
 private:
-    class Record;  // one record's words, decoded
+    class Record;                                  // one record's words, decoded
     std::size_t record_index(double tdb_s) const;  // clamped to the records
     Record record(std::size_t i) const;
     void check_record(std::size_t i) const;   // verify_record, then decodes and keeps it
     void verify_record(std::size_t i) const;  // its words and its joins
-    void check_words(std::size_t i) const;   // MID, RADIUS and finite coefficients
+    void check_words(std::size_t i) const;    // MID, RADIUS and finite coefficients
     StateVector record_end(std::size_t i, bool at_end) const;
     struct Gap {  // two records' position (km) and velocity (km/s) apart at their boundary
         double km = 0.0;
@@ -178,10 +179,10 @@ private:
 
     SpkSegmentSummary summary_;
     std::shared_ptr<const SpkBytes> bytes_;
-    std::string bad_;               // "SPK file '...': segment '...' (...): ", for messages
-    double init_s_ = 0.0;           // TDB s since J2000.0 at the start of record 0
-    double intlen_s_ = 0.0;         // span of a record (s)
-    std::size_t record_size_ = 0;   // words
+    std::string bad_;              // "SPK file '...': segment '...' (...): ", for messages
+    double init_s_ = 0.0;          // TDB s since J2000.0 at the start of record 0
+    double intlen_s_ = 0.0;        // span of a record (s)
+    std::size_t record_size_ = 0;  // words
     std::size_t record_count_ = 0;
     int coefficients_per_axis_ = 0;
     // decoded_[i]: record i's words in host order once it has passed its checks (null before;
@@ -192,7 +193,9 @@ private:
         DecodedRecords(DecodedRecords&&) noexcept = default;
         DecodedRecords& operator=(DecodedRecords&&) noexcept = default;
         ~DecodedRecords();
-        [[nodiscard]] const double* get(std::size_t i) const { return slots_[i].load(std::memory_order_acquire); }
+        [[nodiscard]] const double* get(std::size_t i) const {
+            return slots_[i].load(std::memory_order_acquire);
+        }
         /// Publishes `words` as record i's (or keeps the one another thread published first).
         const double* publish(std::size_t i, std::unique_ptr<double[]> words) const;
 
@@ -248,7 +251,8 @@ public:
     /// @throws Error(io) when the file cannot be opened or read; Error(bad_input) when it is not
     ///     a valid DAF/SPK file, is truncated, or a needed pair has no usable segment (see the
     ///     file comment).
-    SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed, SpkCheck check = SpkCheck::on_first_use);
+    SpkFile(const std::string& path, const std::vector<SpkBodyPair>& needed,
+            SpkCheck check = SpkCheck::on_first_use);
 
     [[nodiscard]] const std::string& path() const { return path_; }
     /// "LTL-IEEE" or "BIG-IEEE".

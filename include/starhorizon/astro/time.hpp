@@ -12,7 +12,7 @@ namespace starhorizon::astro {
 
 // ERFA's values (ERFA_DJ00, ERFA_DAYSEC, ERFA_TTMTAI; time.cpp asserts that they are equal), so
 // that this header needs no ERFA header.
-inline constexpr double j2000_jd = 2451545.0;     ///< JD of J2000.0 (TT), days
+inline constexpr double j2000_jd = 2451545.0;  ///< JD of J2000.0 (TT), days
 inline constexpr double seconds_per_day = 86400.0;
 inline constexpr double tt_minus_tai_s = 32.184;  ///< TT - TAI, s (IAU 1991)
 
@@ -57,7 +57,9 @@ double tt_from_gmt_clock(const CalendarDate& zero, double clock_s);
 
 /// TT of a ground elapsed time: GET counts SI seconds from liftoff, t_TT = TT(liftoff) + GET.
 /// @param[in] liftoff_tt_s  TT of liftoff (s since J2000.0); @param[in] get_s  GET (s, any sign)
-inline double tt_from_get(double liftoff_tt_s, double get_s) { return liftoff_tt_s + get_s; }
+inline double tt_from_get(double liftoff_tt_s, double get_s) {
+    return liftoff_tt_s + get_s;
+}
 
 /// The UTC calendar instant of a TT time.
 UtcTime utc_from_tt(double tt_s);

@@ -52,7 +52,7 @@ struct Note {
 struct CardTime {
     double clock_s = 0.0;  ///< hhh:mm:ss.sss as seconds (may be < 0 for GET)
     TimeBase base = TimeBase::gmt;
-    double tt_s = 0.0;     ///< TT seconds since J2000.0
+    double tt_s = 0.0;  ///< TT seconds since J2000.0
 };
 
 /// The CSM state vector (VECTOR, POSITION, VELOCITY cards), as keyed.
@@ -78,14 +78,14 @@ struct AprioriCard {
     int previous_method = 0;
     double h_km = 0.0;
     double bias_mrad = 0.0;
-    double sigma_h_km = 0.0;      ///< 0 = no a priori information on h
-    double sigma_bias_mrad = 0.0; ///< 0 = no a priori information on bT
-    double rho = 0.0;             ///< correlation coefficient, |rho| < 1 (0 when a sigma is 0)
+    double sigma_h_km = 0.0;       ///< 0 = no a priori information on h
+    double sigma_bias_mrad = 0.0;  ///< 0 = no a priori information on bT
+    double rho = 0.0;              ///< correlation coefficient, |rho| < 1 (0 when a sigma is 0)
 };
 
 /// Raw CDU counts of a machine mark (MARK card), kept so the deck can be written back.
 struct MarkCounts {
-    long trunnion = 0;  ///< signed trunnion CDU reading (-7200 = TA 0)
+    long trunnion = 0;                                ///< signed trunnion CDU reading (-7200 = TA 0)
     std::optional<long> shaft, inner, middle, outer;  ///< shaft and gimbal CDU readings
 };
 
@@ -135,12 +135,12 @@ struct Deck {
     std::string source;  ///< file name, for messages and the report
     std::vector<Card> cards;
     std::string title;
-    astro::CalendarDate date_zero;         ///< DATE: GMT date of time zero
-    std::optional<CardTime> liftoff;       ///< LIFTOFF (GMT from time zero)
-    TimeBase times = TimeBase::gmt;        ///< TIMES
-    std::optional<double> brcs_year;       ///< BRCS (Besselian year); none: nearest the data
+    astro::CalendarDate date_zero;    ///< DATE: GMT date of time zero
+    std::optional<CardTime> liftoff;  ///< LIFTOFF (GMT from time zero)
+    TimeBase times = TimeBase::gmt;   ///< TIMES
+    std::optional<double> brcs_year;  ///< BRCS (Besselian year); none: nearest the data
     double earth_radius_unit_km = constants::earth_radius_unit_km;  ///< ERADIUS (km)
-    double dut1_s = 0.0;                   ///< UT1UTC
+    double dut1_s = 0.0;                                            ///< UT1UTC
     std::optional<std::string> ephemeris_path;  ///< EPHEMERIS, resolved against the deck's folder
     int ephemeris_card = 0;                     ///< the EPHEMERIS card (0: none)
     /// OPTICS (eps, rad); the note's 32 deg 31' 23.15" by default.

@@ -19,7 +19,7 @@ struct PlannedSighting {
     double clock_s = 0.0;  ///< on the scenario's time base (GMT from time zero, or GET)
     std::string star;      ///< a code or name; "AUTO": the simulator picks one
     geometry::Horizon horizon = geometry::Horizon::near;
-    double weight = 1.0;   ///< K
+    double weight = 1.0;  ///< K
 };
 
 /// One batch of a scenario.
@@ -27,8 +27,8 @@ struct ScenarioBatch {
     deck::Batch batch;  ///< name, body, ellipsoid, a priori, SC, iterations, methods, limits (no marks)
     double true_h_km = 0.0;
     double true_bias_mrad = 0.0;
-    double noise_mrad = 0.0;        ///< 1-sigma Gaussian noise on each trunnion reading
-    bool machine_marks = false;     ///< write MARK cards (raw CDU counts) instead of OBS
+    double noise_mrad = 0.0;          ///< 1-sigma Gaussian noise on each trunnion reading
+    bool machine_marks = false;       ///< write MARK cards (raw CDU counts) instead of OBS
     std::optional<double> shaft_deg;  ///< method-2 attitude rule: a fixed shaft angle
     double auto_min_trunnion_deg = 15.0, auto_max_trunnion_deg = 75.0;  ///< AUTO star window
     std::vector<PlannedSighting> sightings;
@@ -44,7 +44,7 @@ struct ScenarioDispersions {
     Truth truth = Truth::fixed;
     double sigma_h_km = 0.0;       ///< Truth::sigmas: the 1-sigma dispersion of h (km)
     double sigma_bias_mrad = 0.0;  ///< Truth::sigmas: the 1-sigma dispersion of bT (mrad)
-    bool vector = false;  ///< the CSM vector ~ N(nominal, the deck's vector covariance)
+    bool vector = false;           ///< the CSM vector ~ N(nominal, the deck's vector covariance)
 };
 
 /// A whole scenario: the deck-level cards (title, date, liftoff, times, BRCS, vector, REFSMMAT,

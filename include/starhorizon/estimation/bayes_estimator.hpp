@@ -45,7 +45,8 @@ struct Prior {
         }
         const Eigen::Index n = x0.size();
         if (b0.rows() != n || b0.cols() != n || (b0 - b0.transpose()).cwiseAbs().maxCoeff() > 0.0) {
-            throw Error(ErrorCode::invalid_argument, "the a priori covariance must be square, of the state's size, and symmetric");
+            throw Error(ErrorCode::invalid_argument,
+                        "the a priori covariance must be square, of the state's size, and symmetric");
         }
         std::vector<Eigen::Index> known;
         for (Eigen::Index i = 0; i < n; ++i) {
@@ -55,9 +56,10 @@ struct Prior {
             } else {
                 for (Eigen::Index k = 0; k < n; ++k) {
                     if (b0(i, k) != 0.0) {
-                        throw Error(ErrorCode::invalid_argument,
-                                    "a priori covariance: a component without information (variance 0) must have no "
-                                    "covariance with the others");
+                        throw Error(
+                            ErrorCode::invalid_argument,
+                            "a priori covariance: a component without information (variance 0) must have no "
+                            "covariance with the others");
                     }
                 }
             }
@@ -77,7 +79,8 @@ struct Prior {
             }
         }
         if (!p.information.allFinite()) {
-            throw Error(ErrorCode::invalid_argument, "the a priori covariance is singular on the components it informs");
+            throw Error(ErrorCode::invalid_argument,
+                        "the a priori covariance is singular on the components it informs");
         }
         return p;
     }
@@ -121,7 +124,7 @@ enum class EditTest {
 
 /// One pass of residual editing.
 struct EditPass {
-    int pass = 0;             ///< 1, 2, ...
+    int pass = 0;  ///< 1, 2, ...
     EditTest test = EditTest::robust;
     bool robust = false;      ///< test == robust (pass 1: median and MAD)
     double centre = 0.0;      ///< of K dm (0 for a leave-one-out pass), the measurements' unit
@@ -173,10 +176,10 @@ struct Residual {
 ///     mu = (1/N) sum K dm,  sigma = sqrt((sum (K dm)^2 - N mu^2) / (N - 1)),
 ///     S = sum w dm^2 + (x - x0)' B0^-1 (x - x0).
 struct ResidualStatistics {
-    int used = 0;                      ///< N
-    std::optional<double> mu;          ///< none when N = 0 (measurement unit)
-    std::optional<double> sigma;       ///< none when N < 2
-    double cost = 0.0;                 ///< S (dimensionless)
+    int used = 0;                 ///< N
+    std::optional<double> mu;     ///< none when N = 0 (measurement unit)
+    std::optional<double> sigma;  ///< none when N < 2
+    double cost = 0.0;            ///< S (dimensionless)
 };
 
 /// One iteration: iteration 0 is the a priori (x0, B0, the prefit residuals at x0); iteration
@@ -282,9 +285,9 @@ std::vector<std::optional<double>> leave_one_out_residuals(const std::vector<Res
 ///     P_consider = P + S P_c S'
 template <int N>
 struct Consider {
-    Matrix<N> noise_only;              ///< P
-    Eigen::MatrixXd sensitivity;       ///< S (N x the considered parameters)
-    Matrix<N> with_considered;         ///< P + S P_c S'
+    Matrix<N> noise_only;         ///< P
+    Eigen::MatrixXd sensitivity;  ///< S (N x the considered parameters)
+    Matrix<N> with_considered;    ///< P + S P_c S'
 };
 
 template <int N>
@@ -292,7 +295,8 @@ Consider<N> consider_covariance(const std::vector<Residual<N>>& residuals, const
                                 const std::vector<Eigen::RowVectorXd>& considered_partials,
                                 const Eigen::MatrixXd& considered_covariance) {
     if (considered_partials.size() != residuals.size()) {
-        throw Error(ErrorCode::invalid_argument, "consider covariance: one row of partials a measurement is needed");
+        throw Error(ErrorCode::invalid_argument,
+                    "consider covariance: one row of partials a measurement is needed");
     }
     const Eigen::Index n = prior.x0.size(), c = considered_covariance.rows();
     Eigen::MatrixXd cross = Eigen::MatrixXd::Zero(n, c);
@@ -304,7 +308,8 @@ Consider<N> consider_covariance(const std::vector<Residual<N>>& residuals, const
     Consider<N> out;
     out.noise_only = information_at(residuals, prior).inverse();
     out.sensitivity = out.noise_only * cross;
-    out.with_considered = out.noise_only + out.sensitivity * considered_covariance * out.sensitivity.transpose();
+    out.with_considered =
+        out.noise_only + out.sensitivity * considered_covariance * out.sensitivity.transpose();
     return out;
 }
 
@@ -320,7 +325,8 @@ public:
         if (!(std::isfinite(settings_.sigma) && settings_.sigma > 0.0)) {
             throw Error(ErrorCode::invalid_argument, "the measurements' sigma must be finite and > 0");
         }
-        if (settings_.iterations < 1) throw Error(ErrorCode::invalid_argument, "the estimator needs at least one iteration");
+        if (settings_.iterations < 1)
+            throw Error(ErrorCode::invalid_argument, "the estimator needs at least one iteration");
         if (N != Eigen::Dynamic && static_cast<int>(parameters_.size()) != N) {
             throw Error(ErrorCode::invalid_argument, "the model's parameters are not the state's size");
         }
@@ -331,15 +337,18 @@ public:
         for (std::size_t j = 0; j < model_.size(); ++j) {
             const double k = model_.weight_scale(j);
             if (!(std::isfinite(k) && k >= 0.0)) {
-                throw Error(ErrorCode::invalid_argument,
-                            model_.measurement_name() + " " + std::to_string(j + 1) + ": weight K must be finite and >= 0");
+                throw Error(ErrorCode::invalid_argument, model_.measurement_name() + " " +
+                                                             std::to_string(j + 1) +
+                                                             ": weight K must be finite and >= 0");
             }
         }
         const EditingRule& rule = settings_.editing;
-        if (rule.enabled && (!(std::isfinite(rule.k) && rule.k > 0.0) || rule.max_passes < 1 ||
-                             !(rule.max_leave_one_out_fraction >= 0.0 && rule.max_leave_one_out_fraction <= 1.0))) {
-            throw Error(ErrorCode::invalid_argument,
-                        "residual editing needs k > 0, at least one pass and a leave-one-out fraction in [0, 1]");
+        if (rule.enabled &&
+            (!(std::isfinite(rule.k) && rule.k > 0.0) || rule.max_passes < 1 ||
+             !(rule.max_leave_one_out_fraction >= 0.0 && rule.max_leave_one_out_fraction <= 1.0))) {
+            throw Error(
+                ErrorCode::invalid_argument,
+                "residual editing needs k > 0, at least one pass and a leave-one-out fraction in [0, 1]");
         }
     }
 
@@ -366,7 +375,8 @@ public:
 private:
     [[nodiscard]] std::string plural() const { return model_.measurement_name() + "s"; }
 
-    [[nodiscard]] std::vector<Residual<N>> evaluate(const Vector<N>& x, const std::vector<std::string>& edits) const {
+    [[nodiscard]] std::vector<Residual<N>> evaluate(const Vector<N>& x,
+                                                    const std::vector<std::string>& edits) const {
         std::vector<Residual<N>> out(model_.size());
         const double sigma2 = settings_.sigma * settings_.sigma;
         Evaluation<N> e;
@@ -430,10 +440,11 @@ private:
             }
         }
         std::ostringstream os;
-        os << (used == 0 ? "no " + plural() + " used" : "only " + std::to_string(used) + " " + model_.measurement_name() + " used")
-           << " (of " << residuals.size() << ": " << rejected << " rejected by the model, " << zero_k << " with K = 0, "
-           << edited << " edited), fewer than the " << parameters_.size() << " parameters solved for (" << symbols(", ")
-           << "): there is no solution";
+        os << (used == 0 ? "no " + plural() + " used"
+                         : "only " + std::to_string(used) + " " + model_.measurement_name() + " used")
+           << " (of " << residuals.size() << ": " << rejected << " rejected by the model, " << zero_k
+           << " with K = 0, " << edited << " edited), fewer than the " << parameters_.size()
+           << " parameters solved for (" << symbols(", ") << "): there is no solution";
         return os.str();
     }
 
@@ -464,27 +475,31 @@ private:
 
         for (int i = 1; i <= settings_.iterations; ++i) {
             const std::vector<Residual<N>>& residuals = result.iterations.back().residuals;
-            if (const int used = result.iterations.back().statistics.used; used < static_cast<int>(parameters_.size())) {
+            if (const int used = result.iterations.back().statistics.used;
+                used < static_cast<int>(parameters_.size())) {
                 result.failure = "iteration " + std::to_string(i) + ": " + too_few(residuals, used);
                 result.failure_kind = used == 0 ? FailureKind::no_marks_used : FailureKind::too_few_marks;
                 return result;
             }
             const NormalEquations<N> ne = normal_equations(residuals, prior, x);
             double rcond = 0.0;
-            const std::optional<Matrix<N>> covariance = invert_normal(ne.normal, settings_.min_reciprocal_condition, &rcond);
+            const std::optional<Matrix<N>> covariance =
+                invert_normal(ne.normal, settings_.min_reciprocal_condition, &rcond);
             if (!covariance) {
                 std::ostringstream os;
                 os.precision(3);
-                os << "iteration " << i << ": the normal matrix is singular (reciprocal condition number " << rcond << ", "
-                   << result.iterations.back().statistics.used << " " << plural() << " used): " << symbols(", ", " and ")
-                   << " are not separable from these " << plural() << "; give a priori sigmas";
+                os << "iteration " << i << ": the normal matrix is singular (reciprocal condition number "
+                   << rcond << ", " << result.iterations.back().statistics.used << " " << plural()
+                   << " used): " << symbols(", ", " and ") << " are not separable from these " << plural()
+                   << "; give a priori sigmas";
                 result.failure = os.str();
                 result.failure_kind = FailureKind::singular;
                 return result;
             }
             const Vector<N> dx = *covariance * ne.rhs;
             if (!(dx.allFinite() && covariance->allFinite())) {
-                result.failure = "iteration " + std::to_string(i) + ": the correction or its covariance is not finite";
+                result.failure =
+                    "iteration " + std::to_string(i) + ": the correction or its covariance is not finite";
                 result.failure_kind = FailureKind::non_finite;
                 return result;
             }
@@ -502,15 +517,18 @@ private:
             result.iterations.push_back(std::move(rec));
             // Only iteration 0's and the last iteration's residuals are kept: memory is two tables
             // of the batch, whatever the iteration count.
-            if (i >= 2) std::vector<Residual<N>>().swap(result.iterations[static_cast<std::size_t>(i) - 1].residuals);
+            if (i >= 2)
+                std::vector<Residual<N>>().swap(result.iterations[static_cast<std::size_t>(i) - 1].residuals);
             if (!finite_cost) {
-                result.failure = "iteration " + std::to_string(i) + ": the cost S of the residuals is not finite";
+                result.failure =
+                    "iteration " + std::to_string(i) + ": the cost S of the residuals is not finite";
                 result.failure_kind = FailureKind::non_finite;
                 return result;
             }
             result.converged = true;
             for (Eigen::Index k = 0; k < n; ++k) {
-                result.converged = result.converged && std::fabs(dx(k)) < settings_.tolerances[static_cast<std::size_t>(k)];
+                result.converged =
+                    result.converged && std::fabs(dx(k)) < settings_.tolerances[static_cast<std::size_t>(k)];
             }
         }
         return result;
@@ -541,7 +559,8 @@ private:
             if (p.robust) {
                 std::vector<double> k_dm;
                 for (std::size_t j = 0; j < model_.size(); ++j) {
-                    if (last.residuals[j].used) k_dm.push_back(model_.weight_scale(j) * last.residuals[j].residual);
+                    if (last.residuals[j].used)
+                        k_dm.push_back(model_.weight_scale(j) * last.residuals[j].residual);
                 }
                 if (k_dm.size() < 3) break;
                 p.centre = median(k_dm);
@@ -563,9 +582,9 @@ private:
                 if (deviation > rule.k * p.scale) {
                     std::ostringstream os;
                     os.precision(4);
-                    os << "edited in pass " << pass << ": |K dm - " << (p.robust ? "median" : "mu") << "| = " << deviation
-                       << unit << " > " << rule.k << " x " << (p.robust ? "1.4826 MAD" : "sigma") << " = "
-                       << rule.k * p.scale << unit;
+                    os << "edited in pass " << pass << ": |K dm - " << (p.robust ? "median" : "mu")
+                       << "| = " << deviation << unit << " > " << rule.k << " x "
+                       << (p.robust ? "1.4826 MAD" : "sigma") << " = " << rule.k * p.scale << unit;
                     next[j] = os.str();
                     p.edited.push_back(static_cast<int>(j));
                 }
@@ -587,20 +606,23 @@ private:
     }
 
     [[nodiscard]] Estimate<N> edit_left_out_blunders(const Prior<N>& prior, Estimate<N> result,
-                                                     std::vector<std::string>& edits, std::vector<EditPass>& passes) const {
+                                                     std::vector<std::string>& edits,
+                                                     std::vector<EditPass>& passes) const {
         const EditingRule& rule = settings_.editing;
         const std::string unit = model_.measurement_unit().empty() ? "" : " " + model_.measurement_unit();
         const int used_at_start = result.final_iteration().statistics.used;
-        const int budget = rule.max_leave_one_out_fraction > 0.0
-                               ? std::max(1, static_cast<int>(std::floor(rule.max_leave_one_out_fraction * used_at_start)))
-                               : 0;
+        const int budget =
+            rule.max_leave_one_out_fraction > 0.0
+                ? std::max(1, static_cast<int>(std::floor(rule.max_leave_one_out_fraction * used_at_start)))
+                : 0;
         for (int edited = 0; edited < budget && edited < rule.max_passes; ++edited) {
             const Iteration<N>& last = result.final_iteration();
             if (last.statistics.used - 1 < static_cast<int>(parameters_.size()) + 1) break;  // too few left
             const std::vector<std::optional<double>> t = leave_one_out_residuals(last.residuals, prior);
             int worst = -1;
             for (std::size_t j = 0; j < t.size(); ++j) {
-                if (t[j] && (worst < 0 || std::fabs(*t[j]) > std::fabs(*t[static_cast<std::size_t>(worst)]))) {
+                if (t[j] &&
+                    (worst < 0 || std::fabs(*t[j]) > std::fabs(*t[static_cast<std::size_t>(worst)]))) {
                     worst = static_cast<int>(j);
                 }
             }
@@ -614,9 +636,10 @@ private:
             p.edited.push_back(worst);
             std::ostringstream os;
             os.precision(4);
-            os << "edited in pass " << p.pass << " (leave-one-out): the " << model_.measurement_name() << " is "
-               << p.largest_t << " sigma off the fit of the other " << plural() << ", more than k = " << rule.k
-               << " (its sigma " << p.scale << unit << " from the sigma, K and its leverage): a blunder the fit had absorbed";
+            os << "edited in pass " << p.pass << " (leave-one-out): the " << model_.measurement_name()
+               << " is " << p.largest_t << " sigma off the fit of the other " << plural()
+               << ", more than k = " << rule.k << " (its sigma " << p.scale << unit
+               << " from the sigma, K and its leverage): a blunder the fit had absorbed";
             edits[j] = os.str();
             passes.push_back(p);
             Estimate<N> next = run_once(prior, edits);

@@ -19,8 +19,7 @@ namespace starhorizon::geometry {
 /// @return apparent direction (unit)
 /// Notes: first order in v/c, as the note and the flight program. Against the relativistic
 ///     formula (ERFA eraAb) the difference is of order (v/c)^2: about 5e-9 rad at 30 km/s.
-inline Eigen::Vector3d apparent_direction(const Eigen::Vector3d& u,
-                                          const Eigen::Vector3d& v_observer_km_s) {
+inline Eigen::Vector3d apparent_direction(const Eigen::Vector3d& u, const Eigen::Vector3d& v_observer_km_s) {
     detail::require_finite(v_observer_km_s, "observer velocity");
     const Eigen::Vector3d u_unit = detail::require_direction(u, "source direction");
     return (u_unit + v_observer_km_s / constants::speed_of_light_km_s).normalized();

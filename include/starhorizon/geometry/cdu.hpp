@@ -22,15 +22,16 @@ inline constexpr long angle_counts_max = 32767;
 inline constexpr double trunnion_counts_per_mrad = 1e-3 / constants::trunnion_rad_per_count;
 
 /// A bias (or its sigma) in trunnion counts (not rounded). @param[in] mrad  milliradians
-constexpr double trunnion_counts_from_mrad(double mrad) { return mrad * trunnion_counts_per_mrad; }
+constexpr double trunnion_counts_from_mrad(double mrad) {
+    return mrad * trunnion_counts_per_mrad;
+}
 
 namespace detail {
 inline void require_counts(long counts, long lo, long hi, const char* what) {
     if (counts < lo || counts > hi) {
-        throw Error(ErrorCode::invalid_argument, std::string(what) + " CDU reading " +
-                                                     std::to_string(counts) + " is outside [" +
-                                                     std::to_string(lo) + ", " +
-                                                     std::to_string(hi) + "] counts");
+        throw Error(ErrorCode::invalid_argument,
+                    std::string(what) + " CDU reading " + std::to_string(counts) + " is outside [" +
+                        std::to_string(lo) + ", " + std::to_string(hi) + "] counts");
     }
 }
 }  // namespace detail
@@ -38,8 +39,8 @@ inline void require_counts(long counts, long lo, long hi, const char* what) {
 /// Trunnion angle from a signed trunnion CDU reading: TA = (n + 7200) 2 pi / 2^17 (rad).
 /// @throws Error(trunnion_out_of_range) unless the angle is in [0, 90) deg.
 inline double trunnion_rad(long counts) {
-    const double ta = static_cast<double>(counts + constants::trunnion_zero_counts) *
-                      constants::trunnion_rad_per_count;
+    const double ta =
+        static_cast<double>(counts + constants::trunnion_zero_counts) * constants::trunnion_rad_per_count;
     require_trunnion_in_range(ta);
     return ta;
 }
@@ -65,8 +66,8 @@ inline long trunnion_counts(double ta_rad) {
 /// Nearest shaft or gimbal CDU reading in [0, 2^15) for an angle (rad, any real).
 inline long angle_counts(double angle_rad) {
     starhorizon::geometry::detail::require_finite(angle_rad, "CDU angle");
-    const long n = std::lround(starhorizon::geometry::detail::wrap_two_pi(angle_rad) /
-                               constants::shaft_rad_per_count);
+    const long n =
+        std::lround(starhorizon::geometry::detail::wrap_two_pi(angle_rad) / constants::shaft_rad_per_count);
     return n % 32768;
 }
 

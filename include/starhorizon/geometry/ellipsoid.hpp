@@ -28,11 +28,11 @@ public:
             if (!(std::isfinite(axes_km_[i]) && axes_km_[i] > 0.0)) {
                 std::ostringstream os;
                 os.precision(17);
-                os << "ellipsoid semi-axis " << "abc"[i] << " must be finite and > 0 km, got "
-                   << axes_km_[i];
-                throw Error(std::isfinite(axes_km_[i]) ? ErrorCode::invalid_argument
-                                                       : ErrorCode::non_finite_input,
-                            os.str());
+                os << "ellipsoid semi-axis "
+                   << "abc"[i] << " must be finite and > 0 km, got " << axes_km_[i];
+                throw Error(
+                    std::isfinite(axes_km_[i]) ? ErrorCode::invalid_argument : ErrorCode::non_finite_input,
+                    os.str());
             }
         }
         m_diag_ = axes_km_.cwiseProduct(axes_km_).cwiseInverse();
@@ -56,22 +56,16 @@ public:
     [[nodiscard]] const Eigen::Vector3d& m_diagonal() const { return m_diag_; }
 
     /// F(R) = R' M R (dimensionless). @param[in] r_km point in body-fixed axes (km)
-    [[nodiscard]] double F(const Eigen::Vector3d& r_km) const {
-        return r_km.dot(m_diag_.cwiseProduct(r_km));
-    }
+    [[nodiscard]] double F(const Eigen::Vector3d& r_km) const { return r_km.dot(m_diag_.cwiseProduct(r_km)); }
     /// N(R) = M R (1/km), the outward normal direction (not unit). @param[in] r_km (km)
-    [[nodiscard]] Eigen::Vector3d N(const Eigen::Vector3d& r_km) const {
-        return m_diag_.cwiseProduct(r_km);
-    }
+    [[nodiscard]] Eigen::Vector3d N(const Eigen::Vector3d& r_km) const { return m_diag_.cwiseProduct(r_km); }
     /// x' M y (dimensionless) for two body-fixed vectors in km.
     [[nodiscard]] double bilinear(const Eigen::Vector3d& x, const Eigen::Vector3d& y) const {
         return x.dot(m_diag_.cwiseProduct(y));
     }
     /// Diagonal of dM/dh for the augmented family (a0 + h, ...): (-2/a^3, -2/b^3, -2/c^3),
     /// 1/km^3, evaluated at this ellipsoid's axes.
-    [[nodiscard]] Eigen::Vector3d dm_dh_diagonal() const {
-        return -2.0 * m_diag_.cwiseQuotient(axes_km_);
-    }
+    [[nodiscard]] Eigen::Vector3d dm_dh_diagonal() const { return -2.0 * m_diag_.cwiseQuotient(axes_km_); }
 
 private:
     Eigen::Vector3d axes_km_;

@@ -25,7 +25,9 @@ namespace starhorizon::geometry {
 enum class Horizon { near, far };
 
 /// "N" or "F", as cards and reports write it.
-constexpr const char* to_string(Horizon horizon) noexcept { return horizon == Horizon::near ? "N" : "F"; }
+constexpr const char* to_string(Horizon horizon) noexcept {
+    return horizon == Horizon::near ? "N" : "F";
+}
 
 /// Tolerances and limits of the method-1 Newton iteration.
 struct NewtonSettings {
@@ -48,10 +50,14 @@ enum class SolveStatus {
 
 constexpr std::string_view to_string(SolveStatus status) noexcept {
     switch (status) {
-        case SolveStatus::converged: return "converged";
-        case SolveStatus::iteration_limit: return "iteration limit reached";
-        case SolveStatus::singular_jacobian: return "singular Jacobian";
-        case SolveStatus::no_descent: return "damped step found no descent";
+        case SolveStatus::converged:
+            return "converged";
+        case SolveStatus::iteration_limit:
+            return "iteration limit reached";
+        case SolveStatus::singular_jacobian:
+            return "singular Jacobian";
+        case SolveStatus::no_descent:
+            return "damped step found no descent";
         case SolveStatus::wrong_stationary_point:
             return "converged to a limb point that is not the requested near/far extremum";
     }
@@ -75,7 +81,7 @@ struct LimbConditions {
 /// Result of the method-1 horizon solve.
 struct HorizonPoint {
     Eigen::Vector3d r_km = Eigen::Vector3d::Zero();  ///< Rs, body-fixed (km): the last iterate
-    int iterations = 0;                               ///< Newton steps taken
+    int iterations = 0;                              ///< Newton steps taken
     SolveStatus status = SolveStatus::iteration_limit;
     double residual = 0.0;  ///< LimbConditions::max_abs() at r_km
     [[nodiscard]] bool converged() const { return status == SolveStatus::converged; }
@@ -87,13 +93,11 @@ struct HorizonPoint {
 /// @param[in] r_vehicle_km  vehicle position Rv, body-fixed (km)
 /// @param[in] u_star  apparent star direction U, body-fixed (unit)
 inline LimbConditions method1_conditions(const Ellipsoid& body, const Eigen::Vector3d& r_horizon_km,
-                                         const Eigen::Vector3d& r_vehicle_km,
-                                         const Eigen::Vector3d& u_star) {
+                                         const Eigen::Vector3d& r_vehicle_km, const Eigen::Vector3d& u_star) {
     const Eigen::Vector3d los = r_horizon_km - r_vehicle_km;
     const Eigen::Vector3d normal = body.N(r_horizon_km);
     const double scale = los.norm() * normal.norm();
-    return {body.F(r_horizon_km) - 1.0, los.dot(normal) / scale,
-            los.cross(u_star).dot(normal) / scale};
+    return {body.F(r_horizon_km) - 1.0, los.dot(normal) / scale, los.cross(u_star).dot(normal) / scale};
 }
 
 namespace detail {
@@ -115,14 +119,12 @@ inline double cross_m(const Ellipsoid& body, const Eigen::Vector3d& x, const Eig
 /// @param[in] u  unit direction (star, or method 2's landmark line of sight), body-fixed
 /// @param[in] what  name of u for messages ("star direction", "landmark line of sight")
 inline void check_sighting_geometry(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km,
-                                    const Eigen::Vector3d& u, const char* what,
-                                    bool reject_occultation) {
+                                    const Eigen::Vector3d& u, const char* what, bool reject_occultation) {
     const double f_v = body.F(r_vehicle_km);
     if (!(f_v > 1.0 + 1e-12)) {
         throw Error(ErrorCode::vehicle_inside_body,
                     "vehicle position " + detail::format_vector(r_vehicle_km) +
-                        " km is on or inside the horizon ellipsoid (F(Rv) = " +
-                        std::to_string(f_v) + ")");
+                        " km is on or inside the horizon ellipsoid (F(Rv) = " + std::to_string(f_v) + ")");
     }
     const double g = body.bilinear(r_vehicle_km, u);
     const double f_u = body.F(u);
@@ -146,8 +148,7 @@ inline void check_sighting_geometry(const Ellipsoid& body, const Eigen::Vector3d
 /// with the denominator of K1 evaluated as detail::cross_m (no cancellation at long range).
 /// @param[in] sign  +1 for the tangent point on u's side, -1 for the opposite one
 /// Notes: preconditions as check_sighting_geometry (not re-checked here).
-inline Eigen::Vector3d tangent_point_in_plane(const Ellipsoid& body,
-                                              const Eigen::Vector3d& r_vehicle_km,
+inline Eigen::Vector3d tangent_point_in_plane(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km,
                                               const Eigen::Vector3d& u, double sign) {
     const double f_v = body.F(r_vehicle_km);
     const double g = body.bilinear(r_vehicle_km, u);
@@ -170,8 +171,8 @@ inline double limb_angle(const Eigen::Vector3d& r_horizon_km, const Eigen::Vecto
 /// q = Rv ./ (a, b, c); Rs is turned by +/- delta about q on that circle.
 /// (Compares cosines of the star-limb angle, which fall as the angle grows: no atan2 needed.)
 inline bool is_requested_extremum(const Ellipsoid& body, const Eigen::Vector3d& r_horizon_km,
-                                  const Eigen::Vector3d& r_vehicle_km,
-                                  const Eigen::Vector3d& u_star, Horizon horizon) {
+                                  const Eigen::Vector3d& r_vehicle_km, const Eigen::Vector3d& u_star,
+                                  Horizon horizon) {
     const Eigen::Vector3d& axes = body.semi_axes_km();
     const Eigen::Vector3d q = r_vehicle_km.cwiseQuotient(axes);
     const Eigen::Vector3d axis = q.normalized();
@@ -224,8 +225,7 @@ inline HorizonPoint solve_horizon_method1(const Ellipsoid& body, const Eigen::Ve
 
     const Eigen::Vector3d& m = body.m_diagonal();
     HorizonPoint result;
-    Eigen::Vector3d rs =
-        tangent_point_in_plane(body, r_vehicle_km, u, horizon == Horizon::near ? 1.0 : -1.0);
+    Eigen::Vector3d rs = tangent_point_in_plane(body, r_vehicle_km, u, horizon == Horizon::near ? 1.0 : -1.0);
 
     // Raw conditions G and a fixed scale that makes the merit |G|^2 dimensionless.
     const double scale = 1.0 / ((rs - r_vehicle_km).norm() * body.N(rs).norm());
@@ -294,8 +294,7 @@ inline HorizonPoint solve_horizon_method1(const Ellipsoid& body, const Eigen::Ve
 /// @param[in] r_vehicle_km  Rv, body-fixed (km)
 /// @param[in] u_landmark  landmark line of sight U', body-fixed (unit; normalised here)
 /// @throws Error for non-finite input, F(Rv) <= 1, U' parallel to Rv.
-inline Eigen::Vector3d horizon_point_method2(const Ellipsoid& body,
-                                             const Eigen::Vector3d& r_vehicle_km,
+inline Eigen::Vector3d horizon_point_method2(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km,
                                              const Eigen::Vector3d& u_landmark_in) {
     detail::require_finite(r_vehicle_km, "vehicle position");
     const Eigen::Vector3d u = detail::require_direction(u_landmark_in, "landmark line of sight");
@@ -322,8 +321,7 @@ inline Eigen::Vector3d implicit_dr_dh(const Ellipsoid& body, const Eigen::Vector
     const double det = jac.determinant();
     if (!(std::fabs(det) > 1e-14 * jac.row(0).norm() * jac.row(1).norm() * jac.row(2).norm())) {
         throw Error(ErrorCode::singular_matrix,
-                    "horizon conditions are singular at Rs = " + format_vector(rs) +
-                        " km: dRs/dh undefined");
+                    "horizon conditions are singular at Rs = " + format_vector(rs) + " km: dRs/dh undefined");
     }
     return -(jac.inverse() * dg_dh);
 }
@@ -334,8 +332,7 @@ inline Eigen::Vector3d implicit_dr_dh(const Ellipsoid& body, const Eigen::Vector
 /// ellipsoid growing as (a0 + h, b0 + h, c0 + h).
 /// @param[in] body  horizon ellipsoid at h; @param[in] r_horizon_km  converged Rs (km)
 /// @param[in] r_vehicle_km  Rv (km); @param[in] u_star  apparent star U (unit); body-fixed axes
-inline Eigen::Vector3d horizon_point_dh_method1(const Ellipsoid& body,
-                                                const Eigen::Vector3d& r_horizon_km,
+inline Eigen::Vector3d horizon_point_dh_method1(const Ellipsoid& body, const Eigen::Vector3d& r_horizon_km,
                                                 const Eigen::Vector3d& r_vehicle_km,
                                                 const Eigen::Vector3d& u_star) {
     const Eigen::Vector3d los = r_horizon_km - r_vehicle_km;
@@ -348,12 +345,10 @@ inline Eigen::Vector3d horizon_point_dh_method1(const Ellipsoid& body,
 
 /// dRs/dh for method 2 (km/km): the point stays in the plane (Rv x U').Rs = 0.
 /// @param[in] u_landmark  landmark line of sight U' (unit), body-fixed; others as method 1
-inline Eigen::Vector3d horizon_point_dh_method2(const Ellipsoid& body,
-                                                const Eigen::Vector3d& r_horizon_km,
+inline Eigen::Vector3d horizon_point_dh_method2(const Ellipsoid& body, const Eigen::Vector3d& r_horizon_km,
                                                 const Eigen::Vector3d& r_vehicle_km,
                                                 const Eigen::Vector3d& u_landmark) {
-    return detail::implicit_dr_dh(body, r_horizon_km, r_vehicle_km,
-                                  r_vehicle_km.cross(u_landmark), 0.0);
+    return detail::implicit_dr_dh(body, r_horizon_km, r_vehicle_km, r_vehicle_km.cross(u_landmark), 0.0);
 }
 
 }  // namespace starhorizon::geometry

@@ -31,11 +31,11 @@ struct Sighting {
 
 /// The model of one observation at a state (h, bT).
 struct ComputedObservation {
-    double m_rad = 0.0;             ///< m = bT + angle(Uc, U) (rad)
-    double dm_dh_rad_per_km = 0.0;  ///< exact dm/dh (rad/km); dm/dbT = 1
+    double m_rad = 0.0;                                        ///< m = bT + angle(Uc, U) (rad)
+    double dm_dh_rad_per_km = 0.0;                             ///< exact dm/dh (rad/km); dm/dbT = 1
     Eigen::Vector3d r_horizon_km = Eigen::Vector3d::Zero();    ///< Rs (km)
     Eigen::Vector3d u_apparent_los = Eigen::Vector3d::Zero();  ///< Uc (unit), eq. 17
-    int newton_iterations = 0;      ///< method 1's Newton steps (0 for method 2)
+    int newton_iterations = 0;                                 ///< method 1's Newton steps (0 for method 2)
 };
 
 namespace detail {
@@ -49,8 +49,7 @@ inline void require_sighting(const Sighting& s) {
 /// m and dm/dh from a horizon point and its derivative dRs/dh.
 ///   m' = atan2(|Uc x U|, Uc.U),  Uc = w/|w|,  w = L/|L| + V/c,  L = Rs - Rv
 ///   dm'/dh = -e' (I - Lh Lh') dRs/dh / (|w| |L|),  e = unit(U - (U.Uc) Uc),  Lh = L/|L|
-inline ComputedObservation observation_from_point(const Eigen::Vector3d& rs,
-                                                  const Eigen::Vector3d& drs_dh,
+inline ComputedObservation observation_from_point(const Eigen::Vector3d& rs, const Eigen::Vector3d& drs_dh,
                                                   const Sighting& s, double bias_rad) {
     ComputedObservation obs;
     obs.r_horizon_km = rs;
@@ -92,14 +91,12 @@ inline ComputedObservation computed_observation_method1(const Ellipsoid& referen
     const HorizonPoint point =
         solve_horizon_method1(body, sighting.r_vehicle_km, sighting.u_star, sighting.horizon, settings);
     if (!point.converged()) {
-        throw Error(ErrorCode::not_converged,
-                    "method-1 horizon point did not converge after " +
-                        std::to_string(point.iterations) + " steps: " +
-                        std::string(to_string(point.status)));
+        throw Error(ErrorCode::not_converged, "method-1 horizon point did not converge after " +
+                                                  std::to_string(point.iterations) +
+                                                  " steps: " + std::string(to_string(point.status)));
     }
     const Eigen::Vector3d u = sighting.u_star.normalized();
-    const Eigen::Vector3d drs_dh =
-        horizon_point_dh_method1(body, point.r_km, sighting.r_vehicle_km, u);
+    const Eigen::Vector3d drs_dh = horizon_point_dh_method1(body, point.r_km, sighting.r_vehicle_km, u);
     ComputedObservation obs = detail::observation_from_point(point.r_km, drs_dh, sighting, bias_rad);
     obs.newton_iterations = point.iterations;
     return obs;
@@ -136,15 +133,16 @@ inline double effective_height_km(double h_km, double residual_rad, double dm_dh
 }
 
 namespace detail {
-inline double clamped_asin(double x) { return std::asin(std::fmax(-1.0, std::fmin(1.0, x))); }
+inline double clamped_asin(double x) {
+    return std::asin(std::fmax(-1.0, std::fmin(1.0, x)));
+}
 }  // namespace detail
 
 /// Star field-of-view error SFOV = asin(U . un) (rad): how far the star lies out of the
 /// sextant's measurement plane, > 0 on the +un side (docs/model.md §8).
 /// @param[in] u_star  apparent star U (unit); @param[in] u_plane_normal  un = unit(S x L) (unit);
 ///     both in the same axes (body-fixed).
-inline double star_fov_error_rad(const Eigen::Vector3d& u_star,
-                                 const Eigen::Vector3d& u_plane_normal) {
+inline double star_fov_error_rad(const Eigen::Vector3d& u_star, const Eigen::Vector3d& u_plane_normal) {
     return detail::clamped_asin(u_star.normalized().dot(u_plane_normal.normalized()));
 }
 
@@ -153,8 +151,7 @@ inline double star_fov_error_rad(const Eigen::Vector3d& u_star,
 /// @param[in] u_star  U (unit); @param[in] r_vehicle_km  Rv (km);
 /// @param[in] u_plane_normal  un (unit); all body-fixed.
 /// @throws Error(star_along_radius) when U is parallel to Rv (no vertical plane).
-inline double normal_rotation_error_rad(const Eigen::Vector3d& u_star,
-                                        const Eigen::Vector3d& r_vehicle_km,
+inline double normal_rotation_error_rad(const Eigen::Vector3d& u_star, const Eigen::Vector3d& r_vehicle_km,
                                         const Eigen::Vector3d& u_plane_normal) {
     const Eigen::Vector3d u = u_star.normalized();
     const Eigen::Vector3d vertical_normal = r_vehicle_km.cross(u);

@@ -53,8 +53,7 @@ inline void require_trunnion_in_range(double trunnion_rad) {
     if (!(trunnion_rad >= 0.0 && trunnion_rad < constants::pi / 2.0)) {
         std::ostringstream os;
         os.precision(10);
-        os << "trunnion angle " << trunnion_rad * constants::rad_to_deg
-           << " deg is outside [0, 90) deg";
+        os << "trunnion angle " << trunnion_rad * constants::rad_to_deg << " deg is outside [0, 90) deg";
         throw Error(ErrorCode::trunnion_out_of_range, os.str());
     }
 }
@@ -82,8 +81,7 @@ inline Eigen::Vector3d landmark_los_nb(double shaft_offset_rad = constants::opti
 inline Eigen::Vector3d measurement_plane_normal_nb(
     double shaft_rad, double shaft_offset_rad = constants::optics_shaft_offset_note_rad) {
     detail::require_finite(shaft_rad, "shaft angle");
-    return nb_from_sxt(shaft_offset_rad) *
-           Eigen::Vector3d(std::sin(shaft_rad), -std::cos(shaft_rad), 0.0);
+    return nb_from_sxt(shaft_offset_rad) * Eigen::Vector3d(std::sin(shaft_rad), -std::cos(shaft_rad), 0.0);
 }
 
 /// Rotation SM -> NB from the gimbal angles:
@@ -158,8 +156,8 @@ inline SextantAngles sextant_angles(const Eigen::Vector3d& u_nb,
     a.trunnion_rad = std::atan2(sin_ta, v.z());
     require_trunnion_in_range(a.trunnion_rad);
     // Below 1e-12 rad of trunnion the shaft angle is rounding noise: take the flight choice.
-    a.shaft_rad = sin_ta > 1e-12 ? detail::wrap_two_pi(std::atan2(v.y(), v.x()))
-                                 : 270.0 * constants::deg_to_rad;
+    a.shaft_rad =
+        sin_ta > 1e-12 ? detail::wrap_two_pi(std::atan2(v.y(), v.x())) : 270.0 * constants::deg_to_rad;
     return a;
 }
 

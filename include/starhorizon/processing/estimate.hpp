@@ -22,9 +22,9 @@
 
 namespace starhorizon {
 
+using estimation::EditingRule;
 using estimation::EditPass;
 using estimation::EditTest;
-using estimation::EditingRule;
 using estimation::FailureKind;
 using estimation::ResidualStatistics;
 /// One mark at an iterate: residual (mrad), partials [dm/dh (mrad/km), 1], weight (1/mrad^2).
@@ -70,9 +70,9 @@ struct Solution {
 struct IterationRecord {
     int iteration = 0;
     Solution solution;
-    double correction_h_km = 0.0;      ///< dx_i (0 for iteration 0)
+    double correction_h_km = 0.0;  ///< dx_i (0 for iteration 0)
     double correction_bias_mrad = 0.0;
-    ResidualStatistics statistics;     ///< mu and sigma in mrad
+    ResidualStatistics statistics;  ///< mu and sigma in mrad
     /// In mark order: kept for the a priori block and the last iteration only.
     std::vector<ObservationResult> observations;
 };
@@ -83,9 +83,10 @@ struct IterationRecord {
 ///     S = P sum_j A_j' w_j C_j        (2 x 6: the solution's sensitivity to X0)
 ///     P_consider = P + S P_X S'
 struct ConsiderAnalysis {
-    Solution noise_only;     ///< P: the sightings' noise only
-    Solution with_vector;    ///< P + S P_X S'
-    Eigen::Matrix<double, 2, 6> sensitivity = Eigen::Matrix<double, 2, 6>::Zero();  ///< S: km/km, km/(km/s); mrad/...
+    Solution noise_only;   ///< P: the sightings' noise only
+    Solution with_vector;  ///< P + S P_X S'
+    Eigen::Matrix<double, 2, 6> sensitivity =
+        Eigen::Matrix<double, 2, 6>::Zero();  ///< S: km/km, km/(km/s); mrad/...
     Eigen::Matrix<double, 6, 6> vector_covariance = Eigen::Matrix<double, 6, 6>::Zero();  ///< P_X
 };
 
@@ -112,7 +113,9 @@ struct EstimateResult {
 };
 
 /// dm/dh of a mark (mrad/km): its first partial.
-inline double dm_dh_mrad_per_km(const ObservationResult& o) { return o.partials(0); }
+inline double dm_dh_mrad_per_km(const ObservationResult& o) {
+    return o.partials(0);
+}
 
 /// The effective height of a mark at an iterate, H_j = h + dm_j / (dm_j/dh) (docs/model.md §8).
 inline double effective_height_km(const IterationRecord& at, const ObservationResult& o) {

@@ -21,9 +21,9 @@ namespace starhorizon {
 
 /// One mark's geometry, assembled from the deck, the catalog and the ephemerides.
 struct MarkGeometry {
-    int card = 0;                 ///< the OBS/MARK card
-    double tt_s = 0.0;            ///< TT seconds since J2000.0
-    std::string star_code;        ///< DSKY octal code ("45"), "" for a user star
+    int card = 0;           ///< the OBS/MARK card
+    double tt_s = 0.0;      ///< TT seconds since J2000.0
+    std::string star_code;  ///< DSKY octal code ("45"), "" for a user star
     std::string star_name;
     geometry::Horizon horizon = geometry::Horizon::near;
     astro::StateVector csm_brcs;  ///< CSM relative to the horizon body, BRCS (km, km/s)
@@ -35,14 +35,14 @@ struct MarkGeometry {
     /// measurement plane, and NROT, the plane's rotation about the star from the vertical (NROT
     /// none when the star is along the radius).
     std::optional<double> sfov_deg, nrot_deg;
-    MarkInput input;              ///< body-fixed, what the estimator reads
+    MarkInput input;  ///< body-fixed, what the estimator reads
     Eigen::Matrix3d body_fixed_from_brcs = Eigen::Matrix3d::Identity();  ///< theta(t) of the mark
 };
 
 /// Everything computed for one batch.
 struct BatchRun {
-    std::size_t batch_index = 0;  ///< into Deck::batches
-    double brcs_year = 0.0;       ///< the Besselian year of the BRCS used
+    std::size_t batch_index = 0;                   ///< into Deck::batches
+    double brcs_year = 0.0;                        ///< the Besselian year of the BRCS used
     geometry::Ellipsoid reference{1.0, 1.0, 1.0};  ///< a0, b0, c0 of the horizon body
     std::vector<MarkGeometry> marks;
     std::vector<EstimateResult> solutions;  ///< one a requested method, method 1 first
@@ -83,7 +83,7 @@ geometry::Ellipsoid batch_reference(const deck::Batch& batch);
 /// The solar-system ephemeris for a deck: options.ephemeris, else its EPHEMERIS file, else the
 /// bundled excerpt.
 std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::Deck& deck,
-                                                                 const ProcessOptions& options);
+                                                                  const ProcessOptions& options);
 
 /// What the predictor reads for a deck: its ephemeris, its BRCS (deck_brcs_year) and UT1 - UTC.
 astro::PredictorEnvironment deck_environment(const deck::Deck& deck, const ProcessOptions& options);
@@ -113,9 +113,9 @@ Apriori batch_apriori(const deck::Batch& batch, const std::vector<MethodSolution
 /// One sighting in plain terms, as the geometry needs it (no deck): for programs that bring
 /// their own sightings, and what the deck's marks become.
 struct MarkSighting {
-    int card = 0;        ///< the card it came from, for the report (0: none)
-    double tt_s = 0.0;   ///< TT seconds since J2000.0
-    astro::Star star;    ///< the sighted star (catalog place and space motion)
+    int card = 0;       ///< the card it came from, for the report (0: none)
+    double tt_s = 0.0;  ///< TT seconds since J2000.0
+    astro::Star star;   ///< the sighted star (catalog place and space motion)
     geometry::Horizon horizon = geometry::Horizon::near;
     double trunnion_rad = 0.0;  ///< measured trunnion angle
     double weight_k = 1.0;      ///< weight scale factor K (0: carried, not used)
@@ -157,7 +157,8 @@ MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, con
 /// @throws Error as mark_geometry and the predictor (e.g. a time outside the ephemeris).
 std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Batch& batch,
                                          const astro::PredictorEnvironment& env,
-                                         const astro::PredictorSettings& predictor, const astro::StarCatalog& catalog);
+                                         const astro::PredictorSettings& predictor,
+                                         const astro::StarCatalog& catalog);
 
 /// A mark's sighting seen from another CSM trajectory: the same star, horizon and theta(t),
 /// the vehicle where `csm` has it relative to `body` at the mark's time (body-fixed):

@@ -95,7 +95,8 @@ struct QualityContext {
 
 /// The verdict on an estimate. An estimate that failed (EstimateResult::failure) gets an empty
 /// verdict: it is no solution, and its status says why.
-Verdict assess(const EstimateResult& estimate, const QualityContext& context, const QualityLimits& limits = {});
+Verdict assess(const EstimateResult& estimate, const QualityContext& context,
+               const QualityLimits& limits = {});
 
 /// The status of a solution, as the report's SUMMARY prints it.
 enum class SolutionStatus {
