@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps configure build run test bench sanitize fuzz tidy format clean
+.PHONY: all deps configure build run test bench sanitize fuzz tidy format lint clean
 
 all: build
 
@@ -77,6 +77,19 @@ tidy: configure
 
 format:
 	@clang-format -i $$(git ls-files '*.cpp' '*.hpp')
+
+# CI's style checks: every source formatted as .clang-format says, and no clang-tidy finding
+# (.clang-tidy's curated checks, as errors). Needs clang-format and clang-tidy
+# (tools/install-deps.sh --lint).
+lint: configure
+	@clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp')
+	@cmake -S . -B $(BUILD_DIR) -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
+	@run-clang-tidy -quiet -p $(BUILD_DIR) '$(CURDIR)/(src|apps|bench|examples)/' >$(BUILD_DIR)/tidy.log 2>&1; \
+		if grep -qE '(warning|error): ' $(BUILD_DIR)/tidy.log; then \
+			grep -E '(warning|error): ' $(BUILD_DIR)/tidy.log | sort -u | head -n 60; \
+			echo "lint: clang-tidy findings (all: $(BUILD_DIR)/tidy.log)"; exit 1; \
+		fi
+	@echo "lint: formatted, no clang-tidy finding"
 
 clean:
 	@rm -rf $(BUILD_DIR) build-asan build-fuzz

@@ -150,8 +150,9 @@ void Outputs::check() const {
         const FileId id = identify(used[i].second);
         for (const auto& [what, path] : inputs_) {
             if (same_file(id, identify(path))) {
-                throw UsageError(describe(o.option, used[i].second) + " is " + what + " '" + path +
-                                 "', an input: refusing to overwrite it");
+                std::string message = describe(o.option, used[i].second);
+                message += " is " + what + " '" + path + "', an input: refusing to overwrite it";
+                throw UsageError(message);
             }
         }
         for (std::size_t k = 0; k < i; ++k) {

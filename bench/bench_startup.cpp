@@ -17,8 +17,6 @@
 
 #include <benchmark/benchmark.h>
 
-extern char** environ;
-
 namespace {
 
 // The CLI beside this benchmark (build/bin), unless STARHORIZON_CLI names another.
@@ -38,6 +36,7 @@ void run_once(const std::string& cli, const std::string& deck) {
     posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
     std::vector<std::string> args = {cli, "process", deck};
     std::vector<char*> argv;
+    argv.reserve(args.size() + 1);
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     pid_t pid = 0;

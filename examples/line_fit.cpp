@@ -9,6 +9,7 @@
 //   find_package(starhorizon REQUIRED)   target_link_libraries(line_fit PRIVATE starhorizon::starhorizon)
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <vector>
 
 #include <starhorizon/estimation/bayes_estimator.hpp>
@@ -36,7 +37,7 @@ private:
     std::vector<double> t_, y_;
 };
 
-int main() {
+int main() try {
     // Ten points of y = 2 + 0.5 t with a fixed "noise" of a few centimetres.
     const std::vector<double> t = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
     const std::vector<double> noise = {0.03, -0.02, 0.01, 0.04, -0.05, 0.02, -0.01, 0.00, 0.03, -0.04};
@@ -78,4 +79,7 @@ int main() {
     const double difference = (last.x - x).norm() + (last.covariance - p).norm();
     std::printf("difference:  %.3g\n", difference);
     return difference < 1e-12 ? 0 : 1;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "line_fit: %s\n", e.what());
+    return 2;
 }

@@ -3,12 +3,15 @@
 # Does nothing (and needs no network) when everything is already installed.
 #   tools/install-deps.sh          the build and test dependencies
 #   tools/install-deps.sh --fuzz   clang and libFuzzer's runtime, for `make fuzz`
+#   tools/install-deps.sh --lint   clang-format and clang-tidy, for `make lint`
 set -euo pipefail
 
 if [ "${1:-}" = "--fuzz" ]; then
   # clang (the clang/clang++ names) and libclang-rt-14-dev, which holds libclang_rt.fuzzer and
   # which clang-14 only recommends.
   packages=(clang libclang-rt-14-dev)
+elif [ "${1:-}" = "--lint" ]; then
+  packages=(clang-format clang-tidy)
 else
 packages=(
   cmake g++ make pkg-config

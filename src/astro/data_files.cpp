@@ -25,7 +25,7 @@ fs::path library_file() {
     if (dladdr(reinterpret_cast<void*>(&data_file), &info) != 0 && info.dli_fname != nullptr &&
         *info.dli_fname) {
         std::error_code ec;
-        const fs::path p = fs::canonical(info.dli_fname, ec);
+        fs::path p = fs::canonical(info.dli_fname, ec);
         if (!ec) return p;
     }
     return {};

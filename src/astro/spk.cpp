@@ -341,6 +341,8 @@ std::string naif_body_name(int naif_id) {
 // axis, DE440's largest is 14).
 class SpkType2Segment::Record {
 public:
+    // inline_ is written before it is read (as many words as the record holds).
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-member-init)
     Record(const unsigned char* bytes, std::size_t words, ByteOrder order) {
         if (words > inline_words) heap_.resize(words);
         double* w = heap_.empty() ? inline_ : heap_.data();
@@ -420,7 +422,7 @@ StateVector SpkType2Segment::record_end(std::size_t i, bool at_end) const {
     const double* words = r.words();
     StateVector out;
     for (int axis = 0; axis < 3; ++axis) {
-        const double* c = words + 2 + axis * coefficients_per_axis_;
+        const double* c = words + 2 + static_cast<std::ptrdiff_t>(axis) * coefficients_per_axis_;
         double p = 0.0, dp = 0.0;
         for (int k = 0; k < coefficients_per_axis_; ++k) {
             const double sign = at_end || k % 2 == 0 ? 1.0 : -1.0;

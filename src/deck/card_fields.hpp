@@ -47,8 +47,8 @@ public:
 
 private:
     struct Problem {
-        int card = 0;       // 0: the deck as a whole (sorted after every card)
-        std::size_t order;  // when it was found
+        int card = 0;           // 0: the deck as a whole (sorted after every card)
+        std::size_t order = 0;  // when it was found
         std::string text;
     };
     void add(int card, std::string text);

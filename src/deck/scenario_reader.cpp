@@ -172,7 +172,7 @@ private:
     }
     std::optional<std::string> word(const json& j, const std::string& path,
                                     std::initializer_list<const char*> words) {
-        const auto s = text(j, path);
+        auto s = text(j, path);
         if (!s) return std::nullopt;
         std::string list;
         for (const char* w : words) {
@@ -579,7 +579,7 @@ std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& ba
     }
     const std::string p = key_path(path, "ellipsoid");
     if (e->is_string()) {
-        const auto named = deck::named_ellipsoid(e->get<std::string>());
+        auto named = deck::named_ellipsoid(e->get<std::string>());
         if (!named) {
             fail(p, "'" + e->get<std::string>() + "' is not FISCHER, WGS84, {\"sphere_km\": r} or [a, b, c]");
             return std::nullopt;

@@ -39,7 +39,8 @@ bool digits(std::string_view s) {
 
 }  // namespace
 
-std::optional<astro::CalendarDate> parse_date(std::string_view s, std::string& why) {
+std::optional<astro::CalendarDate> parse_date(std::string_view text, std::string& why) {
+    const std::string_view s = text;
     if (s.size() != 10 || s[4] != '-' || s[7] != '-' || !digits(s.substr(0, 4)) || !digits(s.substr(5, 2)) ||
         !digits(s.substr(8, 2))) {
         why = "is not a date yyyy-mm-dd";
@@ -277,7 +278,7 @@ std::string title(const std::string& title) {
 }
 
 std::string user_star_name(const std::string& name, const astro::StarCatalog& catalog) {
-    if (const std::string why = values::name(name); !why.empty()) return why;
+    if (std::string why = values::name(name); !why.empty()) return why;
     if (digits(name)) return "is all digits: it would read as a DSKY star code";
     if (const astro::Star* s = catalog.find(name)) {
         return "is the name of a catalog star (" + s->name + (s->code.empty() ? "" : ", code " + s->code) +

@@ -29,7 +29,7 @@ void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult
 
 /// Everything in the report as JSON (docs/json-schema.md), streamed: memory stays one mark's row
 /// whatever the batch size. format_json returns the same text.
-void write_json(std::ostream& out, const deck::Deck& deck, const ProcessResult& result,
+void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& result,
                 const ReportOptions& options = {});
 std::string format_json(const deck::Deck& deck, const ProcessResult& result,
                         const ReportOptions& options = {});
