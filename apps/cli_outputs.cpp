@@ -151,7 +151,8 @@ void Outputs::check() const {
         for (const auto& [what, path] : inputs_) {
             if (same_file(id, identify(path))) {
                 std::string message = describe(o.option, used[i].second);
-                message += " is " + what + " '" + path + "', an input: refusing to overwrite it";
+                message.append(" is ").append(what).append(" '").append(path);
+                message.append("', an input: refusing to overwrite it");
                 throw UsageError(message);
             }
         }
