@@ -60,8 +60,14 @@ const char* method_title(Method m) {
                ? "METHOD 1  TRUNNION ONLY (HORIZON POINT FROM THE LIMB CONDITIONS)"
                : "METHOD 2  SEXTANT LINE OF SIGHT (HORIZON POINT IN THE PLANE OF RV AND THE LANDMARK LINE)";
 }
-std::string optional_number(const std::optional<double>& v, const char* format, int field) {
-    return v ? text::format(format, *v) : text::format("%*s", field, "N/A");
+// A signed quantity as printed with `decimals` places: one that rounds to zero is +0, so that a
+// report never prints "-0.000000" for a correction or residual that is zero to its last digit.
+double unsigned_zero(double v, int decimals) {
+    return std::fabs(v) < 0.5 * std::pow(10.0, -decimals) ? 0.0 : v;
+}
+
+std::string optional_number(const std::optional<double>& v, const char* format, int field, int decimals) {
+    return v ? text::format(format, unsigned_zero(*v, decimals)) : text::format("%*s", field, "N/A");
 }
 
 std::string star_label(const MarkGeometry& m) {
@@ -178,11 +184,11 @@ void print_solution_block(Printer& p, const char* label, const Solution& s) {
 void print_statistics(Printer& p, const IterationRecord& it) {
     const ResidualStatistics& st = it.statistics;
     std::string line = text::format("  ITERATION %3d  MU %s  SIGMA %s MRAD  S %12.4f  N %3d", it.iteration,
-                                    optional_number(st.mu, "%10.6f", 10).c_str(),
-                                    optional_number(st.sigma, "%10.6f", 10).c_str(), st.cost, st.used);
+                                    optional_number(st.mu, "%10.6f", 10, 6).c_str(),
+                                    optional_number(st.sigma, "%10.6f", 10, 6).c_str(), st.cost, st.used);
     if (it.iteration > 0) {
-        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD", it.correction_h_km,
-                             it.correction_bias_mrad);
+        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD", unsigned_zero(it.correction_h_km, 6),
+                             unsigned_zero(it.correction_bias_mrad, 7));
     }
     p.line(line);
 }
@@ -225,14 +231,14 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
             "  %4d  %-19s  %-14s  %-3s  %-2s", m.card, format_card_time(batch.marks[k].time).c_str(),
             star_label(m).substr(0, 14).c_str(), geometry::to_string(m.horizon), flag.c_str());
         if (o.evaluated()) {
-            line += text::format(" %11.6f %15.8f %10.4f", o.residual, dm_dh_mrad_per_km(o),
+            line += text::format(" %11.6f %15.8f %10.4f", unsigned_zero(o.residual, 6), dm_dh_mrad_per_km(o),
                                  effective_height_km(last, o));
         } else {
             line += text::format(" %11s %15s %10s", "-", "-", "-");
         }
         line += text::format(" %11.2f", o.weight);
-        line += method2 ? " " + optional_number(m.sfov_deg, "%11.4f", 11) : std::string(12, ' ');
-        line += " " + optional_number(m.nrot_deg, "%11.4f", 11);
+        line += method2 ? " " + optional_number(m.sfov_deg, "%11.4f", 11, 4) : std::string(12, ' ');
+        line += " " + optional_number(m.nrot_deg, "%11.4f", 11, 4);
         p.line(line);
     }
     for (const auto& [lead, why] : rejections) print_wrapped(p, lead, why);

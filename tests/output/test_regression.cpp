@@ -8,6 +8,7 @@
 // larger of the two and 1): rounding where sums are taken in another order, nothing more.
 #include <cstdlib>
 #include <fstream>
+#include <regex>
 
 #include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
@@ -86,8 +87,18 @@ TEST(Regression, BundledDecksReportsAndJson) {
             sh::deck::read_deck_file(source_dir + "/data/decks/" + name + ".deck", catalog);
         const sh::ProcessResult result =
             sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
-        expect_golden(name + ".report", sh::report::format_report(deck, result), false);
+        const std::string report = sh::report::format_report(deck, result);
+        expect_golden(name + ".report", report, false);
         expect_golden(name + ".json", sh::report::format_json(deck, result), true);
+        // No computed number prints as a negative zero ("-0.000000"); the echoed cards are the
+        // deck's own text and are left as they are.
+        const std::regex negative_zero(R"((^|[ (])-0(\.0+)?($|[ ,)]))");
+        bool in_cards = false;
+        for (const std::string& line : sh::test::lines_of(report)) {
+            if (line.rfind("INPUT CARDS", 0) == 0) in_cards = true;
+            if (line.empty()) in_cards = false;
+            if (!in_cards) EXPECT_FALSE(std::regex_search(line, negative_zero)) << name << ": " << line;
+        }
     }
 }
 
