@@ -249,10 +249,44 @@ TEST(HorizonEllipsoid, ExtremumCheckTellsNearFromFar) {
     const g::Ellipsoid sphere = g::Ellipsoid::sphere(1738.09);
     const Eigen::Vector3d rv(0, 0, 5000.0);
     const Eigen::Vector3d u = Eigen::Vector3d(1, 0.2, -1).normalized();
-    const Eigen::Vector3d near_point = g::tangent_point_in_plane(sphere, rv, u, 1.0);
-    const Eigen::Vector3d far_point = g::tangent_point_in_plane(sphere, rv, u, -1.0);
-    EXPECT_TRUE(g::detail::is_requested_extremum(sphere, near_point, rv, u, g::Horizon::near));
-    EXPECT_FALSE(g::detail::is_requested_extremum(sphere, near_point, rv, u, g::Horizon::far));
-    EXPECT_TRUE(g::detail::is_requested_extremum(sphere, far_point, rv, u, g::Horizon::far));
-    EXPECT_FALSE(g::detail::is_requested_extremum(sphere, far_point, rv, u, g::Horizon::near));
+    for (const double sign : {1.0, -1.0}) {
+        const g::detail::LimbCircle limb(sphere, rv, u, sign);
+        const auto at_root = limb.at(1.0, 0.0, true);
+        EXPECT_NEAR(at_root.g_km3 / at_root.scale_km3, 0.0, sh::test::tol::limb_conditions);
+        EXPECT_REL_NEAR(limb.point_km(1.0, 0.0), g::tangent_point_in_plane(sphere, rv, u, sign),
+                        sh::test::tol::limb_conditions);
+        const bool near = sign > 0.0;
+        EXPECT_EQ(g::detail::is_requested_extremum(at_root, g::Horizon::near), near);
+        EXPECT_EQ(g::detail::is_requested_extremum(at_root, g::Horizon::far), !near);
+    }
+}
+
+TEST(HorizonEllipsoid, LimbCircleStationarityMatchesFiniteDifferences) {
+    // G = |L|^3 d(cos alpha)/d theta and dG/d theta against central differences of the star-limb
+    // angle along the circle, and every circle point on the surface with a tangent line of sight.
+    Random rng(1971);
+    for (int i = 0; i < 500; ++i) {
+        const RandomGeometry geo = random_geometry(rng, 1.0);
+        const g::Ellipsoid body = geo.body.augmented(geo.h_km);
+        const Eigen::Vector3d& rv = geo.sighting.r_vehicle_km;
+        const Eigen::Vector3d u = geo.sighting.u_star.normalized();
+        const g::detail::LimbCircle limb(body, rv, u, rng.coin() ? 1.0 : -1.0);
+        const double theta = rng.uniform(-3.0, 3.0);
+        const auto point = [&](double t) { return limb.point_km(std::cos(t), std::sin(t)); };
+        const auto cos_alpha = [&](double t) { return std::cos(g::detail::limb_angle(point(t), rv, u)); };
+        const auto g_of = [&](double t) { return limb.at(std::cos(t), std::sin(t), false).g_km3; };
+        const auto at = limb.at(std::cos(theta), std::sin(theta), true);
+        const double l_norm = (point(theta) - rv).norm();
+        // Central differences: truncation (d theta)^2 and rounding 1e-16 / d theta, both ~1e-8.
+        constexpr double d_theta = 1e-5;
+        const double fd_g = l_norm * l_norm * l_norm * (cos_alpha(theta + d_theta) - cos_alpha(theta - d_theta)) /
+                            (2.0 * d_theta);
+        const double fd_dg = (g_of(theta + d_theta) - g_of(theta - d_theta)) / (2.0 * d_theta);
+        EXPECT_NEAR(at.g_km3 / at.scale_km3, fd_g / at.scale_km3, sh::test::tol::finite_difference) << "case " << i;
+        EXPECT_NEAR(at.dg_km3 / at.scale_km3, fd_dg / at.scale_km3, sh::test::tol::finite_difference)
+            << "case " << i;
+        const auto c = g::method1_conditions(body, point(theta), rv, u);
+        EXPECT_LE(std::fmax(std::fabs(c.on_surface), std::fabs(c.tangent)), sh::test::tol::limb_conditions)
+            << "case " << i;
+    }
 }

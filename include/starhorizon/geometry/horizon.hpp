@@ -166,50 +166,96 @@ inline double limb_angle(const Eigen::Vector3d& r_horizon_km, const Eigen::Vecto
     return std::atan2(los.cross(u_star).norm(), los.dot(u_star));
 }
 
-/// Whether Rs is a local minimum (near) or maximum (far) of the star-limb angle along the limb.
-/// The limb is the circle p.q = 1 on the unit sphere of the scaled space p = R ./ (a, b, c),
-/// q = Rv ./ (a, b, c); Rs is turned by +/- delta about q on that circle.
-/// (Compares cosines of the star-limb angle, which fall as the angle grows: no atan2 needed.)
-inline bool is_requested_extremum(const Ellipsoid& body, const Eigen::Vector3d& r_horizon_km,
-                                  const Eigen::Vector3d& r_vehicle_km, const Eigen::Vector3d& u_star,
-                                  Horizon horizon) {
-    const Eigen::Vector3d& axes = body.semi_axes_km();
-    const Eigen::Vector3d q = r_vehicle_km.cwiseQuotient(axes);
-    const Eigen::Vector3d axis = q.normalized();
-    const Eigen::Vector3d centre = q / q.squaredNorm();
-    const Eigen::Vector3d d = r_horizon_km.cwiseQuotient(axes) - centre;
-    const Eigen::Vector3d t = axis.cross(d);
-    constexpr double cos_delta = 0.99999950000004167;  // cos(1e-3 rad) along the limb circle
-    constexpr double sin_delta = 9.9999983333334168e-4;
-    const auto cos_angle = [&](const Eigen::Vector3d& r) {
-        const Eigen::Vector3d los = r - r_vehicle_km;
-        return los.dot(u_star) / los.norm();
-    };
-    const double c0 = cos_angle(r_horizon_km);
-    // near: a minimum of the angle, so no neighbour has a larger cosine; far: the reverse.
-    const double sign = horizon == Horizon::near ? 1.0 : -1.0;
-    for (const double s : {sin_delta, -sin_delta}) {
-        const Eigen::Vector3d p = centre + cos_delta * d + s * t;
-        if (sign * (cos_angle(p.cwiseProduct(axes)) - c0) > 1e-15) {
-            return false;
-        }
+/// The limb seen from Rv, as a circle (docs/model.md §5). In the scaled space p = R ./ (a, b, c)
+/// the ellipsoid is the unit sphere, and its points where the line of sight from Rv is tangent
+/// (F = 1 and (R - Rv).N(R) = 0, i.e. p.q = 1 with q = Rv ./ (a, b, c)) the circle
+///     p(theta) = q / |q|^2 + rho (cos theta e1 + sin theta e2),   rho = sqrt(1 - 1/|q|^2),
+/// e1 the unit vector toward the in-plane tangent point of eqs. 7-9 (so theta = 0 is that point;
+/// `sign` picks the near or the far one) and e2 = unit(q) x e1. Along it the line of sight is
+///     L(theta) = Rs - Rv = A + B cos theta + C sin theta,
+///     A = -rho^2 Rv,  B = rho (a, b, c) .* e1,  C = rho (a, b, c) .* e2,
+/// and the star-limb angle alpha is stationary where
+///     G(theta) = (T.U) |L|^2 - (L.U)(L.T) = |L|^3 d(cos alpha)/d theta = 0,   T = dL/dtheta,
+/// the third limb condition: the normal in the plane of the line of sight and the star.
+/// Preconditions as check_sighting_geometry (not re-checked here).
+class LimbCircle {
+public:
+    /// @param[in] sign  +1: theta = 0 is the tangent point on u's side; -1: the opposite one
+    LimbCircle(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km, const Eigen::Vector3d& u, double sign)
+        : axes_km_(body.semi_axes_km()), u_(u) {
+        const Eigen::Vector3d q = r_vehicle_km.cwiseQuotient(axes_km_);
+        const double qq = q.squaredNorm();
+        const Eigen::Vector3d q_unit = q / std::sqrt(qq);
+        const Eigen::Vector3d u_scaled = u.cwiseQuotient(axes_km_);
+        const Eigen::Vector3d e1 = sign * (u_scaled - u_scaled.dot(q_unit) * q_unit).normalized();
+        const Eigen::Vector3d e2 = q_unit.cross(e1);
+        const double rho2 = (qq - 1.0) / qq;
+        const double rho = std::sqrt(rho2);
+        centre_ = q / qq;
+        e1_ = rho * e1;
+        e2_ = rho * e2;
+        a_ = -rho2 * r_vehicle_km;
+        b_ = axes_km_.cwiseProduct(e1_);
+        c_ = axes_km_.cwiseProduct(e2_);
     }
-    return true;
+
+    /// Rs(theta), body-fixed (km), from (cos theta, sin theta); from the scaled circle, which
+    /// keeps its rounding that of |Rs|, not of |Rv|.
+    [[nodiscard]] Eigen::Vector3d point_km(double cos_t, double sin_t) const {
+        return axes_km_.cwiseProduct(centre_ + cos_t * e1_ + sin_t * e2_);
+    }
+
+    /// G and its derivative at theta, with the sizes that make them dimensionless.
+    struct Stationarity {
+        double g_km3 = 0.0;         ///< G (km^3)
+        double dg_km3 = 0.0;        ///< dG/dtheta (km^3 per rad)
+        double scale_km3 = 0.0;     ///< |T| |L|^2 (km^3): G's size away from a root
+        double t_norm_km = 0.0;     ///< |T| = |dRs/dtheta| (km per rad)
+    };
+    /// @param[in] with_derivative  false: dg_km3 is left 0 (the line search needs G only)
+    [[nodiscard]] Stationarity at(double cos_t, double sin_t, bool with_derivative) const {
+        const Eigen::Vector3d l = a_ + cos_t * b_ + sin_t * c_;
+        const Eigen::Vector3d t = cos_t * c_ - sin_t * b_;
+        const double lu = l.dot(u_), tu = t.dot(u_), ll = l.squaredNorm(), lt = l.dot(t), tt = t.squaredNorm();
+        Stationarity out;
+        out.g_km3 = tu * ll - lu * lt;
+        out.t_norm_km = std::sqrt(tt);
+        out.scale_km3 = out.t_norm_km * ll;
+        if (with_derivative) {
+            // T' = d^2 L / d theta^2 = A - L.
+            const Eigen::Vector3d t_prime = a_ - l;
+            out.dg_km3 = t_prime.dot(u_) * ll + tu * lt - lu * (tt + t_prime.dot(l));
+        }
+        return out;
+    }
+
+private:
+    Eigen::Vector3d axes_km_, u_;
+    Eigen::Vector3d centre_, e1_, e2_;  // the scaled circle: centre and its two radii rho e1, rho e2
+    Eigen::Vector3d a_, b_, c_;         // L(theta) = A + B cos theta + C sin theta (km)
+};
+
+/// Whether a stationary point is the requested extremum of the star-limb angle along the limb:
+/// the near horizon its minimum (cos alpha a maximum, dG/dtheta < 0), the far one its maximum.
+inline bool is_requested_extremum(const LimbCircle::Stationarity& at_root, Horizon horizon) {
+    return horizon == Horizon::near ? at_root.dg_km3 < 0.0 : at_root.dg_km3 > 0.0;
 }
 
 }  // namespace detail
 
 /// Method 1: the horizon point Rs that satisfies, on the augmented ellipsoid,
-///     F(Rs) = 1,  (Rs - Rv).N(Rs) = 0,  [(Rs - Rv) x U].N(Rs) = 0     (69-FM-326 eqs. 4-6)
-/// from the in-plane tangent point (eqs. 7-9, K1 > 0 near, < 0 far), by Newton's method with the
-/// analytic Jacobian, each step halved until the conditions decrease.
+///     F(Rs) = 1,  (Rs - Rv).N(Rs) = 0,  [(Rs - Rv) x U].N(Rs) = 0     (69-FM-326 eqs. 4-6).
+/// The first two hold by construction on the limb circle (detail::LimbCircle); the third is
+/// solved along it for the angle theta by Newton's method with the analytic derivative, from
+/// the in-plane tangent point (eqs. 7-9, theta = 0, near or far), each step halved until |G|
+/// decreases.
 ///
 /// @param[in] body  horizon ellipsoid (a0 + h, b0 + h, c0 + h)
 /// @param[in] r_vehicle_km  Rv, body-fixed (km)
 /// @param[in] u_star  apparent star direction U, body-fixed (unit; normalised here)
 /// @param[in] horizon  near or far
 /// @return the point with its iteration count and status. Converged only when every normalised
-///     condition is below settings.residual_tolerance and the last step below
+///     condition is below settings.residual_tolerance and the last step moved Rs by less than
 ///     settings.step_tolerance |Rs|, and the point is the requested extremum of the star-limb
 ///     angle (a strongly triaxial body has up to four stationary points on the limb).
 /// @throws Error for non-finite input (non_finite_input), F(Rv) <= 1 (vehicle_inside_body),
@@ -223,55 +269,44 @@ inline HorizonPoint solve_horizon_method1(const Ellipsoid& body, const Eigen::Ve
     const Eigen::Vector3d u = detail::require_direction(u_star_in, "star direction");
     check_sighting_geometry(body, r_vehicle_km, u, "star direction", true);
 
-    const Eigen::Vector3d& m = body.m_diagonal();
+    const detail::LimbCircle limb(body, r_vehicle_km, u, horizon == Horizon::near ? 1.0 : -1.0);
     HorizonPoint result;
-    Eigen::Vector3d rs = tangent_point_in_plane(body, r_vehicle_km, u, horizon == Horizon::near ? 1.0 : -1.0);
-
-    // Raw conditions G and a fixed scale that makes the merit |G|^2 dimensionless.
-    const double scale = 1.0 / ((rs - r_vehicle_km).norm() * body.N(rs).norm());
-    const auto conditions = [&](const Eigen::Vector3d& r) {
-        const Eigen::Vector3d los = r - r_vehicle_km;
-        const Eigen::Vector3d n = m.cwiseProduct(r);
-        return Eigen::Vector3d(body.F(r) - 1.0, scale * los.dot(n), scale * los.cross(u).dot(n));
-    };
-    const double step_limit = settings.step_tolerance * rs.norm();
-
-    Eigen::Vector3d g = conditions(rs);
+    double theta = 0.0, cos_t = 1.0, sin_t = 0.0;
+    const double step_limit_km = settings.step_tolerance * limb.point_km(1.0, 0.0).norm();
+    detail::LimbCircle::Stationarity s = limb.at(cos_t, sin_t, true);
     for (result.iterations = 1; result.iterations <= settings.max_iterations; ++result.iterations) {
-        const Eigen::Vector3d los = rs - r_vehicle_km;
-        const Eigen::Vector3d n = m.cwiseProduct(rs);
-        Eigen::Matrix3d jac;
-        jac.row(0) = 2.0 * n;
-        jac.row(1) = scale * m.cwiseProduct(2.0 * rs - r_vehicle_km);
-        jac.row(2) = scale * (u.cross(n) + m.cwiseProduct(los.cross(u)));
-        const double det = jac.determinant();
-        if (!(std::fabs(det) > 1e-14 * jac.row(0).norm() * jac.row(1).norm() * jac.row(2).norm())) {
+        if (!(std::fabs(s.dg_km3) > 1e-14 * s.scale_km3)) {
             result.status = SolveStatus::singular_jacobian;
             break;
         }
-        const Eigen::Vector3d step = -(jac.inverse() * g);
-        const double merit = g.squaredNorm();
+        const double step = -s.g_km3 / s.dg_km3;
+        const double merit = std::fabs(s.g_km3);
+        // A step below the tolerance is the last: taken if it lowers |G| (at rounding level it
+        // may not), never halved.
+        const bool small_step = std::fabs(step) * s.t_norm_km <= step_limit_km;
         double t = 1.0;
-        Eigen::Vector3d trial = rs + step;
-        Eigen::Vector3d g_trial = conditions(trial);
-        while (!(g_trial.squaredNorm() < merit) && t > 1.0 / 1024.0) {
+        double trial = theta + step;
+        double cos_trial = std::cos(trial), sin_trial = std::sin(trial);
+        double g_trial = limb.at(cos_trial, sin_trial, false).g_km3;
+        while (!small_step && !(std::fabs(g_trial) < merit) && t > 1.0 / 1024.0) {
             t *= 0.5;
-            trial = rs + t * step;
-            g_trial = conditions(trial);
+            trial = theta + t * step;
+            cos_trial = std::cos(trial);
+            sin_trial = std::sin(trial);
+            g_trial = limb.at(cos_trial, sin_trial, false).g_km3;
         }
-        const bool small_step = step.norm() <= step_limit;
-        if (!(g_trial.squaredNorm() < merit) && !small_step) {
+        if (!(std::fabs(g_trial) < merit) && !small_step) {
             result.status = SolveStatus::no_descent;
             break;
         }
-        if (g_trial.squaredNorm() < merit) {
-            rs = trial;
-            g = g_trial;
+        if (std::fabs(g_trial) < merit) {
+            theta = trial;
+            cos_t = cos_trial;
+            sin_t = sin_trial;
+            s = limb.at(cos_t, sin_t, true);
         }
         if (small_step) {
-            result.residual = method1_conditions(body, rs, r_vehicle_km, u).max_abs();
-            result.status = result.residual <= settings.residual_tolerance ? SolveStatus::converged
-                                                                           : SolveStatus::no_descent;
+            result.status = SolveStatus::converged;
             break;
         }
     }
@@ -279,9 +314,12 @@ inline HorizonPoint solve_horizon_method1(const Ellipsoid& body, const Eigen::Ve
         result.iterations = settings.max_iterations;
         result.status = SolveStatus::iteration_limit;
     }
-    result.r_km = rs;
-    if (!result.converged()) result.residual = method1_conditions(body, rs, r_vehicle_km, u).max_abs();
-    if (result.converged() && !detail::is_requested_extremum(body, rs, r_vehicle_km, u, horizon)) {
+    result.r_km = limb.point_km(cos_t, sin_t);
+    result.residual = method1_conditions(body, result.r_km, r_vehicle_km, u).max_abs();
+    if (result.converged() && !(result.residual <= settings.residual_tolerance)) {
+        result.status = SolveStatus::no_descent;
+    }
+    if (result.converged() && !detail::is_requested_extremum(s, horizon)) {
         result.status = SolveStatus::wrong_stationary_point;
     }
     return result;
