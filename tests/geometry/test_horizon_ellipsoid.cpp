@@ -252,7 +252,7 @@ TEST(HorizonEllipsoid, ExtremumCheckTellsNearFromFar) {
     for (const double sign : {1.0, -1.0}) {
         const g::detail::LimbCircle limb(sphere, rv, u, sign);
         const auto at_root = limb.at(1.0, 0.0, true);
-        EXPECT_NEAR(at_root.g_km3 / at_root.scale_km3, 0.0, sh::test::tol::limb_conditions);
+        EXPECT_NEAR(at_root.g_km3 / at_root.scale_km3(), 0.0, sh::test::tol::limb_conditions);
         EXPECT_REL_NEAR(limb.point_km(1.0, 0.0), g::tangent_point_in_plane(sphere, rv, u, sign),
                         sh::test::tol::limb_conditions);
         const bool near = sign > 0.0;
@@ -282,8 +282,8 @@ TEST(HorizonEllipsoid, LimbCircleStationarityMatchesFiniteDifferences) {
         const double fd_g = l_norm * l_norm * l_norm * (cos_alpha(theta + d_theta) - cos_alpha(theta - d_theta)) /
                             (2.0 * d_theta);
         const double fd_dg = (g_of(theta + d_theta) - g_of(theta - d_theta)) / (2.0 * d_theta);
-        EXPECT_NEAR(at.g_km3 / at.scale_km3, fd_g / at.scale_km3, sh::test::tol::finite_difference) << "case " << i;
-        EXPECT_NEAR(at.dg_km3 / at.scale_km3, fd_dg / at.scale_km3, sh::test::tol::finite_difference)
+        EXPECT_NEAR(at.g_km3 / at.scale_km3(), fd_g / at.scale_km3(), sh::test::tol::finite_difference) << "case " << i;
+        EXPECT_NEAR(at.dg_km3 / at.scale_km3(), fd_dg / at.scale_km3(), sh::test::tol::finite_difference)
             << "case " << i;
         const auto c = g::method1_conditions(body, point(theta), rv, u);
         EXPECT_LE(std::fmax(std::fabs(c.on_surface), std::fabs(c.tangent)), sh::test::tol::limb_conditions)

@@ -97,7 +97,9 @@ TEST(Regression, BundledDecksReportsAndJson) {
         for (const std::string& line : sh::test::lines_of(report)) {
             if (line.rfind("INPUT CARDS", 0) == 0) in_cards = true;
             if (line.empty()) in_cards = false;
-            if (!in_cards) EXPECT_FALSE(std::regex_search(line, negative_zero)) << name << ": " << line;
+            if (!in_cards) {
+                EXPECT_FALSE(std::regex_search(line, negative_zero)) << name << ": " << line;
+            }
         }
     }
 }

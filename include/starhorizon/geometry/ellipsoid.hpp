@@ -35,7 +35,8 @@ public:
                     os.str());
             }
         }
-        m_diag_ = axes_km_.cwiseProduct(axes_km_).cwiseInverse();
+        inverse_axes_ = axes_km_.cwiseInverse();
+        m_diag_ = inverse_axes_.cwiseProduct(inverse_axes_);
     }
 
     /// A sphere of radius r_km (km).
@@ -52,6 +53,8 @@ public:
 
     /// Semi-axes (a, b, c), km.
     [[nodiscard]] const Eigen::Vector3d& semi_axes_km() const { return axes_km_; }
+    /// (1/a, 1/b, 1/c), 1/km: R .* this is the scaled space in which the ellipsoid is the unit sphere.
+    [[nodiscard]] const Eigen::Vector3d& inverse_semi_axes_per_km() const { return inverse_axes_; }
     /// Diagonal of M: (1/a^2, 1/b^2, 1/c^2), 1/km^2.
     [[nodiscard]] const Eigen::Vector3d& m_diagonal() const { return m_diag_; }
 
@@ -65,10 +68,11 @@ public:
     }
     /// Diagonal of dM/dh for the augmented family (a0 + h, ...): (-2/a^3, -2/b^3, -2/c^3),
     /// 1/km^3, evaluated at this ellipsoid's axes.
-    [[nodiscard]] Eigen::Vector3d dm_dh_diagonal() const { return -2.0 * m_diag_.cwiseQuotient(axes_km_); }
+    [[nodiscard]] Eigen::Vector3d dm_dh_diagonal() const { return -2.0 * m_diag_.cwiseProduct(inverse_axes_); }
 
 private:
     Eigen::Vector3d axes_km_;
+    Eigen::Vector3d inverse_axes_;
     Eigen::Vector3d m_diag_;
 };
 

@@ -105,8 +105,45 @@ namespace detail {
 /// (Lagrange's identity in the scaled space): it is small when x and y are nearly parallel, as
 /// Rv and the line of sight to a limb seen from far away are.
 inline double cross_m(const Ellipsoid& body, const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
-    const Eigen::Vector3d& axes = body.semi_axes_km();
-    return x.cwiseQuotient(axes).cross(y.cwiseQuotient(axes)).squaredNorm();
+    const Eigen::Vector3d& inverse_axes = body.inverse_semi_axes_per_km();
+    return x.cwiseProduct(inverse_axes).cross(y.cwiseProduct(inverse_axes)).squaredNorm();
+}
+
+/// A vehicle position and a direction in the scaled space p = R ./ (a, b, c), where the ellipsoid
+/// is the unit sphere, with the products that the sighting checks and the limb need:
+/// F(Rv) = |q|^2, N(Rv).u = q.u', F(u) = |u'|^2 and F(Rv) F(u) - (N(Rv).u)^2 = |q x u'|^2.
+struct ScaledSighting {
+    Eigen::Vector3d q;         ///< Rv ./ (a, b, c)
+    Eigen::Vector3d u_scaled;  ///< u ./ (a, b, c) (1/km)
+    double f_v = 0.0, g = 0.0, f_u = 0.0, cross = 0.0;
+    ScaledSighting(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km, const Eigen::Vector3d& u)
+        : q(r_vehicle_km.cwiseProduct(body.inverse_semi_axes_per_km())),
+          u_scaled(u.cwiseProduct(body.inverse_semi_axes_per_km())),
+          f_v(q.squaredNorm()),
+          g(q.dot(u_scaled)),
+          f_u(u_scaled.squaredNorm()),
+          cross(q.cross(u_scaled).squaredNorm()) {}
+};
+
+/// check_sighting_geometry on its scaled products (see there).
+inline void check_scaled_sighting(const ScaledSighting& s, const Eigen::Vector3d& r_vehicle_km,
+                                  const Eigen::Vector3d& u, const char* what, bool reject_occultation) {
+    if (!(s.f_v > 1.0 + 1e-12)) {
+        throw Error(ErrorCode::vehicle_inside_body,
+                    "vehicle position " + detail::format_vector(r_vehicle_km) +
+                        " km is on or inside the horizon ellipsoid (F(Rv) = " + std::to_string(s.f_v) + ")");
+    }
+    // F(U)F(Rv) - g^2 >= 0 by Cauchy-Schwarz in the M metric; zero iff U is parallel to Rv.
+    if (!(s.cross > 1e-14 * s.f_u * s.f_v)) {
+        throw Error(ErrorCode::star_along_radius,
+                    std::string(what) + " " + detail::format_vector(u) +
+                        " is parallel to the vehicle radius vector: the measurement plane is "
+                        "undefined");
+    }
+    if (reject_occultation && s.g < 0.0 && s.g * s.g >= s.f_u * (s.f_v - 1.0)) {
+        throw Error(ErrorCode::star_occulted, std::string(what) + " " + detail::format_vector(u) +
+                                                  " passes through the body (occulted)");
+    }
 }
 }  // namespace detail
 
@@ -120,25 +157,8 @@ inline double cross_m(const Ellipsoid& body, const Eigen::Vector3d& x, const Eig
 /// @param[in] what  name of u for messages ("star direction", "landmark line of sight")
 inline void check_sighting_geometry(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km,
                                     const Eigen::Vector3d& u, const char* what, bool reject_occultation) {
-    const double f_v = body.F(r_vehicle_km);
-    if (!(f_v > 1.0 + 1e-12)) {
-        throw Error(ErrorCode::vehicle_inside_body,
-                    "vehicle position " + detail::format_vector(r_vehicle_km) +
-                        " km is on or inside the horizon ellipsoid (F(Rv) = " + std::to_string(f_v) + ")");
-    }
-    const double g = body.bilinear(r_vehicle_km, u);
-    const double f_u = body.F(u);
-    // F(U)F(Rv) - g^2 >= 0 by Cauchy-Schwarz in the M metric; zero iff U is parallel to Rv.
-    if (!(detail::cross_m(body, r_vehicle_km, u) > 1e-14 * f_u * f_v)) {
-        throw Error(ErrorCode::star_along_radius,
-                    std::string(what) + " " + detail::format_vector(u) +
-                        " is parallel to the vehicle radius vector: the measurement plane is "
-                        "undefined");
-    }
-    if (reject_occultation && g < 0.0 && g * g >= f_u * (f_v - 1.0)) {
-        throw Error(ErrorCode::star_occulted, std::string(what) + " " + detail::format_vector(u) +
-                                                  " passes through the body (occulted)");
-    }
+    detail::check_scaled_sighting(detail::ScaledSighting(body, r_vehicle_km, u), r_vehicle_km, u, what,
+                                  reject_occultation);
 }
 
 /// The tangent point from Rv in the plane of Rv and u through the body centre (69-FM-326
@@ -166,6 +186,23 @@ inline double limb_angle(const Eigen::Vector3d& r_horizon_km, const Eigen::Vecto
     return std::atan2(los.cross(u_star).norm(), los.dot(u_star));
 }
 
+/// cos and sin of an angle step, by their series when it is small (|d| < 1e-3 rad: the first
+/// omitted terms, d^8/8! and d^9/9!, are below 1e-29, far under a rounding) and by libm otherwise:
+/// a Newton step along the limb near its root is tiny, and the series costs a few multiplications.
+struct SmallRotation {
+    double cos = 1.0, sin = 0.0;
+    explicit SmallRotation(double d) {
+        if (std::fabs(d) < 1e-3) {
+            const double d2 = d * d;
+            cos = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
+            sin = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0))));
+        } else {
+            cos = std::cos(d);
+            sin = std::sin(d);
+        }
+    }
+};
+
 /// The limb seen from Rv, as a circle (docs/model.md §5). In the scaled space p = R ./ (a, b, c)
 /// the ellipsoid is the unit sphere, and its points where the line of sight from Rv is tangent
 /// (F = 1 and (R - Rv).N(R) = 0, i.e. p.q = 1 with q = Rv ./ (a, b, c)) the circle
@@ -182,18 +219,20 @@ class LimbCircle {
 public:
     /// @param[in] sign  +1: theta = 0 is the tangent point on u's side; -1: the opposite one
     LimbCircle(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km, const Eigen::Vector3d& u, double sign)
+        : LimbCircle(body, ScaledSighting(body, r_vehicle_km, u), r_vehicle_km, u, sign) {}
+    /// The same from the sighting's scaled products, already checked.
+    LimbCircle(const Ellipsoid& body, const ScaledSighting& scaled, const Eigen::Vector3d& r_vehicle_km,
+               const Eigen::Vector3d& u, double sign)
         : axes_km_(body.semi_axes_km()), u_(u) {
-        const Eigen::Vector3d q = r_vehicle_km.cwiseQuotient(axes_km_);
-        const double qq = q.squaredNorm();
-        const Eigen::Vector3d q_unit = q / std::sqrt(qq);
-        const Eigen::Vector3d u_scaled = u.cwiseQuotient(axes_km_);
-        const Eigen::Vector3d e1 = sign * (u_scaled - u_scaled.dot(q_unit) * q_unit).normalized();
-        const Eigen::Vector3d e2 = q_unit.cross(e1);
-        const double rho2 = (qq - 1.0) / qq;
-        const double rho = std::sqrt(rho2);
-        centre_ = q / qq;
-        e1_ = rho * e1;
-        e2_ = rho * e2;
+        const double qq = scaled.f_v;
+        const double inverse_qq = 1.0 / qq;
+        const double rho2 = (qq - 1.0) * inverse_qq;
+        // The part of u' normal to q, of length |q x u'| / |q| (Lagrange's identity), so that
+        // rho e1 = sign sqrt((|q|^2 - 1) / |q x u'|^2) u'_perp and rho e2 = unit(q) x (rho e1).
+        const Eigen::Vector3d u_perp = scaled.u_scaled - (scaled.g * inverse_qq) * scaled.q;
+        centre_ = inverse_qq * scaled.q;
+        e1_ = (sign * std::sqrt((qq - 1.0) / scaled.cross)) * u_perp;
+        e2_ = (1.0 / std::sqrt(qq)) * scaled.q.cross(e1_);
         a_ = -rho2 * r_vehicle_km;
         b_ = axes_km_.cwiseProduct(e1_);
         c_ = axes_km_.cwiseProduct(e2_);
@@ -207,10 +246,11 @@ public:
 
     /// G and its derivative at theta, with the sizes that make them dimensionless.
     struct Stationarity {
-        double g_km3 = 0.0;         ///< G (km^3)
-        double dg_km3 = 0.0;        ///< dG/dtheta (km^3 per rad)
-        double scale_km3 = 0.0;     ///< |T| |L|^2 (km^3): G's size away from a root
-        double t_norm_km = 0.0;     ///< |T| = |dRs/dtheta| (km per rad)
+        double g_km3 = 0.0;   ///< G (km^3)
+        double dg_km3 = 0.0;  ///< dG/dtheta (km^3 per rad)
+        double ll_km2 = 0.0;  ///< |L|^2 (km^2)
+        double tt_km2 = 0.0;  ///< |T|^2 = |dRs/dtheta|^2 (km^2 per rad^2); G's size is |T| |L|^2
+        [[nodiscard]] double scale_km3() const { return std::sqrt(tt_km2) * ll_km2; }
     };
     /// @param[in] with_derivative  false: dg_km3 is left 0 (the line search needs G only)
     [[nodiscard]] Stationarity at(double cos_t, double sin_t, bool with_derivative) const {
@@ -219,8 +259,8 @@ public:
         const double lu = l.dot(u_), tu = t.dot(u_), ll = l.squaredNorm(), lt = l.dot(t), tt = t.squaredNorm();
         Stationarity out;
         out.g_km3 = tu * ll - lu * lt;
-        out.t_norm_km = std::sqrt(tt);
-        out.scale_km3 = out.t_norm_km * ll;
+        out.ll_km2 = ll;
+        out.tt_km2 = tt;
         if (with_derivative) {
             // T' = d^2 L / d theta^2 = A - L.
             const Eigen::Vector3d t_prime = a_ - l;
@@ -267,48 +307,54 @@ inline HorizonPoint solve_horizon_method1(const Ellipsoid& body, const Eigen::Ve
                                           const NewtonSettings& settings = {}) {
     detail::require_finite(r_vehicle_km, "vehicle position");
     const Eigen::Vector3d u = detail::require_direction(u_star_in, "star direction");
-    check_sighting_geometry(body, r_vehicle_km, u, "star direction", true);
+    const detail::ScaledSighting scaled(body, r_vehicle_km, u);
+    detail::check_scaled_sighting(scaled, r_vehicle_km, u, "star direction", true);
 
-    const detail::LimbCircle limb(body, r_vehicle_km, u, horizon == Horizon::near ? 1.0 : -1.0);
+    const detail::LimbCircle limb(body, scaled, r_vehicle_km, u, horizon == Horizon::near ? 1.0 : -1.0);
     HorizonPoint result;
-    double theta = 0.0, cos_t = 1.0, sin_t = 0.0;
-    const double step_limit_km = settings.step_tolerance * limb.point_km(1.0, 0.0).norm();
+    double cos_t = 1.0, sin_t = 0.0;  // theta = 0: the in-plane tangent point
+    // Squares throughout: the tests below need no square root.
+    const double step_limit_km2 = settings.step_tolerance * settings.step_tolerance *
+                                  limb.point_km(1.0, 0.0).squaredNorm();
     detail::LimbCircle::Stationarity s = limb.at(cos_t, sin_t, true);
     for (result.iterations = 1; result.iterations <= settings.max_iterations; ++result.iterations) {
-        if (!(std::fabs(s.dg_km3) > 1e-14 * s.scale_km3)) {
+        // Singular: |dG/dtheta| <= 1e-14 |T| |L|^2.
+        if (!(s.dg_km3 * s.dg_km3 > 1e-28 * s.tt_km2 * s.ll_km2 * s.ll_km2)) {
             result.status = SolveStatus::singular_jacobian;
             break;
         }
         const double step = -s.g_km3 / s.dg_km3;
         const double merit = std::fabs(s.g_km3);
-        // A step below the tolerance is the last: taken if it lowers |G| (at rounding level it
-        // may not), never halved.
-        const bool small_step = std::fabs(step) * s.t_norm_km <= step_limit_km;
-        double t = 1.0;
-        double trial = theta + step;
-        double cos_trial = std::cos(trial), sin_trial = std::sin(trial);
-        double g_trial = limb.at(cos_trial, sin_trial, false).g_km3;
-        while (!small_step && !(std::fabs(g_trial) < merit) && t > 1.0 / 1024.0) {
-            t *= 0.5;
-            trial = theta + t * step;
-            cos_trial = std::cos(trial);
-            sin_trial = std::sin(trial);
-            g_trial = limb.at(cos_trial, sin_trial, false).g_km3;
-        }
-        if (!(std::fabs(g_trial) < merit) && !small_step) {
-            result.status = SolveStatus::no_descent;
-            break;
-        }
-        if (std::fabs(g_trial) < merit) {
-            theta = trial;
+        double cos_trial = 0.0, sin_trial = 0.0;
+        const auto turn = [&](double dtheta) {
+            const detail::SmallRotation r(dtheta);
+            cos_trial = cos_t * r.cos - sin_t * r.sin;
+            sin_trial = sin_t * r.cos + cos_t * r.sin;
+        };
+        // A step that moves Rs by less than the tolerance is the last, taken as it is: G there is
+        // at rounding level (and so is the difference to the point before).
+        if (step * step * s.tt_km2 <= step_limit_km2) {
+            turn(step);
             cos_t = cos_trial;
             sin_t = sin_trial;
-            s = limb.at(cos_t, sin_t, true);
-        }
-        if (small_step) {
             result.status = SolveStatus::converged;
             break;
         }
+        double t = 1.0;
+        turn(step);
+        detail::LimbCircle::Stationarity trial = limb.at(cos_trial, sin_trial, true);
+        while (!(std::fabs(trial.g_km3) < merit) && t > 1.0 / 1024.0) {
+            t *= 0.5;
+            turn(t * step);
+            trial = limb.at(cos_trial, sin_trial, true);
+        }
+        if (!(std::fabs(trial.g_km3) < merit)) {
+            result.status = SolveStatus::no_descent;
+            break;
+        }
+        cos_t = cos_trial;
+        sin_t = sin_trial;
+        s = trial;
     }
     if (result.iterations > settings.max_iterations) {
         result.iterations = settings.max_iterations;
@@ -357,7 +403,9 @@ inline Eigen::Vector3d implicit_dr_dh(const Ellipsoid& body, const Eigen::Vector
     jac.row(2) = grad3;
     const Eigen::Vector3d dg_dh(rs.dot(dm_rs), (rs - rv).dot(dm_rs), dg3_dh);
     const double det = jac.determinant();
-    if (!(std::fabs(det) > 1e-14 * jac.row(0).norm() * jac.row(1).norm() * jac.row(2).norm())) {
+    // Singular: |det| <= 1e-14 times the product of the row lengths (compared squared).
+    if (!(det * det >
+          1e-28 * jac.row(0).squaredNorm() * jac.row(1).squaredNorm() * jac.row(2).squaredNorm())) {
         throw Error(ErrorCode::singular_matrix,
                     "horizon conditions are singular at Rs = " + format_vector(rs) + " km: dRs/dh undefined");
     }

@@ -49,8 +49,10 @@ inline void require_sighting(const Sighting& s) {
 /// m and dm/dh from a horizon point and its derivative dRs/dh.
 ///   m' = atan2(|Uc x U|, Uc.U),  Uc = w/|w|,  w = L/|L| + V/c,  L = Rs - Rv
 ///   dm'/dh = -e' (I - Lh Lh') dRs/dh / (|w| |L|),  e = unit(U - (U.Uc) Uc),  Lh = L/|L|
+/// @param[in] u  the sighting's star direction, normalised (unit)
 inline ComputedObservation observation_from_point(const Eigen::Vector3d& rs, const Eigen::Vector3d& drs_dh,
-                                                  const Sighting& s, double bias_rad) {
+                                                  const Sighting& s, const Eigen::Vector3d& u,
+                                                  double bias_rad) {
     ComputedObservation obs;
     obs.r_horizon_km = rs;
     const Eigen::Vector3d los = rs - s.r_vehicle_km;
@@ -59,7 +61,6 @@ inline ComputedObservation observation_from_point(const Eigen::Vector3d& rs, con
     const Eigen::Vector3d w = los_unit + s.v_vehicle_km_s / constants::speed_of_light_km_s;
     const double w_norm = w.norm();
     obs.u_apparent_los = w / w_norm;
-    const Eigen::Vector3d u = s.u_star.normalized();
     const Eigen::Vector3d u_perp = u - u.dot(obs.u_apparent_los) * obs.u_apparent_los;
     const double sin_m = u_perp.norm();
     if (!(sin_m > 1e-12)) {
@@ -97,7 +98,7 @@ inline ComputedObservation computed_observation_method1(const Ellipsoid& referen
     }
     const Eigen::Vector3d u = sighting.u_star.normalized();
     const Eigen::Vector3d drs_dh = horizon_point_dh_method1(body, point.r_km, sighting.r_vehicle_km, u);
-    ComputedObservation obs = detail::observation_from_point(point.r_km, drs_dh, sighting, bias_rad);
+    ComputedObservation obs = detail::observation_from_point(point.r_km, drs_dh, sighting, u, bias_rad);
     obs.newton_iterations = point.iterations;
     return obs;
 }
@@ -118,7 +119,7 @@ inline ComputedObservation computed_observation_method2(const Ellipsoid& referen
     const Eigen::Vector3d u_l = detail::require_direction(u_landmark, "landmark line of sight");
     const Eigen::Vector3d rs = horizon_point_method2(body, sighting.r_vehicle_km, u_l);
     const Eigen::Vector3d drs_dh = horizon_point_dh_method2(body, rs, sighting.r_vehicle_km, u_l);
-    return detail::observation_from_point(rs, drs_dh, sighting, bias_rad);
+    return detail::observation_from_point(rs, drs_dh, sighting, u, bias_rad);
 }
 
 /// Effective height of an observation (docs/model.md §8): the altitude that zeroes its residual to first
