@@ -42,6 +42,9 @@ struct BatchModel {
     double true_h_km = 0.0, true_bias_mrad = 0.0, noise_mrad = 0.0;
     bool machine_marks = false;  // readings rounded to trunnion CDU counts, as the deck would carry them
     std::vector<Method> methods;
+    // Method 1's observations on the nominal geometry at the batch's own a priori h, the same in
+    // every run: computed once (the estimator's geometry is the nominal one in every run).
+    std::shared_ptr<const estimation::ObservationsAtAltitude> prefit;
 };
 
 struct RunOutcome {
@@ -140,6 +143,16 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
         m.noise_mrad = scenario.batches[b].noise_mrad;
         m.machine_marks = scenario.batches[b].machine_marks;
         m.methods = batch_methods(batch);
+        if (!batch.apriori.from_previous &&
+            std::find(m.methods.begin(), m.methods.end(), Method::trunnion) != m.methods.end()) {
+            std::vector<MarkInput> nominal;
+            nominal.reserve(m.marks.size());
+            for (const MarkGeometry& g : m.marks) nominal.push_back(g.input);
+            const estimation::StarHorizonModel model(m.estimator_reference, std::move(nominal), Method::trunnion,
+                                                     mc_settings(batch, Method::trunnion).newton);
+            m.prefit = std::make_shared<const estimation::ObservationsAtAltitude>(
+                model.observations_at(batch.apriori.h_km));
+        }
         models.push_back(std::move(m));
     }
 
@@ -203,6 +216,7 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
             if (true_vector)
                 truth_csm.emplace(*true_vector, m.first_tt_s, m.last_tt_s, env, options.predictor);
             std::vector<MarkInput> inputs;
+            inputs.reserve(m.marks.size());
             bool ok = true;
             for (const MarkGeometry& g : m.marks) {
                 MarkInput in = g.input;
@@ -229,9 +243,9 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
                 out = RunOutcome{};
                 if (!ok || (m.batch->apriori.from_previous && previous.empty())) continue;
                 const Apriori apriori = batch_apriori(*m.batch, previous);
-                const EstimateResult est =
-                    StarHorizonEstimator(m.estimator_reference, inputs, mc_settings(*m.batch, method))
-                        .run(apriori);
+                StarHorizonEstimator estimator(m.estimator_reference, inputs, mc_settings(*m.batch, method));
+                if (method == Method::trunnion && m.prefit) estimator.share_observations(m.prefit);
+                const EstimateResult est = estimator.run(apriori);
                 if (!est.ok()) continue;
                 const Solution& s = est.final_iteration().solution;
                 out.ok = true;

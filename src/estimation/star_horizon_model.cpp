@@ -26,9 +26,41 @@ std::vector<Parameter> StarHorizonModel::parameters() const {
     return {{"h", "h", "km"}, {"bias", "bT", "mrad"}};
 }
 
+void StarHorizonModel::share_observations(std::shared_ptr<const ObservationsAtAltitude> shared) {
+    if (method_ != Method::trunnion) {
+        throw Error(ErrorCode::invalid_argument, "shared observations are method 1's only");
+    }
+    if (shared && (shared->observations.size() != marks_.size() || shared->errors.size() != marks_.size())) {
+        throw Error(ErrorCode::invalid_argument, "shared observations: one for each mark is needed");
+    }
+    shared_ = std::move(shared);
+}
+
+ObservationsAtAltitude StarHorizonModel::observations_at(double h_km) const {
+    ObservationsAtAltitude table;
+    table.h_km = h_km;
+    table.observations.resize(marks_.size());
+    table.errors.resize(marks_.size());
+    for (std::size_t j = 0; j < marks_.size(); ++j) {
+        try {
+            table.observations[j] = observation(Vector<2>(h_km, 0.0), j);
+        } catch (const Error& e) {
+            table.errors[j] = e;
+        }
+    }
+    return table;
+}
+
 geometry::ComputedObservation StarHorizonModel::observation(const Vector<2>& x, std::size_t j) const {
     const MarkInput& mark = marks_[j];
     const double bias_rad = x(1) * constants::mrad_to_rad;
+    if (shared_ && x(0) == shared_->h_km && std::isfinite(bias_rad)) {
+        if (shared_->errors[j]) throw *shared_->errors[j];
+        geometry::ComputedObservation obs = shared_->observations[j];
+        // m = bT + angle(Uc, U), as observation_from_point adds them; the table's m is the angle.
+        obs.m_rad = bias_rad + obs.m_rad;
+        return obs;
+    }
     return method_ == Method::trunnion
                ? geometry::computed_observation_method1(reference_, x(0), bias_rad, mark.sighting, newton_)
                : geometry::computed_observation_method2(reference_, x(0), bias_rad, mark.sighting,

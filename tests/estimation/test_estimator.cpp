@@ -493,3 +493,36 @@ TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
     EXPECT_GT(std::fabs(missed.final_iteration().solution.h_km - clean.final_iteration().solution.h_km),
               10.0);
 }
+
+TEST(Estimator, SharedObservationsAtTheAprioriAreTheSameToTheBit) {
+    // A Monte Carlo computes method 1's observations at the a priori h once for all runs: an
+    // estimate that takes them from the table equals one that solves them, to the bit, rejected
+    // marks (with their messages) included; method 2 refuses the table.
+    Random rng(11);
+    auto marks = synthetic_batch({}, rng);
+    marks[4].sighting.r_vehicle_km = marks[4].sighting.r_vehicle_km.normalized() * 6000.0;  // inside
+    const sh::Apriori apriori{h_true + 3.0, bias_true + 0.1, 10.0, 0.1, 0.0};
+    const sh::StarHorizonEstimator plain(fischer, marks, settings(sh::Method::trunnion));
+    sh::StarHorizonEstimator shared(fischer, marks, settings(sh::Method::trunnion));
+    auto table = std::make_shared<const sh::estimation::ObservationsAtAltitude>(
+        plain.model().observations_at(apriori.h_km));
+    ASSERT_TRUE(table->errors[4].has_value());
+    shared.share_observations(table);
+    const sh::EstimateResult a = plain.run(apriori), b = shared.run(apriori);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_EQ(a.iterations.size(), b.iterations.size());
+    for (std::size_t i = 0; i < a.iterations.size(); ++i) {
+        EXPECT_EQ(a.iterations[i].solution.h_km, b.iterations[i].solution.h_km) << "iteration " << i;
+        EXPECT_EQ(a.iterations[i].solution.bias_mrad, b.iterations[i].solution.bias_mrad);
+        EXPECT_EQ(a.iterations[i].solution.covariance, b.iterations[i].solution.covariance);
+    }
+    const auto& prefit_a = a.iterations[0].observations;
+    const auto& prefit_b = b.iterations[0].observations;
+    for (std::size_t j = 0; j < prefit_a.size(); ++j) {
+        EXPECT_EQ(prefit_a[j].residual, prefit_b[j].residual) << "mark " << j;
+        EXPECT_EQ(prefit_a[j].rejection, prefit_b[j].rejection) << "mark " << j;
+    }
+    EXPECT_FALSE(prefit_b[4].rejection.empty());
+    sh::StarHorizonEstimator method2(fischer, marks, settings(sh::Method::line_of_sight));
+    EXPECT_THROW(method2.share_observations(table), sh::Error);
+}

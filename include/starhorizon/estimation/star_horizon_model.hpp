@@ -6,6 +6,7 @@
 /// with the partials [dm/dh (mrad/km), dm/dbT = 1]. One implementation of MeasurementModel,
 /// over the geometry core.
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -36,6 +37,16 @@ struct MarkInput {
 
 namespace estimation {
 
+/// Method 1's computed observations of a set of sightings at one altitude h, bias 0: what every
+/// run of a Monte Carlo evaluates first (its a priori h) on the same nominal geometry, computed
+/// once and shared (StarHorizonModel::share_observations). Each entry is the observation or the
+/// error the geometry core threw for it.
+struct ObservationsAtAltitude {
+    double h_km = 0.0;
+    std::vector<geometry::ComputedObservation> observations;  ///< in mark order, bias 0
+    std::vector<std::optional<Error>> errors;                 ///< set where the mark was rejected
+};
+
 class StarHorizonModel final : public MeasurementModel<2> {
 public:
     /// @param[in] reference  the horizon body's reference ellipsoid (a0, b0, c0)
@@ -58,6 +69,16 @@ public:
     /// Mark j's whole computed observation at x = [h km, bT mrad] (the horizon point with it).
     [[nodiscard]] geometry::ComputedObservation observation(const Vector<2>& x, std::size_t j) const;
 
+    /// Method 1 over these marks' sightings at `shared->h_km`: an evaluation at exactly that h
+    /// takes the observation from `shared` (adding the bias as the geometry core does, so the
+    /// result is the same to the bit) instead of solving again.
+    /// @throws Error(invalid_argument) for method 2 (its horizon depends on each run's landmark
+    ///     line) or a table of another size.
+    void share_observations(std::shared_ptr<const ObservationsAtAltitude> shared);
+
+    /// The table for share_observations: every mark's observation at h (km), bias 0.
+    [[nodiscard]] ObservationsAtAltitude observations_at(double h_km) const;
+
     [[nodiscard]] const std::vector<MarkInput>& marks() const { return marks_; }
     [[nodiscard]] const geometry::Ellipsoid& reference() const { return reference_; }
     [[nodiscard]] Method method() const { return method_; }
@@ -67,6 +88,7 @@ private:
     std::vector<MarkInput> marks_;
     Method method_;
     geometry::NewtonSettings newton_;
+    std::shared_ptr<const ObservationsAtAltitude> shared_;
 };
 
 }  // namespace estimation

@@ -152,6 +152,12 @@ public:
     /// The residuals and partials at a state (h, bT) without estimating (e.g. for plans).
     [[nodiscard]] std::vector<ObservationResult> evaluate(double h_km, double bias_mrad) const;
 
+    /// Method 1's observations at one h computed once for many estimates over the same sightings
+    /// (estimation::StarHorizonModel::share_observations).
+    void share_observations(std::shared_ptr<const estimation::ObservationsAtAltitude> shared) {
+        model_.share_observations(std::move(shared));
+    }
+
     [[nodiscard]] const estimation::StarHorizonModel& model() const { return model_; }
     [[nodiscard]] const std::vector<MarkInput>& marks() const { return model_.marks(); }
     [[nodiscard]] const EstimatorSettings& settings() const { return settings_; }
