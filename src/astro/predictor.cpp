@@ -138,7 +138,6 @@ StateVector CsmEphemeris::central_state_brcs(double tt_s) const {
                                [](const Segment& s, double value) { return s.t1_s < value; });
     if (it == segments_.end()) --it;
     const auto n = static_cast<std::size_t>(settings_.chebyshev_points);
-    const chebyshev::Interpolator interpolator(n);
     const double x = std::clamp((2.0 * t - (it->t0_s + it->t1_s)) / (it->t1_s - it->t0_s), -1.0, 1.0);
     double out[6];
     for (std::size_t c = 0; c < 6; ++c) out[c] = chebyshev::value(it->coeffs.data() + c, 6, n, x);
