@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include <unsupported/Eigen/AutoDiff>
+
 #include "starhorizon/constants.hpp"
 #include "starhorizon/error.hpp"
 
@@ -17,20 +19,25 @@ ZonalField ZonalField::of(Body body) {
     return {constants::gm_moon_km3_s2, constants::moon_gravity_radius_km, {0.0, 0.0, constants::moon_j2}};
 }
 
-Eigen::Vector3d zonal_acceleration(const ZonalField& field, int max_degree, const Eigen::Vector3d& r_km,
-                                   const Eigen::Vector3d& pole) {
-    const double r = r_km.norm();
-    const Eigen::Vector3d r_unit = r_km / r;
-    const double s = r_unit.dot(pole);
+namespace {
+
+// The zonal acceleration for a scalar T: double, or an AutoDiffScalar for its gradient.
+template <typename T>
+Eigen::Matrix<T, 3, 1> zonal_acceleration_of(const ZonalField& field, int max_degree,
+                                             const Eigen::Matrix<T, 3, 1>& r_km, const Eigen::Vector3d& pole) {
+    using std::sqrt;
+    const T r = sqrt(r_km.squaredNorm());
+    const Eigen::Matrix<T, 3, 1> r_unit = r_km / r;
+    const T s = r_unit.dot(pole.cast<T>());
     // Legendre P_n(s) and P_n'(s) by the upward recurrences
     //   n P_n = (2n - 1) s P_{n-1} - (n - 1) P_{n-2},   P_n' = n P_{n-1} + s P_{n-1}'
-    double p_prev = 1.0, p = s;          // P_0, P_1
-    double dp = 1.0;                     // P_1'
-    double radial = 0.0, polar = 0.0;    // coefficients of r_unit and pole
-    double ratio = field.radius_km / r;  // (R/r)^n, built up
+    T p_prev = T(1.0), p = s;       // P_0, P_1
+    T dp = T(1.0);                  // P_1'
+    T radial = T(0.0), polar = T(0.0);  // coefficients of r_unit and pole
+    T ratio = field.radius_km / r;  // (R/r)^n, built up
     for (int n = 2; n <= max_degree; ++n) {
-        const double p_next = ((2.0 * n - 1.0) * s * p - (n - 1.0) * p_prev) / n;
-        const double dp_next = n * p + s * dp;
+        const T p_next = ((2.0 * n - 1.0) * s * p - (n - 1.0) * p_prev) / static_cast<double>(n);
+        const T dp_next = static_cast<double>(n) * p + s * dp;
         p_prev = p;
         p = p_next;
         dp = dp_next;
@@ -39,7 +46,25 @@ Eigen::Vector3d zonal_acceleration(const ZonalField& field, int max_degree, cons
         radial += jn * ratio * ((n + 1.0) * p + s * dp);
         polar -= jn * ratio * dp;
     }
-    return field.gm_km3_s2 / (r * r) * (radial * r_unit + polar * pole);
+    return field.gm_km3_s2 / (r * r) * (radial * r_unit + polar * pole.cast<T>());
+}
+
+}  // namespace
+
+Eigen::Vector3d zonal_acceleration(const ZonalField& field, int max_degree, const Eigen::Vector3d& r_km,
+                                   const Eigen::Vector3d& pole) {
+    return zonal_acceleration_of<double>(field, max_degree, r_km, pole);
+}
+
+Eigen::Matrix3d zonal_gradient(const ZonalField& field, int max_degree, const Eigen::Vector3d& r_km,
+                               const Eigen::Vector3d& pole) {
+    using Dual = Eigen::AutoDiffScalar<Eigen::Vector3d>;
+    Eigen::Matrix<Dual, 3, 1> r;
+    for (int i = 0; i < 3; ++i) r(i) = Dual(r_km(i), 3, i);
+    const Eigen::Matrix<Dual, 3, 1> a = zonal_acceleration_of<Dual>(field, max_degree, r, pole);
+    Eigen::Matrix3d g;
+    for (int i = 0; i < 3; ++i) g.row(i) = a(i).derivatives().transpose();
+    return g;
 }
 
 ForceModel::ForceModel(Body central, const ForceModelOptions& options, const Eigen::Vector3d& pole_brcs,
@@ -76,6 +101,35 @@ Eigen::Vector3d third_body(double gm, const Eigen::Vector3d& r_body_km, const Ei
     return gm * (d / d3 - r_body_km / b3);
 }
 }  // namespace
+
+namespace {
+// GM (3 x x' - |x|^2 I) / |x|^5: the gradient in r of the central body's -GM r/|r|^3 (x = r) and
+// of a third body's direct term GM d/|d|^3 (x = d = r_k - r, whose sign changes twice).
+Eigen::Matrix3d point_mass_gradient(double gm, const Eigen::Vector3d& x) {
+    const double x2 = x.squaredNorm();
+    const double x5 = x2 * x2 * std::sqrt(x2);
+    return gm / x5 * (3.0 * x * x.transpose() - x2 * Eigen::Matrix3d::Identity());
+}
+}  // namespace
+
+Eigen::Matrix3d ForceModel::gravity_gradient(double tt_s, const Eigen::Vector3d& r_brcs_km) const {
+    Eigen::Matrix3d g = point_mass_gradient(field_.gm_km3_s2, r_brcs_km);
+    if (zonal_degree_ >= 2) g += zonal_gradient(field_, zonal_degree_, r_brcs_km, pole_brcs_);
+    const SolarBody centre = solar_body(central_);
+    if (options_.sun) {
+        const Eigen::Vector3d d =
+            brcs_from_gcrs_ * ephemeris_->position(SolarBody::sun, centre, tt_s) - r_brcs_km;
+        g += point_mass_gradient(constants::gm_sun_km3_s2, d);
+    }
+    if (options_.other_body) {
+        const bool earth = central_ == Body::earth;
+        const Eigen::Vector3d d =
+            brcs_from_gcrs_ * ephemeris_->position(earth ? SolarBody::moon : SolarBody::earth, centre, tt_s) -
+            r_brcs_km;
+        g += point_mass_gradient(earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2, d);
+    }
+    return g;
+}
 
 Eigen::Vector3d ForceModel::acceleration(double tt_s, const Eigen::Vector3d& r_brcs_km) const {
     const double r2 = r_brcs_km.squaredNorm();

@@ -16,8 +16,6 @@ namespace starhorizon::astro {
 
 namespace {
 
-using State = std::array<double, 6>;  // r (km), v (km/s)
-
 constexpr long max_steps = 200000;  // a runaway guard, far beyond any cislunar arc
 
 double body_radius_km(Body body) {
@@ -70,14 +68,24 @@ CsmEphemeris::CsmEphemeris(const CsmVector& vector, double start_tt_s, double en
     const Eigen::Vector3d pole =
         body_pole_brcs(vector.central_body, env.brcs_from_gcrs, 0.5 * (start_tt_s_ + end_tt_s_));
     const ForceModel forces(vector.central_body, settings.forces, pole, env.ephemeris, env.brcs_from_gcrs);
-    if (end_tt_s_ > vector.epoch_tt_s) integrate(forces, end_tt_s_ - vector.epoch_tt_s);
-    if (start_tt_s_ < vector.epoch_tt_s) integrate(forces, start_tt_s_ - vector.epoch_tt_s);
+    components_ = settings.state_transition ? 42 : 6;
+    for (const double to_s : {end_tt_s_ - vector.epoch_tt_s, start_tt_s_ - vector.epoch_tt_s}) {
+        if (to_s == 0.0) continue;
+        if (settings.state_transition) {
+            integrate<42>(forces, to_s);
+        } else {
+            integrate<6>(forces, to_s);
+        }
+    }
     std::sort(segments_.begin(), segments_.end(),
               [](const Segment& a, const Segment& b) { return a.t0_s < b.t0_s; });
 }
 
+template <std::size_t D>
 void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
     namespace odeint = boost::numeric::odeint;
+    // r (km), v (km/s); with D = 42 then Phi (6 x 6, row by row): dPhi/dt = [[0, I], [G, 0]] Phi.
+    using State = std::array<double, D>;
     const double epoch = vector_.epoch_tt_s;
     // The stepper always runs forward, in tau = direction * t: odeint's Bulirsch-Stoer step-size
     // control compares signed steps after a rejection, and so crawls when run backward in time.
@@ -86,11 +94,31 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
         ++evaluations_;
         const Eigen::Vector3d a =
             forces.acceleration(epoch + direction * tau, Eigen::Vector3d(x[0], x[1], x[2]));
-        dxdtau = {direction * x[3],  direction * x[4],  direction * x[5],
-                  direction * a.x(), direction * a.y(), direction * a.z()};
+        dxdtau[0] = direction * x[3];
+        dxdtau[1] = direction * x[4];
+        dxdtau[2] = direction * x[5];
+        dxdtau[3] = direction * a.x();
+        dxdtau[4] = direction * a.y();
+        dxdtau[5] = direction * a.z();
+        if constexpr (D == 42) {
+            const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> phi(x.data() + 6);
+            Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> dphi(dxdtau.data() + 6);
+            const Eigen::Matrix3d g =
+                forces.gravity_gradient(epoch + direction * tau, Eigen::Vector3d(x[0], x[1], x[2]));
+            dphi.topRows<3>() = direction * phi.bottomRows<3>();
+            dphi.bottomRows<3>() = direction * (g * phi.topRows<3>());
+        }
     };
-    const State x0 = {vector_.brcs.r_km.x(),   vector_.brcs.r_km.y(),   vector_.brcs.r_km.z(),
-                      vector_.brcs.v_km_s.x(), vector_.brcs.v_km_s.y(), vector_.brcs.v_km_s.z()};
+    State x0{};
+    x0[0] = vector_.brcs.r_km.x();
+    x0[1] = vector_.brcs.r_km.y();
+    x0[2] = vector_.brcs.r_km.z();
+    x0[3] = vector_.brcs.v_km_s.x();
+    x0[4] = vector_.brcs.v_km_s.y();
+    x0[5] = vector_.brcs.v_km_s.z();
+    if constexpr (D == 42) {
+        for (std::size_t i = 0; i < 6; ++i) x0[6 + 7 * i] = 1.0;  // Phi(t0, t0) = I
+    }
     odeint::bulirsch_stoer_dense_out<State> stepper(settings_.absolute_tolerance,
                                                     settings_.relative_tolerance, 1.0, 1.0, 0.0, true);
     const double tau_end = std::fabs(to_s);
@@ -98,7 +126,7 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
 
     const auto n = static_cast<std::size_t>(settings_.chebyshev_points);
     const chebyshev::Interpolator interpolator(n);
-    std::vector<double> samples(6 * n);
+    std::vector<double> samples(D * n);
     State x{};
     long taken = 0;
     while (stepper.current_time() < tau_end) {
@@ -109,14 +137,14 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
         const auto [tau_old, tau_new] = stepper.do_step(rhs);
         const double t_new = direction * tau_new;
         Segment seg{std::min(direction * tau_old, t_new), std::max(direction * tau_old, t_new),
-                    std::vector<double>(6 * n)};
+                    std::vector<double>(D * n)};
         const double mid = 0.5 * (seg.t0_s + seg.t1_s), half = 0.5 * (seg.t1_s - seg.t0_s);
         for (std::size_t k = 0; k < n; ++k) {
             stepper.calc_state(direction * (mid + half * interpolator.node_at(k)), x);
-            std::copy(x.begin(), x.end(), samples.begin() + static_cast<long>(6 * k));
+            std::copy(x.begin(), x.end(), samples.begin() + static_cast<long>(D * k));
         }
-        for (std::size_t c = 0; c < 6; ++c) {
-            interpolator.fit(samples.data() + c, 6, seg.coeffs.data() + c, 6);
+        for (std::size_t c = 0; c < D; ++c) {
+            interpolator.fit(samples.data() + c, D, seg.coeffs.data() + c, D);
         }
         if (!std::all_of(seg.coeffs.begin(), seg.coeffs.end(), [](double v) { return std::isfinite(v); })) {
             throw Error(ErrorCode::not_converged,
@@ -126,22 +154,43 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
     }
 }
 
-StateVector CsmEphemeris::central_state_brcs(double tt_s) const {
+std::pair<const CsmEphemeris::Segment*, double> CsmEphemeris::segment_at(double tt_s) const {
     if (!(tt_s >= start_tt_s_ && tt_s <= end_tt_s_)) {
         throw Error(ErrorCode::invalid_argument,
                     "time " + format_utc(tt_s) + " is outside the predicted span " + format_utc(start_tt_s_) +
                         " to " + format_utc(end_tt_s_));
     }
+    if (segments_.empty()) return {nullptr, 0.0};  // zero-length span at the epoch
     const double t = tt_s - vector_.epoch_tt_s;
-    if (segments_.empty()) return vector_.brcs;  // zero-length span at the epoch
     auto it = std::lower_bound(segments_.begin(), segments_.end(), t,
                                [](const Segment& s, double value) { return s.t1_s < value; });
     if (it == segments_.end()) --it;
+    return {&*it, std::clamp((2.0 * t - (it->t0_s + it->t1_s)) / (it->t1_s - it->t0_s), -1.0, 1.0)};
+}
+
+StateVector CsmEphemeris::central_state_brcs(double tt_s) const {
+    const auto [segment, x] = segment_at(tt_s);
+    if (segment == nullptr) return vector_.brcs;
     const auto n = static_cast<std::size_t>(settings_.chebyshev_points);
-    const double x = std::clamp((2.0 * t - (it->t0_s + it->t1_s)) / (it->t1_s - it->t0_s), -1.0, 1.0);
     double out[6];
-    for (std::size_t c = 0; c < 6; ++c) out[c] = chebyshev::value(it->coeffs.data() + c, 6, n, x);
+    for (std::size_t c = 0; c < 6; ++c) out[c] = chebyshev::value(segment->coeffs.data() + c, components_, n, x);
     return {Eigen::Vector3d(out[0], out[1], out[2]), Eigen::Vector3d(out[3], out[4], out[5])};
+}
+
+Eigen::Matrix<double, 6, 6> CsmEphemeris::state_transition(double tt_s) const {
+    if (components_ != 42) {
+        throw Error(ErrorCode::invalid_argument,
+                    "this CSM ephemeris was predicted without its state transition matrix "
+                    "(PredictorSettings::state_transition)");
+    }
+    const auto [segment, x] = segment_at(tt_s);
+    if (segment == nullptr) return Eigen::Matrix<double, 6, 6>::Identity();
+    const auto n = static_cast<std::size_t>(settings_.chebyshev_points);
+    Eigen::Matrix<double, 6, 6, Eigen::RowMajor> phi;
+    for (std::size_t c = 0; c < 36; ++c) {
+        phi.data()[c] = chebyshev::value(segment->coeffs.data() + 6 + c, components_, n, x);
+    }
+    return phi;
 }
 
 StateVector CsmEphemeris::state_brcs(Body body, double tt_s) const {

@@ -37,6 +37,9 @@ constexpr double difference_of_positions_km = 1e-9;
 constexpr double fd_state_transition = 1e-6;
 // Phi' J Phi - J relative to |Phi|^2: Phi's finite-difference errors, ten times their truncation.
 constexpr double symplectic_defect = 1e-7;
+// Phi at the epoch from the stored dense output: I to the Chebyshev fit of the first step (its
+// velocity-column terms of 1e-13 s are the fit's rounding of t - t0 = 0 at a 60 s step).
+constexpr double epoch_identity = 1e-11;
 
 const double epoch_1968 = a::tt_from_utc({{1968, 12, 21}, 15 * hour + 47 * 60.0});  // Apollo-8-like TLI
 
@@ -363,4 +366,92 @@ TEST(Predictor, FiniteDifferenceStateTransitionMatrix) {
     // Halving the steps changes Phi by the O(step^2) truncation only.
     const a::PerturbedEphemerides half(v, v.epoch_tt_s, t, shared_environment(), {}, 5e-3, 5e-6);
     EXPECT_LE((half.state_transition(t) - p).norm(), fd_state_transition * p.norm());
+}
+
+TEST(Predictor, GravityGradientAgainstCentralDifferences) {
+    // G = d(acceleration)/dr of the full force model (point mass, zonals, Sun and Moon or Earth)
+    // against central differences of the acceleration, Earth and Moon, low orbit to cislunar.
+    const auto& env = shared_environment();
+    for (const a::Body body : {a::Body::earth, a::Body::moon}) {
+        const double t = epoch_1968 + 5 * hour;
+        const a::ForceModel forces(body, {}, a::body_pole_brcs(body, env.brcs_from_gcrs, t), env.ephemeris,
+                                   env.brcs_from_gcrs);
+        const double radius = body == a::Body::earth ? 6378.0 : 1738.0;
+        for (const double range : {1.05, 3.0, 40.0}) {
+            const Eigen::Vector3d r = Eigen::Vector3d(0.6, -0.48, 0.64).normalized() * radius * range;
+            const Eigen::Matrix3d g = forces.gravity_gradient(t, r);
+            Eigen::Matrix3d fd;
+            const double step = 1e-3 * r.norm() * 1e-3;  // truncation (step/r)^2 ~ 1e-12, rounding 1e-10
+            for (int i = 0; i < 3; ++i) {
+                Eigen::Vector3d plus = r, minus = r;
+                plus[i] += step;
+                minus[i] -= step;
+                fd.col(i) = (forces.acceleration(t, plus) - forces.acceleration(t, minus)) / (2 * step);
+            }
+            EXPECT_LE((g - fd).norm(), tol::finite_difference * g.norm())
+                << a::to_string(body) << " at " << range << " radii";
+            // The zonal part alone is traceless (Laplace's equation outside the body) and
+            // symmetric (a gradient of a potential).
+            const Eigen::Matrix3d z =
+                a::zonal_gradient(forces.field(), 4 < static_cast<int>(forces.field().j.size()) ? 4 : 2, r,
+                                  a::body_pole_brcs(body, env.brcs_from_gcrs, t));
+            EXPECT_LE(std::fabs(z.trace()), tol::few_roundings * 10 * z.norm());
+            EXPECT_LE((z - z.transpose()).norm(), tol::few_roundings * 10 * z.norm());
+        }
+    }
+}
+
+TEST(Predictor, VariationalStateTransitionMatrix) {
+    // Phi from the variational equations: two-body against central differences of the closed-form
+    // Kepler solution; full force model against the finite-difference Phi of perturbed
+    // trajectories, symplectic (Phi' J Phi = J) and with det Phi = 1; Phi(t0) = I.
+    const a::CsmVector v = translunar_vector();
+    const double t = v.epoch_tt_s + 20 * hour;
+    Eigen::Matrix<double, 6, 6> j = Eigen::Matrix<double, 6, 6>::Zero();
+    j.topRightCorner<3, 3>() = Eigen::Matrix3d::Identity();
+    j.bottomLeftCorner<3, 3>() = -Eigen::Matrix3d::Identity();
+
+    a::PredictorSettings two_body;
+    two_body.forces = a::ForceModelOptions::two_body();
+    two_body.state_transition = true;
+    const a::CsmEphemeris kepler_arc(v, v.epoch_tt_s, t, {}, two_body);
+    const Eigen::Matrix<double, 6, 6> phi_2b = kepler_arc.state_transition(t);
+    Eigen::Matrix<double, 6, 6> kepler_phi;
+    const double steps[6] = {1e-2, 1e-2, 1e-2, 1e-5, 1e-5, 1e-5};
+    for (int i = 0; i < 6; ++i) {
+        a::StateVector plus = v.brcs, minus = v.brcs;
+        (i < 3 ? plus.r_km[i] : plus.v_km_s[i - 3]) += steps[i];
+        (i < 3 ? minus.r_km[i] : minus.v_km_s[i - 3]) -= steps[i];
+        const a::StateVector kp = kepler(plus, sh::constants::gm_earth_km3_s2, t - v.epoch_tt_s);
+        const a::StateVector km = kepler(minus, sh::constants::gm_earth_km3_s2, t - v.epoch_tt_s);
+        kepler_phi.col(i).head<3>() = (kp.r_km - km.r_km) / (2 * steps[i]);
+        kepler_phi.col(i).tail<3>() = (kp.v_km_s - km.v_km_s) / (2 * steps[i]);
+    }
+    EXPECT_LE((phi_2b - kepler_phi).norm(), fd_state_transition * kepler_phi.norm());
+    // At the epoch: I, to the dense output's fit (the Chebyshev series of the first step).
+    EXPECT_LE((kepler_arc.state_transition(v.epoch_tt_s) - Eigen::Matrix<double, 6, 6>::Identity()).norm(),
+              epoch_identity);
+
+    a::PredictorSettings full;
+    full.state_transition = true;
+    const a::CsmEphemeris arc(v, v.epoch_tt_s, t, shared_environment(), full);
+    const a::PerturbedEphemerides fd(v, v.epoch_tt_s, t, shared_environment());
+    const a::CsmEphemeris plain(v, v.epoch_tt_s, t, shared_environment());
+    for (const double at : {v.epoch_tt_s + 1 * hour, v.epoch_tt_s + 7.3 * hour, t}) {
+        const Eigen::Matrix<double, 6, 6> phi = arc.state_transition(at);
+        const Eigen::Matrix<double, 6, 6> fd_phi = fd.state_transition(at);
+        EXPECT_LE((phi - fd_phi).norm(), fd_state_transition * fd_phi.norm()) << (at - v.epoch_tt_s) / hour;
+        const double symplectic_error = (phi.transpose() * j * phi - j).norm() / (phi.norm() * phi.norm());
+        EXPECT_LT(symplectic_error, symplectic_defect);
+        EXPECT_NEAR(phi.determinant(), 1.0, symplectic_defect * phi.norm());
+        // The trajectory integrated with Phi is the trajectory integrated alone, to the
+        // integrator's tolerance (the steps differ).
+        EXPECT_LE((arc.central_state_brcs(at).r_km - plain.central_state_brcs(at).r_km).norm(), cm_km);
+    }
+    std::cout << "variational Phi: vs Kepler " << (phi_2b - kepler_phi).norm() / kepler_phi.norm()
+              << " relative; vs finite differences "
+              << (arc.state_transition(t) - fd.state_transition(t)).norm() / fd.state_transition(t).norm()
+              << "; " << arc.evaluations() << " evaluations with Phi\n";
+    // Without the setting there is no Phi.
+    EXPECT_THROW((void)plain.state_transition(t), sh::Error);
 }

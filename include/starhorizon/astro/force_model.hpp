@@ -45,6 +45,11 @@ struct ZonalField {
 Eigen::Vector3d zonal_acceleration(const ZonalField& field, int max_degree, const Eigen::Vector3d& r_km,
                                    const Eigen::Vector3d& pole);
 
+/// d(zonal_acceleration)/dr (1/s^2): the same expression differentiated exactly (forward-mode
+/// automatic differentiation, Eigen's AutoDiff), for the variational equations.
+Eigen::Matrix3d zonal_gradient(const ZonalField& field, int max_degree, const Eigen::Vector3d& r_km,
+                               const Eigen::Vector3d& pole);
+
 /// The predictor's force model for one arc.
 class ForceModel {
 public:
@@ -62,6 +67,12 @@ public:
     /// @param[in] tt_s  TT seconds since J2000.0; @param[in] r_brcs_km  CSM position relative to
     ///     the central body (km, BRCS)
     [[nodiscard]] Eigen::Vector3d acceleration(double tt_s, const Eigen::Vector3d& r_brcs_km) const;
+
+    /// G = d(acceleration)/dr (1/s^2, BRCS), the gravity gradient of the variational equations
+    /// dPhi/dt = [[0, I], [G, 0]] Phi: the point mass GM (3 r r' - r^2 I) / r^5, the zonals'
+    /// exact derivative (zonal_gradient), each third body GM_k (3 d d' - d^2 I) / d^5,
+    /// d = r_k - r (the indirect term does not depend on r).
+    [[nodiscard]] Eigen::Matrix3d gravity_gradient(double tt_s, const Eigen::Vector3d& r_brcs_km) const;
 
     [[nodiscard]] Body central_body() const { return central_; }
     [[nodiscard]] const ZonalField& field() const { return field_; }

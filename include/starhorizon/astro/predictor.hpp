@@ -11,6 +11,7 @@
 /// tolerance at any time in the span.
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -37,6 +38,11 @@ struct PredictorSettings {
     double absolute_tolerance = 1e-12;
     /// Chebyshev points per accepted step in the stored dense output.
     int chebyshev_points = 16;
+    /// Also integrate the variational equations, dPhi/dt = [[0, I], [G, 0]] Phi with G the force
+    /// model's gravity gradient, with the trajectory (one 42-component system, under the same
+    /// tolerances), for CsmEphemeris::state_transition. Off: the trajectory alone (its 6
+    /// components, step sequence and results as without this setting's existence).
+    bool state_transition = false;
 };
 
 /// Everything the predictor reads besides the vector: the solar-system ephemeris (may be null
@@ -72,6 +78,12 @@ public:
     /// @throws Error(invalid_argument) when tt_s is outside [start_tt_s(), end_tt_s()].
     [[nodiscard]] StateVector central_state_brcs(double tt_s) const;
 
+    /// Phi(t, t0) = d(r, v)(t) / d(r, v)(t0) (km, km/s; relative to the central body, BRCS), t0
+    /// the vector's epoch, from the variational equations.
+    /// @throws Error(invalid_argument) when the ephemeris was made without
+    ///     PredictorSettings::state_transition, or tt_s is outside the span.
+    [[nodiscard]] Eigen::Matrix<double, 6, 6> state_transition(double tt_s) const;
+
     /// CSM relative to `body` (which may differ from the central body), BRCS (km, km/s):
     /// r = r_central - r_body(central), v likewise (the body's ephemeris rotated into BRCS).
     [[nodiscard]] StateVector state_brcs(Body body, double tt_s) const;
@@ -94,7 +106,7 @@ public:
 private:
     struct Segment {
         double t0_s, t1_s;           ///< span, s from the epoch, t0 < t1
-        std::vector<double> coeffs;  ///< n coefficients per component, 6 components interleaved
+        std::vector<double> coeffs;  ///< n coefficients per component, components_ interleaved
     };
     CsmVector vector_;
     PredictorEnvironment env_;
@@ -102,9 +114,13 @@ private:
     std::shared_ptr<const EarthOrientation> earth_orientation_;
     double start_tt_s_ = 0.0, end_tt_s_ = 0.0;
     std::vector<Segment> segments_;  ///< sorted by t0_s
+    std::size_t components_ = 6;     ///< 6: r, v; 42: and Phi, row by row
     long evaluations_ = 0;
 
+    template <std::size_t D>
     void integrate(const ForceModel& forces, double to_s);
+    /// The segment that holds t (s from the epoch) and its Chebyshev argument in [-1, 1].
+    [[nodiscard]] std::pair<const Segment*, double> segment_at(double tt_s) const;
 };
 
 /// The ephemerides of a CSM vector perturbed by +/- a step on each of its six components, for
