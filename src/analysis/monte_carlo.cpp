@@ -148,7 +148,8 @@ MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings&
             std::vector<MarkInput> nominal;
             nominal.reserve(m.marks.size());
             for (const MarkGeometry& g : m.marks) nominal.push_back(g.input);
-            const estimation::StarHorizonModel model(m.estimator_reference, std::move(nominal), Method::trunnion,
+            const estimation::StarHorizonModel model(m.estimator_reference, std::move(nominal),
+                                                     Method::trunnion,
                                                      mc_settings(batch, Method::trunnion).newton);
             m.prefit = std::make_shared<const estimation::ObservationsAtAltitude>(
                 model.observations_at(batch.apriori.h_km));

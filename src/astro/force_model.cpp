@@ -24,17 +24,18 @@ namespace {
 // The zonal acceleration for a scalar T: double, or an AutoDiffScalar for its gradient.
 template <typename T>
 Eigen::Matrix<T, 3, 1> zonal_acceleration_of(const ZonalField& field, int max_degree,
-                                             const Eigen::Matrix<T, 3, 1>& r_km, const Eigen::Vector3d& pole) {
+                                             const Eigen::Matrix<T, 3, 1>& r_km,
+                                             const Eigen::Vector3d& pole) {
     using std::sqrt;
     const T r = sqrt(r_km.squaredNorm());
     const Eigen::Matrix<T, 3, 1> r_unit = r_km / r;
     const T s = r_unit.dot(pole.cast<T>());
     // Legendre P_n(s) and P_n'(s) by the upward recurrences
     //   n P_n = (2n - 1) s P_{n-1} - (n - 1) P_{n-2},   P_n' = n P_{n-1} + s P_{n-1}'
-    T p_prev = T(1.0), p = s;       // P_0, P_1
-    T dp = T(1.0);                  // P_1'
+    T p_prev = T(1.0), p = s;           // P_0, P_1
+    T dp = T(1.0);                      // P_1'
     T radial = T(0.0), polar = T(0.0);  // coefficients of r_unit and pole
-    T ratio = field.radius_km / r;  // (R/r)^n, built up
+    T ratio = field.radius_km / r;      // (R/r)^n, built up
     for (int n = 2; n <= max_degree; ++n) {
         const T p_next = ((2.0 * n - 1.0) * s * p - (n - 1.0) * p_prev) / static_cast<double>(n);
         const T dp_next = static_cast<double>(n) * p + s * dp;

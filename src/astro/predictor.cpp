@@ -173,7 +173,8 @@ StateVector CsmEphemeris::central_state_brcs(double tt_s) const {
     if (segment == nullptr) return vector_.brcs;
     const auto n = static_cast<std::size_t>(settings_.chebyshev_points);
     double out[6];
-    for (std::size_t c = 0; c < 6; ++c) out[c] = chebyshev::value(segment->coeffs.data() + c, components_, n, x);
+    for (std::size_t c = 0; c < 6; ++c)
+        out[c] = chebyshev::value(segment->coeffs.data() + c, components_, n, x);
     return {Eigen::Vector3d(out[0], out[1], out[2]), Eigen::Vector3d(out[3], out[4], out[5])};
 }
 

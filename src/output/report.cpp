@@ -187,8 +187,8 @@ void print_statistics(Printer& p, const IterationRecord& it) {
                                     optional_number(st.mu, "%10.6f", 10, 6).c_str(),
                                     optional_number(st.sigma, "%10.6f", 10, 6).c_str(), st.cost, st.used);
     if (it.iteration > 0) {
-        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD", unsigned_zero(it.correction_h_km, 6),
-                             unsigned_zero(it.correction_bias_mrad, 7));
+        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD",
+                             unsigned_zero(it.correction_h_km, 6), unsigned_zero(it.correction_bias_mrad, 7));
     }
     p.line(line);
 }

@@ -279,10 +279,11 @@ TEST(HorizonEllipsoid, LimbCircleStationarityMatchesFiniteDifferences) {
         const double l_norm = (point(theta) - rv).norm();
         // Central differences: truncation (d theta)^2 and rounding 1e-16 / d theta, both ~1e-8.
         constexpr double d_theta = 1e-5;
-        const double fd_g = l_norm * l_norm * l_norm * (cos_alpha(theta + d_theta) - cos_alpha(theta - d_theta)) /
-                            (2.0 * d_theta);
+        const double fd_g = l_norm * l_norm * l_norm *
+                            (cos_alpha(theta + d_theta) - cos_alpha(theta - d_theta)) / (2.0 * d_theta);
         const double fd_dg = (g_of(theta + d_theta) - g_of(theta - d_theta)) / (2.0 * d_theta);
-        EXPECT_NEAR(at.g_km3 / at.scale_km3(), fd_g / at.scale_km3(), sh::test::tol::finite_difference) << "case " << i;
+        EXPECT_NEAR(at.g_km3 / at.scale_km3(), fd_g / at.scale_km3(), sh::test::tol::finite_difference)
+            << "case " << i;
         EXPECT_NEAR(at.dg_km3 / at.scale_km3(), fd_dg / at.scale_km3(), sh::test::tol::finite_difference)
             << "case " << i;
         const auto c = g::method1_conditions(body, point(theta), rv, u);

@@ -68,7 +68,9 @@ public:
     }
     /// Diagonal of dM/dh for the augmented family (a0 + h, ...): (-2/a^3, -2/b^3, -2/c^3),
     /// 1/km^3, evaluated at this ellipsoid's axes.
-    [[nodiscard]] Eigen::Vector3d dm_dh_diagonal() const { return -2.0 * m_diag_.cwiseProduct(inverse_axes_); }
+    [[nodiscard]] Eigen::Vector3d dm_dh_diagonal() const {
+        return -2.0 * m_diag_.cwiseProduct(inverse_axes_);
+    }
 
 private:
     Eigen::Vector3d axes_km_;

@@ -218,7 +218,8 @@ struct SmallRotation {
 class LimbCircle {
 public:
     /// @param[in] sign  +1: theta = 0 is the tangent point on u's side; -1: the opposite one
-    LimbCircle(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km, const Eigen::Vector3d& u, double sign)
+    LimbCircle(const Ellipsoid& body, const Eigen::Vector3d& r_vehicle_km, const Eigen::Vector3d& u,
+               double sign)
         : LimbCircle(body, ScaledSighting(body, r_vehicle_km, u), r_vehicle_km, u, sign) {}
     /// The same from the sighting's scaled products, already checked.
     LimbCircle(const Ellipsoid& body, const ScaledSighting& scaled, const Eigen::Vector3d& r_vehicle_km,
@@ -256,7 +257,8 @@ public:
     [[nodiscard]] Stationarity at(double cos_t, double sin_t, bool with_derivative) const {
         const Eigen::Vector3d l = a_ + cos_t * b_ + sin_t * c_;
         const Eigen::Vector3d t = cos_t * c_ - sin_t * b_;
-        const double lu = l.dot(u_), tu = t.dot(u_), ll = l.squaredNorm(), lt = l.dot(t), tt = t.squaredNorm();
+        const double lu = l.dot(u_), tu = t.dot(u_), ll = l.squaredNorm(), lt = l.dot(t),
+                     tt = t.squaredNorm();
         Stationarity out;
         out.g_km3 = tu * ll - lu * lt;
         out.ll_km2 = ll;
@@ -314,8 +316,8 @@ inline HorizonPoint solve_horizon_method1(const Ellipsoid& body, const Eigen::Ve
     HorizonPoint result;
     double cos_t = 1.0, sin_t = 0.0;  // theta = 0: the in-plane tangent point
     // Squares throughout: the tests below need no square root.
-    const double step_limit_km2 = settings.step_tolerance * settings.step_tolerance *
-                                  limb.point_km(1.0, 0.0).squaredNorm();
+    const double step_limit_km2 =
+        settings.step_tolerance * settings.step_tolerance * limb.point_km(1.0, 0.0).squaredNorm();
     detail::LimbCircle::Stationarity s = limb.at(cos_t, sin_t, true);
     for (result.iterations = 1; result.iterations <= settings.max_iterations; ++result.iterations) {
         // Singular: |dG/dtheta| <= 1e-14 |T| |L|^2.
