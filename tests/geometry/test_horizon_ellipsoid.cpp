@@ -1,6 +1,7 @@
 // Method 1 on ellipsoids: the three limb conditions on thousands of fixed-seed random geometries,
 // the sphere limit, the Fischer Earth, strongly triaxial bodies against a dense scan of the limb,
 // spin invariance, and method 1 = method 2 when U' lies in method 1's measurement plane.
+#include <limits>
 #include <vector>
 
 #include "support.hpp"
@@ -289,5 +290,19 @@ TEST(HorizonEllipsoid, LimbCircleStationarityMatchesFiniteDifferences) {
         const auto c = g::method1_conditions(body, point(theta), rv, u);
         EXPECT_LE(std::fmax(std::fabs(c.on_surface), std::fabs(c.tangent)), sh::test::tol::limb_conditions)
             << "case " << i;
+    }
+}
+
+TEST(HorizonEllipsoid, SmallRotationSeriesIsCosAndSinToRounding) {
+    // The series of a Newton step's cos and sin against libm, up to the switch at 0.05 rad and
+    // past it: within two units in the last place.
+    // A unit in the last place of x is at most 2 eps |x|.
+    const auto two_ulps = [](double x) {
+        return 4.0 * std::numeric_limits<double>::epsilon() * std::fabs(x);
+    };
+    for (double d = -0.06; d <= 0.06; d += 1.3e-4) {
+        const g::detail::SmallRotation r(d);
+        EXPECT_LE(std::fabs(r.cos - std::cos(d)), two_ulps(std::cos(d))) << d;
+        EXPECT_LE(std::fabs(r.sin - std::sin(d)), two_ulps(std::sin(d))) << d;
     }
 }
