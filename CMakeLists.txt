@@ -44,6 +44,7 @@ find_package(CLI11 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # headers: Boost.Odeint
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Nettle REQUIRED)  # SHA-256 of the bundled data (a small library: it keeps start-up short)
+find_package(fmt REQUIRED)  # the report and message layouts
 
 # Warnings and sanitizers for the project's own targets (not exported to consumers).
 add_library(starhorizon_warnings INTERFACE)

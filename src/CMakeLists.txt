@@ -48,7 +48,7 @@ set_target_properties(starhorizon_lib PROPERTIES
   POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(starhorizon_lib
   PUBLIC starhorizon::geometry
-  PRIVATE ERFA::erfa GeographicLib::GeographicLib Nettle::nettle
+  PRIVATE ERFA::erfa GeographicLib::GeographicLib Nettle::nettle fmt::fmt
     # header-only, used only inside the library: not part of its link interface
     $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:starhorizon_warnings>)
 target_compile_features(starhorizon_lib PUBLIC cxx_std_17)

@@ -22,6 +22,7 @@ packages=(
   libcli11-dev         # command-line arguments
   nlohmann-json3-dev   # JSON output and test fixtures
   nettle-dev           # SHA-256 of the bundled data (GNU Nettle; check-ephemeris)
+  libfmt-dev           # report and message formatting (the fmt library)
   libgtest-dev libgmock-dev # unit tests
   libbenchmark-dev     # benchmarks
 )
