@@ -9,12 +9,12 @@
 #include <memory>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nettle/sha2.h>
 #include <nlohmann/json.hpp>
 
 #include "starhorizon/error.hpp"
 #include "starhorizon/starhorizon.hpp"
-#include "util/text.hpp"
 
 namespace starhorizon {
 
@@ -35,7 +35,7 @@ std::string sha256_of_file(const std::string& path) {
     std::uint8_t digest[SHA256_DIGEST_SIZE];
     sha256_digest(&context, SHA256_DIGEST_SIZE, digest);
     std::string hex;
-    for (const std::uint8_t byte : digest) hex += text::format("%02x", byte);
+    for (const std::uint8_t byte : digest) hex += fmt::format("{:02x}", byte);
     return hex;
 }
 
@@ -94,28 +94,29 @@ EphemerisCheck check_ephemeris(const std::string& path) {
 std::string format_ephemeris_check(const EphemerisCheck& c) {
     std::ostringstream out;
     out << "STARHORIZON " << version() << "   CHECK OF THE SPK FILE " << c.path << "\n";
-    out << text::format(
-        "  %zu BYTES, %zu TYPE-2 SEGMENTS: EVERY RECORD READ, ITS COEFFICIENTS FINITE, AND EVERY JOIN OF "
-        "CONSECUTIVE RECORDS WITHIN %.3g M AND %.3g MM/S\n",
-        static_cast<std::size_t>(c.size_bytes), c.segments.size(), astro::spk_join_tolerance_km * 1e3,
+    out << fmt::format(
+        "  {} BYTES, {} TYPE-2 SEGMENTS: EVERY RECORD READ, ITS COEFFICIENTS FINITE, AND EVERY JOIN OF "
+        "CONSECUTIVE RECORDS WITHIN {:.3g} M AND {:.3g} MM/S\n",
+        c.size_bytes, c.segments.size(), astro::spk_join_tolerance_km * 1e3,
         astro::spk_join_tolerance_km_s * 1e6);
+    // A segment's name is its file's bytes: .c_str() prints it up to a NUL, as printf did.
     for (const SegmentCheck& s : c.segments) {
-        out << text::format(
-            "  %3d/%-3d %-28s %6zu RECORDS OF %5.1f DAYS, DEGREE %2d; JOINS WITHIN %.2g MM AND %.2g MM/S  "
+        out << fmt::format(
+            "  {:3}/{:<3} {:<28} {:6} RECORDS OF {:>5.1f} DAYS, DEGREE {:2}; JOINS WITHIN {:.2g} MM AND "
+            "{:.2g} MM/S  "
             "OK\n",
             s.summary.target_id, s.summary.center_id, ("'" + s.summary.name + "'").c_str(), s.records,
             s.record_span_s / 86400.0, s.degree, s.largest_join_km * 1e6, s.largest_join_km_s * 1e6);
     }
     for (const auto& s : c.unchecked) {
-        out << text::format("  %3d/%-3d %-28s SPK TYPE %d: NOT READ\n", s.target_id, s.center_id,
-                            ("'" + s.name + "'").c_str(), s.data_type);
+        out << fmt::format("  {:3}/{:<3} {:<28} SPK TYPE {}: NOT READ\n", s.target_id, s.center_id,
+                           ("'" + s.name + "'").c_str(), s.data_type);
     }
     if (c.provenance) {
         const Provenance& p = *c.provenance;
         out << "  PROVENANCE " << p.path << "\n";
-        out << text::format("    SIZE     %zu BYTES, THE PROVENANCE SAYS %zu  %s\n",
-                            static_cast<std::size_t>(c.size_bytes), static_cast<std::size_t>(p.size_bytes),
-                            c.size_bytes == p.size_bytes ? "OK" : "DIFFERS");
+        out << fmt::format("    SIZE     {} BYTES, THE PROVENANCE SAYS {}  {}\n", c.size_bytes, p.size_bytes,
+                           c.size_bytes == p.size_bytes ? "OK" : "DIFFERS");
         out << "    SHA-256  " << c.sha256 << "  "
             << (c.sha256 == p.sha256 ? "OK" : "DIFFERS: THE PROVENANCE SAYS " + p.sha256) << "\n";
     } else {

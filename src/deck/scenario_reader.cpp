@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "deck/card_fields.hpp"
@@ -82,7 +83,7 @@ std::string raw(const json& j) {
     if (j.is_string()) return j.get<std::string>();
     if (j.is_number() && std::isfinite(j.get<double>())) {
         const double v = j.get<double>();
-        return v == std::floor(v) && std::fabs(v) < 1e15 ? text::format("%.0f", v)
+        return v == std::floor(v) && std::fabs(v) < 1e15 ? fmt::format("{:.0f}", v)
                                                          : text::format_round_trip(v);
     }
     return j.dump();

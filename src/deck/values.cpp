@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
 #include <Eigen/Eigenvalues>
 
 #include "deck/card_fields.hpp"
 #include "starhorizon/constants.hpp"
-#include "util/text.hpp"
 
 namespace starhorizon::deck::values {
 
@@ -318,8 +318,8 @@ std::string format_clock(double clock_s) {
     const bool negative = clock_s < 0.0;
     // Round to the millisecond first so that 59.9996 s prints as the next minute.
     const long long ms = std::llround(std::fabs(clock_s) * 1000.0);
-    return text::format("%s%03lld:%02lld:%02lld.%03lld", negative ? "-" : "", ms / 3600000, ms / 60000 % 60,
-                        ms / 1000 % 60, ms % 1000);
+    return fmt::format("{}{:03}:{:02}:{:02}.{:03}", negative ? "-" : "", ms / 3600000, ms / 60000 % 60,
+                       ms / 1000 % 60, ms % 1000);
 }
 
 std::string format_card_time(const deck::CardTime& time) {

@@ -4,12 +4,12 @@
 
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/starhorizon.hpp"
-#include "util/text.hpp"
 
 namespace starhorizon::report {
 
@@ -31,9 +31,10 @@ std::string format_mark_states(const deck::Deck& deck, const ProcessResult& resu
             const MarkGeometry& m = run.marks[k];
             const Eigen::Vector3d& r = m.csm_brcs.r_km;
             const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
-            text << text::format("  %4d  %-19s  %-27s %16.6f %16.6f %16.6f %14.9f %14.9f %14.9f\n", m.card,
-                                 deck::format_card_time(batch.marks[k].time).c_str(),
-                                 astro::format_utc(m.tt_s).c_str(), r.x(), r.y(), r.z(), v.x(), v.y(), v.z());
+            text << fmt::format(
+                "  {:4}  {:<19}  {:<27} {:>16.6f} {:>16.6f} {:>16.6f} {:>14.9f} {:>14.9f} {:>14.9f}\n",
+                m.card, deck::format_card_time(batch.marks[k].time), astro::format_utc(m.tt_s), r.x(), r.y(),
+                r.z(), v.x(), v.y(), v.z());
         }
     }
     return text.str();
@@ -89,8 +90,8 @@ std::string format_mean_places(const MeanPlaces& places) {
     for (std::size_t i = 0; i < places.stars.size(); ++i) {
         const astro::Star& s = places.stars[i];
         const Eigen::Vector3d& u = places.u_brcs[i];
-        text << text::format("%-4s  %-12s %6d  %14.10f  %14.10f  %14.10f\n", s.code.c_str(), s.name.c_str(),
-                             s.hip, u.x(), u.y(), u.z());
+        text << fmt::format("{:<4}  {:<12} {:6}  {:>14.10f}  {:>14.10f}  {:>14.10f}\n", s.code, s.name, s.hip,
+                            u.x(), u.y(), u.z());
     }
     return text.str();
 }

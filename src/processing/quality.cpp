@@ -4,10 +4,9 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/math/special_functions/gamma.hpp>
-
-#include "util/text.hpp"
 
 namespace starhorizon {
 
@@ -21,7 +20,7 @@ std::string mark_name(const QualityContext& context, int mark) {
 
 // Thousands separators for a range in km: "182,311,586".
 std::string grouped(double km) {
-    std::string digits = text::format("%.0f", km);
+    std::string digits = fmt::format("{:.0f}", km);
     for (int i = static_cast<int>(digits.size()) - 3; i > (digits[0] == '-' ? 1 : 0); i -= 3) {
         digits.insert(static_cast<std::size_t>(i), ",");
     }
@@ -95,38 +94,39 @@ Verdict assess(const EstimateResult& estimate, const QualityContext& context, co
     const Solution& s = last.solution;
     const char* body = context.body == astro::Body::moon ? "Moon" : "Earth";
     if (!estimate.converged) {
-        v.reasons.push_back(text::format(
-            "the estimate has not converged: the last correction (dh %.3g km, dbT %.3g mrad) is above the "
-            "tolerance (1e-6 km, 1e-6 mrad); ask for more ITERATIONS",
-            last.correction_h_km, last.correction_bias_mrad));
+        v.reasons.push_back(
+            fmt::format("the estimate has not converged: the last correction (dh {:.3g} km, dbT {:.3g} mrad) "
+                        "is above the "
+                        "tolerance (1e-6 km, 1e-6 mrad); ask for more ITERATIONS",
+                        last.correction_h_km, last.correction_bias_mrad));
     }
     v.residual_scale = residual_scale(estimate, limits);
     if (!v.residual_scale.passed) {
         const ResidualScaleCheck& c = v.residual_scale;
         v.reasons.push_back(
-            text::format("the residuals are far above the sextant's sigma SC: S = %.6g for %d degrees of "
-                         "freedom, chi-square "
-                         "p = %.2g < %.2g (the residuals are about %.3g times SC / sqrt(K))",
-                         c.cost, c.dof, c.p, limits.p_min, std::sqrt(c.cost / c.dof)));
+            fmt::format("the residuals are far above the sextant's sigma SC: S = {:.6g} for {} degrees of "
+                        "freedom, chi-square "
+                        "p = {:.2g} < {:.2g} (the residuals are about {:.3g} times SC / sqrt(K))",
+                        c.cost, c.dof, c.p, limits.p_min, std::sqrt(c.cost / c.dof)));
     }
     v.leave_one_out = leave_one_out(estimate, limits);
     if (!v.leave_one_out.passed) {
         const LeaveOneOutCheck& c = v.leave_one_out;
         v.reasons.push_back(
-            text::format("%s is %.3g sigma off the fit of the other marks (leave-one-out), above the limit "
-                         "of %.3g sigma for "
-                         "%d marks: a blunder the fit absorbed? (an EDIT card leaves such marks out)",
-                         mark_name(context, c.mark).c_str(), c.largest_t, c.limit, last.statistics.used));
+            fmt::format("{} is {:.3g} sigma off the fit of the other marks (leave-one-out), above the limit "
+                        "of {:.3g} sigma for "
+                        "{} marks: a blunder the fit absorbed? (an EDIT card leaves such marks out)",
+                        mark_name(context, c.mark), c.largest_t, c.limit, last.statistics.used));
     }
     v.bounds = bounds(estimate, context, limits);
     if (!v.bounds.h_passed) {
         v.reasons.push_back(
-            text::format("h = %.4g km is outside the %s's range of sighted horizons, %g to %g km", s.h_km,
-                         body, v.bounds.h_min_km, v.bounds.h_max_km));
+            fmt::format("h = {:.4g} km is outside the {}'s range of sighted horizons, {:g} to {:g} km",
+                        s.h_km, body, v.bounds.h_min_km, v.bounds.h_max_km));
     }
     if (!v.bounds.bias_passed) {
-        v.reasons.push_back(text::format("|bT| = %.4g mrad is more than a working sextant's %g mrad",
-                                         std::fabs(s.bias_mrad), v.bounds.max_abs_bias_mrad));
+        v.reasons.push_back(fmt::format("|bT| = {:.4g} mrad is more than a working sextant's {:g} mrad",
+                                        std::fabs(s.bias_mrad), v.bounds.max_abs_bias_mrad));
     }
     if (!v.bounds.range_passed) {
         v.reasons.push_back(mark_name(context, v.bounds.farthest_mark) + ": the CSM is " +
