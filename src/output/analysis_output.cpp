@@ -6,11 +6,11 @@
 #include <cmath>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/starhorizon.hpp"
-#include "util/text.hpp"
 
 namespace starhorizon {
 
@@ -32,31 +32,33 @@ json matrix_json(const Eigen::Matrix2d& m) {
 std::string format_monte_carlo(const MonteCarloResult& r) {
     std::ostringstream out;
     out << "STARHORIZON " << version() << "   MONTE CARLO   " << r.scenario << "\n"
-        << text::format("  %d RUNS, SEED %llu, %d THREADS; %s%s\n", r.runs,
-                        static_cast<unsigned long long>(r.seed), r.threads, r.truth_dispersion.c_str(),
-                        r.vector_dispersed
-                            ? "; CSM VECTOR DISPERSED WITH ITS COVARIANCE (NEES ON THE CONSIDER COVARIANCE)"
-                            : "");
+        << fmt::format("  {} RUNS, SEED {}, {} THREADS; {}{}\n", r.runs, r.seed, r.threads,
+                       r.truth_dispersion,
+                       r.vector_dispersed
+                           ? "; CSM VECTOR DISPERSED WITH ITS COVARIANCE (NEES ON THE CONSIDER COVARIANCE)"
+                           : "");
     for (const MonteCarloSolution& s : r.solutions) {
         out << "\n"
-            << text::format("BATCH %s   METHOD %d   %d RUNS (%d FAILED)\n", s.batch.c_str(),
-                            static_cast<int>(s.method), s.runs, s.failed);
+            << fmt::format("BATCH {}   METHOD {}   {} RUNS ({} FAILED)\n", s.batch,
+                           static_cast<int>(s.method), s.runs, s.failed);
         if (s.runs < 2) continue;
         out << "                                  H (KM)                BT (MRAD)         RHO\n";
-        out << text::format("  MEAN ERROR (+- 1 S.E.)  %9.5f +- %8.5f    %9.6f +- %8.6f\n", s.mean_error_h_km,
-                            s.standard_error_h_km, s.mean_error_bias_mrad, s.standard_error_bias_mrad);
+        out << fmt::format("  MEAN ERROR (+- 1 S.E.)  {:>9.5f} +- {:>8.5f}    {:>9.6f} +- {:>8.6f}\n",
+                           s.mean_error_h_km, s.standard_error_h_km, s.mean_error_bias_mrad,
+                           s.standard_error_bias_mrad);
         const auto sigmas = [&](const char* label, const Eigen::Matrix2d& c) {
-            out << text::format("  %-22s  %9.5f                %9.6f            %8.4f\n", label,
-                                std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), rho_of(c));
+            out << fmt::format("  {:<22}  {:>9.5f}                {:>9.6f}            {:>8.4f}\n", label,
+                               std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), rho_of(c));
         };
         sigmas("SAMPLE SIGMA", s.sample_covariance);
         sigmas("FORMAL SIGMA (MEAN P)", s.formal_covariance);
         if (s.consider_covariance) sigmas("CONSIDER SIGMA", *s.consider_covariance);
-        out << text::format("  NEES MEAN %.4f   95 %% BOUNDS [%.4f, %.4f]   %s\n", s.nees_mean, s.nees_lower,
-                            s.nees_upper, s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
-        out << text::format(
-            "  INSIDE THE 1-, 2-, 3-SIGMA ELLIPSES  %5.1f %%  %5.1f %%  %5.1f %%   (EXPECTED %4.1f %%  %4.1f "
-            "%%  %4.1f %%)\n",
+        out << fmt::format("  NEES MEAN {:.4f}   95 % BOUNDS [{:.4f}, {:.4f}]   {}\n", s.nees_mean,
+                           s.nees_lower, s.nees_upper, s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
+        out << fmt::format(
+            "  INSIDE THE 1-, 2-, 3-SIGMA ELLIPSES  {:>5.1f} %  {:>5.1f} %  {:>5.1f} %   (EXPECTED {:>4.1f} "
+            "%  {:>4.1f} "
+            "%  {:>4.1f} %)\n",
             100 * s.inside.one_sigma, 100 * s.inside.two_sigma, 100 * s.inside.three_sigma,
             100 * s.expected.one_sigma, 100 * s.expected.two_sigma, 100 * s.expected.three_sigma);
     }
@@ -103,32 +105,32 @@ std::string format_plan(const PlanResult& plan) {
         << "  A POSTERIORI COVARIANCE FROM THE PLANNED MARKS ALONE (PARTIALS AT THE A PRIORI; NO "
            "MEASUREMENT)\n";
     for (const PlannedSolution& s : plan.solutions) {
-        out << "\n" << text::format("BATCH %s   METHOD %d\n", s.batch.c_str(), static_cast<int>(s.method));
+        out << "\n" << fmt::format("BATCH {}   METHOD {}\n", s.batch, static_cast<int>(s.method));
         out << "                 SIG H (KM)  SIG BT (MRAD)       RHO\n";
         if (s.apriori) {
-            out << text::format("  A PRIORI      %11.4f %14.6f %9.5f\n", s.apriori->sigma_h_km,
-                                s.apriori->sigma_bias_mrad, s.apriori->rho);
+            out << fmt::format("  A PRIORI      {:>11.4f} {:>14.6f} {:>9.5f}\n", s.apriori->sigma_h_km,
+                               s.apriori->sigma_bias_mrad, s.apriori->rho);
         }
         if (s.failure) {
             out << "  NO PLAN: " << *s.failure << "\n";
             continue;
         }
-        out << text::format("  PLANNED       %11.4f %14.6f %9.5f\n", s.planned->sigma_h_km,
-                            s.planned->sigma_bias_mrad, s.planned->rho);
+        out << fmt::format("  PLANNED       {:>11.4f} {:>14.6f} {:>9.5f}\n", s.planned->sigma_h_km,
+                           s.planned->sigma_bias_mrad, s.planned->rho);
         out << "\n  CARD  TIME (UTC)                   STAR               N/F  RANGE (KM)  DM/DH (MRAD/KM)  "
                "INFORMATION (DROP IN DET P)\n";
         for (const PlannedMark& m : s.marks) {
             const std::string star = m.star == m.star_name ? m.star : m.star + " " + m.star_name;
-            std::string line = text::format(
-                "  %4d  %-27s  %-18s %s  %11.1f ", m.card, astro::format_utc(m.tt_s).c_str(), star.c_str(),
-                (std::string(" ") + geometry::to_string(m.horizon) + " ").c_str(), m.range_km);
+            std::string line =
+                fmt::format("  {:4}  {:<27}  {:<18} {}  {:>11.1f} ", m.card, astro::format_utc(m.tt_s), star,
+                            std::string(" ") + geometry::to_string(m.horizon) + " ", m.range_km);
             if (!m.rejection.empty()) {
                 line += " REJECTED: " + m.rejection;
             } else {
                 const int bar = static_cast<int>(std::lround(20.0 * m.information_fraction));
-                line +=
-                    text::format(" %15.8f  %6.2f %% %s", m.dm_dh_mrad_per_km, 100.0 * m.information_fraction,
-                                 std::string(static_cast<std::size_t>(std::clamp(bar, 0, 20)), '*').c_str());
+                line += fmt::format(" {:>15.8f}  {:>6.2f} % {}", m.dm_dh_mrad_per_km,
+                                    100.0 * m.information_fraction,
+                                    std::string(static_cast<std::size_t>(std::clamp(bar, 0, 20)), '*'));
             }
             out << line << "\n";
         }
