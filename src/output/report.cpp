@@ -7,12 +7,13 @@
 #include <sstream>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/cdu.hpp"
 #include "starhorizon/processing/quality.hpp"
 #include "starhorizon/starhorizon.hpp"
-#include "util/text.hpp"
 
 namespace starhorizon::report {
 
@@ -42,7 +43,7 @@ private:
     void start_page() {
         ++page_;
         if (page_ > 1) out_ << '\n';
-        const std::string page = text::format("PAGE %4d", page_);
+        const std::string page = fmt::format("PAGE {:4}", page_);
         std::string head = heading_.substr(0, width - page.size() - 2);
         head.append(width - head.size() - page.size(), ' ');
         out_ << head << page << '\n';
@@ -66,8 +67,9 @@ double unsigned_zero(double v, int decimals) {
     return std::fabs(v) < 0.5 * std::pow(10.0, -decimals) ? 0.0 : v;
 }
 
-std::string optional_number(const std::optional<double>& v, const char* format, int field, int decimals) {
-    return v ? text::format(format, unsigned_zero(*v, decimals)) : text::format("%*s", field, "N/A");
+std::string optional_number(const std::optional<double>& v, fmt::format_string<double> format, int field,
+                            int decimals) {
+    return v ? fmt::format(format, unsigned_zero(*v, decimals)) : fmt::format("{:>{}}", "N/A", field);
 }
 
 std::string star_label(const MarkGeometry& m) {
@@ -100,15 +102,15 @@ void print_wrapped(Printer& p, const std::string& lead, const std::string& text)
 }
 
 void print_cards(Printer& p, const deck::Deck& deck) {
-    p.line(text::format("INPUT CARDS   (%s, %zu cards)", deck.source.c_str(), deck.cards.size()));
+    p.line(fmt::format("INPUT CARDS   ({}, {} cards)", deck.source, deck.cards.size()));
     p.line("  CARD  ....+....1....+....2....+....3....+....4....+....5....+....6....+....7....+....8");
-    for (const deck::Card& c : deck.cards) p.line(text::format("  %4d  %s", c.number, c.text.c_str()));
+    for (const deck::Card& c : deck.cards) p.line(fmt::format("  {:4}  {}", c.number, c.text));
     p.line();
     if (!deck.notes.empty()) {
         p.line("NOTES FROM THE DECK READER");
         for (const deck::Note& n : deck.notes) {
-            p.line(n.card > 0 ? text::format("  CARD %4d  %s", n.card, n.text.c_str())
-                              : text::format("  DECK       %s", n.text.c_str()));
+            p.line(n.card > 0 ? fmt::format("  CARD {:4}  {}", n.card, n.text)
+                              : fmt::format("  DECK       {}", n.text));
         }
         p.line();
     }
@@ -118,35 +120,35 @@ void print_deck_summary(Printer& p, const deck::Deck& deck, const ProcessResult&
     p.keep(12);
     p.rule('=');
     p.line("DECK SUMMARY");
-    p.line(text::format("  TITLE      %s", deck.title.c_str()));
-    std::string zero = text::format("  TIME ZERO  %04d-%02d-%02d 0H GMT", deck.date_zero.year,
-                                    deck.date_zero.month, deck.date_zero.day);
+    p.line(fmt::format("  TITLE      {}", deck.title));
+    std::string zero = fmt::format("  TIME ZERO  {:04}-{:02}-{:02} 0H GMT", deck.date_zero.year,
+                                   deck.date_zero.month, deck.date_zero.day);
     if (deck.liftoff) {
-        zero += text::format("    LIFTOFF GMT %s = %s", format_clock(deck.liftoff->clock_s).c_str(),
-                             astro::format_utc(deck.liftoff->tt_s).c_str());
+        zero += fmt::format("    LIFTOFF GMT {} = {}", format_clock(deck.liftoff->clock_s),
+                            astro::format_utc(deck.liftoff->tt_s));
     }
     zero += deck.times == deck::TimeBase::get ? "    CARD TIMES ARE GET" : "    CARD TIMES ARE GMT";
     p.line(zero);
     const double year = result.batches.empty() ? deck_brcs_year(deck) : result.batches.front().brcs_year;
-    p.line(text::format(
-        "  BRCS       MEAN EQUATOR AND EQUINOX OF B%.1f%s    1 E.R. = %.3f KM    UT1-UTC %.3f S", year,
+    p.line(fmt::format(
+        "  BRCS       MEAN EQUATOR AND EQUINOX OF B{:.1f}{}    1 E.R. = {:.3f} KM    UT1-UTC {:.3f} S", year,
         deck.brcs_year ? "" : " (NEAREST THE DATA)", deck.earth_radius_unit_km, deck.dut1_s));
-    p.line(text::format("  OPTICS     SHAFT-AXIS OFFSET EPS %.6f DEG",
-                        deck.shaft_offset_rad * constants::rad_to_deg));
+    p.line(fmt::format("  OPTICS     SHAFT-AXIS OFFSET EPS {:.6f} DEG",
+                       deck.shaft_offset_rad * constants::rad_to_deg));
     print_wrapped(p, "  EPHEMERIS  ", ephemeris_without_folder(result.ephemeris_description));
     const deck::VectorCards& v = deck.vector;
-    p.line(text::format("  CSM VECTOR EPOCH %s = %s, RELATIVE TO THE %s, BRCS",
-                        format_card_time(v.epoch).c_str(), astro::format_utc(v.epoch.tt_s).c_str(),
-                        astro::to_string(v.body)));
-    p.line(text::format("             R (E.R.)    %16.10f %16.10f %16.10f    |R| %12.3f KM", v.r_er.x(),
-                        v.r_er.y(), v.r_er.z(), v.r_er.norm() * deck.earth_radius_unit_km));
-    p.line(text::format("             V (E.R./HR) %16.10f %16.10f %16.10f    |V| %12.6f KM/S",
-                        v.v_er_per_hr.x(), v.v_er_per_hr.y(), v.v_er_per_hr.z(),
-                        v.v_er_per_hr.norm() * deck.earth_radius_unit_km / 3600.0));
+    p.line(fmt::format("  CSM VECTOR EPOCH {} = {}, RELATIVE TO THE {}, BRCS", format_card_time(v.epoch),
+                       astro::format_utc(v.epoch.tt_s), astro::to_string(v.body)));
+    p.line(fmt::format("             R (E.R.)    {:>16.10f} {:>16.10f} {:>16.10f}    |R| {:>12.3f} KM",
+                       v.r_er.x(), v.r_er.y(), v.r_er.z(), v.r_er.norm() * deck.earth_radius_unit_km));
+    p.line(fmt::format("             V (E.R./HR) {:>16.10f} {:>16.10f} {:>16.10f}    |V| {:>12.6f} KM/S",
+                       v.v_er_per_hr.x(), v.v_er_per_hr.y(), v.v_er_per_hr.z(),
+                       v.v_er_per_hr.norm() * deck.earth_radius_unit_km / 3600.0));
     if (deck.refsmmat) {
         for (int i = 0; i < 3; ++i) {
-            p.line(text::format("  %-10s ROW %d %16.12f %16.12f %16.12f", i == 0 ? "REFSMMAT" : "", i + 1,
-                                (*deck.refsmmat)(i, 0), (*deck.refsmmat)(i, 1), (*deck.refsmmat)(i, 2)));
+            p.line(fmt::format("  {:<10} ROW {} {:>16.12f} {:>16.12f} {:>16.12f}", i == 0 ? "REFSMMAT" : "",
+                               i + 1, (*deck.refsmmat)(i, 0), (*deck.refsmmat)(i, 1),
+                               (*deck.refsmmat)(i, 2)));
         }
     }
     p.line();
@@ -163,32 +165,33 @@ void print_marks(Printer& p, const deck::Batch& batch, const BatchRun& run) {
         const deck::Mark& m = batch.marks[k];
         // The geometry (catalog name, range) exists unless the batch failed before it was made.
         const bool has_geometry = k < run.marks.size();
-        std::string line =
-            text::format("    %4d  %-19s  %-27s  %-18s  %s  %11.6f %5.2f %13s", m.card,
-                         format_card_time(m.time).c_str(), astro::format_utc(m.time.tt_s).c_str(),
-                         (has_geometry ? star_label(run.marks[k]) : m.star).c_str(),
-                         geometry::to_string(m.horizon), m.trunnion_rad * constants::rad_to_deg, m.weight,
-                         has_geometry ? text::format("%.1f", run.marks[k].csm_brcs.r_km.norm()).c_str() : "");
-        if (m.optics) line += text::format("  %9.4f", m.optics->shaft_rad * constants::rad_to_deg);
+        std::string line = fmt::format(
+            "    {:4}  {:<19}  {:<27}  {:<18}  {}  {:>11.6f} {:>5.2f} {:>13}", m.card,
+            format_card_time(m.time), astro::format_utc(m.time.tt_s),
+            has_geometry ? star_label(run.marks[k]) : m.star, geometry::to_string(m.horizon),
+            m.trunnion_rad * constants::rad_to_deg, m.weight,
+            has_geometry ? fmt::format("{:.1f}", run.marks[k].csm_brcs.r_km.norm()) : std::string());
+        if (m.optics) line += fmt::format("  {:>9.4f}", m.optics->shaft_rad * constants::rad_to_deg);
         p.line(line);
     }
     p.line();
 }
 
 void print_solution_block(Printer& p, const char* label, const Solution& s) {
-    p.line(text::format("  %-13s %12.6f %11.3f %11.4f %13.6f %13.3f %11.4f %9.5f", label, s.bias_mrad,
-                        geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad), s.h_km, s.sigma_bias_mrad,
-                        geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad), s.sigma_h_km, s.rho));
+    p.line(fmt::format("  {:<13} {:>12.6f} {:>11.3f} {:>11.4f} {:>13.6f} {:>13.3f} {:>11.4f} {:>9.5f}", label,
+                       s.bias_mrad, geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad), s.h_km,
+                       s.sigma_bias_mrad, geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad),
+                       s.sigma_h_km, s.rho));
 }
 
 void print_statistics(Printer& p, const IterationRecord& it) {
     const ResidualStatistics& st = it.statistics;
-    std::string line = text::format("  ITERATION %3d  MU %s  SIGMA %s MRAD  S %12.4f  N %3d", it.iteration,
-                                    optional_number(st.mu, "%10.6f", 10, 6).c_str(),
-                                    optional_number(st.sigma, "%10.6f", 10, 6).c_str(), st.cost, st.used);
+    std::string line = fmt::format("  ITERATION {:3}  MU {}  SIGMA {} MRAD  S {:>12.4f}  N {:3}",
+                                   it.iteration, optional_number(st.mu, "{:>10.6f}", 10, 6),
+                                   optional_number(st.sigma, "{:>10.6f}", 10, 6), st.cost, st.used);
     if (it.iteration > 0) {
-        line += text::format("  CORRECTION DH %10.6f KM  DBT %10.7f MRAD", unsigned_zero(it.correction_h_km, 6),
-                             unsigned_zero(it.correction_bias_mrad, 7));
+        line += fmt::format("  CORRECTION DH {:>10.6f} KM  DBT {:>10.7f} MRAD",
+                            unsigned_zero(it.correction_h_km, 6), unsigned_zero(it.correction_bias_mrad, 7));
     }
     p.line(line);
 }
@@ -199,19 +202,19 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
     const bool method2 = est.method == Method::line_of_sight;
     p.keep(8);
     if (est.failure) {
-        p.line(text::format(
-            "  RESIDUALS, METHOD %d, AT ITERATION %d, THE LAST BEFORE THE ESTIMATE STOPPED (H %.4f KM, BT "
-            "%.6f MRAD: "
+        p.line(fmt::format(
+            "  RESIDUALS, METHOD {}, AT ITERATION {}, THE LAST BEFORE THE ESTIMATE STOPPED (H {:.4f} KM, BT "
+            "{:.6f} MRAD: "
             "NOT A SOLUTION)",
             static_cast<int>(est.method), last.iteration, last.solution.h_km, last.solution.bias_mrad));
     } else {
-        p.line(text::format("  FINAL RESIDUALS, METHOD %d, AT ITERATION %d (H %.4f KM, BT %.6f MRAD)",
-                            static_cast<int>(est.method), last.iteration, last.solution.h_km,
-                            last.solution.bias_mrad));
+        p.line(fmt::format("  FINAL RESIDUALS, METHOD {}, AT ITERATION {} (H {:.4f} KM, BT {:.6f} MRAD)",
+                           static_cast<int>(est.method), last.iteration, last.solution.h_km,
+                           last.solution.bias_mrad));
     }
-    p.line(text::format("  %4s  %-19s  %-14s  %-3s  %-2s %11s %15s %10s %11s %11s %11s", "CARD", "TIME",
-                        "STAR", "N/F", "FL", "DM (MRAD)", "DM/DH (MR/KM)", "H (KM)", "W (1/MR2)",
-                        method2 ? "SFOV (DEG)" : "", "NROT (DEG)"));
+    p.line(fmt::format("  {:>4}  {:<19}  {:<14}  {:<3}  {:<2} {:>11} {:>15} {:>10} {:>11} {:>11} {:>11}",
+                       "CARD", "TIME", "STAR", "N/F", "FL", "DM (MRAD)", "DM/DH (MR/KM)", "H (KM)",
+                       "W (1/MR2)", method2 ? "SFOV (DEG)" : "", "NROT (DEG)"));
     std::vector<std::pair<std::string, std::string>> rejections;  // lead, text
     for (std::size_t k = 0; k < last.observations.size(); ++k) {
         const ObservationResult& o = last.observations[k];
@@ -219,26 +222,26 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
         std::string flag;
         if (!o.evaluated()) {
             flag = "R";
-            rejections.emplace_back(text::format("  CARD %4d REJECTED: ", m.card), o.rejection);
+            rejections.emplace_back(fmt::format("  CARD {:4} REJECTED: ", m.card), o.rejection);
         } else if (o.edited()) {
             flag = "E";
-            rejections.emplace_back(text::format("  CARD %4d ", m.card), o.edit);
+            rejections.emplace_back(fmt::format("  CARD {:4} ", m.card), o.edit);
         } else if (!o.used) {
             flag = "0";
         }
         if (m.nrot_deg && std::fabs(*m.nrot_deg) > options.nrot_flag_deg) flag += "*";
-        std::string line = text::format(
-            "  %4d  %-19s  %-14s  %-3s  %-2s", m.card, format_card_time(batch.marks[k].time).c_str(),
-            star_label(m).substr(0, 14).c_str(), geometry::to_string(m.horizon), flag.c_str());
+        std::string line =
+            fmt::format("  {:4}  {:<19}  {:<14}  {:<3}  {:<2}", m.card, format_card_time(batch.marks[k].time),
+                        star_label(m).substr(0, 14), geometry::to_string(m.horizon), flag);
         if (o.evaluated()) {
-            line += text::format(" %11.6f %15.8f %10.4f", unsigned_zero(o.residual, 6), dm_dh_mrad_per_km(o),
-                                 effective_height_km(last, o));
+            line += fmt::format(" {:>11.6f} {:>15.8f} {:>10.4f}", unsigned_zero(o.residual, 6),
+                                dm_dh_mrad_per_km(o), effective_height_km(last, o));
         } else {
-            line += text::format(" %11s %15s %10s", "-", "-", "-");
+            line += fmt::format(" {:>11} {:>15} {:>10}", "-", "-", "-");
         }
-        line += text::format(" %11.2f", o.weight);
-        line += method2 ? " " + optional_number(m.sfov_deg, "%11.4f", 11, 4) : std::string(12, ' ');
-        line += " " + optional_number(m.nrot_deg, "%11.4f", 11, 4);
+        line += fmt::format(" {:>11.2f}", o.weight);
+        line += method2 ? " " + optional_number(m.sfov_deg, "{:>11.4f}", 11, 4) : std::string(12, ' ');
+        line += " " + optional_number(m.nrot_deg, "{:>11.4f}", 11, 4);
         p.line(line);
     }
     for (const auto& [lead, why] : rejections) print_wrapped(p, lead, why);
@@ -249,11 +252,11 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
 void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
                    const Verdict& v) {
     const auto card = [&](int mark) {
-        return mark >= 0 ? text::format("CARD %d", run.marks.at(static_cast<std::size_t>(mark)).card)
+        return mark >= 0 ? fmt::format("CARD {}", run.marks.at(static_cast<std::size_t>(mark)).card)
                          : std::string("-");
     };
     const auto check = [&p](const char* label, const std::string& what, std::optional<bool> passed) {
-        std::string line = text::format("    %-17s %s", label, what.c_str());
+        std::string line = fmt::format("    {:<17} {}", label, what);
         if (line.size() < 124) line.append(124 - line.size(), ' ');
         p.line(line + "  " + (!passed ? "-" : *passed ? "PASS" : "FAIL"));
     };
@@ -261,28 +264,30 @@ void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, co
     p.line("  QUALITY CHECKS (A SOLUTION THAT FAILS ONE IS SUSPECT)");
     const ResidualScaleCheck& rs = v.residual_scale;
     check("RESIDUAL SCALE",
-          rs.tested ? text::format("S %.4f FOR %d DEGREES OF FREEDOM: CHI-SQUARE P %.3g, FAILS BELOW 0.001",
-                                   rs.cost, rs.dof, rs.p)
-                    : std::string("NOT TESTED: NO DEGREES OF FREEDOM"),
+          rs.tested
+              ? fmt::format("S {:.4f} FOR {} DEGREES OF FREEDOM: CHI-SQUARE P {:.3g}, FAILS BELOW 0.001",
+                            rs.cost, rs.dof, rs.p)
+              : std::string("NOT TESTED: NO DEGREES OF FREEDOM"),
           rs.tested ? std::optional<bool>(rs.passed) : std::nullopt);
     const LeaveOneOutCheck& lo = v.leave_one_out;
     check("LEAVE-ONE-OUT",
-          lo.tested ? text::format("LARGEST |T| %.2f SIGMA (%s), LIMIT %.2f SIGMA FOR %d MARKS", lo.largest_t,
-                                   card(lo.mark).c_str(), lo.limit, est.final_iteration().statistics.used)
-                    : std::string("NOT TESTED: TOO FEW MARKS TO CHECK EACH OTHER"),
+          lo.tested
+              ? fmt::format("LARGEST |T| {:.2f} SIGMA ({}), LIMIT {:.2f} SIGMA FOR {} MARKS", lo.largest_t,
+                            card(lo.mark), lo.limit, est.final_iteration().statistics.used)
+              : std::string("NOT TESTED: TOO FEW MARKS TO CHECK EACH OTHER"),
           lo.tested ? std::optional<bool>(lo.passed) : std::nullopt);
     const BoundsCheck& b = v.bounds;
     const Solution& s = est.final_iteration().solution;
     check("HORIZON ALTITUDE",
-          text::format("H %.4f KM, WITHIN %g TO %g KM FOR THE %s", s.h_km, b.h_min_km, b.h_max_km,
-                       astro::to_string(batch.body)),
+          fmt::format("H {:.4f} KM, WITHIN {:g} TO {:g} KM FOR THE {}", s.h_km, b.h_min_km, b.h_max_km,
+                      astro::to_string(batch.body)),
           b.h_passed);
     check("TRUNNION BIAS",
-          text::format("|BT| %.6f MRAD, AT MOST %g MRAD", std::fabs(s.bias_mrad), b.max_abs_bias_mrad),
+          fmt::format("|BT| {:.6f} MRAD, AT MOST {:g} MRAD", std::fabs(s.bias_mrad), b.max_abs_bias_mrad),
           b.bias_passed);
     check("CSM RANGE",
-          text::format("FARTHEST %.0f KM FROM THE BODY (%s), AT MOST %.0f KM", b.farthest_km,
-                       card(b.farthest_mark).c_str(), b.max_range_km),
+          fmt::format("FARTHEST {:.0f} KM FROM THE BODY ({}), AT MOST {:.0f} KM", b.farthest_km,
+                      card(b.farthest_mark), b.max_range_km),
           b.range_passed);
     for (const std::string& reason : v.reasons) print_wrapped(p, "  SUSPECT: ", reason);
 }
@@ -297,30 +302,31 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
     print_solution_block(p, "A PRIORI", est.iterations.front().solution);
     print_statistics(p, est.iterations.front());
     for (std::size_t i = 1; i < est.iterations.size(); ++i) {
-        print_solution_block(p, text::format("SOLUTION %d", est.iterations[i].iteration).c_str(),
+        print_solution_block(p, fmt::format("SOLUTION {}", est.iterations[i].iteration).c_str(),
                              est.iterations[i].solution);
         print_statistics(p, est.iterations[i]);
     }
     if (!est.editing.empty()) {
-        p.line(text::format(
-            "  RESIDUAL EDITING: %zu PASS%s (EACH A FULL ESTIMATE; THE ITERATIONS ABOVE ARE THE LAST PASS'S)",
+        p.line(fmt::format(
+            "  RESIDUAL EDITING: {} PASS{} (EACH A FULL ESTIMATE; THE ITERATIONS ABOVE ARE THE LAST PASS'S)",
             est.editing.size(), est.editing.size() == 1 ? "" : "ES"));
         for (const EditPass& pass : est.editing) {
             std::string cards;
             for (int j : pass.edited)
-                cards += text::format(" %d", run.marks.at(static_cast<std::size_t>(j)).card);
+                cards += fmt::format(" {}", run.marks.at(static_cast<std::size_t>(j)).card);
             if (pass.test == EditTest::leave_one_out) {
                 print_wrapped(
                     p,
-                    text::format("    PASS %d  LEAVE-ONE-OUT  LARGEST |T| %.2f SIGMA > K  EDITED CARD: ",
-                                 pass.pass, pass.largest_t),
+                    fmt::format("    PASS {}  LEAVE-ONE-OUT  LARGEST |T| {:.2f} SIGMA > K  EDITED CARD: ",
+                                pass.pass, pass.largest_t),
                     cards);
                 continue;
             }
-            print_wrapped(p,
-                          text::format("    PASS %d  %-6s %10.6f MRAD  SCALE %10.6f MRAD  EDITED CARDS: ",
-                                       pass.pass, pass.robust ? "MEDIAN" : "MU", pass.centre, pass.scale),
-                          cards.empty() ? " NONE" : cards);
+            print_wrapped(
+                p,
+                fmt::format("    PASS {}  {:<6} {:>10.6f} MRAD  SCALE {:>10.6f} MRAD  EDITED CARDS: ",
+                            pass.pass, pass.robust ? "MEDIAN" : "MU", pass.centre, pass.scale),
+                cards.empty() ? " NONE" : cards);
         }
     }
     if (est.failure) {
@@ -340,17 +346,19 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
         for (const auto& [label, s] :
              {std::pair<const char*, const Solution*>{"SIGHTING NOISE ONLY", &c.noise_only},
               {"NOISE AND CSM VECTOR", &c.with_vector}}) {
-            p.line(text::format("    %-24s %13.6f %15.3f %11.4f %9.5f", label, s->sigma_bias_mrad,
-                                geometry::cdu::trunnion_counts_from_mrad(s->sigma_bias_mrad), s->sigma_h_km,
-                                s->rho));
+            p.line(fmt::format("    {:<24} {:>13.6f} {:>15.3f} {:>11.4f} {:>9.5f}", label, s->sigma_bias_mrad,
+                               geometry::cdu::trunnion_counts_from_mrad(s->sigma_bias_mrad), s->sigma_h_km,
+                               s->rho));
         }
         const auto& k = c.sensitivity;
-        p.line(text::format(
-            "    SENSITIVITY  DH/DR  %11.4e %11.4e %11.4e KM/KM     DH/DV  %11.4e %11.4e %11.4e KM/(KM/S)",
-            k(0, 0), k(0, 1), k(0, 2), k(0, 3), k(0, 4), k(0, 5)));
-        p.line(text::format(
-            "                 DBT/DR %11.4e %11.4e %11.4e MRAD/KM   DBT/DV %11.4e %11.4e %11.4e MRAD/(KM/S)",
-            k(1, 0), k(1, 1), k(1, 2), k(1, 3), k(1, 4), k(1, 5)));
+        p.line(
+            fmt::format("    SENSITIVITY  DH/DR  {:>11.4e} {:>11.4e} {:>11.4e} KM/KM     DH/DV  {:>11.4e} "
+                        "{:>11.4e} {:>11.4e} KM/(KM/S)",
+                        k(0, 0), k(0, 1), k(0, 2), k(0, 3), k(0, 4), k(0, 5)));
+        p.line(
+            fmt::format("                 DBT/DR {:>11.4e} {:>11.4e} {:>11.4e} MRAD/KM   DBT/DV {:>11.4e} "
+                        "{:>11.4e} {:>11.4e} MRAD/(KM/S)",
+                        k(1, 0), k(1, 1), k(1, 2), k(1, 3), k(1, 4), k(1, 5)));
     }
     if (!est.failure) print_verdict(p, batch, run, est, verdict);
     p.line();
@@ -369,7 +377,7 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
     for (const BatchRun& run : result.batches) {
         const std::string& name = deck.batches.at(run.batch_index).name;
         if (run.error) {
-            p.line(text::format("  %-12s  NOT PROCESSED", name.c_str()));
+            p.line(fmt::format("  {:<12}  NOT PROCESSED", name));
             continue;
         }
         for (std::size_t k = 0; k < run.solutions.size(); ++k) {
@@ -377,22 +385,22 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
             const char* status = to_string(solution_status(est, run.verdicts.at(k)));
             const int iterations = est.final_iteration().iteration;
             if (est.failure) {
-                p.line(text::format(
-                    "  %-12s  %6d %10s %11s%s %12s %14s%s %8s %6d  %s", name.c_str(),
-                    static_cast<int>(est.method), "-", "-", consider ? text::format(" %9s", "-").c_str() : "",
-                    "-", "-", consider ? text::format(" %9s", "-").c_str() : "", "-", iterations, status));
+                p.line(fmt::format("  {:<12}  {:6} {:>10} {:>11}{} {:>12} {:>14}{} {:>8} {:6}  {}", name,
+                                   static_cast<int>(est.method), "-", "-",
+                                   consider ? fmt::format(" {:>9}", "-") : std::string(), "-", "-",
+                                   consider ? fmt::format(" {:>9}", "-") : std::string(), "-", iterations,
+                                   status));
                 continue;
             }
             const Solution& s = est.final_iteration().solution;
             const auto consider_sigma = [&](double sigma) {
-                return consider ? text::format(" %9.4f", sigma) : std::string();
+                return consider ? fmt::format(" {:>9.4f}", sigma) : std::string();
             };
             const Solution* c = est.consider ? &est.consider->with_vector : nullptr;
-            p.line(text::format("  %-12s  %6d %10.4f %11.4f%s %12.6f %14.6f%s %8.4f %6d  %s", name.c_str(),
-                                static_cast<int>(est.method), s.h_km, s.sigma_h_km,
-                                consider_sigma(c ? c->sigma_h_km : 0.0).c_str(), s.bias_mrad,
-                                s.sigma_bias_mrad, consider_sigma(c ? c->sigma_bias_mrad : 0.0).c_str(),
-                                s.rho, iterations, status));
+            p.line(fmt::format("  {:<12}  {:6} {:>10.4f} {:>11.4f}{} {:>12.6f} {:>14.6f}{} {:>8.4f} {:6}  {}",
+                               name, static_cast<int>(est.method), s.h_km, s.sigma_h_km,
+                               consider_sigma(c ? c->sigma_h_km : 0.0), s.bias_mrad, s.sigma_bias_mrad,
+                               consider_sigma(c ? c->sigma_bias_mrad : 0.0), s.rho, iterations, status));
         }
     }
     if (consider)
@@ -433,9 +441,9 @@ void print_legend(Printer& p, const ReportOptions& options) {
     };
     for (const char* l : lines) p.line(l);
     p.line(
-        text::format("            *: |NROT| > %.2f DEG, THE MEASUREMENT PLANE IS TILTED FROM THE VERTICAL: "
-                     "METHOD 2 IS THE BETTER MODEL",
-                     options.nrot_flag_deg));
+        fmt::format("            *: |NROT| > {:.2f} DEG, THE MEASUREMENT PLANE IS TILTED FROM THE VERTICAL: "
+                    "METHOD 2 IS THE BETTER MODEL",
+                    options.nrot_flag_deg));
     p.line("  TIMES     UTC FROM THE CARDS' GMT OR GET (GET COUNTS SI SECONDS FROM LIFTOFF)");
     const char* checks[] = {
         "  CHECKS    RESIDUAL SCALE: S AGAINST CHI-SQUARE WITH N + N0 - 2 DEGREES OF FREEDOM (N0 A PRIORI "
@@ -471,17 +479,17 @@ void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult
         const deck::Batch& batch = deck.batches.at(run.batch_index);
         p.keep(12);
         p.rule('=');
-        p.line(text::format(
-            "BATCH %s   (CARD %d)   HORIZON BODY %s   ELLIPSOID %s A0 %.3f B0 %.3f C0 %.3f KM",
-            batch.name.c_str(), batch.card, astro::to_string(batch.body), batch.ellipsoid.name.c_str(),
-            batch.ellipsoid.a_km, batch.ellipsoid.b_km, batch.ellipsoid.c_km));
+        p.line(fmt::format(
+            "BATCH {}   (CARD {})   HORIZON BODY {}   ELLIPSOID {} A0 {:.3f} B0 {:.3f} C0 {:.3f} KM",
+            batch.name, batch.card, astro::to_string(batch.body), batch.ellipsoid.name, batch.ellipsoid.a_km,
+            batch.ellipsoid.b_km, batch.ellipsoid.c_km));
         std::string span;
         if (!batch.marks.empty()) {
-            span = text::format("   SPAN %.3f HR",
-                                (batch.marks.back().time.tt_s - batch.marks.front().time.tt_s) / 3600.0);
+            span = fmt::format("   SPAN {:.3f} HR",
+                               (batch.marks.back().time.tt_s - batch.marks.front().time.tt_s) / 3600.0);
         }
-        p.line(text::format("  %zu MARKS%s   SC %.4f MRAD   %d ITERATIONS   BRCS B%.1f", batch.marks.size(),
-                            span.c_str(), batch.trunnion_sigma_mrad, batch.iterations, run.brcs_year));
+        p.line(fmt::format("  {} MARKS{}   SC {:.4f} MRAD   {} ITERATIONS   BRCS B{:.1f}", batch.marks.size(),
+                           span, batch.trunnion_sigma_mrad, batch.iterations, run.brcs_year));
         p.line();
         print_marks(p, batch, run);
         if (run.error) {
