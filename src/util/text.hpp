@@ -6,35 +6,11 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <string>
 #include <string_view>
 #include <system_error>
 
 namespace starhorizon::text {
-
-/// printf into a std::string (the report writers' column layouts).
-inline std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-inline std::string format(const char* fmt, ...) {
-    // One pass into a buffer that holds any report line; a second only for longer text.
-    char buffer[256];
-    va_list args;
-    va_start(args, fmt);
-    va_list copy;
-    va_copy(copy, args);
-    const int n = std::vsnprintf(buffer, sizeof buffer, fmt, copy);
-    va_end(copy);
-    std::string out;
-    if (n > 0 && static_cast<std::size_t>(n) < sizeof buffer) {
-        out.assign(buffer, static_cast<std::size_t>(n));
-    } else if (n > 0) {
-        out.resize(static_cast<std::size_t>(n));
-        std::vsnprintf(out.data(), out.size() + 1, fmt, args);
-    }
-    va_end(args);
-    return out;
-}
 
 /// `s` without leading and trailing white space.
 inline std::string_view trim(std::string_view s) {
