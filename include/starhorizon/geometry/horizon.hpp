@@ -186,23 +186,16 @@ inline double limb_angle(const Eigen::Vector3d& r_horizon_km, const Eigen::Vecto
     return std::atan2(los.cross(u_star).norm(), los.dot(u_star));
 }
 
-/// cos and sin of an angle step, by their series when it is small (|d| < 0.05 rad: the first
-/// omitted terms, d^12/12! and d^13/13!, are below 1e-24, far under a rounding) and by libm
-/// otherwise: a Newton step along the limb is small (the in-plane start is off by about the
-/// flattening), and the series costs a few multiplications.
+/// cos and sin of an angle step, by their series when it is small (|d| < 1e-3 rad: the first
+/// omitted terms, d^8/8! and d^9/9!, are below 1e-29, far under a rounding) and by libm otherwise:
+/// a Newton step along the limb near its root is tiny, and the series costs a few multiplications.
 struct SmallRotation {
     double cos = 1.0, sin = 0.0;
     explicit SmallRotation(double d) {
-        if (std::fabs(d) < 0.05) {
+        if (std::fabs(d) < 1e-3) {
             const double d2 = d * d;
-            cos =
-                1.0 -
-                d2 * (1.0 / 2.0 -
-                      d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0 - d2 * (1.0 / 3628800.0)))));
-            sin = d *
-                  (1.0 - d2 * (1.0 / 6.0 -
-                               d2 * (1.0 / 120.0 -
-                                     d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0 - d2 * (1.0 / 39916800.0))))));
+            cos = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
+            sin = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0))));
         } else {
             cos = std::cos(d);
             sin = std::sin(d);
