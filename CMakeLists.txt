@@ -132,5 +132,5 @@ write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/starhorizonConfigV
 install(FILES
   "${CMAKE_CURRENT_BINARY_DIR}/starhorizonConfig.cmake"
   "${CMAKE_CURRENT_BINARY_DIR}/starhorizonConfigVersion.cmake"
-  cmake/FindERFA.cmake cmake/FindGeographicLib.cmake
+  cmake/FindERFA.cmake cmake/FindGeographicLib.cmake cmake/FindNettle.cmake
   DESTINATION ${STARHORIZON_CMAKE_DIR})
