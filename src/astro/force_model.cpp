@@ -113,44 +113,52 @@ Eigen::Matrix3d point_mass_gradient(double gm, const Eigen::Vector3d& x) {
 }
 }  // namespace
 
-Eigen::Matrix3d ForceModel::gravity_gradient(double tt_s, const Eigen::Vector3d& r_brcs_km) const {
-    Eigen::Matrix3d g = point_mass_gradient(field_.gm_km3_s2, r_brcs_km);
-    if (zonal_degree_ >= 2) g += zonal_gradient(field_, zonal_degree_, r_brcs_km, pole_brcs_);
+ForceModel::ThirdBodies ForceModel::third_bodies(double tt_s) const {
+    ThirdBodies bodies;
     const SolarBody centre = solar_body(central_);
     if (options_.sun) {
-        const Eigen::Vector3d d =
-            brcs_from_gcrs_ * ephemeris_->position(SolarBody::sun, centre, tt_s) - r_brcs_km;
-        g += point_mass_gradient(constants::gm_sun_km3_s2, d);
+        bodies.push(
+            {constants::gm_sun_km3_s2, brcs_from_gcrs_ * ephemeris_->position(SolarBody::sun, centre, tt_s)});
     }
     if (options_.other_body) {
         const bool earth = central_ == Body::earth;
-        const Eigen::Vector3d d =
-            brcs_from_gcrs_ * ephemeris_->position(earth ? SolarBody::moon : SolarBody::earth, centre, tt_s) -
-            r_brcs_km;
-        g += point_mass_gradient(earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2, d);
+        bodies.push({earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2,
+                     brcs_from_gcrs_ *
+                         ephemeris_->position(earth ? SolarBody::moon : SolarBody::earth, centre, tt_s)});
     }
-    return g;
+    return bodies;
 }
 
-Eigen::Vector3d ForceModel::acceleration(double tt_s, const Eigen::Vector3d& r_brcs_km) const {
+Eigen::Vector3d ForceModel::acceleration(const ThirdBodies& bodies, const Eigen::Vector3d& r_brcs_km) const {
     const double r2 = r_brcs_km.squaredNorm();
     Eigen::Vector3d a = -field_.gm_km3_s2 / (r2 * std::sqrt(r2)) * r_brcs_km;
     if (zonal_degree_ >= 2) {
         a += zonal_acceleration(field_, zonal_degree_, r_brcs_km, pole_brcs_);
     }
-    const SolarBody centre = solar_body(central_);
-    if (options_.sun) {
-        a += third_body(constants::gm_sun_km3_s2,
-                        brcs_from_gcrs_ * ephemeris_->position(SolarBody::sun, centre, tt_s), r_brcs_km);
-    }
-    if (options_.other_body) {
-        const bool earth = central_ == Body::earth;
-        a += third_body(
-            earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2,
-            brcs_from_gcrs_ * ephemeris_->position(earth ? SolarBody::moon : SolarBody::earth, centre, tt_s),
-            r_brcs_km);
-    }
+    for (const ThirdBody& body : bodies) a += third_body(body.gm_km3_s2, body.r_brcs_km, r_brcs_km);
     return a;
+}
+
+Eigen::Matrix3d ForceModel::gravity_gradient(const ThirdBodies& bodies,
+                                             const Eigen::Vector3d& r_brcs_km) const {
+    Eigen::Matrix3d g = point_mass_gradient(field_.gm_km3_s2, r_brcs_km);
+    if (zonal_degree_ >= 2) g += zonal_gradient(field_, zonal_degree_, r_brcs_km, pole_brcs_);
+    for (const ThirdBody& body : bodies) g += point_mass_gradient(body.gm_km3_s2, body.r_brcs_km - r_brcs_km);
+    return g;
+}
+
+Eigen::Vector3d ForceModel::acceleration(double tt_s, const Eigen::Vector3d& r_brcs_km) const {
+    return acceleration(third_bodies(tt_s), r_brcs_km);
+}
+
+Eigen::Matrix3d ForceModel::gravity_gradient(double tt_s, const Eigen::Vector3d& r_brcs_km) const {
+    return gravity_gradient(third_bodies(tt_s), r_brcs_km);
+}
+
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> ForceModel::acceleration_and_gradient(
+    double tt_s, const Eigen::Vector3d& r_brcs_km) const {
+    const ThirdBodies bodies = third_bodies(tt_s);
+    return {acceleration(bodies, r_brcs_km), gravity_gradient(bodies, r_brcs_km)};
 }
 
 }  // namespace starhorizon::astro

@@ -92,22 +92,26 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
     const double direction = to_s > 0.0 ? 1.0 : -1.0;
     const auto rhs = [&](const State& x, State& dxdtau, double tau) {
         ++evaluations_;
-        const Eigen::Vector3d a =
-            forces.acceleration(epoch + direction * tau, Eigen::Vector3d(x[0], x[1], x[2]));
+        const double tt_s = epoch + direction * tau;
+        const Eigen::Vector3d r(x[0], x[1], x[2]);
+        Eigen::Vector3d a;
+        if constexpr (D == 42) {
+            // Phi' = [[0, I], [G, 0]] Phi, the third bodies looked up once for a and G.
+            const auto [acceleration, g] = forces.acceleration_and_gradient(tt_s, r);
+            a = acceleration;
+            const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> phi(x.data() + 6);
+            Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> dphi(dxdtau.data() + 6);
+            dphi.topRows<3>() = direction * phi.bottomRows<3>();
+            dphi.bottomRows<3>() = direction * (g * phi.topRows<3>());
+        } else {
+            a = forces.acceleration(tt_s, r);
+        }
         dxdtau[0] = direction * x[3];
         dxdtau[1] = direction * x[4];
         dxdtau[2] = direction * x[5];
         dxdtau[3] = direction * a.x();
         dxdtau[4] = direction * a.y();
         dxdtau[5] = direction * a.z();
-        if constexpr (D == 42) {
-            const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> phi(x.data() + 6);
-            Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> dphi(dxdtau.data() + 6);
-            const Eigen::Matrix3d g =
-                forces.gravity_gradient(epoch + direction * tau, Eigen::Vector3d(x[0], x[1], x[2]));
-            dphi.topRows<3>() = direction * phi.bottomRows<3>();
-            dphi.bottomRows<3>() = direction * (g * phi.topRows<3>());
-        }
     };
     State x0{};
     x0[0] = vector_.brcs.r_km.x();

@@ -6,7 +6,9 @@
 ///
 /// Positions km, accelerations km/s^2, BRCS axes, times TT seconds since J2000.0.
 
+#include <array>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -74,10 +76,34 @@ public:
     /// d = r_k - r (the indirect term does not depend on r).
     [[nodiscard]] Eigen::Matrix3d gravity_gradient(double tt_s, const Eigen::Vector3d& r_brcs_km) const;
 
+    /// acceleration and gravity_gradient at once, the third bodies looked up once (the
+    /// variational equations' right-hand side); each the same to the bit as alone.
+    [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Matrix3d> acceleration_and_gradient(
+        double tt_s, const Eigen::Vector3d& r_brcs_km) const;
+
     [[nodiscard]] Body central_body() const { return central_; }
     [[nodiscard]] const ZonalField& field() const { return field_; }
 
 private:
+    /// The third bodies included (the Sun, the other of Earth and Moon) at tt_s: GM and position
+    /// relative to the central body, BRCS (km), in that order.
+    struct ThirdBody {
+        double gm_km3_s2;
+        Eigen::Vector3d r_brcs_km;
+    };
+    struct ThirdBodies {
+        std::array<ThirdBody, 2> body{};
+        std::size_t size = 0;
+        void push(const ThirdBody& b) { body[size++] = b; }
+        [[nodiscard]] const ThirdBody* begin() const { return body.data(); }
+        [[nodiscard]] const ThirdBody* end() const { return body.data() + size; }
+    };
+    [[nodiscard]] ThirdBodies third_bodies(double tt_s) const;
+    [[nodiscard]] Eigen::Vector3d acceleration(const ThirdBodies& bodies,
+                                               const Eigen::Vector3d& r_brcs_km) const;
+    [[nodiscard]] Eigen::Matrix3d gravity_gradient(const ThirdBodies& bodies,
+                                                   const Eigen::Vector3d& r_brcs_km) const;
+
     Body central_;
     ForceModelOptions options_;
     ZonalField field_;
