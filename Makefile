@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps configure build run test bench sanitize fuzz tidy format lint clean
+.PHONY: all deps configure build run test python python-test bench bench-python sanitize fuzz tidy format lint clean
 
 all: build
 
@@ -25,8 +25,28 @@ run: configure
 		{ tail -n 40 $(BUILD_DIR)/run-build.log; echo "make run: the build failed (all of it: $(BUILD_DIR)/run-build.log)"; exit 1; }
 	@$(BUILD_DIR)/bin/starhorizon process data/decks/apollo8-translunar.deck
 
+# Every test: the C++ tests (CTest), then the Python package's (python-test).
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+	@$(MAKE) --no-print-directory python-test
+
+# The Python package (README, "Python"): a virtual environment of the project's own in
+# BUILD_DIR/venv, the package built into it by `pip install .` (the CMake build kept in
+# BUILD_DIR/python, so a second run only rebuilds what changed), then its pytest suite with the
+# C++ build's CLI to compare against and headless Chromium for the HTML page.
+PYTHON ?= python3
+VENV := $(abspath $(BUILD_DIR))/venv
+python: deps
+	@tools/install-deps.sh --python
+	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check --upgrade pip
+	@CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(VENV)/bin/python -m pip install -q --disable-pip-version-check \
+		-Cbuild-dir=$(abspath $(BUILD_DIR))/python ".[test]" >$(abspath $(BUILD_DIR))/python-build.log 2>&1 || \
+		{ tail -n 40 $(abspath $(BUILD_DIR))/python-build.log; echo "make python: pip install failed (all of it: $(BUILD_DIR)/python-build.log)"; exit 1; }
+
+python-test: build python
+	@cd $(BUILD_DIR) && STARHORIZON_CLI=$(abspath $(BUILD_DIR))/bin/starhorizon STARHORIZON_REQUIRE_BROWSER=1 \
+		$(VENV)/bin/python -m pytest -q -p no:cacheprovider $(CURDIR)/python/tests
 
 # Rewrite the golden outputs (tests/golden/: reports, JSON, Monte Carlo, plans) on purpose, after
 # a deliberate change of the results.
@@ -34,9 +54,13 @@ golden: build
 	@STARHORIZON_UPDATE_GOLDEN=1 $(BUILD_DIR)/bin/test_outputs --gtest_filter='Regression.*' >/dev/null
 	@echo "golden: tests/golden/ rewritten; git diff shows what changed"
 
+# The Python binding's overhead against the same work in C++ (README, "Benchmarks").
+bench-python: build python
+	@$(VENV)/bin/python bench/bench_python.py --build $(BUILD_DIR)
+
 # Every benchmark of bench/ (README, "Benchmarks").
 bench: build
-	@for b in geometry ephemeris predictor processor analysis startup; do \
+	@for b in geometry ephemeris predictor processor analysis onboard startup; do \
 		$(BUILD_DIR)/bin/bench_$$b --benchmark_min_time=0.5 || exit 1; \
 	done
 

@@ -18,3 +18,6 @@ add_executable(bench_startup bench_startup.cpp)
 target_link_libraries(bench_startup PRIVATE benchmark::benchmark_main starhorizon_warnings)
 target_compile_definitions(bench_startup PRIVATE STARHORIZON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bench_startup starhorizon_cli)
+
+add_executable(bench_onboard bench_onboard.cpp)
+target_link_libraries(bench_onboard PRIVATE starhorizon::starhorizon benchmark::benchmark_main starhorizon_warnings)

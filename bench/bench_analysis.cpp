@@ -31,4 +31,25 @@ BENCHMARK(BM_MonteCarloSolutionsPerSecond)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The Monte Carlo of the 60-mark SOLVE H BIAS VECTOR batch, 5 iterations (each run re-predicts
+// every iterate). Goal: 100 runs a second on 2 threads.
+void BM_NavigationMonteCarloRunsPerSecond(benchmark::State& state) {
+    const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
+    const sh::Scenario s = sh::bench::sixty_mark_navigation_scenario(catalog, 5);
+    sh::MonteCarloSettings settings;
+    settings.runs = static_cast<int>(state.range(0));
+    settings.threads = static_cast<int>(state.range(1));
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(sh::monte_carlo(s, settings, catalog));
+    }
+    state.counters["runs_per_second"] =
+        benchmark::Counter(static_cast<double>(settings.runs) * static_cast<double>(state.iterations()),
+                           benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_NavigationMonteCarloRunsPerSecond)
+    ->Args({200, 1})
+    ->Args({200, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 }  // namespace

@@ -90,4 +90,17 @@ void BM_Method2ObservationWithPartial(benchmark::State& state) {
 }
 BENCHMARK(BM_Method2ObservationWithPartial);
 
+// What the Python package's vectorised geometry.observations does a sighting (bench/bench_python.py
+// compares the two): the computed observation, dm/dh and the geometry partials dm/dRv, dm/dV, dm/dU.
+void BM_Method1ObservationWithGeometryPartials(benchmark::State& state) {
+    const Fixture& f = fixture();
+    std::size_t i = 0;
+    for (auto _ : state) {
+        const g::Sighting& s = f.sightings[i++ % f.sightings.size()];
+        const g::ComputedObservation obs = g::computed_observation_method1(f.reference, f.h_km, 1e-5, s);
+        benchmark::DoNotOptimize(g::geometry_partials_method1(f.reference, f.h_km, s, obs));
+    }
+}
+BENCHMARK(BM_Method1ObservationWithGeometryPartials);
+
 }  // namespace

@@ -24,4 +24,21 @@ inline Scenario sixty_mark_scenario(const astro::StarCatalog& catalog, int itera
     return s;
 }
 
+/// The same batch solving for the CSM vector with h and bT (SOLVE H BIAS VECTOR, method 1): the
+/// vector's a priori 0.5 km and 0.5 m/s an axis, the marks made along a vector off it by about
+/// that much, and (for a Monte Carlo) the vector and the truth dispersed.
+inline Scenario sixty_mark_navigation_scenario(const astro::StarCatalog& catalog, int iterations) {
+    Scenario s = sixty_mark_scenario(catalog, iterations, deck::MethodSelection::trunnion);
+    Eigen::Matrix<double, 6, 1> sigmas;
+    sigmas << 0.5, 0.5, 0.5, 5e-4, 5e-4, 5e-4;
+    s.deck.vector_covariance = Eigen::Matrix<double, 6, 6>(sigmas.cwiseAbs2().asDiagonal());
+    Eigen::Matrix<double, 6, 1> offset;
+    offset << 0.4, -0.3, 0.2, -3e-4, 4e-4, 2e-4;
+    s.true_vector_offset = offset;
+    s.batches.at(0).batch.solve = deck::SolveSet{true, true, true};
+    s.dispersions.truth = ScenarioDispersions::Truth::apriori;
+    s.dispersions.vector = true;
+    return s;
+}
+
 }  // namespace starhorizon::bench

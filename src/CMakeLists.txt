@@ -25,8 +25,11 @@ add_library(starhorizon_lib
   estimation/star_horizon_model.cpp
   # the processor: deck -> marks -> estimates -> verdicts
   processing/estimate.cpp
+  processing/navigation.cpp
   processing/process.cpp
   processing/quality.cpp
+  # the onboard computer's own incorporation of the marks (Comanche055 P23), replayed
+  processing/onboard.cpp
   # beyond the 1970 processor: the simulator, Monte Carlo, plans
   analysis/simulator.cpp
   analysis/monte_carlo.cpp
@@ -58,6 +61,10 @@ target_include_directories(starhorizon_lib PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # same in the build tree, which mirrors the install layout, and in a moved installed prefix.
 file(RELATIVE_PATH data_from_lib "${CMAKE_INSTALL_FULL_LIBDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/starhorizon")
 file(RELATIVE_PATH data_from_bin "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/starhorizon")
+if(STARHORIZON_PYTHON)
+  # The Python package: the library is linked into starhorizon/_core*.so, the data in starhorizon/data.
+  set(data_from_lib "data")
+endif()
 target_compile_definitions(starhorizon_lib PRIVATE
   STARHORIZON_DATA_FROM_LIB_DIR="${data_from_lib}"
   STARHORIZON_DATA_FROM_BIN_DIR="${data_from_bin}")

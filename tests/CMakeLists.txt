@@ -37,6 +37,7 @@ if(TARGET line_fit)
   add_test(NAME example.line_fit COMMAND line_fit)
 endif()
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
+  processing/test_navigation.cpp processing/test_onboard.cpp
   deck/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
@@ -80,7 +81,7 @@ starhorizon_cli_test(help 0 ARGS --help STDOUT "star-horizon.*process.*ephem.*st
 starhorizon_cli_test(no_command 1 STDERR "subcommand")
 starhorizon_cli_test(unknown_option 1 ARGS process --frobnicate x.deck STDERR "frobnicate")
 foreach(deck apollo8-translunar apollo8-sequential apollo10-lunar-approach apollo8-machine-marks
-    apollo8-uncertain-vector)
+    apollo8-uncertain-vector apollo8-navigation apollo8-onboard)
   starhorizon_cli_test(process.${deck} 0 ARGS process ${decks}/${deck}.deck --json ${cli_out}/${deck}.json
     --csv ${cli_out}/${deck}.csv STDOUT "SUMMARY OF SOLUTIONS.*CONVERGED")
   starhorizon_cli_test(simulate.${deck} 0 ARGS simulate ${scenarios}/${deck}.json --seed 1
@@ -101,6 +102,17 @@ starhorizon_cli_test(montecarlo 0 ARGS montecarlo ${scenarios}/apollo8-transluna
   --json ${cli_out}/montecarlo.json STDOUT "NEES MEAN.*CONSISTENT.*INSIDE THE 1-, 2-, 3-SIGMA")
 starhorizon_cli_test(montecarlo.vector 0 ARGS montecarlo ${scenarios}/apollo8-uncertain-vector.json --runs 60
   STDOUT "CONSIDER SIGMA")
+# A batch that solves for the vector: the NEES over all eight solved parameters inside its bounds
+# (200 runs; under the sanitizers, whose Debug build is 100 times slower, 6 runs and the table only).
+if(STARHORIZON_SANITIZE)
+  starhorizon_cli_test(montecarlo.navigation 0 ARGS montecarlo ${scenarios}/apollo8-navigation.json --runs 6
+    --threads 2 STDOUT "BATCH TLCNAV1.*NEES MEAN [0-9.]+ \\(8 PARAMETERS\\).*BATCH TLCNAV2.*\\(8 PARAMETERS\\)")
+else()
+  starhorizon_cli_test(montecarlo.navigation 0 ARGS montecarlo ${scenarios}/apollo8-navigation.json --runs 200
+    --threads 2 STDOUT "BATCH TLCNAV1.*NEES MEAN [0-9.]+ \\(8 PARAMETERS\\).*CONSISTENT.*BATCH TLCNAV2.*\\(8 PARAMETERS\\)[^\n]*CONSISTENT")
+endif()
+starhorizon_cli_test(process.onboard 0 ARGS process ${decks}/apollo8-onboard.deck
+  STDOUT "ONBOARD REPLAY.*WITH THE LOADED ALTITUDE.*WITH THE GROUND H.*ONBOARD - GROUND")
 starhorizon_cli_test(montecarlo.too_few_runs 1 ARGS montecarlo ${scenarios}/apollo8-translunar.json --runs 1
   STDERR "runs")
 starhorizon_cli_test(plan.scenario 0 ARGS plan ${scenarios}/apollo8-translunar.json --json ${cli_out}/plan.json

@@ -4,6 +4,9 @@
 #   tools/install-deps.sh          the build and test dependencies
 #   tools/install-deps.sh --fuzz   clang and libFuzzer's runtime, for `make fuzz`
 #   tools/install-deps.sh --lint   clang-format and clang-tidy, for `make lint`
+#   tools/install-deps.sh --python what the Python package's build and tests need beyond pip:
+#                                  Python's venv and headers where the python3 found lacks them,
+#                                  and Chromium (the HTML report's browser test)
 set -euo pipefail
 
 if [ "${1:-}" = "--fuzz" ]; then
@@ -12,6 +15,16 @@ if [ "${1:-}" = "--fuzz" ]; then
   packages=(clang libclang-rt-14-dev)
 elif [ "${1:-}" = "--lint" ]; then
   packages=(clang-format clang-tidy)
+elif [ "${1:-}" = "--python" ]; then
+  packages=(chromium)
+  python=${PYTHON:-python3}
+  if ! command -v "$python" >/dev/null 2>&1; then
+    packages+=(python3 python3-venv python3-dev)
+  else
+    "$python" -c 'import venv, ensurepip' 2>/dev/null || packages+=(python3-venv)
+    "$python" -c 'import os, sysconfig; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' \
+      2>/dev/null || packages+=(python3-dev)
+  fi
 else
 packages=(
   cmake g++ make pkg-config

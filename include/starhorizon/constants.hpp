@@ -43,6 +43,12 @@ inline constexpr long trunnion_zero_counts = 7200;
 /// The flight program's gimbal-lock alarm threshold on the middle gimbal, rad (60 deg).
 inline constexpr double middle_gimbal_alarm_rad = 60.0 * deg_to_rad;
 
+/// The Apollo 11 CMC's P23 measurement variance, VARIANCE = |RCLL|^2 TRUNVAR + VARSUBL3
+/// (Comanche055 P20-P25.agc pp. 626, 631): TRUNVAR, the sextant's variance, rad^2 (sigma
+/// 0.05 mrad), and VARSUBL3, the floor, m^2 (1 nmi squared, 1852^2).
+inline constexpr double cmc_trunnion_variance_rad2 = 2.5e-9;
+inline constexpr double cmc_variance_floor_m2 = 3429904.0;
+
 /// Astronomical unit, km (IAU 2012 Resolution B2, exact).
 inline constexpr double au_km = 149597870.7;
 

@@ -99,7 +99,13 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
         d.brcs_year = astro::nearest_besselian_year(planned.empty() ? 1e300 : planned.first_tt_s);
     }
     const astro::PredictorEnvironment env = deck_environment(d, options);
-    const astro::CsmVector vector = deck_vector(d);
+    // The marks are made along the true vector: the deck's, or it plus the scenario's offset.
+    astro::CsmVector vector = deck_vector(d);
+    if (scenario.true_vector_offset) {
+        vector.brcs.r_km += scenario.true_vector_offset->head<3>();
+        vector.brcs.v_km_s += scenario.true_vector_offset->tail<3>();
+        sim.true_vector = vector;
+    }
     std::size_t auto_next = 0;
 
     for (const ScenarioBatch& sb : scenario.batches) {

@@ -166,6 +166,62 @@ void DeckReader::edit(const CardFields&, FieldReader& f) {
     }
 }
 
+void DeckReader::solve(const CardFields& card, FieldReader& f) {
+    if (!f.expect_count({1, 2, 3}, "SOLVE p [p [p]], p one of H, BIAS, VECTOR")) return;
+    Batch& b = deck_.batches.back();
+    SolveSet set{false, false, false};
+    bool ok = true;
+    for (int k = 1; k <= static_cast<int>(f.count()); ++k) {
+        const auto p = f.word(k, "solved parameter", {"H", "BIAS", "VECTOR"});
+        if (!p) {
+            ok = false;
+            continue;
+        }
+        bool& flag = *p == "H" ? set.h : *p == "BIAS" ? set.bias : set.vector;
+        if (flag) {
+            f.error(k, "solved parameter", "is named twice");
+            ok = false;
+        }
+        flag = true;
+    }
+    if (!ok) return;
+    if (set.vector && !deck_.vector_covariance) {
+        f.error(static_cast<int>(f.count()), "solved parameter",
+                "needs the vector's a priori covariance: a VECSIGMA or VECCOV card in the deck's header");
+        return;
+    }
+    b.solve = set;
+    b.solve_card = card.number;
+}
+
+void DeckReader::onboard(const CardFields& card, FieldReader& f) {
+    if (!f.expect_count({1, 3}, "ONBOARD h_km [w_position_m w_velocity_m_s]")) return;
+    OnboardCard o;
+    o.card = card.number;
+    bool ok = true;
+    if (const auto h = f.number(1, "loaded horizon altitude");
+        h && f.check(1, "loaded horizon altitude", values::onboard_altitude_km(*h))) {
+        o.h_km = *h;
+    } else {
+        ok = false;
+    }
+    if (f.count() == 3) {
+        const auto wr = f.number(2, "W position sigma");
+        const auto wv = f.number(3, "W velocity sigma");
+        if (wr && f.check(2, "W position sigma", values::onboard_w_sigma(*wr))) {
+            o.w_position_km = *wr / 1000.0;
+        } else {
+            ok = false;
+        }
+        if (wv && f.check(3, "W velocity sigma", values::onboard_w_sigma(*wv))) {
+            o.w_velocity_km_s = *wv / 1000.0;
+        } else {
+            ok = false;
+        }
+    }
+    if (ok) deck_.batches.back().onboard = o;
+}
+
 void DeckReader::mark(const CardFields& card, FieldReader& f, bool machine) {
     Batch& b = deck_.batches.back();
     Mark m;

@@ -53,6 +53,8 @@ const std::map<std::string, DeckReader::CardKind>& DeckReader::card_kinds() {
         {"METHOD", {Section::batch, false, &DeckReader::method}},
         {"LIMITS", {Section::batch, false, &DeckReader::limits}},
         {"EDIT", {Section::batch, false, &DeckReader::edit}},
+        {"SOLVE", {Section::batch, false, &DeckReader::solve}},
+        {"ONBOARD", {Section::batch, false, &DeckReader::onboard}},
         {"OBS", {Section::batch, true, &DeckReader::obs}},
         {"MARK", {Section::batch, true, &DeckReader::machine_mark}},
     };

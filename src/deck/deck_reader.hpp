@@ -148,6 +148,8 @@ private:
     void method(const CardFields& card, FieldReader& f);
     void limits(const CardFields& card, FieldReader& f);
     void edit(const CardFields& card, FieldReader& f);
+    void solve(const CardFields& card, FieldReader& f);
+    void onboard(const CardFields& card, FieldReader& f);
     void obs(const CardFields& card, FieldReader& f) { mark(card, f, false); }
     void machine_mark(const CardFields& card, FieldReader& f) { mark(card, f, true); }
     void mark(const CardFields& card, FieldReader& f, bool machine);

@@ -504,6 +504,24 @@ void write_batch(const Batch& b, std::string& out, LineCount& lines, std::vector
         CardBuilder("LIMITS").integer(b.max_observations).number(b.max_span_hours, "maximum span").write(out);
     }
     if (b.edit_k) CardBuilder("EDIT").number(*b.edit_k, "editing threshold k").write(out);
+    if (!b.solve.is_default()) {
+        CardBuilder solve("SOLVE");
+        if (b.solve.h) solve.token("H");
+        if (b.solve.bias) solve.token("BIAS");
+        if (b.solve.vector) solve.token("VECTOR");
+        solve.write(out);
+    }
+    if (b.onboard) {
+        CardBuilder("ONBOARD")
+            .number(b.onboard->h_km, "loaded horizon altitude")
+            .converted(
+                b.onboard->w_position_km, b.onboard->w_position_km * 1000.0,
+                [](double m) { return m / 1000.0; }, "W position sigma")
+            .converted(
+                b.onboard->w_velocity_km_s, b.onboard->w_velocity_km_s * 1000.0,
+                [](double m) { return m / 1000.0; }, "W velocity sigma")
+            .write(out);
+    }
     for (const auto& m : b.marks) {
         write_mark(m, out);
         mark_cards.push_back(lines.after(out));  // the mark's card is the last one written

@@ -235,6 +235,7 @@ private:
     void read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb);
     void check_sighting_times(const ScenarioBatch& sb, const std::string& path);
     void read_dispersions(const json& root);
+    void read_true_vector_offset(const json& root);
 
     Problems problems_;
     std::string source_;
@@ -265,13 +266,14 @@ Scenario ScenarioReader::read(const std::string& json_text) {
     }
     sc_.source = source_;
     sc_.deck.source = source_;
-    if (object(
-            root, "",
-            {"title", "date", "liftoff", "times", "brcs_year", "earth_radius_km", "ut1_utc_s", "optics",
-             "vector", "vector_sigma", "vector_covariance", "refsmmat", "stars", "batches", "dispersions"})) {
+    if (object(root, "",
+               {"title", "date", "liftoff", "times", "brcs_year", "earth_radius_km", "ut1_utc_s", "optics",
+                "vector", "vector_sigma", "vector_covariance", "refsmmat", "stars", "batches", "dispersions",
+                "true_vector_offset"})) {
         read_header(root);
         read_vector(root);
         read_vector_uncertainty(root);
+        read_true_vector_offset(root);
         read_refsmmat(root);
         read_stars(root);
         read_batches(root);
@@ -404,6 +406,30 @@ void ScenarioReader::read_vector(const json& root) {
         const std::string why = values::csm_velocity(*v_km_s);
         if (!why.empty()) fail("vector", "the velocity " + why);
     }
+}
+
+// "true_vector_offset": {"position_km": [3], "velocity_km_s": [3]}: the marks are made along the
+// vector plus this offset, and the deck carries the vector itself (the a priori a SOLVE VECTOR
+// batch corrects).
+void ScenarioReader::read_true_vector_offset(const json& root) {
+    const json* o = member(root, "", "true_vector_offset", false);
+    if (!o) return;
+    if (!object(*o, "true_vector_offset", {"position_km", "velocity_km_s"})) return;
+    Eigen::Matrix<double, 6, 1> offset;
+    const json* r_json = member(*o, "true_vector_offset", "position_km");
+    const json* v_json = member(*o, "true_vector_offset", "velocity_km_s");
+    if (!r_json || !v_json) return;
+    const auto r = vector3(*r_json, key_path("true_vector_offset", "position_km"));
+    const auto v = vector3(*v_json, key_path("true_vector_offset", "velocity_km_s"));
+    if (!r || !v) return;
+    for (int i = 0; i < 3; ++i) {
+        if (!(std::fabs((*r)(i)) <= 1e4) || !(std::fabs((*v)(i)) <= 1.0)) {
+            fail("true_vector_offset", "the offset must be finite, within 10,000 km and 1 km/s an axis");
+            return;
+        }
+    }
+    offset << *r, *v;
+    sc_.true_vector_offset = offset;
 }
 
 void ScenarioReader::read_vector_uncertainty(const json& root) {
@@ -681,7 +707,7 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
     if (!object(j, p,
                 {"name", "body", "ellipsoid", "truth", "noise_mrad", "apriori", "sigma_mrad", "iterations",
                  "method", "limits", "edit_k", "machine_marks", "attitude", "auto_trunnion_deg", "sightings",
-                 "plan"})) {
+                 "plan", "solve", "onboard"})) {
         return;
     }
     deck::Batch& batch = sb.batch;
@@ -812,6 +838,64 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
         sb.machine_marks = *machine;
     } else if (j.contains("machine_marks")) {
         ok = false;
+    }
+    // "solve": what the batch's SOLVE card says, ["H", "BIAS", "VECTOR"] in any order.
+    if (const json* list = array(j, p, "solve")) {
+        const std::string sp = key_path(p, "solve");
+        deck::SolveSet set{false, false, false};
+        bool solve_ok = !list->empty();
+        if (list->empty()) fail(sp, "must name at least one of H, BIAS, VECTOR");
+        for (std::size_t k = 0; k < list->size(); ++k) {
+            const auto w = word((*list)[k], index_path(sp, k), {"H", "BIAS", "VECTOR"});
+            if (!w) {
+                solve_ok = false;
+                continue;
+            }
+            bool& flag = *w == "H" ? set.h : *w == "BIAS" ? set.bias : set.vector;
+            if (flag) {
+                fail(index_path(sp, k), "'" + *w + "' is named twice");
+                solve_ok = false;
+            }
+            flag = true;
+        }
+        if (solve_ok && set.vector && !sc_.deck.vector_covariance) {
+            fail(sp, "VECTOR needs the vector's a priori covariance: vector_sigma or vector_covariance");
+            solve_ok = false;
+        }
+        if (solve_ok) batch.solve = set;
+        ok = ok && solve_ok;
+    } else if (j.contains("solve")) {
+        ok = false;
+    }
+    // "onboard": the ONBOARD card, {"h_km", "w_position_m", "w_velocity_m_s"}.
+    if (const json* onboard = member(j, p, "onboard", false)) {
+        const std::string op = key_path(p, "onboard");
+        if (object(*onboard, op, {"h_km", "w_position_m", "w_velocity_m_s"})) {
+            deck::OnboardCard o;
+            const auto h = number(*onboard, op, "h_km");
+            bool o_ok =
+                h && check(key_path(op, "h_km"), onboard->at("h_km"), values::onboard_altitude_km(*h));
+            if (h) o.h_km = *h;
+            const bool has_w = onboard->contains("w_position_m") || onboard->contains("w_velocity_m_s");
+            if (has_w) {
+                const auto wr = number(*onboard, op, "w_position_m");
+                const auto wv = number(*onboard, op, "w_velocity_m_s");
+                o_ok = wr &&
+                       check(key_path(op, "w_position_m"), onboard->at("w_position_m"),
+                             values::onboard_w_sigma(*wr)) &&
+                       o_ok;
+                o_ok = wv &&
+                       check(key_path(op, "w_velocity_m_s"), onboard->at("w_velocity_m_s"),
+                             values::onboard_w_sigma(*wv)) &&
+                       o_ok;
+                if (wr) o.w_position_km = *wr / 1000.0;
+                if (wv) o.w_velocity_km_s = *wv / 1000.0;
+            }
+            if (o_ok) batch.onboard = o;
+            ok = ok && o_ok;
+        } else {
+            ok = false;
+        }
     }
     if (const json* attitude = member(j, p, "attitude", false)) {
         const std::string ap = key_path(p, "attitude");

@@ -173,6 +173,16 @@ std::string iterations(double n) {
     return n >= 1.0 && n <= max_iterations ? "" : "is outside 1-100";
 }
 
+std::string onboard_altitude_km(double km) {
+    return km >= 0.0 && km <= 100.0 ? "" : "is outside 0-100 km (the CMC's horizon altitude load)";
+}
+
+// The reader keeps W in km and km/s: below 1e-6 the sigma would not be a usable W (and far below,
+// m / 1000 would underflow to 0, which no card could then carry).
+std::string onboard_w_sigma(double sigma) {
+    return sigma >= 1e-6 && sigma <= 1e9 ? "" : "must be from 1e-6 to 1e9";
+}
+
 std::string edit_k(double k) {
     return k >= 1.0 && k <= 100.0 ? "" : "is outside 1-100 scales";
 }

@@ -9,6 +9,7 @@
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/cdu.hpp"
 #include "starhorizon/output/report.hpp"
+#include "starhorizon/processing/navigation.hpp"
 #include "starhorizon/processing/quality.hpp"
 #include "starhorizon/starhorizon.hpp"
 #include "util/json_stream.hpp"
@@ -162,6 +163,42 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
     s["iterations"] = iterations;
     s["converged"] = est.converged;
     s["failure"] = est.failure ? json(*est.failure) : json(nullptr);
+    // The solved parameters, their values and covariance at the final iterate.
+    const IterationRecord& last = est.final_iteration();
+    json names = json::array(), state = json::array(), covariance = json::array();
+    for (const auto& parameter : est.parameters) names.push_back(parameter.name);
+    for (Eigen::Index a = 0; a < last.state.size(); ++a) {
+        state.push_back(last.state(a));
+        json row = json::array();
+        for (Eigen::Index b = 0; b < last.state.size(); ++b) row.push_back(last.state_covariance(a, b));
+        covariance.push_back(row);
+    }
+    s["parameters"] = names;
+    s["state"] = state;
+    s["state_covariance"] = covariance;
+    if (est.vector) {
+        const VectorSolution& v = *est.vector;
+        const auto matrix6 = [](const Eigen::Matrix<double, 6, 6>& m) {
+            json rows = json::array();
+            for (int i = 0; i < 6; ++i) {
+                json row = json::array();
+                for (int k = 0; k < 6; ++k) row.push_back(m(i, k));
+                rows.push_back(row);
+            }
+            return rows;
+        };
+        s["vector"] = {{"tt_s", v.epoch_tt_s},
+                       {"central_body", astro::to_string(v.central_body)},
+                       {"r_brcs_km", vector3(v.solved.r_km)},
+                       {"v_brcs_km_s", vector3(v.solved.v_km_s)},
+                       {"covariance", matrix6(v.covariance)},
+                       {"apriori",
+                        {{"r_brcs_km", vector3(v.apriori.r_km)},
+                         {"v_brcs_km_s", vector3(v.apriori.v_km_s)},
+                         {"covariance", matrix6(v.apriori_covariance)}}}};
+    } else {
+        s["vector"] = nullptr;
+    }
     if (est.consider) {
         const ConsiderAnalysis& c = *est.consider;
         json cov = json::array();
@@ -207,6 +244,61 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
     return s;
 }
 
+json state_json(const astro::StateVector& v) {
+    return {{"r_brcs_km", vector3(v.r_km)}, {"v_brcs_km_s", vector3(v.v_km_s)}};
+}
+
+json onboard_json(const OnboardComparison& c) {
+    const auto run_json = [](const OnboardReplay& r) {
+        json updates = json::array();
+        for (const OnboardUpdate& u : r.updates) {
+            json b = json::array(), dx = json::array(), sig = json::array();
+            for (int i = 0; i < 6; ++i) {
+                b.push_back(u.b(i));
+                dx.push_back(u.correction(i));
+                sig.push_back(u.sigmas_after(i));
+            }
+            updates.push_back({{"card", u.card},
+                               {"tt_s", u.tt_s},
+                               {"incorporated", u.incorporated},
+                               {"skipped", u.skipped.empty() ? json(nullptr) : json(u.skipped)},
+                               {"computed_deg", u.computed_rad * constants::rad_to_deg},
+                               {"measured_deg", u.measured_rad * constants::rad_to_deg},
+                               {"range_m", u.range_m},
+                               {"delta_q_m", u.delta_q_m},
+                               {"variance_m2", u.variance_m2},
+                               {"b", b},
+                               {"correction_km_km_s", dx},
+                               {"sigmas_after_km_km_s", sig}});
+        }
+        json cov = json::array();
+        for (int i = 0; i < 6; ++i) {
+            json row = json::array();
+            for (int k = 0; k < 6; ++k) row.push_back(r.covariance_at_epoch(i, k));
+            cov.push_back(row);
+        }
+        json last = state_json(r.final_at_last_mark);
+        last["tt_s"] = r.final_tt_s;
+        return json{{"h_km", r.settings.horizon_altitude_km},
+                    {"w_position_km", r.settings.w_position_km},
+                    {"w_velocity_km_s", r.settings.w_velocity_km_s},
+                    {"updates", updates},
+                    {"final_at_epoch", state_json(r.final_at_epoch)},
+                    {"covariance_at_epoch", cov},
+                    {"final_at_last_mark", last}};
+    };
+    json j{{"card", c.card},
+           {"error", c.error ? json(*c.error) : json(nullptr)},
+           {"start", state_json(c.start.brcs)},
+           {"ground_method", c.ground_method == 0 ? json(nullptr) : json(c.ground_method)},
+           {"ground_h_km", c.ground_method == 0 ? json(nullptr) : json(c.ground_h_km)},
+           {"ground_bias_mrad", c.ground_method == 0 ? json(nullptr) : json(c.ground_bias_mrad)},
+           {"ground_vector", c.ground_vector ? state_json(c.ground_vector->solved) : json(nullptr)}};
+    j["loaded"] = c.loaded ? run_json(*c.loaded) : json(nullptr);
+    j["ground"] = c.ground ? run_json(*c.ground) : json(nullptr);
+    return j;
+}
+
 }  // namespace
 
 void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& result,
@@ -238,6 +330,14 @@ void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& r
                      {"trunnion_sigma_mrad", batch.trunnion_sigma_mrad},
                      {"iterations_requested", batch.iterations},
                      {"apriori_from_previous", batch.apriori.from_previous},
+                     {"solve",
+                      [&] {
+                          json names = json::array();
+                          for (const auto& parameter : solve_parameters(batch.solve))
+                              names.push_back(parameter.name);
+                          return names;
+                      }()},
+                     {"onboard", run.onboard ? onboard_json(*run.onboard) : json(nullptr)},
                      {"error", run.error ? json(*run.error) : json(nullptr)}};
         const auto write_marks = [&](Stream& m) {
             m.begin_array();

@@ -11,6 +11,7 @@
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/cdu.hpp"
+#include "starhorizon/processing/navigation.hpp"
 #include "starhorizon/processing/quality.hpp"
 #include "starhorizon/starhorizon.hpp"
 
@@ -183,6 +184,73 @@ void print_solution_block(Printer& p, const char* label, const Solution& s) {
                        s.sigma_h_km, s.rho));
 }
 
+// The vector's correction and sigmas at an iterate (the a priori's sigmas for iteration 0), BRCS
+// and radial / along-track / cross-track at the epoch (axes of the iterate's vector).
+void print_vector_block(Printer& p, const EstimateResult& est, const IterationRecord& it) {
+    const VectorSolution& v = *est.vector;
+    const auto k = static_cast<Eigen::Index>(v.offset);
+    astro::StateVector at;
+    at.r_km = it.state.segment<3>(k);
+    at.v_km_s = it.state.segment<3>(k + 3);
+    const Eigen::Matrix3d rsw = rsw_from_brcs(at);
+    Eigen::Matrix<double, 6, 6> to_rsw = Eigen::Matrix<double, 6, 6>::Zero();
+    to_rsw.topLeftCorner<3, 3>() = rsw;
+    to_rsw.bottomRightCorner<3, 3>() = rsw;
+    const Eigen::Matrix<double, 6, 6> cov = it.state_covariance.block<6, 6>(k, k);
+    const Eigen::Matrix<double, 6, 1> sigma = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::Matrix<double, 6, 1> sigma_rsw =
+        (to_rsw * cov * to_rsw.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+    const auto line = [&](const char* label, const char* axes, const Eigen::Matrix<double, 6, 1>& x) {
+        p.line(fmt::format(
+            "    {:<18} {:<3} {:>11.4f} {:>11.4f} {:>11.4f} KM   {:>10.4f} {:>10.4f} {:>10.4f} M/S", label,
+            axes, unsigned_zero(x(0), 4), unsigned_zero(x(1), 4), unsigned_zero(x(2), 4),
+            unsigned_zero(1000.0 * x(3), 4), unsigned_zero(1000.0 * x(4), 4),
+            unsigned_zero(1000.0 * x(5), 4)));
+    };
+    if (it.iteration > 0) {
+        const Eigen::Matrix<double, 6, 1> dx = it.state_correction.segment<6>(k);
+        line("VECTOR CORRECTION", "XYZ", dx);
+        line("", "RSW", to_rsw * dx);
+    }
+    line(it.iteration > 0 ? "VECTOR SIGMA" : "A PRIORI SIGMA", "XYZ", sigma);
+    line("", "RSW", sigma_rsw);
+}
+
+// The final vector as cards for a new deck, and the correlation matrix of the solved parameters.
+void print_vector_result(Printer& p, const deck::Deck& deck, const EstimateResult& est) {
+    const VectorSolution& v = *est.vector;
+    const double er = deck.earth_radius_unit_km;
+    p.keep(6);
+    p.line(
+        "  THE UPDATED CSM VECTOR, AS CARDS FOR A NEW DECK (E.R. AND E.R./HR, BRCS, AT THE VECTOR EPOCH):");
+    p.line(fmt::format("    VECTOR {} {}", deck::format_clock(deck.vector.epoch.clock_s),
+                       astro::to_string(v.central_body)));
+    const Eigen::Vector3d r_er = v.solved.r_km / er;
+    const Eigen::Vector3d v_er = v.solved.v_km_s * 3600.0 / er;
+    p.line(fmt::format("    POSITION {:.12f} {:.12f} {:.12f}", r_er(0), r_er(1), r_er(2)));
+    p.line(fmt::format("    VELOCITY {:.12f} {:.12f} {:.12f}", v_er(0), v_er(1), v_er(2)));
+    const Eigen::Vector3d dr = v.solved.r_km - v.apriori.r_km, dv = v.solved.v_km_s - v.apriori.v_km_s;
+    p.line(fmt::format("    (MOVED {:.4f} KM AND {:.4f} M/S FROM THE A PRIORI VECTOR)", dr.norm(),
+                       1000.0 * dv.norm()));
+    const IterationRecord& last = est.final_iteration();
+    const auto n = static_cast<Eigen::Index>(est.parameters.size());
+    p.keep(static_cast<int>(n) + 2);
+    p.line("  CORRELATIONS OF THE SOLVED PARAMETERS");
+    std::string head = "         ";
+    for (Eigen::Index b = 0; b < n; ++b)
+        head += fmt::format(" {:>7}", est.parameters[static_cast<std::size_t>(b)].symbol);
+    p.line(head);
+    for (Eigen::Index a = 0; a < n; ++a) {
+        std::string row = fmt::format("    {:<5}", est.parameters[static_cast<std::size_t>(a)].symbol);
+        for (Eigen::Index b = 0; b <= a; ++b) {
+            const double d = std::sqrt(last.state_covariance(a, a) * last.state_covariance(b, b));
+            row +=
+                fmt::format(" {:>7.4f}", unsigned_zero(d > 0.0 ? last.state_covariance(a, b) / d : 0.0, 4));
+        }
+        p.line(row);
+    }
+}
+
 void print_statistics(Printer& p, const IterationRecord& it) {
     const ResidualStatistics& st = it.statistics;
     std::string line = fmt::format("  ITERATION {:3}  MU {}  SIGMA {} MRAD  S {:>12.4f}  N {:3}",
@@ -291,8 +359,8 @@ void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, co
     for (const std::string& reason : v.reasons) print_wrapped(p, "  SUSPECT: ", reason);
 }
 
-void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
-                    const Verdict& verdict, const ReportOptions& options) {
+void print_estimate(Printer& p, const deck::Deck& deck, const deck::Batch& batch, const BatchRun& run,
+                    const EstimateResult& est, const Verdict& verdict, const ReportOptions& options) {
     p.keep(10);
     p.line(method_title(est.method));
     p.line(
@@ -300,10 +368,12 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
         "   RHO");
     print_solution_block(p, "A PRIORI", est.iterations.front().solution);
     print_statistics(p, est.iterations.front());
+    if (est.vector) print_vector_block(p, est, est.iterations.front());
     for (std::size_t i = 1; i < est.iterations.size(); ++i) {
         print_solution_block(p, fmt::format("SOLUTION {}", est.iterations[i].iteration).c_str(),
                              est.iterations[i].solution);
         print_statistics(p, est.iterations[i]);
+        if (est.vector) print_vector_block(p, est, est.iterations[i]);
     }
     if (!est.editing.empty()) {
         p.line(fmt::format(
@@ -331,10 +401,28 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
     if (est.failure) {
         print_wrapped(p, "  ESTIMATE STOPPED, NO SOLUTION: ", *est.failure);
     } else {
-        p.line(est.converged ? "  CONVERGED: THE LAST CORRECTION IS BELOW 1E-6 KM AND 1E-6 MRAD"
-                             : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS 1E-6 KM OR 1E-6 MRAD (ASK FOR "
-                               "MORE ITERATIONS)");
+        if (est.vector) {
+            p.line(
+                est.converged
+                    ? "  CONVERGED: THE LAST CORRECTION IS BELOW 1E-6 KM AND 1E-6 MRAD, AND 1 MM AND 1 UM/S "
+                      "IN "
+                      "THE VECTOR"
+                    : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS 1E-6 KM OR 1E-6 MRAD, OR 1 MM OR 1 UM/S "
+                      "IN THE VECTOR (ASK FOR MORE ITERATIONS)");
+        } else {
+            p.line(est.converged
+                       ? "  CONVERGED: THE LAST CORRECTION IS BELOW 1E-6 KM AND 1E-6 MRAD"
+                       : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS 1E-6 KM OR 1E-6 MRAD (ASK FOR "
+                         "MORE ITERATIONS)");
+        }
     }
+    if (!est.solves_h() || !est.solves_bias()) {
+        p.line(fmt::format("  HELD AT THE A PRIORI (SOLVE CARD {}): {}", batch.solve_card,
+                           !est.solves_h() && !est.solves_bias() ? "H AND BT"
+                           : !est.solves_h()                     ? "H (ITS SIGMA PRINTS AS 0)"
+                                                                 : "BT (ITS SIGMA PRINTS AS 0)"));
+    }
+    if (est.vector && !est.failure) print_vector_result(p, deck, est);
     if (est.consider) {
         const ConsiderAnalysis& c = *est.consider;
         p.keep(7);
@@ -362,6 +450,85 @@ void print_estimate(Printer& p, const deck::Batch& batch, const BatchRun& run, c
     if (!est.failure) print_verdict(p, batch, run, est, verdict);
     p.line();
     print_final_table(p, batch, run, est, options);
+}
+
+// The ONBOARD card's replays of the CMC's P23 (docs/model.md §10): each mark's update, then the
+// onboard vectors next to the ground solution.
+void print_onboard_run(Printer& p, const char* title, const OnboardReplay& replay, astro::Body body) {
+    p.keep(6);
+    const std::string horizon =
+        body == astro::Body::moon
+            ? fmt::format("THE MOON A SPHERE OF {:.3f} KM, NO ALTITUDE", replay.settings.moon_radius_km)
+            : fmt::format("HORIZON ALTITUDE {:.4f} KM", replay.settings.horizon_altitude_km);
+    p.line(fmt::format("  {} ({}; W {:.1f} M, {:.3f} M/S)", title, horizon,
+                       1000.0 * replay.settings.w_position_km, 1000.0 * replay.settings.w_velocity_km_s));
+    p.line(
+        "    CARD      Q (DEG)  THETA (DEG)  RANGE (KM)  DELTAQ (KM)  SQRT VAR (KM)   |DR| (KM)  |DV| (M/S)  "
+        "SIG R (KM)  SIG V (M/S)");
+    for (const OnboardUpdate& u : replay.updates) {
+        std::string line =
+            fmt::format("    {:4}  {:>11.6f}  {:>11.6f}  {:>10.1f}  {:>11.4f}  {:>13.4f}", u.card,
+                        u.computed_rad * constants::rad_to_deg, u.measured_rad * constants::rad_to_deg,
+                        u.range_m / 1000.0, u.delta_q_m / 1000.0, std::sqrt(u.variance_m2) / 1000.0);
+        if (u.incorporated) {
+            line += fmt::format("  {:>10.4f}  {:>10.4f}  {:>10.4f}  {:>11.4f}", u.correction.head<3>().norm(),
+                                1000.0 * u.correction.tail<3>().norm(), u.sigmas_after.head<3>().norm(),
+                                1000.0 * u.sigmas_after.tail<3>().norm());
+        } else {
+            line += "  NOT INCORPORATED: " + u.skipped;
+        }
+        p.line(line);
+    }
+}
+
+void print_onboard(Printer& p, const deck::Deck& deck, const deck::Batch& batch, const BatchRun& run) {
+    const OnboardComparison& c = *run.onboard;
+    p.keep(8);
+    p.line(fmt::format(
+        "ONBOARD REPLAY (ONBOARD CARD {}): THE CMC'S P23 INCORPORATION (COMANCHE055), MARK BY MARK, "
+        "FROM THE BATCH'S A PRIORI VECTOR",
+        c.card));
+    if (c.error) {
+        print_wrapped(p, "  NO REPLAY: ", *c.error);
+        p.line();
+        return;
+    }
+    p.line(
+        c.ground_method != 0
+            ? fmt::format(
+                  "  THETA = TR - BT, BT {:.6f} MRAD FROM THE METHOD-{} SOLUTION (AS THE CMC'S R57 TRUNBIAS)",
+                  c.ground_bias_mrad, c.ground_method)
+            : std::string("  THETA = TR (NO GROUND SOLUTION FOR BT)"));
+    print_onboard_run(p, "WITH THE LOADED ALTITUDE", *c.loaded, batch.body);
+    // The CMC adds no altitude to the Moon: the ground's h replays the same.
+    const bool ground = c.ground && batch.body == astro::Body::earth;
+    if (ground) {
+        print_onboard_run(p, fmt::format("WITH THE GROUND H (METHOD {})", c.ground_method).c_str(), *c.ground,
+                          batch.body);
+    }
+    p.keep(8);
+    p.line(fmt::format("  THE VECTORS AT THE VECTOR EPOCH {} (BRCS, KM AND M/S)",
+                       deck::format_clock(deck.vector.epoch.clock_s)));
+    const auto vector_line = [&](const std::string& label, const astro::StateVector& v) {
+        const Eigen::Vector3d dr = v.r_km - c.start.brcs.r_km, dv = 1000.0 * (v.v_km_s - c.start.brcs.v_km_s);
+        p.line(fmt::format(
+            "    {:<34} DR {:>10.4f} {:>10.4f} {:>10.4f}   DV {:>9.4f} {:>9.4f} {:>9.4f}   |DR| {:>9.4f}",
+            label, unsigned_zero(dr(0), 4), unsigned_zero(dr(1), 4), unsigned_zero(dr(2), 4),
+            unsigned_zero(dv(0), 4), unsigned_zero(dv(1), 4), unsigned_zero(dv(2), 4), dr.norm()));
+    };
+    p.line("    (EACH AS ITS DIFFERENCE FROM THE A PRIORI VECTOR)");
+    vector_line("ONBOARD, LOADED ALTITUDE", c.loaded->final_at_epoch);
+    if (ground) vector_line("ONBOARD, GROUND H", c.ground->final_at_epoch);
+    if (c.ground_vector) vector_line("GROUND SOLUTION (SOLVE ... VECTOR)", c.ground_vector->solved);
+    if (c.ground_vector) {
+        const Eigen::Vector3d loaded_off = c.loaded->final_at_epoch.r_km - c.ground_vector->solved.r_km;
+        p.line(fmt::format(
+            "    ONBOARD - GROUND: {:.4f} KM WITH THE LOADED ALTITUDE{}", loaded_off.norm(),
+            ground ? fmt::format(", {:.4f} KM WITH THE GROUND H",
+                                 (c.ground->final_at_epoch.r_km - c.ground_vector->solved.r_km).norm())
+                   : std::string()));
+    }
+    p.line();
 }
 
 // The final solutions, one line each; a solution that failed prints no numbers, and a deck with a
@@ -392,8 +559,10 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
                 continue;
             }
             const Solution& s = est.final_iteration().solution;
+            // A solution that solves for the vector has no consider column: its sigmas include it.
             const auto consider_sigma = [&](double sigma) {
-                return consider ? fmt::format(" {:>9.4f}", sigma) : std::string();
+                if (!consider) return std::string();
+                return est.vector ? fmt::format(" {:>9}", "SOLVED") : fmt::format(" {:>9.4f}", sigma);
             };
             const Solution* c = est.consider ? &est.consider->with_vector : nullptr;
             p.line(fmt::format("  {:<12}  {:6} {:>10.4f} {:>11.4f}{} {:>12.6f} {:>14.6f}{} {:>8.4f} {:6}  {}",
@@ -406,6 +575,15 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
         p.line(
             "  CONSIDER: THE SIGMAS WITH THE CSM VECTOR'S UNCERTAINTY (VECSIGMA/VECCOV), NEXT TO THE "
             "SIGHTING NOISE ONLY");
+    bool solves_vector = false;
+    for (const BatchRun& run : result.batches) {
+        for (const EstimateResult& est : run.solutions)
+            solves_vector = solves_vector || est.vector.has_value();
+    }
+    if (solves_vector)
+        p.line(
+            "  SOLVED: THE SOLUTION SOLVES FOR THE CSM VECTOR, AND ITS SIGMAS INCLUDE THE VECTOR'S "
+            "UNCERTAINTY");
 }
 
 void print_legend(Printer& p, const ReportOptions& options) {
@@ -454,7 +632,7 @@ void print_legend(Printer& p, const ReportOptions& options) {
         "  STATUS    CONVERGED: SOLVED, EVERY CHECK PASSED.  SUSPECT: SOLVED, A CHECK FAILED (EXIT STATUS "
         "5).  NOT CONVERGED: THE LAST",
         "            CORRECTION EXCEEDS THE TOLERANCE (SUSPECT).  NO MARKS USED, TOO FEW MARKS (FEWER THAN "
-        "THE 2 PARAMETERS), STOPPED",
+        "THE PARAMETERS SOLVED), STOPPED",
         "            (SINGULAR NORMAL MATRIX, A NON-FINITE VALUE): NO SOLUTION (EXIT STATUS 3)",
     };
     for (const char* l : checks) p.line(l);
@@ -489,6 +667,14 @@ void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult
         }
         p.line(fmt::format("  {} MARKS{}   SC {:.4f} MRAD   {} ITERATIONS   BRCS B{:.1f}", batch.marks.size(),
                            span, batch.trunnion_sigma_mrad, batch.iterations, run.brcs_year));
+        if (!batch.solve.is_default()) {
+            p.line(fmt::format("  SOLVES FOR{}{}{} (SOLVE CARD {}){}", batch.solve.h ? " H" : "",
+                               batch.solve.bias ? " BT" : "",
+                               batch.solve.vector ? " AND THE CSM VECTOR AT ITS EPOCH" : "", batch.solve_card,
+                               batch.apriori.from_previous && batch.solve.vector
+                                   ? "; THE A PRIORI VECTOR: THE PREVIOUS BATCH'S, IF IT SOLVED FOR ONE"
+                                   : ""));
+        }
         p.line();
         print_marks(p, batch, run);
         if (run.error) {
@@ -497,8 +683,9 @@ void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult
             continue;
         }
         for (std::size_t k = 0; k < run.solutions.size(); ++k) {
-            print_estimate(p, batch, run, run.solutions[k], run.verdicts.at(k), options);
+            print_estimate(p, deck, batch, run, run.solutions[k], run.verdicts.at(k), options);
         }
+        if (run.onboard) print_onboard(p, deck, batch, run);
     }
     print_summary(p, deck, result);
     p.line();

@@ -38,6 +38,12 @@ std::string truth_json(const Simulation& simulation, std::uint64_t seed) {
         batches.push_back(jb);
     }
     root["batches"] = batches;
+    if (simulation.true_vector) {
+        const auto& v = simulation.true_vector->brcs;
+        root["true_vector"] = {{"tt_s", simulation.true_vector->epoch_tt_s},
+                               {"r_brcs_km", {v.r_km(0), v.r_km(1), v.r_km(2)}},
+                               {"v_brcs_km_s", {v.v_km_s(0), v.v_km_s(1), v.v_km_s(2)}}};
+    }
     return root.dump(1) + "\n";
 }
 

@@ -46,6 +46,9 @@ IterationRecord named(estimation::Iteration<2>&& it) {
     rec.correction_bias_mrad = it.correction(1);
     rec.statistics = it.statistics;
     rec.observations = std::move(it.residuals);
+    rec.state = it.x;
+    rec.state_correction = it.correction;
+    rec.state_covariance = it.covariance;
     return rec;
 }
 
@@ -95,6 +98,7 @@ EstimateResult StarHorizonEstimator::run(const Apriori& apriori) const {
     result.method = settings_.method;
     result.apriori = apriori;
     result.prior = prior_of(apriori);  // validates
+    result.parameters = model_.parameters();
     estimation::Estimate<2> e = estimator_.run(result.prior);
     result.converged = e.converged;
     result.failure = std::move(e.failure);

@@ -9,6 +9,7 @@
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/aberration.hpp"
 #include "starhorizon/geometry/optics.hpp"
+#include "starhorizon/processing/navigation.hpp"
 
 namespace starhorizon {
 
@@ -20,48 +21,24 @@ const std::shared_ptr<const astro::SolarSystemEphemeris>& bundled_ephemeris() {
     return bundled;
 }
 
-// dm_j/dX0 by central differences along the perturbed trajectories (theta(t) and the star as
-// nominal: the aberration's dependence on V is 1e-5 of the geometry's), then the consider
-// covariance of every solution.
+// dm_j/dX0 from the state transition matrix (navigation.hpp: the geometry partials chained
+// with Phi, the aberrations with them), then the consider covariance of every solution.
 void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astro::CsmVector& vector,
-                             double first, double last, const astro::PredictorEnvironment& env,
-                             const astro::PredictorSettings& predictor,
-                             const Eigen::Matrix<double, 6, 6>& covariance) {
-    const astro::PerturbedEphemerides perturbed(vector, first, last, env, predictor);
-    const auto inputs_along = [&](const astro::CsmEphemeris& csm) {
-        std::vector<MarkInput> inputs;
-        for (const MarkGeometry& m : run.marks) {
-            MarkInput in = m.input;
-            in.sighting = sighting_along(m, csm, batch.body);
-            inputs.push_back(in);
-        }
-        return inputs;
-    };
-    std::vector<std::vector<MarkInput>> plus, minus;
-    for (int i = 0; i < 6; ++i) {
-        plus.push_back(inputs_along(perturbed.perturbed(i, 1)));
-        minus.push_back(inputs_along(perturbed.perturbed(i, -1)));
-    }
+                             const NavigationArc& arc, const Eigen::Matrix<double, 6, 6>& covariance) {
     for (EstimateResult& est : run.solutions) {
         if (!est.ok()) continue;
         const IterationRecord& last = est.final_iteration();
-        const Eigen::Vector2d x(last.solution.h_km, last.solution.bias_mrad);
+        const NavigationModel model(run.reference, batch.body, run.marks, est.method, deck::SolveSet{},
+                                    {last.solution.h_km, last.solution.bias_mrad, vector}, arc, true);
+        const Eigen::VectorXd x = Eigen::Vector2d(last.solution.h_km, last.solution.bias_mrad);
         std::vector<Eigen::Matrix<double, 1, 6>> dm_dx0(run.marks.size(),
                                                         Eigen::Matrix<double, 1, 6>::Zero());
-        estimation::Evaluation<2> at_plus, at_minus;
-        for (int i = 0; i < 6; ++i) {
-            const estimation::StarHorizonModel mp(run.reference, plus[static_cast<std::size_t>(i)],
-                                                  est.method);
-            const estimation::StarHorizonModel mm(run.reference, minus[static_cast<std::size_t>(i)],
-                                                  est.method);
-            for (std::size_t j = 0; j < run.marks.size(); ++j) {
-                try {
-                    mp.evaluate(x, j, at_plus);
-                    mm.evaluate(x, j, at_minus);
-                    dm_dx0[j](i) = (at_plus.computed - at_minus.computed) / (2.0 * perturbed.step(i));
-                } catch (const Error&) {
-                    // not evaluated along one of the trajectories: no sensitivity for that mark
-                }
+        for (std::size_t j = 0; j < run.marks.size(); ++j) {
+            if (j >= last.observations.size() || !last.observations[j].evaluated()) continue;
+            try {
+                dm_dx0[j] = model.dm_dx0(x, j);
+            } catch (const Error&) {
+                // not evaluated here: no sensitivity for that mark (it is not in the sums either)
             }
         }
         est.consider = consider_covariance(est, dm_dx0, covariance);
@@ -250,8 +227,10 @@ MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const
     const Eigen::Vector3d observer_bary_km = body_bary.r_km + brcs_from_gcrs.transpose() * g.csm_brcs.r_km;
     const Eigen::Vector3d um_brcs =
         brcs_from_gcrs * astro::star_direction_gcrs(star, t, observer_bary_km, brcs_from_gcrs);
+    g.u_star_catalog_brcs = um_brcs;
+    g.v_body_barycentric_brcs_km_s = brcs_from_gcrs * body_bary.v_km_s;
     g.u_star_brcs =
-        geometry::apparent_star_direction(um_brcs, brcs_from_gcrs * body_bary.v_km_s, g.csm_brcs.v_km_s);
+        geometry::apparent_star_direction(um_brcs, g.v_body_barycentric_brcs_km_s, g.csm_brcs.v_km_s);
 
     const Eigen::Matrix3d theta = csm.body_fixed_from_brcs(body, t);
     g.body_fixed_from_brcs = theta;
@@ -293,9 +272,41 @@ std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Bat
                                          const astro::PredictorEnvironment& env,
                                          const astro::PredictorSettings& predictor,
                                          const astro::StarCatalog& catalog) {
+    return batch_geometry(deck, batch, deck_vector(deck), env, predictor, catalog);
+}
+
+deck::TimeSpan batch_arc_span(const deck::Batch& batch, double epoch_tt_s) {
     deck::TimeSpan span = deck::batch_span(batch);
-    if (span.empty()) span.add(deck.vector.epoch.tt_s);
-    const astro::CsmEphemeris csm(deck_vector(deck), span.first_tt_s, span.last_tt_s, env, predictor);
+    if (span.empty()) span.add(epoch_tt_s);
+    return span;
+}
+
+BatchVector batch_vector(const deck::Deck& deck, const deck::Batch& batch,
+                         const std::vector<MethodSolution>& previous) {
+    BatchVector out{deck_vector(deck), deck.vector_covariance, false, std::nullopt};
+    if (!batch.apriori.from_previous) return out;
+    for (auto it = previous.rbegin(); it != previous.rend(); ++it) {
+        if (batch.apriori.previous_method == 0 ||
+            static_cast<int>(it->method) == batch.apriori.previous_method) {
+            if (it->vector) {
+                out.vector.brcs = it->vector->solved;
+                out.covariance = it->vector->covariance;
+                out.joint_covariance = it->vector->joint_covariance;
+                out.from_previous = true;
+            }
+            break;
+        }
+    }
+    return out;
+}
+
+std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Batch& batch,
+                                         const astro::CsmVector& vector,
+                                         const astro::PredictorEnvironment& env,
+                                         const astro::PredictorSettings& predictor,
+                                         const astro::StarCatalog& catalog) {
+    const deck::TimeSpan span = batch_arc_span(batch, vector.epoch_tt_s);
+    const astro::CsmEphemeris csm(vector, span.first_tt_s, span.last_tt_s, env, predictor);
     std::vector<MarkGeometry> marks;
     marks.reserve(batch.marks.size());
     for (const auto& mark : batch.marks) marks.push_back(mark_geometry(deck, batch, mark, csm, catalog));
@@ -311,13 +322,62 @@ geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphe
     return sighting;
 }
 
+OnboardComparison onboard_comparison(const deck::Batch& batch, const BatchRun& run,
+                                     const astro::CsmVector& start, const astro::PredictorEnvironment& env,
+                                     const astro::PredictorSettings& predictor) {
+    OnboardComparison c;
+    c.card = batch.onboard->card;
+    c.start = start;
+    for (const EstimateResult& est : run.solutions) {
+        if (!est.ok()) continue;
+        c.ground_method = static_cast<int>(est.method);
+        c.ground_h_km = est.final_iteration().solution.h_km;
+        c.ground_bias_mrad = est.final_iteration().solution.bias_mrad;
+        c.ground_vector = est.vector;
+        break;
+    }
+    try {
+        const deck::TimeSpan span = batch_arc_span(batch, start.epoch_tt_s);
+        astro::PredictorSettings settings = predictor;
+        settings.state_transition = true;
+        const astro::CsmEphemeris reference(start, span.first_tt_s, span.last_tt_s, env, settings);
+        std::vector<OnboardMark> marks;
+        for (const MarkGeometry& g : run.marks) {
+            OnboardMark m;
+            m.card = g.card;
+            m.tt_s = g.tt_s;
+            m.u_star_brcs = g.u_star_catalog_brcs;
+            // VESO: the Sun's velocity relative to the Earth at the mark.
+            m.v_sun_wrt_earth_brcs_km_s =
+                env.brcs_from_gcrs *
+                env.ephemeris->state(astro::SolarBody::sun, astro::SolarBody::earth, g.tt_s).v_km_s;
+            m.horizon = g.horizon;
+            m.measured_rad = g.input.measured_rad - c.ground_bias_mrad * constants::mrad_to_rad;
+            m.weight_k = g.input.weight_k;
+            marks.push_back(m);
+        }
+        OnboardSettings settings_loaded;
+        settings_loaded.horizon_altitude_km = batch.onboard->h_km;
+        settings_loaded.w_position_km = batch.onboard->w_position_km;
+        settings_loaded.w_velocity_km_s = batch.onboard->w_velocity_km_s;
+        c.loaded = replay_onboard(reference, batch.body, marks, settings_loaded);
+        if (c.ground_method != 0) {
+            OnboardSettings settings_ground = settings_loaded;
+            settings_ground.horizon_altitude_km = c.ground_h_km;
+            c.ground = replay_onboard(reference, batch.body, marks, settings_ground);
+        }
+    } catch (const Error& e) {
+        c.error = e.what();
+    }
+    return c;
+}
+
 ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
                            const ProcessOptions& options) {
     ProcessResult result;
     const astro::PredictorEnvironment env = deck_environment(deck, options);
     result.ephemeris_description = env.ephemeris->describe();
     const double brcs_year = deck_brcs_year(deck);
-    const astro::CsmVector vector = deck_vector(deck);
 
     for (std::size_t b = 0; b < deck.batches.size(); ++b) {
         const deck::Batch& batch = deck.batches[b];
@@ -326,28 +386,44 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
         run.brcs_year = brcs_year;
         try {
             run.reference = batch_reference(batch);
-            run.marks = batch_geometry(deck, batch, env, options.predictor, catalog);
-            std::vector<MarkInput> inputs;
-            for (const MarkGeometry& m : run.marks) inputs.push_back(m.input);
             std::vector<MethodSolution> previous;
             if (b > 0 && result.batches[b - 1].ok()) {
                 for (const auto& est : result.batches[b - 1].solutions) {
-                    previous.push_back({est.method, est.final_iteration().solution});
+                    previous.push_back({est.method, est.final_iteration().solution, est.vector});
                 }
             }
+            const BatchVector start = batch_vector(deck, batch, previous);
+            run.marks = batch_geometry(deck, batch, start.vector, env, options.predictor, catalog);
             const Apriori apriori = batch_apriori(batch, previous);
-            for (const Method method : batch_methods(batch)) {
-                const StarHorizonEstimator estimator(run.reference, inputs,
-                                                     batch_estimator_settings(batch, method));
-                run.solutions.push_back(estimator.run(apriori));
-            }
-            if (deck.vector_covariance) {
-                deck::TimeSpan span = deck::batch_span(batch);
-                if (span.empty()) span.add(vector.epoch_tt_s);
-                add_consider_covariance(run, batch, vector, span.first_tt_s, span.last_tt_s, env,
-                                        options.predictor, *deck.vector_covariance);
+            if (batch.solve.is_default()) {
+                std::vector<MarkInput> inputs;
+                for (const MarkGeometry& m : run.marks) inputs.push_back(m.input);
+                for (const Method method : batch_methods(batch)) {
+                    const StarHorizonEstimator estimator(run.reference, inputs,
+                                                         batch_estimator_settings(batch, method));
+                    run.solutions.push_back(estimator.run(apriori));
+                }
+                if (start.covariance) {
+                    const deck::TimeSpan span = batch_arc_span(batch, start.vector.epoch_tt_s);
+                    add_consider_covariance(run, batch, start.vector,
+                                            {span.first_tt_s, span.last_tt_s, env, options.predictor},
+                                            *start.covariance);
+                }
+            } else {
+                const deck::TimeSpan span = batch_arc_span(batch, start.vector.epoch_tt_s);
+                const NavigationArc arc{span.first_tt_s, span.last_tt_s, env, options.predictor};
+                const NavigationApriori nav_apriori = navigation_apriori(apriori, start);
+                for (const Method method : batch_methods(batch)) {
+                    const NavigationModel model(run.reference, batch.body, run.marks, method, batch.solve,
+                                                {apriori.h_km, apriori.bias_mrad, start.vector}, arc,
+                                                start.covariance.has_value());
+                    run.solutions.push_back(
+                        estimate_navigation(model, batch_estimator_settings(batch, method), nav_apriori));
+                }
             }
             judge_solutions(run, batch);
+            if (batch.onboard)
+                run.onboard = onboard_comparison(batch, run, start.vector, env, options.predictor);
         } catch (const Error& e) {
             run.error = e.what();
         }

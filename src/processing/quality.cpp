@@ -27,13 +27,19 @@ std::string grouped(double km) {
     return digits;
 }
 
+int solved_count(const EstimateResult& estimate) {
+    return estimate.parameters.empty() ? parameter_count : static_cast<int>(estimate.parameters.size());
+}
+
 ResidualScaleCheck residual_scale(const EstimateResult& estimate, const QualityLimits& limits) {
     ResidualScaleCheck c;
     const IterationRecord& last = estimate.final_iteration();
     const Apriori& a = estimate.apriori;
-    const int prior_components = (a.sigma_h_km > 0.0 ? 1 : 0) + (a.sigma_bias_mrad > 0.0 ? 1 : 0);
+    const int prior_components = estimate.prior_informed
+                                     ? *estimate.prior_informed
+                                     : (a.sigma_h_km > 0.0 ? 1 : 0) + (a.sigma_bias_mrad > 0.0 ? 1 : 0);
     c.cost = last.statistics.cost;
-    c.dof = last.statistics.used + prior_components - parameter_count;
+    c.dof = last.statistics.used + prior_components - solved_count(estimate);
     if (c.dof < 1) return c;
     c.tested = true;
     // The upper tail Q(dof/2, S/2) of the chi-square distribution; 0 for an S far in the tail.
@@ -45,7 +51,9 @@ ResidualScaleCheck residual_scale(const EstimateResult& estimate, const QualityL
 LeaveOneOutCheck leave_one_out(const EstimateResult& estimate, const QualityLimits& limits) {
     LeaveOneOutCheck c;
     const std::vector<std::optional<double>> t =
-        estimation::leave_one_out_residuals(estimate.final_iteration().observations, estimate.prior);
+        estimate.leave_one_out
+            ? *estimate.leave_one_out
+            : estimation::leave_one_out_residuals(estimate.final_iteration().observations, estimate.prior);
     int tested = 0;
     for (std::size_t j = 0; j < t.size(); ++j) {
         if (!t[j]) continue;
@@ -56,7 +64,7 @@ LeaveOneOutCheck leave_one_out(const EstimateResult& estimate, const QualityLimi
         }
     }
     // With one mark there is no other to check it against.
-    if (tested < parameter_count + 1) return LeaveOneOutCheck{};
+    if (tested < solved_count(estimate) + 1) return LeaveOneOutCheck{};
     c.tested = true;
     // Two-sided, Bonferroni over the marks tested: P(max |t| > z) <= p_min.
     c.limit = std::sqrt(2.0) * boost::math::erfc_inv(limits.p_min / tested);
@@ -93,7 +101,16 @@ Verdict assess(const EstimateResult& estimate, const QualityContext& context, co
     const IterationRecord& last = estimate.final_iteration();
     const Solution& s = last.solution;
     const char* body = context.body == astro::Body::moon ? "Moon" : "Earth";
-    if (!estimate.converged) {
+    if (!estimate.converged && estimate.vector) {
+        const auto k = static_cast<Eigen::Index>(estimate.vector->offset);
+        v.reasons.push_back(fmt::format(
+            "the estimate has not converged: the last correction (dh {:.3g} km, dbT {:.3g} mrad, |dr| {:.3g} "
+            "km, "
+            "|dv| {:.3g} m/s) is above the tolerance (1e-6 km, 1e-6 mrad, 1 mm, 1 um/s); ask for more "
+            "ITERATIONS",
+            last.correction_h_km, last.correction_bias_mrad, last.state_correction.segment<3>(k).norm(),
+            1000.0 * last.state_correction.segment<3>(k + 3).norm()));
+    } else if (!estimate.converged) {
         v.reasons.push_back(
             fmt::format("the estimate has not converged: the last correction (dh {:.3g} km, dbT {:.3g} mrad) "
                         "is above the "

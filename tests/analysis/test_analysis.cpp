@@ -2,6 +2,7 @@
 // and against closed forms.
 #include <cstdio>
 #include <thread>
+#include <tuple>
 
 #include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
@@ -86,6 +87,49 @@ TEST(MonteCarlo, TheSameWhateverTheThreadCount) {
               one.solutions[0].mean_error_h_km);  // the seed matters
 }
 
+// The Monte Carlo in parts (as the Python package's Dask client runs it): chunks of any size,
+// made by separate MonteCarlo objects as separate processes would, fold to the same JSON, bit for
+// bit, as monte_carlo() in one piece. A two-batch scenario, and a SOLVE H BIAS VECTOR one (its
+// outcomes of 8 parameters; few runs: under the sanitizers each re-predicting run is slow).
+TEST(MonteCarlo, ChunksFoldToTheSameStatistics) {
+    using Chunks = std::vector<std::pair<int, int>>;
+    for (const auto& [name, runs, chunks] :
+         {std::tuple<const char*, int, Chunks>{"apollo8-sequential.json", 13, {{0, 1}, {1, 6}, {6, 13}}},
+          std::tuple<const char*, int, Chunks>{"apollo8-onboard.json", 3, {{0, 1}, {1, 3}}}}) {
+        SCOPED_TRACE(name);
+        const sh::Scenario s = scenario(name);
+        sh::MonteCarloSettings settings;
+        settings.runs = runs;
+        settings.threads = 1;
+        settings.seed = 5;
+        const std::string whole = sh::monte_carlo_json(sh::monte_carlo(s, settings, catalog()));
+        sh::MonteCarlo folded(s, settings, catalog());
+        for (const auto& [begin, end] : chunks) {
+            const sh::MonteCarlo worker(s, settings, catalog());
+            const sh::MonteCarloChunk chunk = worker.run(begin, end);
+            ASSERT_EQ(chunk.outcomes.size(), static_cast<std::size_t>(end - begin));
+            ASSERT_EQ(chunk.outcomes.front().size(), folded.slots());
+            folded.add(chunk);
+        }
+        EXPECT_EQ(sh::monte_carlo_json(folded.result()), whole);
+    }
+}
+
+TEST(MonteCarlo, ChunksOutOfOrderOrIncompleteAreRefused) {
+    const sh::Scenario s = scenario("apollo8-translunar.json");
+    sh::MonteCarloSettings settings;
+    settings.runs = 4;
+    settings.threads = 1;
+    sh::MonteCarlo mc(s, settings, catalog());
+    const sh::MonteCarloChunk first = mc.run(0, 2), second = mc.run(2, 4);
+    EXPECT_THROW(mc.add(second), sh::Error);  // a gap: runs 0-1 not added
+    mc.add(first);
+    EXPECT_THROW((void)mc.result(), sh::Error);   // half the runs
+    EXPECT_THROW(mc.add(first), sh::Error);       // the same chunk twice
+    EXPECT_THROW((void)mc.run(3, 5), sh::Error);  // past the runs
+    mc.add(second);
+    EXPECT_EQ(mc.result().solutions.front().runs, 4);
+}
 TEST(MonteCarlo, InjectedModelErrorIsDetected) {
     // The estimator on a sphere while the truth is the Fischer ellipsoid (21 km of flattening).
     sh::MonteCarloSettings settings;

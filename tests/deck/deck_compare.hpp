@@ -120,6 +120,15 @@ inline void expect_equal_batches(const deck::Batch& a, const deck::Batch& b, con
     EXPECT_EQ(a.methods, b.methods) << what;
     EXPECT_EQ(a.max_observations, b.max_observations) << what;
     SH_EXPECT_CLOSE(a.max_span_hours, b.max_span_hours, rel, what + " span limit");
+    EXPECT_TRUE(a.solve == b.solve) << what << " SOLVE";
+    EXPECT_EQ(a.onboard.has_value(), b.onboard.has_value()) << what << " ONBOARD";
+    if (a.onboard && b.onboard) {
+        SH_EXPECT_CLOSE(a.onboard->h_km, b.onboard->h_km, rel, what + " ONBOARD h");
+        SH_EXPECT_CLOSE(a.onboard->w_position_km, b.onboard->w_position_km, rel,
+                        what + " ONBOARD W position");
+        SH_EXPECT_CLOSE(a.onboard->w_velocity_km_s, b.onboard->w_velocity_km_s, rel,
+                        what + " ONBOARD W velocity");
+    }
     EXPECT_EQ(a.edit_k.has_value(), b.edit_k.has_value()) << what;
     if (a.edit_k && b.edit_k) {
         SH_EXPECT_CLOSE(*a.edit_k, *b.edit_k, rel, what + " EDIT k");

@@ -160,3 +160,73 @@ TEST(Partials, EarthLimbAt45DegreesLatitude) {
                     sh::test::tol::half_last_decimal(1) * micro);  // as docs/model.md quotes it
     }
 }
+
+// The geometry partials (dm/dRv, dm/dV, dm/dU, dm/dU') against central differences of m along
+// each axis, for both methods: U and U' move in their tangent planes (the sighting's directions
+// are normalised).
+TEST(Partials, GeometryPartialsAgainstCentralDifferences) {
+    Random rng(13);
+    double worst = 0.0;
+    for (int i = 0; i < 300; ++i) {
+        const Geometry geo = random_geometry(rng);
+        const Eigen::Vector3d u_landmark = landmark_near_limb(geo, rng);
+        for (const bool method2 : {false, true}) {
+            const auto m_of = [&](const g::Sighting& s, const Eigen::Vector3d& u_l) {
+                return method2 ? g::computed_observation_method2(geo.reference, geo.h_km, 0.0, s, u_l).m_rad
+                               : g::computed_observation_method1(geo.reference, geo.h_km, 0.0, s).m_rad;
+            };
+            const g::Sighting& s0 = geo.sighting;
+            const auto obs =
+                method2 ? g::computed_observation_method2(geo.reference, geo.h_km, 0.0, s0, u_landmark)
+                        : g::computed_observation_method1(geo.reference, geo.h_km, 0.0, s0);
+            const g::GeometryPartials p =
+                method2 ? g::geometry_partials_method2(geo.reference, geo.h_km, s0, u_landmark, obs)
+                        : g::geometry_partials_method1(geo.reference, geo.h_km, s0, obs);
+            const double range_km = (obs.r_horizon_km - s0.r_vehicle_km).norm();
+            for (int k = 0; k < 3; ++k) {
+                const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k);
+                // Rv: a step of 1e-4 of the range to the horizon.
+                const double dr = 1e-6 * range_km;
+                g::Sighting plus = s0, minus = s0;
+                plus.r_vehicle_km += dr * axis;
+                minus.r_vehicle_km -= dr * axis;
+                const double fd_r = (m_of(plus, u_landmark) - m_of(minus, u_landmark)) / (2.0 * dr);
+                const double scale_r = p.dm_dr_vehicle_rad_per_km.norm();
+                EXPECT_NEAR(p.dm_dr_vehicle_rad_per_km(k), fd_r, 1e-6 * scale_r)
+                    << "case " << i << " axis " << k;
+                worst = std::fmax(worst, std::fabs(p.dm_dr_vehicle_rad_per_km(k) - fd_r) / scale_r);
+                // V: 10 km/s steps (the partial is 1/c-small and linear to (v/c)^2).
+                const double dv = 10.0;
+                plus = s0;
+                minus = s0;
+                plus.v_vehicle_km_s += dv * axis;
+                minus.v_vehicle_km_s -= dv * axis;
+                const double fd_v = (m_of(plus, u_landmark) - m_of(minus, u_landmark)) / (2.0 * dv);
+                EXPECT_NEAR(p.dm_dv_vehicle_rad_per_km_s(k), fd_v, 1e-4 * p.dm_dv_vehicle_rad_per_km_s.norm())
+                    << "case " << i << " axis " << k;
+                // U and U': steps of 1e-6 in the tangent plane.
+                const double du = 1e-6;
+                const Eigen::Vector3d u = s0.u_star.normalized();
+                const Eigen::Vector3d tu = (axis - axis.dot(u) * u);
+                plus = s0;
+                minus = s0;
+                plus.u_star = (u + du * tu).normalized();
+                minus.u_star = (u - du * tu).normalized();
+                const double fd_u = (m_of(plus, u_landmark) - m_of(minus, u_landmark)) / (2.0 * du);
+                EXPECT_NEAR(p.dm_du_star.dot(tu), fd_u, 1e-6 * p.dm_du_star.norm() + 1e-9)
+                    << "case " << i << " axis " << k << (method2 ? " method 2" : " method 1");
+                if (method2) {
+                    const Eigen::Vector3d tl = axis - axis.dot(u_landmark) * u_landmark;
+                    const double fd_l = (m_of(s0, (u_landmark + du * tl).normalized()) -
+                                         m_of(s0, (u_landmark - du * tl).normalized())) /
+                                        (2.0 * du);
+                    EXPECT_NEAR(p.dm_du_landmark.dot(tl), fd_l, 1e-6 * p.dm_du_landmark.norm() + 1e-9)
+                        << "case " << i << " axis " << k;
+                } else {
+                    EXPECT_EQ(p.dm_du_landmark.norm(), 0.0);
+                }
+            }
+        }
+    }
+    RecordProperty("worst_relative_rv", std::to_string(worst));
+}

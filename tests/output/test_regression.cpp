@@ -25,9 +25,9 @@ using nlohmann::json;
 namespace {
 
 const std::string source_dir = STARHORIZON_SOURCE_DIR;
-const std::vector<std::string> bundled_decks = {"apollo8-translunar", "apollo8-sequential",
-                                                "apollo10-lunar-approach", "apollo8-machine-marks",
-                                                "apollo8-uncertain-vector"};
+const std::vector<std::string> bundled_decks = {
+    "apollo8-translunar",       "apollo8-sequential", "apollo10-lunar-approach", "apollo8-machine-marks",
+    "apollo8-uncertain-vector", "apollo8-navigation", "apollo8-onboard"};
 
 bool updating() {
     const char* update = std::getenv("STARHORIZON_UPDATE_GOLDEN");
@@ -114,6 +114,17 @@ TEST(Regression, MonteCarloAndPlans) {
     settings.seed = 7;
     expect_golden("montecarlo-apollo8-uncertain-vector.json",
                   sh::monte_carlo_json(sh::monte_carlo(scenario, settings, catalog)), true);
+    settings.runs = 6;
+    expect_golden("montecarlo-apollo8-navigation.json",
+                  sh::monte_carlo_json(sh::monte_carlo(
+                      sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-navigation.json", catalog),
+                      settings, catalog)),
+                  true);
+    expect_golden("plan-apollo8-navigation.json",
+                  sh::plan_json(sh::plan_scenario(
+                      sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-navigation.json", catalog),
+                      catalog)),
+                  true);
     expect_golden("plan-apollo8-sequential.json",
                   sh::plan_json(sh::plan_scenario(
                       sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-sequential.json", catalog),

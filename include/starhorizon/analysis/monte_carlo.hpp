@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,9 +57,20 @@ struct MonteCarloSolution {
         double two_sigma = 0.0;
         double three_sigma = 0.0;
     };
-    EllipseShares inside;    ///< found
-    EllipseShares expected;  ///< 1 - exp(-k^2/2): 0.393, 0.865, 0.989 (a consistent estimator)
-    /// NEES mean inside its bounds and both mean errors under 3 standard errors.
+    EllipseShares inside;  ///< found
+    /// The chi-square(d) CDF at k^2 (two parameters: 1 - exp(-k^2/2), 0.393, 0.865, 0.989): what a
+    /// consistent estimator gives.
+    EllipseShares expected;
+    /// Every solved parameter (SOLVE card; h and bT by default), in the state's order: their
+    /// names ("h", "bias", "x", ... "vz"), mean errors and standard errors (km, mrad, km/s), the
+    /// sample and formal covariances and, with a dispersed vector not solved for, the consider
+    /// covariance. The (h, bT) members above are these where h and bT are solved for (0 where
+    /// held). The NEES is over all of them: its mean is chi-square(d N)/N, d their count.
+    std::vector<std::string> parameters;
+    Eigen::VectorXd mean_error, standard_error;
+    Eigen::MatrixXd sample_covariance_state, formal_covariance_state;
+    std::optional<Eigen::MatrixXd> consider_covariance_state;
+    /// NEES mean inside its bounds and every mean error under 3 standard errors.
     [[nodiscard]] bool consistent() const;
 };
 
@@ -70,6 +82,64 @@ struct MonteCarloResult {
     bool vector_dispersed = false;
     std::string truth_dispersion;               ///< how the truth was drawn, for the report
     std::vector<MonteCarloSolution> solutions;  ///< batch order, method 1 first
+};
+
+/// One run's estimate of one batch and method (a "slot": the batches in deck order, each
+/// batch's methods method 1 first, as MonteCarloResult::solutions): its error (estimate - truth)
+/// and the estimator's covariance over the solved parameters, in the state's order
+/// (MonteCarloSolution::parameters: km, mrad, km/s). ok false: the estimate failed (a singular
+/// normal matrix, a geometry the truth cannot be seen in), and the run is left out of the slot.
+struct MonteCarloOutcome {
+    bool ok = false;
+    Eigen::VectorXd error;
+    Eigen::MatrixXd covariance;
+};
+
+/// Runs [begin, begin + outcomes.size()) of a Monte Carlo: outcomes[r - begin][slot].
+struct MonteCarloChunk {
+    int begin = 0;
+    int threads = 1;  ///< the threads that ran it
+    std::vector<std::vector<MonteCarloOutcome>> outcomes;
+};
+
+/// A Monte Carlo in parts: its runs made in chunks, anywhere (other threads, other processes,
+/// a cluster's workers: the Python package's Dask client), then folded here in run order. Run r
+/// draws from the stream (seed, r) only, so the statistics are the same, bit for bit, whatever
+/// the chunks and wherever they ran: monte_carlo() is this with chunks of 4096 runs.
+class MonteCarlo {
+public:
+    /// The set-up: the nominal deck of the scenario, its geometry and trajectories, the square
+    /// roots of the dispersions.
+    /// @throws Error(bad_input) for a scenario that cannot be simulated; Error(invalid_argument)
+    ///     for runs < 2.
+    MonteCarlo(const Scenario& scenario, const MonteCarloSettings& settings,
+               const astro::StarCatalog& catalog, const ProcessOptions& options = {});
+    ~MonteCarlo();
+    MonteCarlo(MonteCarlo&&) noexcept;
+    MonteCarlo& operator=(MonteCarlo&&) noexcept;
+    MonteCarlo(const MonteCarlo&) = delete;
+    MonteCarlo& operator=(const MonteCarlo&) = delete;
+
+    [[nodiscard]] int runs() const;
+    [[nodiscard]] std::size_t slots() const;
+    /// The solved parameters of a slot, in the state's order ("h", "bias", "x", ... "vz").
+    [[nodiscard]] std::vector<std::string> parameters(std::size_t slot) const;
+    /// Runs [begin, end), on settings.threads threads, settings.progress called from this thread.
+    /// @throws Error(invalid_argument) for a range outside [0, runs); Error(bad_input) when a run
+    ///     fails for another reason than its estimate.
+    [[nodiscard]] MonteCarloChunk run(int begin, int end) const;
+    /// Folds a chunk into the statistics.
+    /// @throws Error(invalid_argument) unless the chunk starts where the last one ended (the first
+    ///     at 0) and its rows have one outcome a slot, of the slot's size.
+    void add(const MonteCarloChunk& chunk);
+    /// The statistics, once every run has been added (MonteCarloResult::threads: the most threads
+    /// a chunk ran on).
+    /// @throws Error(invalid_argument) before that.
+    [[nodiscard]] MonteCarloResult result() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
 };
 
 /// N simulated decks of a scenario, each estimated. Every run draws fresh noise and, as the

@@ -42,6 +42,14 @@ struct PlannedSolution {
     std::optional<Solution> planned;     ///< x0 with the a posteriori covariance P
     std::optional<std::string> failure;  ///< e.g. a singular normal matrix
     std::vector<PlannedMark> marks;
+    /// Every solved parameter (SOLVE card; h and bT by default): names, a priori and planned
+    /// sigmas (km, mrad, km/s) and the planned covariance; `apriori` and `planned` hold h and bT
+    /// (zero variance where held).
+    std::vector<std::string> parameters;
+    Eigen::VectorXd apriori_sigmas, planned_sigmas;
+    Eigen::MatrixXd planned_covariance;
+    /// With the vector solved for: its planned covariance (what APRIORI PREVIOUS carries).
+    std::optional<VectorSolution> vector;
 };
 
 struct PlanResult {
@@ -51,7 +59,8 @@ struct PlanResult {
 
 /// The a posteriori covariance a deck's marks would give, with no measurement: partials at the a
 /// priori x0, P = (sum A' w A + B0^-1)^-1, and each mark's information. The measured angles are
-/// not read. APRIORI PREVIOUS batches take the previous batch's planned P.
+/// not read. APRIORI PREVIOUS batches take the previous batch's planned P. A batch with a SOLVE
+/// card plans its solved parameters (the navigation model's partials, dm/dX0 through Phi).
 PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
                      const ProcessOptions& options = {});
 

@@ -43,6 +43,9 @@ struct SimulatedBatch {
 struct Simulation {
     deck::Deck deck;
     std::vector<SimulatedBatch> truth;
+    /// With the scenario's true_vector_offset: the vector the marks were made along (the deck
+    /// carries the scenario's).
+    std::optional<astro::CsmVector> true_vector;
 };
 
 /// Simulates a scenario with a seed (the same seed gives the same deck on every machine).

@@ -107,6 +107,28 @@ struct Mark {
     std::optional<MarkCounts> counts;  ///< set for MARK cards (machine marks)
 };
 
+/// What a batch solves for (SOLVE card; docs/deck-format.md): any non-empty set of h, bT and the
+/// CSM vector at the deck's VECTOR epoch. A parameter not solved for is held at its a priori.
+struct SolveSet {
+    bool h = true;
+    bool bias = true;
+    bool vector = false;
+    /// Today's estimate, h and bT (no SOLVE card, or SOLVE H BIAS).
+    [[nodiscard]] bool is_default() const { return h && bias && !vector; }
+    friend bool operator==(const SolveSet& a, const SolveSet& b) {
+        return a.h == b.h && a.bias == b.bias && a.vector == b.vector;
+    }
+};
+
+/// The onboard replay of a batch (ONBOARD card; docs/model.md §10): the flight program's P23
+/// incorporation of the marks with a loaded horizon altitude and an initial W matrix.
+struct OnboardCard {
+    int card = 0;
+    double h_km = 0.0;                  ///< the horizon altitude loaded in the CMC (km)
+    double w_position_km = 9.152;       ///< initial W matrix: position sigma (the Apollo 11 load)
+    double w_velocity_km_s = 9.144e-3;  ///< initial W matrix: velocity sigma (30 ft/s; the Apollo 11 load)
+};
+
 /// One batch (BATCH card and the cards after it).
 struct Batch {
     int card = 0;  ///< the BATCH card
@@ -121,7 +143,10 @@ struct Batch {
     double max_span_hours = default_max_span_hours;
     /// EDIT k: residual editing at k scales (EditingRule); none: no editing (the default).
     std::optional<double> edit_k;
-    std::vector<Mark> marks;  ///< sorted by time
+    SolveSet solve;                      ///< SOLVE: what the estimate solves for (default h and bT)
+    int solve_card = 0;                  ///< the SOLVE card (0: none)
+    std::optional<OnboardCard> onboard;  ///< ONBOARD: replay the onboard update after the solutions
+    std::vector<Mark> marks;             ///< sorted by time
 };
 
 /// A user star (STAR or STARVEC card).

@@ -54,6 +54,9 @@ struct Scenario {
     deck::Deck deck;  ///< deck-level fields only; batches are made by the simulator
     std::vector<ScenarioBatch> batches;
     ScenarioDispersions dispersions;  ///< used by monte_carlo only
+    /// The true vector's offset from the deck's (km, km/s): the marks are made along vector +
+    /// offset (a deck whose SOLVE VECTOR batch has something to correct); none: along the vector.
+    std::optional<Eigen::Matrix<double, 6, 1>> true_vector_offset;
 };
 
 /// Reads a scenario (JSON, docs/scenario-format.md). Strict, as the deck reader: every value is

@@ -70,6 +70,8 @@ std::string rho_with_sigmas(double rho, double sigma_h_km, double sigma_bias_mra
 std::string sigma_sc_mrad(double mrad);
 std::string iterations(double n);
 std::string edit_k(double k);
+std::string onboard_altitude_km(double km);  ///< ONBOARD h: 0-100 km
+std::string onboard_w_sigma(double sigma);   ///< an ONBOARD W-matrix sigma (m, m/s): 1e-6 to 1e9
 std::string max_observations(double n);
 std::string max_span_hours(double hours);
 std::string weight_k(double k);

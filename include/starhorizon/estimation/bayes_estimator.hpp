@@ -156,6 +156,10 @@ struct EstimatorSettings {
     /// The smallest reciprocal condition number (smallest over largest eigenvalue) of the normal
     /// matrix that is not singular.
     double min_reciprocal_condition = 1e-12;
+    /// Test the condition of, and invert, the normal matrix scaled to a unit diagonal,
+    /// D N D with D = diag(N)^-1/2: for a state whose parameters' units differ by orders of
+    /// magnitude (km and km/s), where the unscaled condition number measures the units.
+    bool scale_normal = false;
 };
 
 /// One measurement at an iterate.
@@ -239,7 +243,21 @@ NormalEquations<N> normal_equations(const std::vector<Residual<N>>& residuals, c
 /// (smallest over largest eigenvalue) below `min_reciprocal_condition`, or not finite.
 template <int N>
 std::optional<Matrix<N>> invert_normal(const Matrix<N>& normal, double min_reciprocal_condition,
-                                       double* reciprocal_condition = nullptr) {
+                                       double* reciprocal_condition = nullptr, bool scaled = false) {
+    if (scaled) {
+        // N^-1 = D (D N D)^-1 D, D = diag(N)^-1/2.
+        const Vector<N> diagonal = normal.diagonal();
+        if (!(diagonal.array() > 0.0).all()) {
+            if (reciprocal_condition != nullptr) *reciprocal_condition = 0.0;
+            return std::nullopt;
+        }
+        const Vector<N> d = diagonal.cwiseSqrt().cwiseInverse();
+        const Matrix<N> unit = d.asDiagonal() * normal * d.asDiagonal();
+        const std::optional<Matrix<N>> inverse =
+            invert_normal<N>(unit, min_reciprocal_condition, reciprocal_condition);
+        if (!inverse) return std::nullopt;
+        return Matrix<N>(d.asDiagonal() * *inverse * d.asDiagonal());
+    }
     const Eigen::SelfAdjointEigenSolver<Matrix<N>> eigen(normal, Eigen::EigenvaluesOnly);
     const double lo = eigen.eigenvalues().minCoeff(), hi = eigen.eigenvalues().maxCoeff();
     if (reciprocal_condition != nullptr) *reciprocal_condition = hi > 0.0 ? lo / hi : 0.0;
@@ -484,7 +502,7 @@ private:
             const NormalEquations<N> ne = normal_equations(residuals, prior, x);
             double rcond = 0.0;
             const std::optional<Matrix<N>> covariance =
-                invert_normal(ne.normal, settings_.min_reciprocal_condition, &rcond);
+                invert_normal(ne.normal, settings_.min_reciprocal_condition, &rcond, settings_.scale_normal);
             if (!covariance) {
                 std::ostringstream os;
                 os.precision(3);

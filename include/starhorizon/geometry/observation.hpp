@@ -122,6 +122,102 @@ inline ComputedObservation computed_observation_method2(const Ellipsoid& referen
     return detail::observation_from_point(rs, drs_dh, sighting, u, bias_rad);
 }
 
+/// The partials of an observation's m with respect to the sighting's geometry, body-fixed axes
+/// (docs/model.md §5): what the navigation model chains with the state transition matrix.
+struct GeometryPartials {
+    Eigen::RowVector3d dm_dr_vehicle_rad_per_km = Eigen::RowVector3d::Zero();  ///< dm/dRv
+    /// dm/dV through the horizon line's aberration, Uc = unit(unit(L) + V/c), only (rad per km/s)
+    Eigen::RowVector3d dm_dv_vehicle_rad_per_km_s = Eigen::RowVector3d::Zero();
+    /// dm/dU for a unit U moving in its tangent plane (rad per unit), through the angle and, for
+    /// method 1, the horizon point
+    Eigen::RowVector3d dm_du_star = Eigen::RowVector3d::Zero();
+    /// dm/dU' (method 2 only; zero for method 1), U' unit, in its tangent plane
+    Eigen::RowVector3d dm_du_landmark = Eigen::RowVector3d::Zero();
+};
+
+namespace detail {
+
+/// GeometryPartials from the horizon point Rs of an observation: the implicit function theorem
+/// on the conditions G(Rs; Rv, U, U') = 0 (rows surface, tangency, plane; Jacobian as
+/// implicit_dr_dh), dRs/dp = -G_Rs^-1 G_p, then
+///     dm = -e' (I - Lh Lh') (dRs - dRv) / (|w| |L|) - e' dV / (c |w|) - f' dU,
+///     f = unit(Uc - (Uc.U) U)
+/// with w, L, Lh, e as observation_from_point. The plane row is method 1's
+/// [(Rs - Rv) x U].M Rs (grad_rv = -(U x M Rs), grad_u = M Rs x L) or method 2's
+/// (Rv x U').Rs (grad_rv = U' x Rs, grad_u' = Rs x Rv).
+inline GeometryPartials geometry_partials(const Ellipsoid& body, const ComputedObservation& obs,
+                                          const Sighting& s, const Eigen::Vector3d& u,
+                                          const Eigen::Vector3d* u_landmark) {
+    const Eigen::Vector3d& rs = obs.r_horizon_km;
+    const Eigen::Vector3d& rv = s.r_vehicle_km;
+    const Eigen::Vector3d los = rs - rv;
+    const double los_norm = los.norm();
+    const Eigen::Vector3d lh = los / los_norm;
+    const Eigen::Vector3d w = lh + s.v_vehicle_km_s / constants::speed_of_light_km_s;
+    const double w_norm = w.norm();
+    const Eigen::Vector3d& uc = obs.u_apparent_los;
+    const Eigen::Vector3d u_perp = u - u.dot(uc) * uc;
+    const double sin_m = u_perp.norm();
+    const Eigen::Vector3d e = u_perp / sin_m;
+    const Eigen::Vector3d uc_perp = uc - uc.dot(u) * u;
+    const Eigen::Vector3d f = uc_perp / uc_perp.norm();
+
+    const Eigen::Vector3d& m = body.m_diagonal();
+    const Eigen::Vector3d n = body.N(rs);
+    Eigen::Matrix3d jac;
+    jac.row(0) = 2.0 * m.cwiseProduct(rs);
+    jac.row(1) = m.cwiseProduct(2.0 * rs - rv);
+    Eigen::Matrix3d g_rv = Eigen::Matrix3d::Zero(), g_u = Eigen::Matrix3d::Zero();
+    g_rv.row(1) = -n.transpose();
+    if (u_landmark == nullptr) {
+        jac.row(2) = u.cross(n) + m.cwiseProduct(los.cross(u));
+        g_rv.row(2) = -u.cross(n).transpose();
+        g_u.row(2) = n.cross(los).transpose();
+    } else {
+        jac.row(2) = rv.cross(*u_landmark);
+        g_rv.row(2) = u_landmark->cross(rs).transpose();
+        g_u.row(2) = rs.cross(rv).transpose();  // with respect to U'
+    }
+    const Eigen::Matrix3d inverse = jac.inverse();
+    if (!inverse.allFinite()) {
+        throw Error(ErrorCode::singular_matrix,
+                    "horizon conditions are singular at Rs = " + format_vector(rs) +
+                        " km: the geometry partials are undefined");
+    }
+    // dm per dL: -e' (I - Lh Lh') / (|w| |L|).
+    const Eigen::RowVector3d dm_dl = -(e - e.dot(lh) * lh).transpose() / (w_norm * los_norm);
+    GeometryPartials p;
+    p.dm_dr_vehicle_rad_per_km = dm_dl * (-(inverse * g_rv) - Eigen::Matrix3d::Identity());
+    p.dm_dv_vehicle_rad_per_km_s = -e.transpose() / (constants::speed_of_light_km_s * w_norm);
+    const Eigen::RowVector3d through_point = dm_dl * (-(inverse * g_u));
+    if (u_landmark == nullptr) {
+        p.dm_du_star = through_point - f.transpose();
+    } else {
+        p.dm_du_star = -f.transpose();
+        p.dm_du_landmark = through_point;
+    }
+    return p;
+}
+
+}  // namespace detail
+
+/// The geometry partials of a method-1 observation at h (docs/model.md §5).
+/// @param[in] obs  computed_observation_method1 of the same reference, h and sighting
+inline GeometryPartials geometry_partials_method1(const Ellipsoid& reference, double h_km,
+                                                  const Sighting& sighting, const ComputedObservation& obs) {
+    return detail::geometry_partials(reference.augmented(h_km), obs, sighting, sighting.u_star.normalized(),
+                                     nullptr);
+}
+
+/// The geometry partials of a method-2 observation at h, U' the landmark line (unit).
+inline GeometryPartials geometry_partials_method2(const Ellipsoid& reference, double h_km,
+                                                  const Sighting& sighting, const Eigen::Vector3d& u_landmark,
+                                                  const ComputedObservation& obs) {
+    const Eigen::Vector3d u_l = u_landmark.normalized();
+    return detail::geometry_partials(reference.augmented(h_km), obs, sighting, sighting.u_star.normalized(),
+                                     &u_l);
+}
+
 /// Effective height of an observation (docs/model.md §8): the altitude that zeroes its residual to first
 /// order, H_j = h + dm_j / (dm_j/dh), all at the same iterate.
 /// @param[in] h_km  iterate h (km); @param[in] residual_rad  dm_j = Tr_j - m_j (rad)

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "starhorizon/astro/ephemeris.hpp"
 #include "starhorizon/error.hpp"
 #include "starhorizon/estimation/bayes_estimator.hpp"
 #include "starhorizon/estimation/star_horizon_model.hpp"
@@ -46,6 +47,9 @@ struct EstimatorSettings {
     /// "Converged" when the last correction is below both of these.
     double tolerance_h_km = 1e-6;
     double tolerance_bias_mrad = 1e-6;
+    /// With the vector solved for (navigation.hpp): 1 mm and 1 um/s.
+    double tolerance_position_km = 1e-6;
+    double tolerance_velocity_km_s = 1e-9;
     EditingRule editing;
     /// Evaluate the residuals at the last iterate (the final table and its statistics). A Monte
     /// Carlo that needs only x and P turns it off; editing needs it and keeps it on.
@@ -75,6 +79,26 @@ struct IterationRecord {
     ResidualStatistics statistics;  ///< mu and sigma in mrad
     /// In mark order: kept for the a priori block and the last iteration only.
     std::vector<ObservationResult> observations;
+    /// The solved parameters (EstimateResult::parameters' order and units): their values, the
+    /// correction dx_i and the covariance (for the default h, bT the same as `solution`).
+    Eigen::VectorXd state;
+    Eigen::VectorXd state_correction;
+    Eigen::MatrixXd state_covariance;
+};
+
+/// With the CSM vector solved for (SOLVE ... VECTOR): the vector at its epoch, relative to its
+/// central body, BRCS (km, km/s), before and after, with the covariances (km^2, km^2/s, km^2/s^2).
+struct VectorSolution {
+    double epoch_tt_s = 0.0;
+    astro::Body central_body = astro::Body::earth;
+    int offset = 2;  ///< where x sits in the state (the vector's six follow in order)
+    astro::StateVector apriori;
+    Eigen::Matrix<double, 6, 6> apriori_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+    astro::StateVector solved;  ///< at the final iterate
+    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+    /// The final covariance of the full state (h, bT, X0), zero rows and columns where a parameter
+    /// is held, symmetric: what APRIORI PREVIOUS carries into the next batch, cross terms and all.
+    Eigen::Matrix<double, 8, 8> joint_covariance = Eigen::Matrix<double, 8, 8>::Zero();
 };
 
 /// The consider covariance of (h, bT) for an uncertain CSM vector (the estimator itself takes
@@ -93,6 +117,8 @@ struct ConsiderAnalysis {
 /// The estimate of one method over one batch.
 struct EstimateResult {
     Method method = Method::trunnion;
+    /// The solved parameters, in the state's order: h and bT by default (SOLVE card).
+    std::vector<estimation::Parameter> parameters;
     Apriori apriori;
     estimation::Prior<2> prior;               ///< x0, B0 and B0^-1 as the estimator took them
     std::vector<IterationRecord> iterations;  ///< [0] a priori, then one a completed iteration
@@ -108,6 +134,22 @@ struct EstimateResult {
     std::vector<Eigen::Vector3d> horizon_points_km;
     /// With a CSM vector covariance (VECSIGMA/VECCOV): the consider covariance at the solution.
     std::optional<ConsiderAnalysis> consider;
+    /// With the vector solved for: the vector before and after.
+    std::optional<VectorSolution> vector;
+    /// For a state other than (h, bT): the final iterate's leave-one-out residuals over the
+    /// solved parameters (estimation::leave_one_out_residuals), which the verdict reads.
+    std::optional<std::vector<std::optional<double>>> leave_one_out;
+    /// For a state other than (h, bT): the solved parameters with a priori information.
+    std::optional<int> prior_informed;
+    /// Whether h (bT) was solved for; a parameter not solved for has zero variance.
+    [[nodiscard]] bool solves_h() const { return has_parameter("h"); }
+    [[nodiscard]] bool solves_bias() const { return has_parameter("bias"); }
+    [[nodiscard]] bool has_parameter(const std::string& name) const {
+        for (const auto& p : parameters) {
+            if (p.name == name) return true;
+        }
+        return false;
+    }
     [[nodiscard]] const IterationRecord& final_iteration() const { return iterations.back(); }
     [[nodiscard]] bool ok() const { return !failure.has_value(); }
 };

@@ -15,6 +15,7 @@
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/processing/estimate.hpp"
+#include "starhorizon/processing/onboard.hpp"
 #include "starhorizon/processing/quality.hpp"
 
 namespace starhorizon {
@@ -28,6 +29,11 @@ struct MarkGeometry {
     geometry::Horizon horizon = geometry::Horizon::near;
     astro::StateVector csm_brcs;  ///< CSM relative to the horizon body, BRCS (km, km/s)
     Eigen::Vector3d u_star_brcs = Eigen::Vector3d::Zero();  ///< apparent star, BRCS (unit)
+    /// The star at the date seen from the CSM (parallax) before aberration, BRCS (unit), and the
+    /// body's barycentric velocity Vsp (BRCS, km/s): what the aberration of another trajectory's
+    /// velocity needs (u_star_brcs = unit(u_catalog + (Vsp + V) / c)).
+    Eigen::Vector3d u_star_catalog_brcs = Eigen::Vector3d::Zero();
+    Eigen::Vector3d v_body_barycentric_brcs_km_s = Eigen::Vector3d::Zero();
     /// Sextant lines of sight in BRCS (unit), when the mark has shaft and gimbal angles and the
     /// deck a REFSMMAT: v_brcs = refsmmat' * nb_from_sm' * v_nb.
     std::optional<Eigen::Vector3d> star_los_brcs, landmark_los_brcs;
@@ -39,15 +45,31 @@ struct MarkGeometry {
     Eigen::Matrix3d body_fixed_from_brcs = Eigen::Matrix3d::Identity();  ///< theta(t) of the mark
 };
 
+/// A batch's ONBOARD card done (docs/model.md §10): the CMC's P23 incorporation replayed over
+/// the batch's marks from the batch's a priori vector, once with the altitude the CMC had loaded
+/// and once with the ground solution's h; both take the ground's bT as the CMC's TRUNBIAS (its
+/// R57 calibration), theta = Tr - bT, so they differ in the horizon altitude only.
+struct OnboardComparison {
+    int card = 0;                         ///< the ONBOARD card
+    astro::CsmVector start;               ///< the onboard vector before the marks (the batch's a priori)
+    std::optional<OnboardReplay> loaded;  ///< with the loaded altitude
+    std::optional<OnboardReplay> ground;  ///< with the ground solution's h (none without one)
+    double ground_h_km = 0.0, ground_bias_mrad = 0.0;
+    int ground_method = 0;                        ///< the solution whose h and bT were taken (0: none)
+    std::optional<VectorSolution> ground_vector;  ///< that solution's vector, when it solved for one
+    std::optional<std::string> error;             ///< the replay could not be made
+};
+
 /// Everything computed for one batch.
 struct BatchRun {
     std::size_t batch_index = 0;                   ///< into Deck::batches
     double brcs_year = 0.0;                        ///< the Besselian year of the BRCS used
     geometry::Ellipsoid reference{1.0, 1.0, 1.0};  ///< a0, b0, c0 of the horizon body
     std::vector<MarkGeometry> marks;
-    std::vector<EstimateResult> solutions;  ///< one a requested method, method 1 first
-    std::vector<Verdict> verdicts;          ///< the verdict on each solution, same order
-    std::optional<std::string> error;       ///< the batch could not be processed
+    std::vector<EstimateResult> solutions;     ///< one a requested method, method 1 first
+    std::vector<Verdict> verdicts;             ///< the verdict on each solution, same order
+    std::optional<OnboardComparison> onboard;  ///< with an ONBOARD card
+    std::optional<std::string> error;          ///< the batch could not be processed
     /// Processed, and every estimate solved (suspect or not).
     [[nodiscard]] bool ok() const;
     /// Some solution is suspect (quality.hpp).
@@ -102,6 +124,8 @@ Apriori apriori_from_solution(const Solution& solution);
 struct MethodSolution {
     Method method = Method::trunnion;
     Solution solution;
+    /// With the vector solved for: the vector and its covariance, which APRIORI PREVIOUS carries.
+    std::optional<VectorSolution> vector;
 };
 
 /// A batch's a priori: its APRIORI card, or for APRIORI PREVIOUS the previous batch's final
@@ -159,11 +183,37 @@ std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Bat
                                          const astro::PredictorEnvironment& env,
                                          const astro::PredictorSettings& predictor,
                                          const astro::StarCatalog& catalog);
+/// The same along the trajectory of another vector (APRIORI PREVIOUS after a vector solution).
+std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Batch& batch,
+                                         const astro::CsmVector& vector,
+                                         const astro::PredictorEnvironment& env,
+                                         const astro::PredictorSettings& predictor,
+                                         const astro::StarCatalog& catalog);
+
+/// The span a batch's trajectory covers: its marks and the vector's epoch.
+deck::TimeSpan batch_arc_span(const deck::Batch& batch, double epoch_tt_s);
+
+/// The vector a batch starts from and its covariance: the deck's VECTOR and VECSIGMA/VECCOV, or
+/// for APRIORI PREVIOUS the vector the previous batch solved for (when it did).
+struct BatchVector {
+    astro::CsmVector vector;
+    std::optional<Eigen::Matrix<double, 6, 6>> covariance;
+    bool from_previous = false;  ///< the previous batch's solution
+    /// From the previous batch: its joint covariance of (h, bT, X0) (VectorSolution).
+    std::optional<Eigen::Matrix<double, 8, 8>> joint_covariance;
+};
+BatchVector batch_vector(const deck::Deck& deck, const deck::Batch& batch,
+                         const std::vector<MethodSolution>& previous);
 
 /// A mark's sighting seen from another CSM trajectory: the same star, horizon and theta(t),
 /// the vehicle where `csm` has it relative to `body` at the mark's time (body-fixed):
 ///     r_bf = theta * r_brcs, v_bf = theta * v_brcs.
 geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphemeris& csm, astro::Body body);
+
+/// The ONBOARD replays of a processed batch (OnboardComparison), from the vector it started from.
+OnboardComparison onboard_comparison(const deck::Batch& batch, const BatchRun& run,
+                                     const astro::CsmVector& start, const astro::PredictorEnvironment& env,
+                                     const astro::PredictorSettings& predictor);
 
 /// Processes every batch of a deck. A batch that cannot be processed (e.g. a singular normal
 /// matrix, a time outside the ephemeris) is reported in its BatchRun and the others go on.

@@ -1,0 +1,403 @@
+// starhorizon._core: the Python package's bindings over the C++ library (nanobind).
+//
+// Thin on purpose: every result crosses as the JSON text the CLI writes (docs/json-schema.md),
+// which the package's Python side turns into attribute objects and NumPy arrays, so that
+// `result.to_dict()` is the CLI's JSON by construction. What does not fit JSON crosses as NumPy
+// arrays: the vectorised geometry core and the Monte Carlo's per-run outcomes (whose doubles must
+// travel exactly, so that runs made on a cluster fold to the CLI's statistics bit for bit).
+//
+// A starhorizon::Error becomes starhorizon.StarhorizonError(message, code) (python/starhorizon/
+// _errors.py), the message the CLI prints and the code's name ("bad_input", "io", ...).
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+#include <Eigen/Core>
+
+#include "starhorizon/analysis/monte_carlo.hpp"
+#include "starhorizon/analysis/plan.hpp"
+#include "starhorizon/analysis/simulator.hpp"
+#include "starhorizon/astro/data_files.hpp"
+#include "starhorizon/astro/star_catalog.hpp"
+#include "starhorizon/deck/deck.hpp"
+#include "starhorizon/deck/scenario.hpp"
+#include "starhorizon/error.hpp"
+#include "starhorizon/geometry/observation.hpp"
+#include "starhorizon/output/analysis_output.hpp"
+#include "starhorizon/output/report.hpp"
+#include "starhorizon/output/simulation_output.hpp"
+#include "starhorizon/processing/process.hpp"
+#include "starhorizon/starhorizon.hpp"
+
+namespace nb = nanobind;
+namespace sh = starhorizon;
+
+namespace {
+
+// The bundled star catalog, read once.
+const sh::astro::StarCatalog& bundled_catalog() {
+    static const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
+    return catalog;
+}
+
+// A deck as read (its marks' stars looked up in the bundled catalog and the deck's own STAR and
+// STARVEC cards); processed with the same catalog.
+struct PyDeck {
+    sh::deck::Deck deck;
+};
+
+// A scenario as read (python/starhorizon/__init__.py keeps its JSON text, for Dask's workers).
+struct PyScenario {
+    sh::Scenario scenario;
+};
+
+// The CLI's exit status of a processed deck: 0 done, 3 a batch not solved, 5 suspect.
+int process_status(const sh::ProcessResult& result) {
+    if (!result.ok()) return 3;
+    if (result.suspect()) return 5;
+    return 0;
+}
+
+// An (n, k) C-contiguous float64 array owned by Python.
+using Matrix = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+using Vector = nb::ndarray<nb::numpy, double, nb::ndim<1>>;
+using Cube = nb::ndarray<nb::numpy, double, nb::ndim<3>>;
+using Mask = nb::ndarray<nb::numpy, bool, nb::ndim<1>>;
+using InMatrix = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using InMask = nb::ndarray<const bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+template <typename T>
+nb::capsule owner(T* data) {
+    return nb::capsule(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+}
+
+Matrix new_matrix(std::size_t n, std::size_t k, double*& data) {
+    data = new double[n * k]();
+    return Matrix(data, {n, k}, owner(data));
+}
+
+Vector new_vector(std::size_t n, double*& data) {
+    data = new double[n]();
+    return Vector(data, {n}, owner(data));
+}
+
+Eigen::Vector3d row3(const InMatrix& a, std::size_t i) {
+    return {a(i, 0), a(i, 1), a(i, 2)};
+}
+
+void require_rows(const InMatrix& a, std::size_t n, const char* name) {
+    if (a.shape(0) != n || a.shape(1) != 3) {
+        throw sh::Error(sh::ErrorCode::invalid_argument,
+                        std::string(name) + " must be an (N, 3) array with N = " + std::to_string(n) +
+                            ", got (" + std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) + ")");
+    }
+}
+
+// The geometry core over N sightings (starhorizon.geometry.observations).
+nb::dict observations(const InMatrix& r_vehicle_km, const InMatrix& v_vehicle_km_s, const InMatrix& u_star,
+                      const InMask& near, double h_km, double bias_mrad, double a_km, double b_km,
+                      double c_km, int method, const std::optional<InMatrix>& u_landmark, bool raise_errors) {
+    const std::size_t n = r_vehicle_km.shape(0);
+    require_rows(r_vehicle_km, n, "r_vehicle_km");
+    require_rows(v_vehicle_km_s, n, "v_vehicle_km_s");
+    require_rows(u_star, n, "u_star");
+    if (near.shape(0) != n) {
+        throw sh::Error(
+            sh::ErrorCode::invalid_argument,
+            "near must have N = " + std::to_string(n) + " entries, got " + std::to_string(near.shape(0)));
+    }
+    if (method != 1 && method != 2) {
+        throw sh::Error(sh::ErrorCode::invalid_argument,
+                        "method must be 1 or 2, got " + std::to_string(method));
+    }
+    if (method == 2) {
+        if (!u_landmark) throw sh::Error(sh::ErrorCode::invalid_argument, "method 2 needs u_landmark");
+        require_rows(*u_landmark, n, "u_landmark");
+    }
+    const sh::geometry::Ellipsoid reference(a_km, b_km, c_km);
+    double *m = nullptr, *dm_dh = nullptr, *rs = nullptr, *dr = nullptr, *dv = nullptr, *du = nullptr,
+           *dul = nullptr;
+    Vector m_rad = new_vector(n, m), dm_dh_rad_per_km = new_vector(n, dm_dh);
+    Matrix r_horizon_km = new_matrix(n, 3, rs), dm_dr = new_matrix(n, 3, dr), dm_dv = new_matrix(n, 3, dv),
+           dm_du = new_matrix(n, 3, du), dm_dul = new_matrix(n, 3, dul);
+    bool* ok_data = new bool[n]();
+    Mask ok(ok_data, {n}, owner(ok_data));
+    std::vector<std::string> errors(n);
+    {
+        const nb::gil_scoped_release release;
+        for (std::size_t i = 0; i < n; ++i) {
+            const sh::geometry::Sighting s{
+                row3(r_vehicle_km, i), row3(v_vehicle_km_s, i), row3(u_star, i),
+                near(i) ? sh::geometry::Horizon::near : sh::geometry::Horizon::far};
+            try {
+                sh::geometry::ComputedObservation obs;
+                sh::geometry::GeometryPartials p;
+                if (method == 1) {
+                    obs = sh::geometry::computed_observation_method1(reference, h_km, bias_mrad * 1e-3, s);
+                    p = sh::geometry::geometry_partials_method1(reference, h_km, s, obs);
+                } else {
+                    const Eigen::Vector3d ul = row3(*u_landmark, i);
+                    obs =
+                        sh::geometry::computed_observation_method2(reference, h_km, bias_mrad * 1e-3, s, ul);
+                    p = sh::geometry::geometry_partials_method2(reference, h_km, s, ul, obs);
+                }
+                m[i] = obs.m_rad;
+                dm_dh[i] = obs.dm_dh_rad_per_km;
+                for (int k = 0; k < 3; ++k) {
+                    rs[3 * i + k] = obs.r_horizon_km(k);
+                    dr[3 * i + k] = p.dm_dr_vehicle_rad_per_km(k);
+                    dv[3 * i + k] = p.dm_dv_vehicle_rad_per_km_s(k);
+                    du[3 * i + k] = p.dm_du_star(k);
+                    dul[3 * i + k] = p.dm_du_landmark(k);
+                }
+                ok_data[i] = true;
+            } catch (const sh::Error& e) {
+                if (raise_errors) {
+                    throw sh::Error(e.code(), "sighting " + std::to_string(i) + ": " + e.what());
+                }
+                errors[i] = std::string(sh::to_string(e.code())) + ": " + e.what();
+                const double nan = std::numeric_limits<double>::quiet_NaN();
+                m[i] = dm_dh[i] = nan;
+                for (int k = 0; k < 3; ++k)
+                    rs[3 * i + k] = dr[3 * i + k] = dv[3 * i + k] = du[3 * i + k] = dul[3 * i + k] = nan;
+            }
+        }
+    }
+    nb::dict out;
+    out["m_rad"] = m_rad;
+    out["dm_dh_rad_per_km"] = dm_dh_rad_per_km;
+    out["r_horizon_km"] = r_horizon_km;
+    out["dm_dr_vehicle_rad_per_km"] = dm_dr;
+    out["dm_dv_vehicle_rad_per_km_s"] = dm_dv;
+    out["dm_du_star"] = dm_du;
+    out["dm_du_landmark"] = dm_dul;
+    out["ok"] = ok;
+    out["errors"] = errors;
+    return out;
+}
+
+// A Monte Carlo in parts (sh::MonteCarlo), its chunks as NumPy arrays: a slot's outcomes as
+// (ok (n,), error (n, d), covariance (n, d, d)), the doubles exactly as computed.
+class PyMonteCarlo {
+public:
+    PyMonteCarlo(const PyScenario& scenario, int runs, std::uint64_t seed, int threads)
+        : mc_(scenario.scenario, make_settings(runs, seed, threads), bundled_catalog()) {
+        for (std::size_t slot = 0; slot < mc_.slots(); ++slot) parameters_.push_back(mc_.parameters(slot));
+    }
+
+    [[nodiscard]] int runs() const { return mc_.runs(); }
+    [[nodiscard]] const std::vector<std::vector<std::string>>& parameters() const { return parameters_; }
+
+    nb::tuple run(int begin, int end) const {
+        sh::MonteCarloChunk chunk;
+        {
+            const nb::gil_scoped_release release;
+            chunk = mc_.run(begin, end);
+        }
+        nb::list slots;
+        const std::size_t n = chunk.outcomes.size();
+        for (std::size_t slot = 0; slot < mc_.slots(); ++slot) {
+            const std::size_t d = parameters_[slot].size();
+            bool* ok = new bool[n]();
+            double* e = new double[n * d]();
+            double* c = new double[n * d * d]();
+            for (std::size_t r = 0; r < n; ++r) {
+                const sh::MonteCarloOutcome& o = chunk.outcomes[r][slot];
+                ok[r] = o.ok;
+                if (!o.ok) continue;
+                for (std::size_t i = 0; i < d; ++i) {
+                    e[r * d + i] = o.error(static_cast<Eigen::Index>(i));
+                    for (std::size_t j = 0; j < d; ++j)
+                        c[(r * d + i) * d + j] =
+                            o.covariance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+                }
+            }
+            slots.append(nb::make_tuple(Mask(ok, {n}, owner(ok)), Matrix(e, {n, d}, owner(e)),
+                                        Cube(c, {n, d, d}, owner(c))));
+        }
+        return nb::make_tuple(chunk.begin, chunk.threads, slots);
+    }
+
+    void add(int begin, int threads, const nb::list& slots) {
+        if (nb::len(slots) != mc_.slots()) {
+            throw sh::Error(sh::ErrorCode::invalid_argument, "a Monte Carlo chunk needs one entry a slot");
+        }
+        sh::MonteCarloChunk chunk;
+        chunk.begin = begin;
+        chunk.threads = threads;
+        for (std::size_t slot = 0; slot < mc_.slots(); ++slot) {
+            const auto entry = nb::cast<nb::tuple>(slots[slot]);
+            const auto ok = nb::cast<InMask>(entry[0]);
+            const auto e = nb::cast<InMatrix>(entry[1]);
+            const auto c =
+                nb::cast<nb::ndarray<const double, nb::ndim<3>, nb::c_contig, nb::device::cpu>>(entry[2]);
+            const std::size_t n = ok.shape(0), d = parameters_[slot].size();
+            if (slot == 0) chunk.outcomes.assign(n, std::vector<sh::MonteCarloOutcome>(mc_.slots()));
+            if (n != chunk.outcomes.size() || e.shape(0) != n || e.shape(1) != d || c.shape(0) != n ||
+                c.shape(1) != d || c.shape(2) != d) {
+                throw sh::Error(sh::ErrorCode::invalid_argument,
+                                "a Monte Carlo chunk's arrays do not agree in shape");
+            }
+            for (std::size_t r = 0; r < n; ++r) {
+                sh::MonteCarloOutcome& o = chunk.outcomes[r][slot];
+                o.ok = ok(r);
+                if (!o.ok) continue;
+                o.error.resize(static_cast<Eigen::Index>(d));
+                o.covariance.resize(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(d));
+                for (std::size_t i = 0; i < d; ++i) {
+                    o.error(static_cast<Eigen::Index>(i)) = e(r, i);
+                    for (std::size_t j = 0; j < d; ++j)
+                        o.covariance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = c(r, i, j);
+                }
+            }
+        }
+        mc_.add(chunk);
+    }
+
+    [[nodiscard]] nb::tuple result() const {
+        const sh::MonteCarloResult r = mc_.result();
+        return nb::make_tuple(sh::monte_carlo_json(r), sh::format_monte_carlo(r));
+    }
+
+private:
+    static sh::MonteCarloSettings make_settings(int runs, std::uint64_t seed, int threads) {
+        sh::MonteCarloSettings s;
+        s.runs = runs;
+        s.seed = seed;
+        s.threads = threads;
+        return s;
+    }
+    sh::MonteCarlo mc_;
+    std::vector<std::vector<std::string>> parameters_;
+};
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+    m.doc() = "starhorizon's C++ library (the package's private layer: use the starhorizon module)";
+
+    // starhorizon::Error -> starhorizon.StarhorizonError(message, code).
+    static nb::object error_type = nb::module_::import_("starhorizon._errors").attr("StarhorizonError");
+    nb::register_exception_translator([](const std::exception_ptr& p, void*) {
+        try {
+            std::rethrow_exception(p);
+        } catch (const sh::Error& e) {
+            const nb::object err = error_type(std::string(e.what()), std::string(sh::to_string(e.code())));
+            PyErr_SetObject(error_type.ptr(), err.ptr());
+        }
+    });
+
+    m.def("version", &sh::version);
+    m.def("data_folders", &sh::data_folders);
+    m.def("data_file", &sh::data_file, nb::arg("name"));
+
+    nb::class_<PyDeck>(m, "Deck")
+        .def_prop_ro("source", [](const PyDeck& d) { return d.deck.source; })
+        .def_prop_ro("title", [](const PyDeck& d) { return d.deck.title; })
+        .def_prop_ro("batch_names",
+                     [](const PyDeck& d) {
+                         std::vector<std::string> names;
+                         for (const auto& b : d.deck.batches) names.push_back(b.name);
+                         return names;
+                     })
+        .def_prop_ro("ephemeris_path", [](const PyDeck& d) { return d.deck.ephemeris_path; })
+        .def("text", [](const PyDeck& d) { return sh::deck::write_deck(d.deck); });
+
+    m.def(
+        "read_deck_file",
+        [](const std::string& path) { return PyDeck{sh::deck::read_deck_file(path, bundled_catalog())}; },
+        nb::arg("path"));
+    m.def(
+        "read_deck_text",
+        [](const std::string& text, const std::string& source, const std::string& folder) {
+            return PyDeck{sh::deck::read_deck(text, source, bundled_catalog(), folder)};
+        },
+        nb::arg("text"), nb::arg("source"), nb::arg("folder") = "");
+
+    // The processed deck: (JSON, report, exit status) as `starhorizon process` writes them.
+    m.def(
+        "process",
+        [](const PyDeck& d) {
+            sh::ProcessResult result;
+            {
+                const nb::gil_scoped_release release;
+                result =
+                    sh::process_deck(d.deck, sh::deck::catalog_with_user_stars(bundled_catalog(), d.deck));
+            }
+            return nb::make_tuple(sh::report::format_json(d.deck, result),
+                                  sh::report::format_report(d.deck, result), process_status(result));
+        },
+        nb::arg("deck"));
+
+    nb::class_<PyScenario>(m, "Scenario").def_prop_ro("source", [](const PyScenario& s) {
+        return s.scenario.source;
+    });
+    m.def(
+        "read_scenario_file",
+        [](const std::string& path) { return PyScenario{sh::read_scenario_file(path, bundled_catalog())}; },
+        nb::arg("path"));
+    m.def(
+        "read_scenario_text",
+        [](const std::string& text, const std::string& source) {
+            return PyScenario{sh::read_scenario(text, source, bundled_catalog())};
+        },
+        nb::arg("text"), nb::arg("source"));
+
+    // A simulated deck: (deck card text, truth JSON) as `starhorizon simulate` writes them.
+    m.def(
+        "simulate",
+        [](const PyScenario& s, std::uint64_t seed, const std::string& deck_name) {
+            sh::Scenario scenario = s.scenario;
+            if (!deck_name.empty()) scenario.deck.source = deck_name;
+            sh::Simulation sim = sh::simulate(scenario, seed, bundled_catalog());
+            sh::deck::WrittenDeck written = sh::deck::write_deck_cards(sim.deck);
+            for (std::size_t b = 0; b < sim.truth.size(); ++b) {
+                for (std::size_t k = 0; k < sim.truth[b].marks.size(); ++k)
+                    sim.truth[b].marks[k].card = written.mark_cards.at(b).at(k);
+            }
+            return nb::make_tuple(written.text, sh::truth_json(sim, seed), sim.deck.source);
+        },
+        nb::arg("scenario"), nb::arg("seed"), nb::arg("deck_name") = "");
+
+    // A plan: (JSON, text) as `starhorizon plan` writes them.
+    m.def(
+        "plan_deck",
+        [](const PyDeck& d) {
+            const sh::PlanResult p = sh::plan_deck(d.deck, bundled_catalog());
+            return nb::make_tuple(sh::plan_json(p), sh::format_plan(p));
+        },
+        nb::arg("deck"));
+    m.def(
+        "plan_scenario",
+        [](const PyScenario& s) {
+            const sh::PlanResult p = sh::plan_scenario(s.scenario, bundled_catalog());
+            return nb::make_tuple(sh::plan_json(p), sh::format_plan(p));
+        },
+        nb::arg("scenario"));
+
+    nb::class_<PyMonteCarlo>(m, "MonteCarlo")
+        .def(nb::init<const PyScenario&, int, std::uint64_t, int>(), nb::arg("scenario"), nb::arg("runs"),
+             nb::arg("seed"), nb::arg("threads"))
+        .def_prop_ro("runs", &PyMonteCarlo::runs)
+        .def_prop_ro("parameters", &PyMonteCarlo::parameters)
+        .def("run", &PyMonteCarlo::run, nb::arg("begin"), nb::arg("end"))
+        .def("add", &PyMonteCarlo::add, nb::arg("begin"), nb::arg("threads"), nb::arg("slots"))
+        .def("result", &PyMonteCarlo::result);
+
+    m.def("observations", &observations, nb::arg("r_vehicle_km"), nb::arg("v_vehicle_km_s"),
+          nb::arg("u_star"), nb::arg("near"), nb::arg("h_km"), nb::arg("bias_mrad"), nb::arg("a_km"),
+          nb::arg("b_km"), nb::arg("c_km"), nb::arg("method"), nb::arg("u_landmark").none(),
+          nb::arg("raise_errors"));
+}

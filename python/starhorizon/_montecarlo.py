@@ -1,0 +1,171 @@
+"""The Monte Carlo, on local threads or on a Dask cluster (README, "Monte Carlo on Dask")."""
+
+from __future__ import annotations
+
+import collections
+import json
+import os
+from typing import TYPE_CHECKING, Any, Optional, Union
+
+import numpy as np
+
+from . import _core
+from ._errors import StarhorizonError
+from ._records import Record
+
+if TYPE_CHECKING:  # pragma: no cover
+    from . import Scenario
+
+# The CLI's bounds (apps/starhorizon.cpp): --runs 2 to 100,000,000, --threads at most 64.
+_MAX_RUNS = 100_000_000
+_MAX_THREADS = 64
+
+
+class MonteCarloResult(Record):
+    """A Monte Carlo's statistics: the CLI's ``montecarlo --json`` (docs/json-schema.md) as
+    attributes, plus
+
+    ``run_errors``
+        a list with one float64 array a solution (``solutions[i]``), of shape (runs that
+        succeeded, d): each run's error, estimate - truth, over the solution's ``parameters``
+        in their order ("h" km, "bias" mrad, "x", "y", "z" km, "vx", "vy", "vz" km/s), in run
+        order. What the statistics were made of, for plots (:func:`starhorizon.plot.monte_carlo_errors`).
+    ``report``
+        the text ``starhorizon montecarlo`` prints.
+    """
+
+    __slots__ = ("run_errors", "report")
+
+    def __init__(self, data: dict, report: str, run_errors: list[np.ndarray]) -> None:
+        super().__init__(data)
+        self.report = report
+        self.run_errors = run_errors
+
+
+def _check(runs: Any, seed: Any, threads: Any) -> None:
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 2 <= runs <= _MAX_RUNS:
+        raise StarhorizonError(f"runs {runs!r} is not a whole number from 2 to {_MAX_RUNS}", "bad_input")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
+        raise StarhorizonError(
+            f"seed {seed!r} is not a whole number from 0 to 18446744073709551615", "bad_input"
+        )
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= _MAX_THREADS
+    ):
+        raise StarhorizonError(
+            f"threads {threads!r} is not a whole number from 1 to {_MAX_THREADS}", "bad_input"
+        )
+
+
+def _run_chunk(text: str, source: str, runs: int, seed: int, threads: int, begin: int, end: int):
+    """One chunk of runs, on a Dask worker: the scenario travels as its JSON text, the outcomes
+    come back as NumPy arrays (the doubles exactly as computed)."""
+    scenario = _core.read_scenario_text(text, source)
+    return _core.MonteCarlo(scenario, runs, seed, threads).run(begin, end)
+
+
+def _in_order(client, sc, runs, seed, task_threads, bounds, window):
+    """The chunks' results in run order, each as soon as it and those before it are done, with
+    at most `window` tasks submitted and not yet folded."""
+    pending = collections.deque()
+    todo = iter(bounds)
+    while True:
+        while len(pending) < window:
+            b = next(todo, None)
+            if b is None:
+                break
+            pending.append(client.submit(
+                _run_chunk, sc.text, sc.source, runs, seed, task_threads, b[0], b[1], pure=False))
+        if not pending:
+            return
+        future = pending.popleft()
+        yield future.result()
+        future.release()
+
+
+def monte_carlo(
+    scenario: Union[str, "os.PathLike[str]", "Scenario"],
+    runs: int = 1000,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    client: Any = None,
+    chunk_runs: Optional[int] = None,
+    keep_run_errors: bool = True,
+) -> MonteCarloResult:
+    """N simulated decks of a scenario, each estimated (``starhorizon montecarlo``).
+
+    Run r draws its noise and truth from the stream (seed, r) only, so the statistics are the
+    CLI's, bit for bit, for the same scenario, runs and seed, whatever the threads and wherever
+    the runs ran.
+
+    Parameters
+    ----------
+    scenario
+        A :class:`starhorizon.Scenario` or the path of a scenario file.
+    runs
+        Number of runs, 2 to 100,000,000.
+    seed
+        0 to 2**64 - 1.
+    threads
+        Threads a process (1 to 64): without a client, this process's (default: all the
+        machine's); with a client, each task's (default 1: a Dask worker runs as many tasks at
+        once as it has threads).
+    client
+        A ``dask.distributed.Client``: the runs are split into chunks run on its workers as
+        tasks, and folded here in run order as they are gathered.
+    chunk_runs
+        Runs a task (with a client): default ``runs`` over four times the cluster's threads,
+        from 1 to 4096. Without a client: runs folded at a time (default 4096). With at most two
+        tasks a cluster thread in flight, this bounds the memory of the outcomes not yet folded.
+    keep_run_errors
+        Keep each run's error for ``run_errors`` (8 bytes a solved parameter, run and solution:
+        16 MB for a million runs of an (h, bT) batch). False: ``run_errors`` is empty, and memory
+        does not grow with the runs.
+
+    Returns
+    -------
+    MonteCarloResult
+        ``to_dict()`` equals the CLI's JSON (``threads``: the most threads one chunk ran on).
+
+    Raises
+    ------
+    StarhorizonError
+        ``bad_input`` for a scenario that cannot be simulated or an argument out of range.
+    """
+    from . import Scenario, read_scenario
+
+    _check(runs, seed, threads)
+    sc = scenario if isinstance(scenario, Scenario) else read_scenario(scenario)
+    if chunk_runs is not None and (
+        isinstance(chunk_runs, bool) or not isinstance(chunk_runs, int) or chunk_runs < 1
+    ):
+        raise StarhorizonError(f"chunk_runs {chunk_runs!r} is not a whole number of at least 1", "bad_input")
+
+    if client is None:
+        mc = _core.MonteCarlo(sc._core, runs, seed, threads or 0)
+        step = chunk_runs or 4096
+        chunks = (mc.run(b, min(runs, b + step)) for b in range(0, runs, step))
+    else:
+        task_threads = threads or 1
+        mc = _core.MonteCarlo(sc._core, runs, seed, task_threads)
+        cluster_threads = max(1, sum(client.nthreads().values()))
+        if chunk_runs is None:
+            chunk_runs = min(4096, max(1, -(-runs // (4 * cluster_threads))))
+        bounds = [(b, min(runs, b + chunk_runs)) for b in range(0, runs, chunk_runs)]
+        # At most two tasks a cluster thread in flight, each released once folded: the memory
+        # of the outcomes held (here and on the workers) stays bounded whatever the runs.
+        chunks = _in_order(client, sc, runs, seed, task_threads, bounds, 2 * cluster_threads)
+
+    ok_rows: list[list[np.ndarray]] = [[] for _ in mc.parameters]
+    for begin, chunk_threads, slots in chunks:
+        mc.add(begin, chunk_threads, slots)
+        if keep_run_errors:
+            for k, (ok, errors, _covariances) in enumerate(slots):
+                ok_rows[k].append(np.asarray(errors)[np.asarray(ok)])
+    text, report = mc.result()
+    run_errors = (
+        [np.concatenate(rows) if rows else np.zeros((0, len(names)))
+         for rows, names in zip(ok_rows, mc.parameters)]
+        if keep_run_errors else []
+    )
+    return MonteCarloResult(json.loads(text), report, run_errors)

@@ -1,0 +1,96 @@
+"""The geometry core vectorised over NumPy arrays: N sightings in, N computed observations and
+their partials out (docs/model.md §3-§5), for users who bring their own trajectories.
+
+Each sighting is the CSM position relative to the horizon body's centre and its velocity (km,
+km/s, in the body's axes: the frame the ellipsoid's axes are given in), the apparent star
+direction (unit), near or far horizon, and for method 2 the sextant's landmark line of sight.
+At (h, bT) the model gives m = bT + angle(Uc, U), with Uc the line to the horizon point Rs on the
+ellipsoid raised by h, aberrated by V. The loop over sightings runs in C++ with the GIL released.
+"""
+
+from __future__ import annotations
+
+from typing import Optional, Union
+
+import numpy as np
+
+from . import _core
+
+#: The Fischer 1960 ellipsoid, the flight software's Earth horizon model (km): a, b, c.
+FISCHER_1960_KM = (6378.166, 6378.166, 6356.784)
+#: The Moon's mean radius used by the flight program (km; Comanche055 RADMOON).
+MOON_SPHERE_KM = (1738.09, 1738.09, 1738.09)
+
+
+def _rows(name: str, a, n: Optional[int]) -> np.ndarray:
+    arr = np.ascontiguousarray(a, dtype=np.float64)
+    if arr.ndim == 1 and arr.shape == (3,):
+        arr = arr.reshape(1, 3) if n is None else np.ascontiguousarray(np.broadcast_to(arr, (n, 3)))
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{name} must be an (N, 3) array, got shape {arr.shape}")
+    return arr
+
+
+def observations(
+    r_vehicle_km,
+    v_vehicle_km_s,
+    u_star,
+    near: Union[bool, np.ndarray] = True,
+    h_km: float = 0.0,
+    bias_mrad: float = 0.0,
+    ellipsoid_km=FISCHER_1960_KM,
+    method: int = 1,
+    u_landmark=None,
+    errors: str = "raise",
+) -> dict:
+    """Computed observations and partials of N sightings.
+
+    Parameters
+    ----------
+    r_vehicle_km : (N, 3) array_like
+        Rv, the CSM position relative to the body centre (km), body axes.
+    v_vehicle_km_s : (N, 3) or (3,) array_like
+        V, the CSM velocity relative to the body (km/s), same axes (for the horizon line's
+        aberration).
+    u_star : (N, 3) or (3,) array_like
+        U, the apparent star direction (unit vectors), same axes.
+    near : bool or (N,) array_like of bool
+        Near horizon (True) or far (False), a sighting or all.
+    h_km : float
+        Horizon altitude above the ellipsoid (km).
+    bias_mrad : float
+        Trunnion bias bT (mrad).
+    ellipsoid_km : (3,) array_like
+        The body's semi-axes a, b, c (km): default the Fischer 1960 Earth.
+    method : {1, 2}
+        1: the trunnion-angle model; 2: the sextant's landmark line ``u_landmark`` fixes the
+        sighting plane.
+    u_landmark : (N, 3) array_like, optional
+        Method 2's landmark line of sight (unit vectors).
+    errors : {"raise", "nan"}
+        A sighting the model cannot compute (vehicle inside the body, star occulted, ...):
+        raise :class:`starhorizon.StarhorizonError` naming its index, or give NaN in its row,
+        ``ok`` False and its message in ``errors``.
+
+    Returns
+    -------
+    dict of NumPy arrays
+        ``m_rad`` (N,): the computed observation m (rad); ``dm_dh_rad_per_km`` (N,): dm/dh
+        (dm/dbT = 1); ``r_horizon_km`` (N, 3): the horizon point Rs; ``dm_dr_vehicle_rad_per_km``,
+        ``dm_dv_vehicle_rad_per_km_s``, ``dm_du_star``, ``dm_du_landmark`` (N, 3): the partials
+        of m (docs/model.md §6; U and U' moving in their tangent planes; dm/dU' zero for method
+        1); ``ok`` (N,) bool; ``errors``: a list of N messages ("" where ok).
+    """
+    if errors not in ("raise", "nan"):
+        raise ValueError(f"errors must be 'raise' or 'nan', got {errors!r}")
+    r = _rows("r_vehicle_km", r_vehicle_km, None)
+    n = r.shape[0]
+    v = _rows("v_vehicle_km_s", v_vehicle_km_s, n)
+    u = _rows("u_star", u_star, n)
+    near_arr = np.ascontiguousarray(np.broadcast_to(np.asarray(near, dtype=bool), (n,)))
+    axes = np.asarray(ellipsoid_km, dtype=float).reshape(3)
+    ul = None if u_landmark is None else _rows("u_landmark", u_landmark, n)
+    return _core.observations(
+        r, v, u, near_arr, float(h_km), float(bias_mrad), float(axes[0]), float(axes[1]),
+        float(axes[2]), int(method), ul, errors == "raise",
+    )
