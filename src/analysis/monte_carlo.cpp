@@ -428,7 +428,8 @@ std::vector<std::string> MonteCarlo::parameters(std::size_t slot) const {
     for (const BatchModel& model : impl_->models) {
         if (slot < first + model.methods.size()) {
             std::vector<std::string> names;
-            for (const auto& parameter : solve_parameters(model.batch->solve)) names.push_back(parameter.name);
+            for (const auto& parameter : solve_parameters(model.batch->solve))
+                names.push_back(parameter.name);
             return names;
         }
         first += model.methods.size();
