@@ -177,6 +177,11 @@ struct MonteCarlo::Impl {
     Eigen::Matrix2d truth_root = Eigen::Matrix2d::Zero();  // for Truth::apriori
     std::size_t slots = 0;              // a slot a batch and method, batch order, method 1 first
     std::vector<bool> navigation_slot;  // the slot's batch has a SOLVE card
+    // The slot's batch solves for (h, bT) from the vector the previous batch solved for (APRIORI
+    // PREVIOUS after a SOLVE ... VECTOR batch): each run's estimate starts from that run's vector,
+    // whose error the NEES takes through the consider covariance.
+    std::vector<bool> carried_slot;
+    std::vector<Eigen::Index> slot_dimension;  // the solved parameters' count
     std::vector<StreamingStatistics<2>> statistics;
     std::vector<StreamingStatistics<Eigen::Dynamic>> solved_statistics;
     int added = 0;  // runs folded so far
@@ -246,7 +251,9 @@ struct MonteCarlo::Impl {
         // re-predicts the trajectory each iterate when it does, is not needed otherwise.)
         const bool considered = std::any_of(deck.batches.begin(), deck.batches.end(),
                                             [](const deck::Batch& b) { return !b.solve.vector; });
-        if (disp.vector && considered) {
+        bool carried = false;
+        for (std::size_t b = 0; b < deck.batches.size(); ++b) carried = carried || carries_vector(b);
+        if ((disp.vector && considered) || carried) {
             const ProcessResult nominal_result = process_deck(deck, all_stars, options);
             for (const auto& run : nominal_result.batches) {
                 for (const auto& est : run.solutions) {
@@ -282,19 +289,30 @@ struct MonteCarlo::Impl {
             truth_root = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
         }
 
-        for (const auto& m : models) {
-            slots += m.methods.size();
-            for (std::size_t k = 0; k < m.methods.size(); ++k)
-                navigation_slot.push_back(!m.batch->solve.is_default());
+        for (std::size_t b = 0; b < models.size(); ++b) {
+            slots += models[b].methods.size();
+            for (std::size_t k = 0; k < models[b].methods.size(); ++k) {
+                navigation_slot.push_back(!models[b].batch->solve.is_default());
+                carried_slot.push_back(carries_vector(b));
+                slot_dimension.push_back(
+                    static_cast<Eigen::Index>(solve_parameters(models[b].batch->solve).size()));
+            }
         }
         statistics.resize(slots);
         solved_statistics.resize(slots);
         for (std::size_t slot = 0; slot < slots; ++slot) {
-            if (disp.vector && slot < consider.size() && consider[slot]) {
+            if ((disp.vector || carried_slot[slot]) && slot < consider.size() && consider[slot]) {
                 if (consider[slot]->rows() == 2) statistics[slot].consider = Eigen::Matrix2d(*consider[slot]);
                 solved_statistics[slot].consider = *consider[slot];
             }
         }
+    }
+
+    // A batch solving for (h, bT) alone from the vector its predecessor solved for.
+    [[nodiscard]] bool carries_vector(std::size_t b) const {
+        const std::vector<deck::Batch>& batches = sim.deck.batches;
+        return b > 0 && b < batches.size() && batches[b].solve.is_default() &&
+               batches[b].apriori.from_previous && batches[b - 1].solve.vector;
     }
 
     // One run into its row of outcomes.
@@ -306,7 +324,10 @@ struct MonteCarlo::Impl {
         Eigen::Matrix<double, 6, 1> vector_offset;
         for (int k = 0; k < 6; ++k) vector_offset(k) = normal();
         if (disp.truth == ScenarioDispersions::Truth::apriori) truth_offset = truth_root * truth_offset;
-        std::optional<astro::CsmVector> true_vector;
+        // The marks are made along the true vector: drawn about the deck's (the a priori's mean)
+        // with its covariance when dispersed, else the deck's plus the scenario's
+        // true_vector_offset (sim.true_vector), as `simulate` makes them.
+        std::optional<astro::CsmVector> true_vector = sim.true_vector;
         if (disp.vector) {
             true_vector = vector;
             const Eigen::Matrix<double, 6, 1> dx = vector_root * vector_offset;
@@ -393,18 +414,38 @@ struct MonteCarlo::Impl {
                     solutions.push_back({method, last.solution, est.vector});
                     continue;
                 }
+                const BatchVector start = batch_vector(deck, *m.batch, previous);
+                if (start.from_previous) {
+                    // As the processor does: the geometry along the vector the previous batch
+                    // solved for in this run, the same readings and sextant lines.
+                    const deck::TimeSpan span = batch_arc_span(*m.batch, start.vector.epoch_tt_s);
+                    const astro::CsmEphemeris csm(start.vector, span.first_tt_s, span.last_tt_s, env,
+                                                  options.predictor);
+                    std::vector<MarkInput> carried = inputs;
+                    for (std::size_t j = 0; j < carried.size(); ++j)
+                        carried[j].sighting = sighting_along(m.marks[j], csm, m.batch->body);
+                    const StarHorizonEstimator estimator(m.estimator_reference, std::move(carried),
+                                                         mc_settings(*m.batch, method));
+                    record_two(estimator.run(apriori), h, bias, out, solutions, method);
+                    continue;
+                }
                 StarHorizonEstimator estimator(m.estimator_reference, inputs, mc_settings(*m.batch, method));
                 if (method == Method::trunnion && m.prefit) estimator.share_observations(m.prefit);
-                const EstimateResult est = estimator.run(apriori);
-                if (!est.ok()) continue;
-                const Solution& s = est.final_iteration().solution;
-                out.two.ok = true;
-                out.two.error = Eigen::Vector2d(s.h_km - h, s.bias_mrad - bias);
-                out.two.covariance = s.covariance;
-                solutions.push_back({method, s, std::nullopt});
+                record_two(estimator.run(apriori), h, bias, out, solutions, method);
             }
             previous = solutions;
         }
+    }
+
+    // A (h, bT) estimate's outcome against the truth (h, bias), and its solution for the next batch.
+    static void record_two(const EstimateResult& est, double h, double bias, RunOutcome& out,
+                           std::vector<MethodSolution>& solutions, Method method) {
+        if (!est.ok()) return;
+        const Solution& s = est.final_iteration().solution;
+        out.two.ok = true;
+        out.two.error = Eigen::Vector2d(s.h_km - h, s.bias_mrad - bias);
+        out.two.covariance = s.covariance;
+        solutions.push_back({method, s, std::nullopt});
     }
 };
 
@@ -514,12 +555,24 @@ void MonteCarlo::add(const MonteCarloChunk& chunk) {
                                                      ") of " + std::to_string(m.settings.runs) +
                                                      ": chunks go in run order, without gaps");
     }
+    // The whole chunk is checked before any run of it is folded: a bad chunk folds nothing.
     for (const std::vector<MonteCarloOutcome>& row : chunk.outcomes) {
         if (row.size() != m.slots) {
             throw Error(ErrorCode::invalid_argument, "Monte Carlo chunk row of " +
                                                          std::to_string(row.size()) + " outcomes, expected " +
                                                          std::to_string(m.slots));
         }
+        for (std::size_t slot = 0; slot < m.slots; ++slot) {
+            const MonteCarloOutcome& o = row[slot];
+            const Eigen::Index d = m.slot_dimension[slot];
+            if (o.ok && (o.error.size() != d || o.covariance.rows() != d || o.covariance.cols() != d)) {
+                throw Error(ErrorCode::invalid_argument, "Monte Carlo outcome of slot " +
+                                                             std::to_string(slot) + " is not of its " +
+                                                             std::to_string(d) + " solved parameters");
+            }
+        }
+    }
+    for (const std::vector<MonteCarloOutcome>& row : chunk.outcomes) {
         for (std::size_t slot = 0; slot < m.slots; ++slot) {
             const MonteCarloOutcome& o = row[slot];
             if (m.navigation_slot[slot]) {
@@ -532,9 +585,6 @@ void MonteCarlo::add(const MonteCarloChunk& chunk) {
                 Outcome<2> two;
                 two.ok = o.ok;
                 if (o.ok) {
-                    if (o.error.size() != 2 || o.covariance.rows() != 2 || o.covariance.cols() != 2) {
-                        throw Error(ErrorCode::invalid_argument, "Monte Carlo outcome is not of (h, bT)");
-                    }
                     two.error = o.error;
                     two.covariance = o.covariance;
                 }

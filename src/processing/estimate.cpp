@@ -120,12 +120,14 @@ EstimateResult StarHorizonEstimator::run(const Apriori& apriori) const {
 
 ConsiderAnalysis consider_covariance(const EstimateResult& estimate,
                                      const std::vector<Eigen::Matrix<double, 1, 6>>& dm_dx0,
-                                     const Eigen::Matrix<double, 6, 6>& vector_covariance) {
+                                     const Eigen::Matrix<double, 6, 6>& vector_covariance,
+                                     const std::optional<Eigen::Matrix<double, 2, 6>>& apriori_cross) {
     const IterationRecord& last = estimate.final_iteration();
     // The estimator's own normal equations at the final iterate (estimation::consider_covariance).
     const std::vector<Eigen::RowVectorXd> rows(dm_dx0.begin(), dm_dx0.end());
     const estimation::Consider<2> c =
-        estimation::consider_covariance(last.observations, estimate.prior, rows, vector_covariance);
+        estimation::consider_covariance(last.observations, estimate.prior, rows, vector_covariance,
+                                        apriori_cross ? Eigen::MatrixXd(*apriori_cross) : Eigen::MatrixXd());
     ConsiderAnalysis out;
     out.sensitivity = c.sensitivity;
     out.vector_covariance = vector_covariance;

@@ -416,8 +416,17 @@ EstimateResult estimate_navigation(const NavigationModel& model, const Estimator
         for (std::size_t j = 0; j < residuals.size(); ++j) {
             if (residuals[j].evaluated()) rows[j] = model.dm_dx0(x, j);
         }
+        // From one earlier estimate (APRIORI PREVIOUS after SOLVE ... VECTOR), the a priori and
+        // the vector are correlated: their cross covariance enters the consider covariance.
+        Eigen::MatrixXd cross;
+        if (apriori.joint_covariance) {
+            cross.resize(static_cast<Eigen::Index>(model.indices().size()), 6);
+            for (std::size_t a = 0; a < model.indices().size(); ++a)
+                cross.row(static_cast<Eigen::Index>(a)) =
+                    apriori.joint_covariance->block<1, 6>(model.indices()[a], 2);
+        }
         const estimation::Consider<Eigen::Dynamic> c =
-            estimation::consider_covariance(residuals, prior, rows, *apriori.vector_covariance);
+            estimation::consider_covariance(residuals, prior, rows, *apriori.vector_covariance, cross);
         ConsiderAnalysis out;
         out.vector_covariance = *apriori.vector_covariance;
         Eigen::Matrix2d noise = Eigen::Matrix2d::Zero(), with = Eigen::Matrix2d::Zero();

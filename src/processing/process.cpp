@@ -23,8 +23,11 @@ const std::shared_ptr<const astro::SolarSystemEphemeris>& bundled_ephemeris() {
 
 // dm_j/dX0 from the state transition matrix (navigation.hpp: the geometry partials chained
 // with Phi, the aberrations with them), then the consider covariance of every solution.
+// `apriori_cross`: the a priori (h, bT) and the vector from one earlier estimate, their cross
+// covariance (estimation::consider_covariance).
 void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astro::CsmVector& vector,
-                             const NavigationArc& arc, const Eigen::Matrix<double, 6, 6>& covariance) {
+                             const NavigationArc& arc, const Eigen::Matrix<double, 6, 6>& covariance,
+                             const std::optional<Eigen::Matrix<double, 2, 6>>& apriori_cross) {
     for (EstimateResult& est : run.solutions) {
         if (!est.ok()) continue;
         const IterationRecord& last = est.final_iteration();
@@ -41,7 +44,7 @@ void add_consider_covariance(BatchRun& run, const deck::Batch& batch, const astr
                 // not evaluated here: no sensitivity for that mark (it is not in the sums either)
             }
         }
-        est.consider = consider_covariance(est, dm_dx0, covariance);
+        est.consider = consider_covariance(est, dm_dx0, covariance, apriori_cross);
     }
 }
 
@@ -405,9 +408,11 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
                 }
                 if (start.covariance) {
                     const deck::TimeSpan span = batch_arc_span(batch, start.vector.epoch_tt_s);
+                    std::optional<Eigen::Matrix<double, 2, 6>> cross;
+                    if (start.joint_covariance) cross = start.joint_covariance->block<2, 6>(0, 2);
                     add_consider_covariance(run, batch, start.vector,
                                             {span.first_tt_s, span.last_tt_s, env, options.predictor},
-                                            *start.covariance);
+                                            *start.covariance, cross);
                 }
             } else {
                 const deck::TimeSpan span = batch_arc_span(batch, start.vector.epoch_tt_s);

@@ -127,9 +127,67 @@ TEST(MonteCarlo, ChunksOutOfOrderOrIncompleteAreRefused) {
     EXPECT_THROW((void)mc.result(), sh::Error);   // half the runs
     EXPECT_THROW(mc.add(first), sh::Error);       // the same chunk twice
     EXPECT_THROW((void)mc.run(3, 5), sh::Error);  // past the runs
+    sh::MonteCarloChunk bad = second;  // its second run's outcome not of (h, bT): nothing of it folds
+    bad.outcomes[1][0].error = Eigen::VectorXd::Zero(3);
+    EXPECT_THROW(mc.add(bad), sh::Error);
     mc.add(second);
     EXPECT_EQ(mc.result().solutions.front().runs, 4);
 }
+// A batch solving for (h, bT) from the vector its predecessor solved for (APRIORI PREVIOUS after
+// SOLVE H BIAS VECTOR): each run starts from its own carried vector, and the consider covariance,
+// with the carried (h, bT)'s correlation with that vector, is the sample covariance (without the
+// cross terms the h sigma was 0.70 km against a sample 0.83 km, NEES 2.45 over [1.81, 2.20]).
+TEST(MonteCarlo, DefaultBatchAfterASolvedVectorIsConsistent) {
+    sh::Scenario s = scenario("apollo8-navigation.json");
+    s.batches[1].batch.solve = sh::deck::SolveSet{};
+    const sh::MonteCarloResult r = run(s, 300);
+    ASSERT_EQ(r.solutions.size(), 2U);
+    const sh::MonteCarloSolution& second = r.solutions[1];
+    ASSERT_EQ(second.runs, 300);
+    ASSERT_TRUE(second.consider_covariance);
+    EXPECT_TRUE(second.consistent()) << "NEES " << second.nees_mean << " in [" << second.nees_lower << ", "
+                                     << second.nees_upper << "]";
+    const Eigen::Matrix2d& c = *second.consider_covariance;
+    expect_sigma_within_sampling_error(std::sqrt(second.sample_covariance(0, 0)), std::sqrt(c(0, 0)), 300,
+                                       "sigma h");
+    expect_sigma_within_sampling_error(std::sqrt(second.sample_covariance(1, 1)), std::sqrt(c(1, 1)), 300,
+                                       "sigma bT");
+}
+
+// With a fixed truth and no vector dispersion, every run's marks are made along the scenario's
+// true_vector_offset, as `simulate` makes them: the mean error of the runs is the error of the
+// noise-free deck's estimate (the a priori's pull toward the deck's vector), not zero.
+TEST(MonteCarlo, FixedTruthUsesTheTrueVectorOffset) {
+    sh::Scenario s = scenario("apollo8-navigation.json", Truth::fixed);
+    s.dispersions.vector = false;
+    s.true_vector_offset = (Eigen::Matrix<double, 6, 1>() << 6.0, -5.0, 4.0, 0.005, -0.004, 0.003).finished();
+    sh::Scenario noise_free = s;
+    for (auto& b : noise_free.batches) b.noise_mrad = 0.0;
+    const sh::Simulation sim = sh::simulate(noise_free, 1, catalog());
+    ASSERT_TRUE(sim.true_vector);
+    const sh::ProcessResult p = sh::process_deck(sim.deck, catalog());
+    ASSERT_TRUE(p.batches[0].ok());
+    const sh::EstimateResult& est = p.batches[0].solutions[0];
+    ASSERT_TRUE(est.vector);
+    Eigen::Matrix<double, 6, 1> expected;
+    expected << est.vector->solved.r_km - sim.true_vector->brcs.r_km,
+        est.vector->solved.v_km_s - sim.true_vector->brcs.v_km_s;
+
+    const sh::MonteCarloResult r = run(s, 100);
+    const sh::MonteCarloSolution& first = r.solutions[0];
+    ASSERT_EQ(first.runs, 100);
+    ASSERT_EQ(first.parameters.size(), 8U);
+    bool biased = false;
+    for (Eigen::Index k = 0; k < 6; ++k) {
+        const double se = first.standard_error(2 + k);
+        EXPECT_NEAR(first.mean_error(2 + k), expected(k),
+                    sampling_standard_errors * se + 1e-3 * std::fabs(expected(k)))
+            << first.parameters[static_cast<std::size_t>(2 + k)];
+        biased = biased || std::fabs(expected(k)) > 5.0 * se;  // the test can tell the offset from none
+    }
+    EXPECT_TRUE(biased);
+}
+
 TEST(MonteCarlo, InjectedModelErrorIsDetected) {
     // The estimator on a sphere while the truth is the Fischer ellipsoid (21 km of flattening).
     sh::MonteCarloSettings settings;

@@ -301,6 +301,10 @@ std::vector<std::optional<double>> leave_one_out_residuals(const std::vector<Res
 /// covariance P_c, and A_j, w_j at the final iterate, P = (sum A' w A + B0^-1)^-1:
 ///     S = P sum_j A_j' w_j C_j     (the solution's sensitivity to c)
 ///     P_consider = P + S P_c S'
+/// When the a priori's error d0 = x0 - x and the considered values' error dc = c_used - c are
+/// correlated, X = E[d0 dc'] (`prior_cross`, N x c; empty: uncorrelated), the error
+/// x^ - x = P (sum A' w v + B0^-1 d0) - S dc gives
+///     P_consider = P + S P_c S' - P B0^-1 X S' - S X' B0^-1 P.
 template <int N>
 struct Consider {
     Matrix<N> noise_only;         ///< P
@@ -311,7 +315,8 @@ struct Consider {
 template <int N>
 Consider<N> consider_covariance(const std::vector<Residual<N>>& residuals, const Prior<N>& prior,
                                 const std::vector<Eigen::RowVectorXd>& considered_partials,
-                                const Eigen::MatrixXd& considered_covariance) {
+                                const Eigen::MatrixXd& considered_covariance,
+                                const Eigen::MatrixXd& prior_cross = Eigen::MatrixXd()) {
     if (considered_partials.size() != residuals.size()) {
         throw Error(ErrorCode::invalid_argument,
                     "consider covariance: one row of partials a measurement is needed");
@@ -328,6 +333,15 @@ Consider<N> consider_covariance(const std::vector<Residual<N>>& residuals, const
     out.sensitivity = out.noise_only * cross;
     out.with_considered =
         out.noise_only + out.sensitivity * considered_covariance * out.sensitivity.transpose();
+    if (prior_cross.size() > 0) {
+        if (prior_cross.rows() != n || prior_cross.cols() != c) {
+            throw Error(ErrorCode::invalid_argument,
+                        "consider covariance: the a priori's cross covariance is not state x considered");
+        }
+        const Eigen::MatrixXd t =
+            out.noise_only * prior.information * prior_cross * out.sensitivity.transpose();
+        out.with_considered -= t + t.transpose();
+    }
     return out;
 }
 

@@ -211,9 +211,13 @@ private:
 };
 
 /// The consider covariance of an estimate. @param[in] dm_dx0  C_j for every mark (mrad per km
-/// and per km/s), in mark order; @param[in] vector_covariance  P_X (km^2, km^2/s, km^2/s^2).
-ConsiderAnalysis consider_covariance(const EstimateResult& estimate,
-                                     const std::vector<Eigen::Matrix<double, 1, 6>>& dm_dx0,
-                                     const Eigen::Matrix<double, 6, 6>& vector_covariance);
+/// and per km/s), in mark order; @param[in] vector_covariance  P_X (km^2, km^2/s, km^2/s^2);
+/// @param[in] apriori_cross  E[(x0 - x)(X0_used - X0)'] when the a priori (h, bT) and the vector
+/// are one earlier estimate (APRIORI PREVIOUS after SOLVE ... VECTOR: its joint covariance's
+/// block), else none (estimation::consider_covariance).
+ConsiderAnalysis consider_covariance(
+    const EstimateResult& estimate, const std::vector<Eigen::Matrix<double, 1, 6>>& dm_dx0,
+    const Eigen::Matrix<double, 6, 6>& vector_covariance,
+    const std::optional<Eigen::Matrix<double, 2, 6>>& apriori_cross = std::nullopt);
 
 }  // namespace starhorizon
