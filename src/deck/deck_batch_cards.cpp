@@ -190,6 +190,16 @@ void DeckReader::solve(const CardFields& card, FieldReader& f) {
                 "needs the vector's a priori covariance: a VECSIGMA or VECCOV card in the deck's header");
         return;
     }
+    if (set.vector) {
+        if (const std::string why = values::solved_vector_covariance(*deck_.vector_covariance);
+            !why.empty()) {
+            f.error(static_cast<int>(f.count()), "solved parameter",
+                    "needs a priori information on every component of the vector, but the VECSIGMA/VECCOV "
+                    "covariance " +
+                        why);
+            return;
+        }
+    }
     b.solve = set;
     b.solve_card = card.number;
 }

@@ -861,6 +861,15 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
         if (solve_ok && set.vector && !sc_.deck.vector_covariance) {
             fail(sp, "VECTOR needs the vector's a priori covariance: vector_sigma or vector_covariance");
             solve_ok = false;
+        } else if (solve_ok && set.vector) {
+            if (const std::string why = values::solved_vector_covariance(*sc_.deck.vector_covariance);
+                !why.empty()) {
+                fail(sp,
+                     "VECTOR needs a priori information on every component of the vector, but the vector "
+                     "covariance " +
+                         why);
+                solve_ok = false;
+            }
         }
         if (solve_ok) batch.solve = set;
         ok = ok && solve_ok;

@@ -245,6 +245,24 @@ std::string vector_covariance(const Eigen::Matrix<double, 6, 6>& m) {
     return "";
 }
 
+std::string solved_vector_covariance(const Eigen::Matrix<double, 6, 6>& m) {
+    // Scale-free: the correlation matrix's eigenvalues (km and km/s differ by 1e3).
+    for (int i = 0; i < 6; ++i) {
+        if (!(m(i, i) > 0.0)) {
+            return "has a sigma of 0 (diagonal element " + std::to_string(i + 1) + ")";
+        }
+    }
+    const Eigen::VectorXd d = m.diagonal().cwiseSqrt().cwiseInverse();
+    const Eigen::Matrix<double, 6, 6> correlation = d.asDiagonal() * m * d.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(correlation,
+                                                                           Eigen::EigenvaluesOnly);
+    if (!(eigen.eigenvalues().minCoeff() > 1e-9)) {
+        return "is singular (its correlation matrix's least eigenvalue is " +
+               format_for_message(std::fmax(eigen.eigenvalues().minCoeff(), 0.0), 3) + ", not above 1e-9)";
+    }
+    return "";
+}
+
 geometry::Ellipsoid default_reference(astro::Body body) {
     const EllipsoidSpec e = default_ellipsoid(body);
     return {e.a_km, e.b_km, e.c_km};

@@ -83,6 +83,9 @@ std::string optics_angle_deg(double deg);
 std::string refsmmat(const Eigen::Matrix3d& m);
 /// A 6 x 6 vector covariance: symmetric, positive semi-definite, and its sigmas in range.
 std::string vector_covariance(const Eigen::Matrix<double, 6, 6>& m);
+/// The vector covariance of a deck that solves for the vector (SOLVE ... VECTOR): also positive
+/// definite, every component informed (a sigma of 0, "known", is for the consider covariance).
+std::string solved_vector_covariance(const Eigen::Matrix<double, 6, 6>& m);
 /// The CSM position at the vector's epoch: outside the central body's reference surface.
 std::string csm_position(const Eigen::Vector3d& r_km, astro::Body central_body);
 /// The CSM velocity: below the speed of light.
