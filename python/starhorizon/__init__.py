@@ -207,16 +207,36 @@ def read_scenario(path: PathLike) -> Scenario:
         ``bad_input`` naming every bad key, ``io`` when the file cannot be read.
     """
     path = os.fspath(path)
+    source = os.path.basename(path)
     try:
         with open(path, "rb") as f:
-            data = f.read()
+            data = f.read(_MAX_SCENARIO_BYTES + 1)  # as the CLI: no more than a scenario can be
     except OSError as e:
         raise StarhorizonError(f"cannot read '{path}': {e.strerror}", "io") from None
+    if len(data) > _MAX_SCENARIO_BYTES:
+        raise StarhorizonError(f"{source}: more than 10 MB: no scenario is that large", "bad_input")
     try:
         text = data.decode("utf-8")
-    except UnicodeDecodeError:
-        text = data.decode("latin-1")  # the reader reports the bad bytes as bad input
-    return Scenario(text, os.path.basename(path))
+    except UnicodeDecodeError as e:
+        raise StarhorizonError(
+            f"{source}: not valid JSON: byte {e.start + 1} is not UTF-8 (a scenario is UTF-8 JSON text)",
+            "bad_input") from None
+    return Scenario(text, source)
+
+
+# A scenario is a few kilobytes; one of more than 10 MB is no scenario (the C++ reader's limit).
+_MAX_SCENARIO_BYTES = 10_000_000
+
+
+def _first_non_space(f) -> bytes:
+    """The first byte of a binary file that is not white space (b"" if none), read in blocks."""
+    while True:
+        block = f.read(65536)
+        if not block:
+            return b""
+        stripped = block.lstrip()
+        if stripped:
+            return stripped[:1]
 
 
 def _deck(deck: Union[PathLike, Deck]) -> Deck:
@@ -266,7 +286,7 @@ def plan(source: Union[PathLike, Deck, Scenario]) -> Plan:
         path = os.fspath(source)
         try:
             with open(path, "rb") as f:
-                head = f.read().lstrip()  # as the CLI: the first character that is not a space
+                head = _first_non_space(f)  # as the CLI: the first character that is not a space
         except OSError as e:
             raise StarhorizonError(f"cannot read '{path}': {e.strerror}", "io") from None
         if head.startswith(b"{"):

@@ -151,7 +151,8 @@ def monte_carlo(
         cluster_threads = max(1, sum(client.nthreads().values()))
         if chunk_runs is None:
             chunk_runs = min(4096, max(1, -(-runs // (4 * cluster_threads))))
-        bounds = [(b, min(runs, b + chunk_runs)) for b in range(0, runs, chunk_runs)]
+        # A generator: with chunk_runs=1 and 1e8 runs a list of the bounds alone is gigabytes.
+        bounds = ((b, min(runs, b + chunk_runs)) for b in range(0, runs, chunk_runs))
         # At most two tasks a cluster thread in flight, each released once folded: the memory
         # of the outcomes held (here and on the workers) stays bounded whatever the runs.
         chunks = _in_order(client, sc, runs, seed, task_threads, bounds, 2 * cluster_threads)

@@ -34,7 +34,7 @@ def run_cli(*args, env=None):
     """Runs the built CLI; skips when there is none."""
     if not Path(CLI).is_file():
         pytest.skip(f"no starhorizon CLI at {CLI} (set STARHORIZON_CLI to the built binary)")
-    return subprocess.run([CLI, *args], capture_output=True, text=True, check=False, env=env)
+    return subprocess.run([CLI, *args], capture_output=True, text=True, errors="replace", check=False, env=env)
 
 
 def cli_json(*args):

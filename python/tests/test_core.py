@@ -142,6 +142,35 @@ def test_monte_carlo_arguments_are_checked():
         assert info.value.code == "bad_input"
 
 
+def test_a_scenario_file_is_read_as_the_cli_reads_it(tmp_path):
+    # More than 10 MB: refused as the CLI refuses it, without reading it all.
+    big = tmp_path / "big.json"
+    with open(big, "wb") as f:
+        f.write(b"{")
+        f.truncate(10_000_001)
+    for call in (starhorizon.read_scenario, starhorizon.plan):
+        with pytest.raises(starhorizon.StarhorizonError) as info:
+            call(big)
+        run = run_cli("plan", str(big))
+        assert info.value.code == "bad_input" and run.returncode == 2
+        assert str(info.value) == "big.json: more than 10 MB: no scenario is that large"
+        assert str(info.value) in run.stderr
+    # Bytes that are not UTF-8: bad input here as in the CLI (not read as Latin-1).
+    text = (SCENARIOS / "apollo8-translunar.json").read_bytes().replace(b'"title": "', b'"title": "\xe9', 1)
+    latin = tmp_path / "latin.json"
+    latin.write_bytes(text)
+    with pytest.raises(starhorizon.StarhorizonError) as info:
+        starhorizon.read_scenario(latin)
+    assert info.value.code == "bad_input" and "not UTF-8" in str(info.value)
+    assert run_cli("plan", str(latin)).returncode == 2
+    # A scenario after white space is still told from a deck.
+    spaced = tmp_path / "spaced.json"
+    spaced.write_bytes(b" " * 70000 + (SCENARIOS / "apollo8-translunar.json").read_bytes())
+    planned, reference = starhorizon.plan(spaced).to_dict(), cli_json("plan", str(SCENARIOS / "apollo8-translunar.json"))
+    assert planned["source"] == "spaced.json"
+    assert planned["solutions"] == reference["solutions"]
+
+
 def test_scenario_pickles():
     sc = starhorizon.read_scenario(SCENARIOS / "apollo8-navigation.json")
     again = pickle.loads(pickle.dumps(sc))
