@@ -51,9 +51,9 @@ std::vector<estimation::Residual<Eigen::Dynamic>> plan_navigation(
                                 {span.first_tt_s, span.last_tt_s, env, options.predictor},
                                 start.covariance.has_value());
     const NavigationApriori nav = navigation_apriori(apriori, start);
+    const Eigen::Matrix<double, 8, 8> b0 = full_apriori_covariance(nav);
     const auto prior = estimation::Prior<Eigen::Dynamic>::from_covariance(
-        model.solved(NavigationState{apriori.h_km, apriori.bias_mrad, start.vector}),
-        model.solved(full_apriori_covariance(nav)));
+        model.solved(NavigationState{apriori.h_km, apriori.bias_mrad, start.vector}), model.solved(b0));
     estimation::EstimatorSettings settings;
     settings.sigma = batch.trunnion_sigma_mrad;
     settings.scale_normal = true;
@@ -83,6 +83,7 @@ std::vector<estimation::Residual<Eigen::Dynamic>> plan_navigation(
         }
     }
     ps.planned = make_solution(apriori.h_km, apriori.bias_mrad, two);
+    hold_apriori_variance(*ps.planned, batch.solve, b0);
     if (batch.solve.vector) {
         VectorSolution v;
         v.offset = (batch.solve.h ? 1 : 0) + (batch.solve.bias ? 1 : 0);
@@ -98,6 +99,7 @@ std::vector<estimation::Residual<Eigen::Dynamic>> plan_navigation(
                     symmetric(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
             }
         }
+        hold_apriori_variance(v.joint_covariance, batch.solve, b0);
         ps.vector = v;
     }
     return obs;

@@ -419,8 +419,8 @@ void print_estimate(Printer& p, const deck::Deck& deck, const deck::Batch& batch
     if (!est.solves_h() || !est.solves_bias()) {
         p.line(fmt::format("  HELD AT THE A PRIORI (SOLVE CARD {}): {}", batch.solve_card,
                            !est.solves_h() && !est.solves_bias() ? "H AND BT"
-                           : !est.solves_h()                     ? "H (ITS SIGMA PRINTS AS 0)"
-                                                                 : "BT (ITS SIGMA PRINTS AS 0)"));
+                           : !est.solves_h()                     ? "H (ITS SIGMA IS THE A PRIORI'S)"
+                                                                 : "BT (ITS SIGMA IS THE A PRIORI'S)"));
     }
     if (est.vector && !est.failure) print_vector_result(p, deck, est);
     if (est.consider) {

@@ -276,6 +276,38 @@ void NavigationModel::evaluate(const Eigen::VectorXd& x, std::size_t j,
     }
 }
 
+namespace {
+
+template <typename Matrix>
+void hold_variance(Matrix& covariance, const deck::SolveSet& solve, const Eigen::Matrix<double, 8, 8>& b0) {
+    if (!solve.h && !solve.bias) {
+        covariance.row(0).setZero(), covariance.row(1).setZero();
+        covariance.col(0).setZero(), covariance.col(1).setZero();
+        covariance.template topLeftCorner<2, 2>() = b0.topLeftCorner<2, 2>();
+        return;
+    }
+    for (const int i : {0, 1}) {
+        if (i == 0 ? solve.h : solve.bias) continue;
+        covariance.row(i).setZero();
+        covariance.col(i).setZero();
+        covariance(i, i) = b0(i, i);
+    }
+}
+
+}  // namespace
+
+void hold_apriori_variance(Eigen::Matrix<double, 8, 8>& joint_covariance, const deck::SolveSet& solve,
+                           const Eigen::Matrix<double, 8, 8>& b0) {
+    hold_variance(joint_covariance, solve, b0);
+}
+
+void hold_apriori_variance(Solution& solution, const deck::SolveSet& solve,
+                           const Eigen::Matrix<double, 8, 8>& b0) {
+    Eigen::Matrix2d c = solution.covariance;
+    hold_variance(c, solve, b0);
+    solution = make_solution(solution.h_km, solution.bias_mrad, c);
+}
+
 Eigen::Matrix<double, 8, 8> full_apriori_covariance(const NavigationApriori& apriori) {
     if (apriori.joint_covariance) {
         apriori_covariance(apriori.horizon);  // validates the horizon's part
@@ -359,8 +391,9 @@ EstimateResult estimate_navigation(const NavigationModel& model, const Estimator
     result.prior = prior_of(apriori.horizon);  // validates
     result.parameters = model.parameters();
     const NavigationState start{apriori.horizon.h_km, apriori.horizon.bias_mrad, apriori.vector};
-    const auto prior = estimation::Prior<Eigen::Dynamic>::from_covariance(
-        model.solved(start), model.solved(full_apriori_covariance(apriori)));
+    const Eigen::Matrix<double, 8, 8> b0 = full_apriori_covariance(apriori);
+    const auto prior =
+        estimation::Prior<Eigen::Dynamic>::from_covariance(model.solved(start), model.solved(b0));
     result.prior_informed = prior.informed();
 
     estimation::EstimatorSettings g;
@@ -409,6 +442,7 @@ EstimateResult estimate_navigation(const NavigationModel& model, const Estimator
                     p(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
             }
         }
+        hold_apriori_variance(v.joint_covariance, model.solve(), b0);
         result.vector = v;
     } else if (apriori.vector_covariance && result.ok() && !residuals.empty()) {
         // The vector considered: dm/dX0 through the state transition matrix.
@@ -447,6 +481,7 @@ EstimateResult estimate_navigation(const NavigationModel& model, const Estimator
     }
     for (estimation::Iteration<Eigen::Dynamic>& it : e.iterations) {
         result.iterations.push_back(named(model, std::move(it)));
+        hold_apriori_variance(result.iterations.back().solution, model.solve(), b0);
     }
     return result;
 }

@@ -2,6 +2,9 @@
 // against central differences along re-predicted trajectories, for both methods and both horizon
 // bodies; the estimate recovering a vector the marks were made from; SOLVE subsets holding the
 // others; APRIORI PREVIOUS carrying the vector.
+#include <fstream>
+#include <iterator>
+
 #include "support.hpp"
 
 #include "starhorizon/analysis/plan.hpp"
@@ -153,7 +156,8 @@ TEST(Navigation, SubsetsHoldTheOthersAtTheirApriori) {
     const sh::EstimateResult est = sh::estimate_navigation(h_only, settings, apriori);
     ASSERT_TRUE(est.ok());
     EXPECT_EQ(est.final_iteration().solution.bias_mrad, 0.01);
-    EXPECT_EQ(est.final_iteration().solution.sigma_bias_mrad, 0.0);
+    EXPECT_EQ(est.final_iteration().solution.sigma_bias_mrad, 0.1);  // held: the a priori's sigma
+    EXPECT_EQ(est.final_iteration().solution.rho, 0.0);
     // The same with the default estimator: bT's a priori sigma 1e-9 mrad holds it to rounding.
     std::vector<sh::MarkInput> inputs;
     for (const auto& m : b.marks) inputs.push_back(m.input);
@@ -231,6 +235,35 @@ TEST(Navigation, ConsiderFromTheStateTransitionMatrix) {
     EXPECT_LT(worst, 1e-3);
     EXPECT_GT(worst, 1e-9);  // the aberration's share is there
     RecordProperty("worst_relative", std::to_string(worst));
+}
+
+// A parameter held in one batch keeps its a priori sigma into the next (APRIORI PREVIOUS): h held
+// at 24 +- 10 km while the first batch solves for bT and the vector, then solved in the second
+// from that a priori (it was carried as 0, "no information", and the 10 km were lost).
+TEST(Navigation, HeldParameterCarriesItsAprioriSigma) {
+    const auto& catalog = sh::test::bundled_catalog();
+    std::ifstream in(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-navigation.deck");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t first = text.find("SOLVE H BIAS VECTOR");
+    ASSERT_NE(first, std::string::npos);
+    text.replace(first, 19, "SOLVE BIAS VECTOR");
+    const sh::deck::Deck deck = sh::deck::read_deck(text, "held.deck", catalog);
+    ASSERT_EQ(deck.batches.at(0).apriori.sigma_h_km, 10.0);
+    const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+    ASSERT_TRUE(result.batches.at(0).ok() && result.batches.at(1).ok());
+    const sh::EstimateResult& held = result.batches[0].solutions.front();
+    EXPECT_EQ(held.final_iteration().solution.h_km, 24.0);
+    EXPECT_EQ(held.final_iteration().solution.sigma_h_km, 10.0);
+    ASSERT_TRUE(held.vector);
+    EXPECT_EQ(held.vector->joint_covariance(0, 0), 100.0);
+    EXPECT_EQ(held.vector->joint_covariance.row(0).tail<7>().norm(), 0.0);
+    const sh::EstimateResult& second = result.batches[1].solutions.front();
+    EXPECT_EQ(second.apriori.sigma_h_km, 10.0);
+    EXPECT_EQ(second.iterations.front().solution.sigma_h_km, 10.0);
+    // The plan carries it alike.
+    const sh::PlanResult plan = sh::plan_deck(deck, catalog);
+    ASSERT_EQ(plan.solutions.size(), 2U);
+    EXPECT_EQ(plan.solutions[1].apriori_sigmas(0), 10.0);
 }
 
 // A plan of a SOLVE batch is the estimate's first covariance: the normal equations at the a

@@ -194,6 +194,15 @@ inline NavigationApriori navigation_apriori(const Apriori& horizon, const BatchV
 /// The full a priori covariance (h, bT, X0), 8 x 8.
 Eigen::Matrix<double, 8, 8> full_apriori_covariance(const NavigationApriori& apriori);
 
+/// A parameter held at its a priori (h or bT left out of SOLVE) keeps the a priori's variance,
+/// uncorrelated with the solved ones: what it is known to, and what APRIORI PREVIOUS carries on.
+/// `b0` the full a priori covariance (full_apriori_covariance); `joint_covariance` over
+/// (h, bT, X0), or `solution`'s over (h, bT).
+void hold_apriori_variance(Eigen::Matrix<double, 8, 8>& joint_covariance, const deck::SolveSet& solve,
+                           const Eigen::Matrix<double, 8, 8>& b0);
+void hold_apriori_variance(Solution& solution, const deck::SolveSet& solve,
+                           const Eigen::Matrix<double, 8, 8>& b0);
+
 /// The estimate of one method over a batch with a SOLVE set other than the default: the generic
 /// estimator over a NavigationModel, the result in the processor's named terms (h and bT in
 /// `solution`, their covariance zero where held; the solved state, its covariance and the vector
