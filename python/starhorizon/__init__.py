@@ -30,7 +30,7 @@ import json
 import os
 from typing import Optional, Union
 
-from ._errors import StarhorizonError
+from ._errors import StarhorizonError, whole_number
 from . import _core
 from ._records import Record, ResidualTable, Solution
 from ._montecarlo import MonteCarloResult, monte_carlo
@@ -266,10 +266,7 @@ def simulate(
     The same seed gives the same deck on every machine. ``deck_name`` is the deck's source
     name (the CLI uses the --deck file's name).
     """
-    if not isinstance(seed, int) or not 0 <= seed < 2**64:
-        raise StarhorizonError(
-            f"seed '{seed}' is not a whole number from 0 to 18446744073709551615", "bad_input"
-        )
+    seed = whole_number("seed", seed, 0, 2**64 - 1)
     deck_text, truth, source = _core.simulate(_scenario(scenario)._core, seed, deck_name or "")
     return Simulation(deck_text, json.loads(truth), source)
 

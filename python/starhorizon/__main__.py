@@ -64,8 +64,13 @@ def _report(args):
     status = processed.exit_status  # the CLI's: 0, 3 not solved, 5 suspect
     page = html_report.render(processed.to_dict())
     if to_stdout:
-        sys.stdout.write(page)
-        sys.stdout.flush()
+        try:
+            sys.stdout.write(page)
+            sys.stdout.flush()
+        except OSError as e:  # as the CLI: an output that cannot be written is status 2
+            print(f"starhorizon: cannot write --html '-' (standard output): {e.strerror or e}",
+                  file=sys.stderr)
+            return EXIT_BAD_INPUT
     else:
         try:
             html_report.write_html(args.html, page, inputs=inputs)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import operator
+
 # The CLI's exit status for each error code (apps/starhorizon.cpp): bad input and unreadable or
 # unwritable files are 2, anything else the library raises is an internal error, 4.
 _EXIT_STATUS = {"bad_input": 2, "io": 2}
@@ -32,3 +34,16 @@ class StarhorizonError(Exception):
 
     def __reduce__(self):  # picklable: errors cross Dask workers
         return (type(self), (self.message, self.code))
+
+
+def whole_number(name: str, value, low: int, high: int) -> int:
+    """`value` as a Python int from `low` to `high`: a whole number (Python's or NumPy's, not a
+    bool or a float), else StarhorizonError ``bad_input`` naming the argument."""
+    if not isinstance(value, bool):
+        try:
+            number = operator.index(value)
+        except TypeError:
+            number = None
+        if number is not None and low <= number <= high:
+            return number
+    raise StarhorizonError(f"{name} {value!r} is not a whole number from {low} to {high}", "bad_input")

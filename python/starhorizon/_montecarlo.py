@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any, Optional, Union
 import numpy as np
 
 from . import _core
-from ._errors import StarhorizonError
+from ._errors import StarhorizonError, whole_number
 from ._records import Record
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -42,19 +42,13 @@ class MonteCarloResult(Record):
         self.run_errors = run_errors
 
 
-def _check(runs: Any, seed: Any, threads: Any) -> None:
-    if isinstance(runs, bool) or not isinstance(runs, int) or not 2 <= runs <= _MAX_RUNS:
-        raise StarhorizonError(f"runs {runs!r} is not a whole number from 2 to {_MAX_RUNS}", "bad_input")
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
-        raise StarhorizonError(
-            f"seed {seed!r} is not a whole number from 0 to 18446744073709551615", "bad_input"
-        )
-    if threads is not None and (
-        isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= _MAX_THREADS
-    ):
-        raise StarhorizonError(
-            f"threads {threads!r} is not a whole number from 1 to {_MAX_THREADS}", "bad_input"
-        )
+def _check(runs: Any, seed: Any, threads: Any) -> tuple[int, int, Optional[int]]:
+    """The arguments as Python ints (NumPy integers accepted), each checked."""
+    return (
+        whole_number("runs", runs, 2, _MAX_RUNS),
+        whole_number("seed", seed, 0, 2**64 - 1),
+        None if threads is None else whole_number("threads", threads, 1, _MAX_THREADS),
+    )
 
 
 def _run_chunk(text: str, source: str, runs: int, seed: int, threads: int, begin: int, end: int):
@@ -134,12 +128,10 @@ def monte_carlo(
     """
     from . import Scenario, read_scenario
 
-    _check(runs, seed, threads)
+    runs, seed, threads = _check(runs, seed, threads)
     sc = scenario if isinstance(scenario, Scenario) else read_scenario(scenario)
-    if chunk_runs is not None and (
-        isinstance(chunk_runs, bool) or not isinstance(chunk_runs, int) or chunk_runs < 1
-    ):
-        raise StarhorizonError(f"chunk_runs {chunk_runs!r} is not a whole number of at least 1", "bad_input")
+    if chunk_runs is not None:
+        chunk_runs = whole_number("chunk_runs", chunk_runs, 1, _MAX_RUNS)
 
     if client is None:
         mc = _core.MonteCarlo(sc._core, runs, seed, threads or 0)

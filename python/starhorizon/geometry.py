@@ -10,11 +10,13 @@ ellipsoid raised by h, aberrated by V. The loop over sightings runs in C++ with 
 
 from __future__ import annotations
 
+import operator
 from typing import Optional, Union
 
 import numpy as np
 
 from . import _core
+from ._errors import StarhorizonError
 
 #: The Fischer 1960 ellipsoid, the flight software's Earth horizon model (km): a, b, c.
 FISCHER_1960_KM = (6378.166, 6378.166, 6356.784)
@@ -22,12 +24,25 @@ FISCHER_1960_KM = (6378.166, 6378.166, 6356.784)
 MOON_SPHERE_KM = (1738.09, 1738.09, 1738.09)
 
 
+#: The speed of light (km/s): a CSM velocity must be below it (the aberration's v/c).
+SPEED_OF_LIGHT_KM_S = 299792.458
+
+
+def _bad(message: str) -> StarhorizonError:
+    return StarhorizonError(message, "bad_input")
+
+
 def _rows(name: str, a, n: Optional[int]) -> np.ndarray:
-    arr = np.ascontiguousarray(a, dtype=np.float64)
+    try:
+        arr = np.ascontiguousarray(a, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise _bad(f"{name}: not an array of numbers ({e})") from None
     if arr.ndim == 1 and arr.shape == (3,):
         arr = arr.reshape(1, 3) if n is None else np.ascontiguousarray(np.broadcast_to(arr, (n, 3)))
     if arr.ndim != 2 or arr.shape[1] != 3:
-        raise ValueError(f"{name} must be an (N, 3) array, got shape {arr.shape}")
+        raise _bad(f"{name} must be an (N, 3) array, got shape {arr.shape}")
+    if n is not None and arr.shape[0] != n:
+        raise _bad(f"{name} has {arr.shape[0]} rows, r_vehicle_km {n}: one a sighting (or one (3,) for all)")
     return arr
 
 
@@ -82,15 +97,40 @@ def observations(
         1); ``ok`` (N,) bool; ``errors``: a list of N messages ("" where ok).
     """
     if errors not in ("raise", "nan"):
-        raise ValueError(f"errors must be 'raise' or 'nan', got {errors!r}")
+        raise _bad(f"errors must be 'raise' or 'nan', got {errors!r}")
+    if isinstance(method, bool):
+        raise _bad(f"method must be 1 or 2, got {method!r}")
+    try:
+        method_number = operator.index(method)
+    except TypeError:
+        raise _bad(f"method must be 1 or 2, got {method!r}") from None
+    if method_number not in (1, 2):
+        raise _bad(f"method must be 1 or 2, got {method!r}")
     r = _rows("r_vehicle_km", r_vehicle_km, None)
     n = r.shape[0]
     v = _rows("v_vehicle_km_s", v_vehicle_km_s, n)
     u = _rows("u_star", u_star, n)
-    near_arr = np.ascontiguousarray(np.broadcast_to(np.asarray(near, dtype=bool), (n,)))
-    axes = np.asarray(ellipsoid_km, dtype=float).reshape(3)
+    near_in = np.asarray(near)
+    if near_in.dtype != np.bool_ or near_in.shape not in ((), (n,)):
+        raise _bad(f"near must be True, False or an ({n},) array of bool, got {near!r}")
+    near_arr = np.ascontiguousarray(np.broadcast_to(near_in, (n,)))
+    try:
+        axes = np.asarray(ellipsoid_km, dtype=float)
+    except (TypeError, ValueError):
+        axes = np.zeros(0)
+    if axes.shape != (3,) or not (np.all(np.isfinite(axes)) and np.all(axes > 0.0)):
+        raise _bad(f"ellipsoid_km must be three finite semi-axes > 0 (km), got {ellipsoid_km!r}")
     ul = None if u_landmark is None else _rows("u_landmark", u_landmark, n)
+    speed = np.linalg.norm(v, axis=1)
+    fast = np.flatnonzero(~(speed < SPEED_OF_LIGHT_KM_S) & np.isfinite(speed))
+    if fast.size:
+        k = int(fast[0])
+        raise _bad(f"sighting {k}: the CSM velocity {speed[k]:.6g} km/s is not slower than light")
+    try:
+        h, bias = float(h_km), float(bias_mrad)
+    except (TypeError, ValueError):
+        raise _bad(f"h_km and bias_mrad must be numbers, got {h_km!r} and {bias_mrad!r}") from None
     return _core.observations(
-        r, v, u, near_arr, float(h_km), float(bias_mrad), float(axes[0]), float(axes[1]),
-        float(axes[2]), int(method), ul, errors == "raise",
+        r, v, u, near_arr, h, bias, float(axes[0]), float(axes[1]), float(axes[2]), method_number, ul,
+        errors == "raise",
     )

@@ -477,8 +477,8 @@ def monte_carlo_errors(mc, index=0, run_errors=None):
             raise ValueError(f"{s['batch']}, method {s['method']} does not solve for {name!r} "
                              f"(parameters {params})")
     if run_errors is None:
-        all_errors = getattr(mc, "run_errors", None)
-        run_errors = None if all_errors is None else all_errors[index]
+        all_errors = getattr(mc, "run_errors", None)  # empty with keep_run_errors=False
+        run_errors = all_errors[index] if all_errors else None
     formal = np.asarray(s["formal_covariance"], dtype=float)
     fig, axes = _figure(1, width=7.0, row_height=6.0)
     ax = axes[0, 0]

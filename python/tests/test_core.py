@@ -135,11 +135,18 @@ def test_monte_carlo_on_threads_is_the_cli():
 
 def test_monte_carlo_arguments_are_checked():
     scenario = SCENARIOS / "apollo8-translunar.json"
-    for kwargs, word in [({"runs": 1}, "runs"), ({"seed": 2**64}, "seed"),
-                         ({"threads": 0}, "threads"), ({"chunk_runs": 0}, "chunk_runs")]:
+    for kwargs, word in [({"runs": 1}, "runs"), ({"seed": 2**64}, "seed"), ({"seed": True}, "seed"),
+                         ({"runs": 10.0}, "runs"), ({"threads": 0}, "threads"), ({"chunk_runs": 0}, "chunk_runs")]:
         with pytest.raises(starhorizon.StarhorizonError, match=word) as info:
             starhorizon.monte_carlo(scenario, **{"runs": 10, **kwargs})
         assert info.value.code == "bad_input"
+    with pytest.raises(starhorizon.StarhorizonError, match="seed True"):
+        starhorizon.simulate(scenario, seed=True)
+    # NumPy integers are whole numbers: the same result as Python's.
+    a = starhorizon.monte_carlo(scenario, runs=np.int64(4), seed=np.uint64(3), threads=np.int32(1))
+    b = starhorizon.monte_carlo(scenario, runs=4, seed=3, threads=1)
+    assert a.to_dict() == b.to_dict()
+    assert starhorizon.simulate(scenario, seed=np.uint64(3)).deck_text == starhorizon.simulate(scenario, seed=3).deck_text
 
 
 def test_a_scenario_file_is_read_as_the_cli_reads_it(tmp_path):
@@ -271,8 +278,25 @@ def test_geometry_errors_name_the_sighting():
                                 errors="nan")
     assert out["ok"].tolist() == [True, False]
     assert np.isnan(out["m_rad"][1]) and out["errors"][1].startswith("vehicle_inside_body")
-    with pytest.raises(ValueError, match=r"\(N, 3\)"):
-        geometry.observations(np.zeros((2, 2)), c["v_vehicle_km_s"], c["u_star"])
+    # Bad arguments: StarhorizonError, bad_input, naming the argument (never a NumPy message).
+    v, u, axes = c["v_vehicle_km_s"], c["u_star"], c["axes0_km"]
+    for args, kwargs, match in [
+        ((np.zeros((2, 2)), v, u), {}, r"r_vehicle_km must be an \(N, 3\)"),
+        ((r, np.zeros((3, 3)), u), {}, "v_vehicle_km_s has 3 rows"),
+        ((r, v, u), {"near": [True, True, False]}, "near must be"),
+        ((r, v, u), {"near": ["no", "no"]}, "near must be"),
+        ((r, v, u), {"ellipsoid_km": (6378.0, 6378.0)}, "ellipsoid_km must be"),
+        ((r, v, u), {"method": 1.7}, "method must be 1 or 2"),
+        ((r, v, u), {"method": 3}, "method must be 1 or 2"),
+        ((r, [[0.0, 3e5, 0.0], [1.0, 0.0, 0.0]], u), {"ellipsoid_km": axes}, "sighting 0: the CSM velocity"),
+        ((r, "fast", u), {}, "v_vehicle_km_s: not an array of numbers"),
+    ]:
+        with pytest.raises(starhorizon.StarhorizonError, match=match) as info:
+            geometry.observations(*args, **kwargs)
+        assert info.value.code == "bad_input" and info.value.exit_status == 2
+    # A NumPy integer and a NumPy bool array are what they say.
+    one = geometry.observations(r[:1], v, u, near=np.array([True]), method=np.int64(1), ellipsoid_km=axes)
+    assert one["ok"].tolist() == [True]
 
 
 def test_the_core_stub_is_what_the_module_is(tmp_path):

@@ -336,6 +336,17 @@ def test_report_of_a_bad_deck_exits_2_and_writes_nothing(run_report, tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["bad.deck"]
 
 
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+def test_report_to_a_full_standard_output_exits_2():
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    with open("/dev/full", "w") as full:
+        run = subprocess.run([sys.executable, "-m", "starhorizon", "report",
+                              str(DECKS / "apollo8-translunar.deck"), "--html", "-"],
+                             stdout=full, stderr=subprocess.PIPE, text=True, env=env, check=False)
+    assert run.returncode == 2, run.stderr
+    assert "cannot write --html '-'" in run.stderr and "internal error" not in run.stderr
+
+
 def test_report_over_its_deck_exits_1(run_report, tmp_path):
     deck = tmp_path / "x.deck"
     shutil.copy(DECKS / "apollo8-translunar.deck", deck)

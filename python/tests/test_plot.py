@@ -321,6 +321,17 @@ def test_monte_carlo_json_alone_draws_the_ellipses_and_the_mean(monte_carlo_json
         plot.monte_carlo_errors(data, 0, run_errors=np.zeros((5, 3)))
 
 
+def test_monte_carlo_without_run_errors_draws_the_ellipses():
+    import starhorizon
+
+    mc = starhorizon.monte_carlo(os.path.join(starhorizon.data_dir(), "scenarios", "apollo8-translunar.json"), runs=5,
+                                 threads=1, keep_run_errors=False)
+    assert mc.run_errors == []
+    ax = data_axes(plot.monte_carlo_errors(mc, 0))[0]
+    assert "runs" not in marks(ax)
+    check_mc_ellipses(ax, mc.to_dict()["solutions"][0]["formal_covariance"])
+
+
 # --- plan ----------------------------------------------------------------------------------
 
 def test_information_shares_are_the_plan_fractions(plan_json):
