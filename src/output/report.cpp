@@ -623,8 +623,8 @@ void print_legend(Printer& p, const ReportOptions& options) {
                     options.nrot_flag_deg));
     p.line("  TIMES     UTC FROM THE CARDS' GMT OR GET (GET COUNTS SI SECONDS FROM LIFTOFF)");
     const char* checks[] = {
-        "  CHECKS    RESIDUAL SCALE: S AGAINST CHI-SQUARE WITH N + N0 - 2 DEGREES OF FREEDOM (N0 A PRIORI "
-        "SIGMAS GIVEN), FAILS AT P < 0.001;",
+        "  CHECKS    RESIDUAL SCALE: S AGAINST CHI-SQUARE, N + N0 - D DOF (N0 A PRIORI SIGMAS, D PARAMETERS "
+        "SOLVED), FAILS AT P < 0.001;",
         "            LEAVE-ONE-OUT: EACH MARK AGAINST THE FIT OF THE OTHERS, |T| = |DM| SQRT(W) / SQRT(1 - "
         "LEVERAGE), FAILS ABOVE",
         "            Z(1 - 0.001 / 2N) SIGMA; BOUNDS OF H (EARTH 0-100 KM, MOON -20-20 KM), |BT| (1 MRAD) "
