@@ -13,6 +13,7 @@ cards as read. Every value comes from the JSON keys of docs/json-schema.md.
 from collections.abc import Mapping
 import html
 import io
+import math
 import os
 import re
 import stat
@@ -363,6 +364,69 @@ def _solution_section(figures, data, b_index, batch, solution):
     return "\n".join(out)
 
 
+def _onboard_replay_table(replay, label):
+    rows = []
+    for u in replay["updates"]:
+        corr = u["correction_km_km_s"]
+        sig = u["sigmas_after_km_km_s"]
+        dr = float(np.linalg.norm(corr[:3])) if u["incorporated"] else None
+        dv = float(np.linalg.norm(corr[3:])) * 1e3 if u["incorporated"] else None
+        sig_r = float(np.linalg.norm(sig[:3]))
+        sig_v = float(np.linalg.norm(sig[3:])) * 1e3
+        cells = [_cell(u["card"], 0), _cell(u["computed_deg"], 6), _cell(u["measured_deg"], 6),
+                 _cell(None if u["range_m"] is None else u["range_m"] / 1e3, 1),
+                 _cell(None if u["delta_q_m"] is None else u["delta_q_m"] / 1e3, 4),
+                 _cell(None if u["variance_m2"] is None else math.sqrt(u["variance_m2"]) / 1e3, 4),
+                 _cell(dr, 4), _cell(dv, 4), _cell(sig_r, 4), _cell(sig_v, 4),
+                 _text_cell("incorporated" if u["incorporated"] else f"skipped: {u['skipped']}")]
+        rows.append(("left-out" if not u["incorporated"] else None, cells))
+    return _table(["Card", "Q (deg)", "&theta; (deg)", "Range (km)", "DELTAQ (km)", "&radic;var (km)",
+                   "|&Delta;r| (km)", "|&Delta;v| (m/s)", "&sigma;r (km)", "&sigma;v (m/s)", "Mark"],
+                  rows, cls="data onboard",
+                  caption=f"{label}: horizon altitude {replay['h_km']:.4f} km, W "
+                          f"{replay['w_position_km'] * 1e3:.1f} m and {replay['w_velocity_km_s'] * 1e3:.3f} m/s")
+
+
+def _onboard(batch):
+    """The ONBOARD replay (docs/json-schema.md, ``onboard``): each replay's marks, then the
+    onboard vectors beside the ground's at the VECTOR epoch, as differences from the start."""
+    o = batch["onboard"]
+    out = [f'<section class="onboard" id="onboard-{_e(batch["name"])}">',
+           f"<h3>Onboard replay (ONBOARD card {o['card']}): the CMC's P23 incorporation, mark by mark</h3>"]
+    if o["error"] is not None:
+        out.append(f'<div class="verdict failed"><p class="status-line"><strong>NO REPLAY</strong>: '
+                   f"{_e(o['error'])}</p></div></section>")
+        return "\n".join(out)
+    if o["ground_method"] is not None:
+        out.append(f"<p>&theta; = Tr &minus; bT, bT {o['ground_bias_mrad']:.6f} mrad from the method-"
+                   f"{o['ground_method']} solution (as the CMC's R57 TRUNBIAS).</p>")
+    start = np.asarray(list(o["start"]["r_brcs_km"]) + list(o["start"]["v_brcs_km_s"]), float)
+    vectors = [("Onboard, loaded altitude", o["loaded"])]
+    out.append(_onboard_replay_table(o["loaded"], "With the loaded altitude"))
+    if o["ground"] is not None:
+        out.append(_onboard_replay_table(o["ground"], "With the ground's h"))
+        vectors.append(("Onboard, ground h", o["ground"]))
+    rows = []
+    for label, replay in vectors:
+        f = replay["final_at_epoch"]
+        rows.append((label, np.asarray(list(f["r_brcs_km"]) + list(f["v_brcs_km_s"]), float)))
+    if o["ground_vector"] is not None:
+        g = o["ground_vector"]
+        rows.append(("Ground solution (SOLVE ... VECTOR)",
+                     np.asarray(list(g["r_brcs_km"]) + list(g["v_brcs_km_s"]), float)))
+    table = []
+    for label, x in rows:
+        d = x - start
+        table.append([_text_cell(label)] + [_cell(d[i], 4) for i in range(3)]
+                     + [_cell(d[i] * 1e3, 4) for i in range(3, 6)] + [_cell(float(np.linalg.norm(d[:3])), 4)])
+    out.append(_table(["Vector", "&Delta;x (km)", "&Delta;y (km)", "&Delta;z (km)", "&Delta;vx (m/s)",
+                       "&Delta;vy (m/s)", "&Delta;vz (m/s)", "|&Delta;r| (km)"], table, cls="data onboard-vectors",
+                      caption="The vectors at the VECTOR epoch (BRCS), each as its difference from the "
+                              "batch's a priori vector"))
+    out.append("</section>")
+    return "\n".join(out)
+
+
 def _batch_section(figures, data, b_index, batch):
     e = batch["ellipsoid"]
     facts = [
@@ -382,9 +446,6 @@ def _batch_section(figures, data, b_index, batch):
     if batch["error"] is not None:
         out.append(f'<div class="verdict failed"><p class="status-line"><strong>NOT PROCESSED'
                    f"</strong>: {_e(batch['error'])}</p></div>")
-    if batch.get("onboard") is not None:
-        out.append('<p class="note">This batch has an ONBOARD card: the replay of the CMC\'s P23 '
-                   "is in the line-printer report and the JSON's <code>onboard</code> object.</p>")
     if batch["solutions"]:
         out.append(figures.figure(plot.residuals(data, b_index),
                                   f"{batch['name']}: final residuals against time, each method. "
@@ -395,6 +456,8 @@ def _batch_section(figures, data, b_index, batch):
                                   "method, with the solved h."))
     for s in batch["solutions"]:
         out.append(_solution_section(figures, data, b_index, batch, s))
+    if batch.get("onboard") is not None:
+        out.append(_onboard(batch))
     out.append("</section>")
     return "\n".join(out)
 

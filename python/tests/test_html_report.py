@@ -97,6 +97,28 @@ def test_the_reference_finder_finds_references():
     assert external_references(page) == ["https://x.org/a.png", "http://y.org", "//cdn.org/b.png"]
 
 
+def test_the_onboard_replay_is_on_the_page(pages):
+    result, page = pages("apollo8-onboard")
+    o = result["batches"][0]["onboard"]
+    assert f"Onboard replay (ONBOARD card {o['card']})" in page
+    replays = tables(page, "data onboard")
+    assert len(replays) == 2  # the loaded altitude, the ground's h
+    for rows, replay in zip(replays, (o["loaded"], o["ground"])):
+        assert [int(r[0]) for r in rows] == [u["card"] for u in replay["updates"]]
+        for r, u in zip(rows, replay["updates"]):
+            assert float(r[4]) == pytest.approx(u["delta_q_m"] / 1e3, abs=5e-5)
+            assert float(r[6]) == pytest.approx(np.linalg.norm(u["correction_km_km_s"][:3]), abs=5e-5)
+    (vectors,) = tables(page, "data onboard-vectors")
+    start = np.array(o["start"]["r_brcs_km"])
+    expected = [o["loaded"]["final_at_epoch"], o["ground"]["final_at_epoch"], o["ground_vector"]]
+    assert [r[0] for r in vectors] == ["Onboard, loaded altitude", "Onboard, ground h",
+                                       "Ground solution (SOLVE ... VECTOR)"]
+    for r, v in zip(vectors, expected):
+        assert float(r[7]) == pytest.approx(np.linalg.norm(np.array(v["r_brcs_km"]) - start), abs=5e-5)
+    # The loaded 18 km against a 26 km horizon: the onboard vector far off, the ground's h near.
+    assert float(vectors[0][7]) > 10 * float(vectors[1][7])
+
+
 def test_every_card_is_printed(pages):
     result, page = pages("apollo8-translunar")
     cards = result["deck"]["cards"]
