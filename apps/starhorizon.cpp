@@ -100,7 +100,8 @@ int run_process(const ProcessArgs& a) {
         return not_solved;
     }
     if (result.suspect()) {
-        std::cerr << "starhorizon: solved, but a solution is suspect (see the report's quality checks)\n";
+        std::cerr << "starhorizon: solved, but a solution or an ONBOARD replay is suspect (see the report's "
+                     "quality checks)\n";
         return suspect;
     }
     return ok;

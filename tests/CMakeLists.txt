@@ -128,6 +128,9 @@ starhorizon_cli_test(verdict.no_marks_used 3 ARGS process ${verdict}/no-marks-us
   STDOUT "ESTIMATE STOPPED, NO SOLUTION: iteration 1: no marks used.*LUNAR1 +1 +- +- +- +- +- +0  NO MARKS USED")
 starhorizon_cli_test(verdict.small_batch_blunder 5 ARGS process ${verdict}/small-batch-blunder.deck
   STDOUT "SUSPECT: card 19 is [0-9.e+]+ sigma off the fit of the other marks.*  SUSPECT\n")
+starhorizon_cli_test(verdict.onboard_suspect 5 ARGS process ${verdict}/onboard-suspect.deck --json ${cli_out}/onboard-suspect.json
+  STDOUT "WITH THE LOADED ALTITUDE.*    SUSPECT: 23 marks with \\|DELTAQ\\| above 5 sigma.*TLCP23 .*CONVERGED\n.*TLCP23        ONBOARD REPLAY SUSPECT: with the loaded altitude"
+  STDERR "an ONBOARD replay is suspect")
 starhorizon_cli_test(verdict.small_batch_blunder_edited 0 ARGS process ${verdict}/small-batch-blunder-edited.deck
   STDOUT "PASS 2  LEAVE-ONE-OUT.*EDITED CARD: 20.*CARD   20 edited in pass 2 \\(leave-one-out\\).*  CONVERGED\n")
 # Truncated, corrupted and plainly wrong inputs (tests/decks/bad/, tests/decks/cli/).

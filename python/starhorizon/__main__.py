@@ -84,7 +84,7 @@ def _report(args):
     if status == EXIT_NOT_SOLVED:
         print("starhorizon: a batch could not be solved (see the report)", file=sys.stderr)
     elif status == EXIT_SUSPECT:
-        print("starhorizon: solved, but a solution is suspect (see the report's quality checks)",
+        print("starhorizon: solved, but a solution or an ONBOARD replay is suspect (see the report's quality checks)",
               file=sys.stderr)
     return status
 

@@ -138,11 +138,15 @@ def _overall(data):
     unsolved = any(b["error"] is not None or any(s["failure"] is not None for s in b["solutions"])
                    for b in data["batches"])
     suspect = any(s["suspect"] for b in data["batches"] for s in b["solutions"])
+    onboard = any(_onboard_suspect(b.get("onboard")) for b in data["batches"])
     if unsolved:
         return "failed", "A batch could not be solved (the CLI's exit status 3): see its verdict."
     if suspect:
         return "suspect", ("Solved, but a solution is suspect (the CLI's exit status 5): "
                            "see the failed quality checks.")
+    if onboard:
+        return "suspect", ("Solved, but an ONBOARD replay is suspect (the CLI's exit status 5): "
+                           "see its marks.")
     return "converged", "Every solution converged and passed its quality checks."
 
 
@@ -364,6 +368,17 @@ def _solution_section(figures, data, b_index, batch, solution):
     return "\n".join(out)
 
 
+def _onboard_suspect(onboard):
+    """Why an ONBOARD replay is suspect (the loaded one's first), or None."""
+    if onboard is None:
+        return None
+    for name in ("loaded", "ground"):
+        replay = onboard.get(name)
+        if replay is not None and replay.get("suspect") is not None:
+            return replay["suspect"]
+    return None
+
+
 def _onboard_replay_table(replay, label):
     rows = []
     for u in replay["updates"]:
@@ -377,14 +392,21 @@ def _onboard_replay_table(replay, label):
                  _cell(None if u["range_m"] is None else u["range_m"] / 1e3, 1),
                  _cell(None if u["delta_q_m"] is None else u["delta_q_m"] / 1e3, 4),
                  _cell(None if u["variance_m2"] is None else math.sqrt(u["variance_m2"]) / 1e3, 4),
+                 _cell(u["delta_q_m"] / u["predicted_sigma_m"] if u["incorporated"] else None, 1),
                  _cell(dr, 4), _cell(dv, 4), _cell(sig_r, 4), _cell(sig_v, 4),
                  _text_cell("incorporated" if u["incorporated"] else f"skipped: {u['skipped']}")]
         rows.append(("left-out" if not u["incorporated"] else None, cells))
-    return _table(["Card", "Q (deg)", "&theta; (deg)", "Range (km)", "DELTAQ (km)", "&radic;var (km)",
-                   "|&Delta;r| (km)", "|&Delta;v| (m/s)", "&sigma;r (km)", "&sigma;v (m/s)", "Mark"],
+    table = _table(["Card", "Q (deg)", "&theta; (deg)", "Range (km)", "DELTAQ (km)", "&radic;var (km)",
+                   "DELTAQ/&sigma;", "|&Delta;r| (km)", "|&Delta;v| (m/s)", "&sigma;r (km)", "&sigma;v (m/s)", "Mark"],
                   rows, cls="data onboard",
                   caption=f"{label}: horizon altitude {replay['h_km']:.4f} km, W "
                           f"{replay['w_position_km'] * 1e3:.1f} m and {replay['w_velocity_km_s'] * 1e3:.3f} m/s")
+    if replay["suspect"] is not None:
+        return table + (f'\n<div class="verdict suspect"><p class="status-line"><strong>SUSPECT</strong>: '
+                        f"{_e(replay['suspect'])}</p></div>")
+    return table + (f'\n<p class="note">Every incorporated mark\'s |DELTAQ| within 5 &sigma; of the scatter '
+                    f"the update predicted (&sigma; = &radic;(|W&prime; b|&sup2; + var); largest "
+                    f"{replay['largest_normalized_residual']:.1f}).</p>")
 
 
 def _onboard(batch):

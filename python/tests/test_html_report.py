@@ -107,7 +107,10 @@ def test_the_onboard_replay_is_on_the_page(pages):
         assert [int(r[0]) for r in rows] == [u["card"] for u in replay["updates"]]
         for r, u in zip(rows, replay["updates"]):
             assert float(r[4]) == pytest.approx(u["delta_q_m"] / 1e3, abs=5e-5)
-            assert float(r[6]) == pytest.approx(np.linalg.norm(u["correction_km_km_s"][:3]), abs=5e-5)
+            assert float(r[6]) == pytest.approx(u["delta_q_m"] / u["predicted_sigma_m"], abs=0.05)
+            assert float(r[7]) == pytest.approx(np.linalg.norm(u["correction_km_km_s"][:3]), abs=5e-5)
+        assert replay["suspect"] is None
+    assert page.count("within 5 &sigma; of the scatter the update predicted") == 2
     (vectors,) = tables(page, "data onboard-vectors")
     start = np.array(o["start"]["r_brcs_km"])
     expected = [o["loaded"]["final_at_epoch"], o["ground"]["final_at_epoch"], o["ground_vector"]]
@@ -117,6 +120,18 @@ def test_the_onboard_replay_is_on_the_page(pages):
         assert float(r[7]) == pytest.approx(np.linalg.norm(np.array(v["r_brcs_km"]) - start), abs=5e-5)
     # The loaded 18 km against a 26 km horizon: the onboard vector far off, the ground's h near.
     assert float(vectors[0][7]) > 10 * float(vectors[1][7])
+
+
+def test_a_suspect_onboard_replay_is_the_pages_verdict(pages):
+    import copy
+
+    result, _ = pages("apollo8-onboard")
+    data = copy.deepcopy(result)
+    data["batches"][0]["onboard"]["loaded"]["suspect"] = "1 mark with |DELTAQ| above 5 sigma (card 25)"
+    page = html_report.render(data)
+    assert '<div class="verdict suspect" id="verdict">' in page
+    assert "an ONBOARD replay is suspect" in page
+    assert "<strong>SUSPECT</strong>: 1 mark with |DELTAQ| above 5 sigma (card 25)" in page
 
 
 def test_every_card_is_printed(pages):

@@ -267,6 +267,7 @@ json onboard_json(const OnboardComparison& c) {
                                {"range_m", u.range_m},
                                {"delta_q_m", u.delta_q_m},
                                {"variance_m2", u.variance_m2},
+                               {"predicted_sigma_m", u.predicted_sigma_m},
                                {"b", b},
                                {"correction_km_km_s", dx},
                                {"sigmas_after_km_km_s", sig}});
@@ -283,6 +284,8 @@ json onboard_json(const OnboardComparison& c) {
                     {"w_position_km", r.settings.w_position_km},
                     {"w_velocity_km_s", r.settings.w_velocity_km_s},
                     {"updates", updates},
+                    {"suspect", r.suspect() ? json(*r.suspect()) : json(nullptr)},
+                    {"largest_normalized_residual", r.largest_normalized_residual()},
                     {"final_at_epoch", state_json(r.final_at_epoch)},
                     {"covariance_at_epoch", cov},
                     {"final_at_last_mark", last}};

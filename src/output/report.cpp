@@ -463,7 +463,8 @@ void print_onboard_run(Printer& p, const char* title, const OnboardReplay& repla
     p.line(fmt::format("  {} ({}; W {:.1f} M, {:.3f} M/S)", title, horizon,
                        1000.0 * replay.settings.w_position_km, 1000.0 * replay.settings.w_velocity_km_s));
     p.line(
-        "    CARD      Q (DEG)  THETA (DEG)  RANGE (KM)  DELTAQ (KM)  SQRT VAR (KM)   |DR| (KM)  |DV| (M/S)  "
+        "    CARD      Q (DEG)  THETA (DEG)  RANGE (KM)  DELTAQ (KM)  SQRT VAR (KM)  DQ/SIG   |DR| (KM)  "
+        "|DV| (M/S)  "
         "SIG R (KM)  SIG V (M/S)");
     for (const OnboardUpdate& u : replay.updates) {
         std::string line =
@@ -471,6 +472,7 @@ void print_onboard_run(Printer& p, const char* title, const OnboardReplay& repla
                         u.computed_rad * constants::rad_to_deg, u.measured_rad * constants::rad_to_deg,
                         u.range_m / 1000.0, u.delta_q_m / 1000.0, std::sqrt(u.variance_m2) / 1000.0);
         if (u.incorporated) {
+            line += fmt::format("  {:>6.1f}", unsigned_zero(u.delta_q_m / u.predicted_sigma_m, 1));
             line += fmt::format("  {:>10.4f}  {:>10.4f}  {:>10.4f}  {:>11.4f}", u.correction.head<3>().norm(),
                                 1000.0 * u.correction.tail<3>().norm(), u.sigmas_after.head<3>().norm(),
                                 1000.0 * u.sigmas_after.tail<3>().norm());
@@ -478,6 +480,15 @@ void print_onboard_run(Printer& p, const char* title, const OnboardReplay& repla
             line += "  NOT INCORPORATED: " + u.skipped;
         }
         p.line(line);
+    }
+    // DQ/SIG: DELTAQ against the scatter the update expected of it, sqrt(|W' b|^2 + VARIANCE).
+    if (const auto why = replay.suspect()) {
+        print_wrapped(p, "    SUSPECT: ", *why);
+    } else {
+        p.line(fmt::format(
+            "    CHECK: EVERY INCORPORATED MARK'S |DELTAQ| WITHIN {:g} SIGMA OF ITS PREDICTED SCATTER "
+            "(LARGEST {:.1f})",
+            onboard_suspect_sigmas, replay.largest_normalized_residual()));
     }
 }
 
@@ -535,7 +546,10 @@ void print_onboard(Printer& p, const deck::Deck& deck, const deck::Batch& batch,
 // vector covariance shows the consider sigmas next to the noise-only ones.
 void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& result) {
     const bool consider = deck.vector_covariance.has_value();
-    p.keep(4 + static_cast<int>(result.batches.size()) * 2);
+    const auto suspect_onboard =
+        std::count_if(result.batches.begin(), result.batches.end(),
+                      [](const BatchRun& r) { return r.onboard && r.onboard->suspect(); });
+    p.keep(4 + static_cast<int>(result.batches.size()) * 2 + 3 * static_cast<int>(suspect_onboard));
     p.rule('=');
     p.line("SUMMARY OF SOLUTIONS");
     p.line(std::string("  BATCH        METHOD     H (KM)  SIG H (KM)") + (consider ? "  CONSIDER" : "") +
@@ -584,6 +598,15 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
         p.line(
             "  SOLVED: THE SOLUTION SOLVES FOR THE CSM VECTOR, AND ITS SIGMAS INCLUDE THE VECTOR'S "
             "UNCERTAINTY");
+    // An ONBOARD replay the batch's verdict takes in (exit status 5), said where the verdicts are.
+    for (const BatchRun& run : result.batches) {
+        if (!run.onboard) continue;
+        if (const auto why = run.onboard->suspect()) {
+            print_wrapped(
+                p, fmt::format("  {:<12}  ONBOARD REPLAY SUSPECT: ", deck.batches.at(run.batch_index).name),
+                *why);
+        }
+    }
 }
 
 void print_legend(Printer& p, const ReportOptions& options) {

@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
@@ -151,6 +152,34 @@ OnboardObservation onboard_observation(astro::Body body, const Eigen::Vector3d& 
     return o;
 }
 
+double OnboardReplay::largest_normalized_residual() const {
+    double largest = 0.0;
+    for (const OnboardUpdate& u : updates) {
+        if (u.incorporated) largest = std::fmax(largest, std::fabs(u.delta_q_m) / u.predicted_sigma_m);
+    }
+    return largest;
+}
+
+std::optional<std::string> OnboardReplay::suspect() const {
+    if (!(final_at_epoch.r_km.allFinite() && final_at_epoch.v_km_s.allFinite()))
+        return std::string("the replay's final vector is not finite");
+    std::vector<int> cards;
+    for (const OnboardUpdate& u : updates) {
+        if (u.incorporated && !(std::fabs(u.delta_q_m) <= onboard_suspect_sigmas * u.predicted_sigma_m))
+            cards.push_back(u.card);
+    }
+    if (cards.empty()) return std::nullopt;
+    std::string list;
+    for (std::size_t k = 0; k < cards.size() && k < 5; ++k)
+        list += (k ? ", " : "") + std::to_string(cards[k]);
+    if (cards.size() > 5) list += " and " + std::to_string(cards.size() - 5) + " more";
+    return fmt::format(
+        "{} {} with |DELTAQ| above {:g} sigma of the scatter the update predicted ({} {}; largest "
+        "{:.1f} sigma): the state and W the replay started from do not explain the marks",
+        cards.size(), cards.size() == 1 ? "mark" : "marks", onboard_suspect_sigmas,
+        cards.size() == 1 ? "card" : "cards", list, largest_normalized_residual());
+}
+
 OnboardReplay replay_onboard(const astro::CsmEphemeris& reference, astro::Body horizon_body,
                              const std::vector<OnboardMark>& marks, const OnboardSettings& settings) {
     validate(settings);
@@ -223,6 +252,8 @@ OnboardReplay replay_onboard(const astro::CsmEphemeris& reference, astro::Body h
             if (m.weight_k > 0.0) {
                 // The Potter update in epoch coordinates: b0 = Phi' b, W0 and dx0 at t0.
                 const Vector6 b0 = phi.transpose() * u.b;
+                u.predicted_sigma_m =
+                    1e3 * std::sqrt((w0.transpose() * b0).squaredNorm() + 1e-6 * u.variance_m2);
                 const Vector6 step0 = onboard_detail::potter_update(w0, b0, delta_q_km, 1e-6 * u.variance_m2);
                 dx0 += step0;
                 u.correction = phi * step0;

@@ -127,8 +127,19 @@ bool BatchRun::ok() const {
     return !error && std::all_of(solutions.begin(), solutions.end(), [](const auto& s) { return s.ok(); });
 }
 
+std::optional<std::string> OnboardComparison::suspect() const {
+    if (loaded) {
+        if (auto why = loaded->suspect()) return "with the loaded altitude, " + *why;
+    }
+    if (ground) {
+        if (auto why = ground->suspect()) return "with the ground's h, " + *why;
+    }
+    return std::nullopt;
+}
+
 bool BatchRun::suspect() const {
-    return std::any_of(verdicts.begin(), verdicts.end(), [](const Verdict& v) { return v.suspect; });
+    return std::any_of(verdicts.begin(), verdicts.end(), [](const Verdict& v) { return v.suspect; }) ||
+           (onboard && onboard->suspect());
 }
 
 bool ProcessResult::ok() const {

@@ -575,6 +575,49 @@ TEST(OnboardReplay, WIsCreatedAtTheFirstMark) {
     EXPECT_EQ(r.updates.front().correction, Vector6::Zero());
 }
 
+// The scatter each update expects of DELTAQ, sqrt(|W' b|^2 + VARIANCE): at the first mark W is
+// diag(WMIDPOS, WMIDVEL) and b a unit position vector, so WMIDPOS^2 + VARIANCE exactly; over a
+// replay with the right altitude the normalized residuals are those of a consistent filter (the
+// CMC's variance is above the marks' 20 microrad, so below 1 in RMS), and the replay passes.
+TEST(OnboardReplay, PredictedScatterOfAConsistentReplay) {
+    const Batch batch = simulated_batch(24.0);
+    sh::OnboardSettings right;
+    right.horizon_altitude_km = 24.0;
+    const sh::OnboardReplay r = sh::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
+    const sh::OnboardUpdate& first = r.updates.front();
+    ASSERT_TRUE(first.incorporated);
+    EXPECT_NEAR(first.predicted_sigma_m, std::sqrt(9152.0 * 9152.0 + first.variance_m2), 1e-9 * 9152.0);
+    double sum = 0.0;
+    for (const sh::OnboardUpdate& u : r.updates) {
+        ASSERT_TRUE(u.incorporated);
+        EXPECT_GT(u.predicted_sigma_m, std::sqrt(u.variance_m2));  // W adds to the sextant's variance
+        sum += std::pow(u.delta_q_m / u.predicted_sigma_m, 2);
+    }
+    EXPECT_LT(std::sqrt(sum / static_cast<double>(r.updates.size())), 1.5);
+    EXPECT_LT(r.largest_normalized_residual(), sh::onboard_suspect_sigmas);
+    EXPECT_FALSE(r.suspect());
+}
+
+// A replay that starts 500 km off: the first mark's DELTAQ is tens of sigma of the 9 km W, and
+// the replay is suspect, naming the marks.
+TEST(OnboardReplay, AStartFarOffIsSuspect) {
+    const Batch batch = simulated_batch(24.0);
+    a::CsmVector off = batch.true_vector;
+    off.brcs.r_km += 500.0 * off.brcs.r_km.normalized();
+    a::PredictorSettings stm;
+    stm.state_transition = true;
+    const a::CsmEphemeris reference(off, batch.reference->start_tt_s(), batch.reference->end_tt_s(),
+                                    shared_environment(), stm);
+    sh::OnboardSettings right;
+    right.horizon_altitude_km = 24.0;
+    const sh::OnboardReplay r = sh::replay_onboard(reference, a::Body::earth, batch.marks, right);
+    EXPECT_GT(r.largest_normalized_residual(), 10.0);
+    const std::optional<std::string> why = r.suspect();
+    ASSERT_TRUE(why);
+    EXPECT_NE(why->find("card"), std::string::npos) << *why;
+    EXPECT_NE(why->find(std::to_string(batch.marks.front().card)), std::string::npos) << *why;
+}
+
 TEST(OnboardReplay, SkippedMarksLeaveTheStateAsIfAbsent) {
     Batch batch = simulated_batch(24.0);
     const sh::OnboardSettings settings;

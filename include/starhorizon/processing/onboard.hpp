@@ -19,6 +19,7 @@
 /// Units: km, km/s, rad, TT seconds since J2000 (the library's), except the fields named _m and
 /// _m2, which are the CMC's metres. Vectors in BRCS.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -90,6 +91,10 @@ struct OnboardUpdate {
     double delta_q_m = 0.0;
     /// VARIANCE = |RCLL|^2 TRUNVAR + VARSUBL3 = |RCLL|^2 2.5e-9 + 1852^2 (m^2) (p. 626, p. 631).
     double variance_m2 = 0.0;
+    /// The scatter the update expects of DELTAQ, sqrt(TRIPA) = sqrt(|W' b|^2 + VARIANCE) (m), with W
+    /// before this mark (INCORP1, p. 1252): |DELTAQ| far above it is a mark the state and its W do
+    /// not explain (OnboardReplay::suspect).
+    double predicted_sigma_m = 0.0;
     /// The b-vector (dimensionless): [unit(USSTAR - cos Q UCLSTAR); 0; 0; 0] (p. 625), at the mark
     /// time in BRCS. b = |RCLL| dQ/dr_CSM (see OnboardObservation::b): moving the CSM along +b
     /// increases Q, so DELTAQ > 0 (measured above computed) moves the state along +b.
@@ -113,7 +118,18 @@ struct OnboardReplay {
     astro::StateVector final_at_epoch;
     /// W W' at the epoch after the last mark (km^2, km^2/s, km^2/s^2): W0 W0'.
     Eigen::Matrix<double, 6, 6> covariance_at_epoch = Eigen::Matrix<double, 6, 6>::Zero();
+
+    /// Why the replay's vector is not to be trusted, or nothing: an incorporated mark whose
+    /// |DELTAQ| exceeds onboard_suspect_sigmas of its predicted_sigma_m (the state and W the
+    /// update started from do not explain it; a consistent filter's innovation passes 5 sigma
+    /// once in 1.7 million marks), or a final vector that is not finite.
+    [[nodiscard]] std::optional<std::string> suspect() const;
+    /// The largest |DELTAQ| / predicted_sigma_m of the incorporated marks (0 without one).
+    [[nodiscard]] double largest_normalized_residual() const;
 };
+
+/// OnboardReplay::suspect's bound on an incorporated mark's |DELTAQ| / predicted_sigma_m.
+inline constexpr double onboard_suspect_sigmas = 5.0;
 
 /// P23's measurement geometry at one mark.
 struct OnboardObservation {

@@ -58,6 +58,9 @@ struct OnboardComparison {
     int ground_method = 0;                        ///< the solution whose h and bT were taken (0: none)
     std::optional<VectorSolution> ground_vector;  ///< that solution's vector, when it solved for one
     std::optional<std::string> error;             ///< the replay could not be made
+    /// Why a replay is not to be trusted (OnboardReplay::suspect, the loaded one's first), or
+    /// nothing: it makes the batch SUSPECT (exit status 5).
+    [[nodiscard]] std::optional<std::string> suspect() const;
 };
 
 /// Everything computed for one batch.
@@ -72,7 +75,7 @@ struct BatchRun {
     std::optional<std::string> error;          ///< the batch could not be processed
     /// Processed, and every estimate solved (suspect or not).
     [[nodiscard]] bool ok() const;
-    /// Some solution is suspect (quality.hpp).
+    /// Some solution is suspect (quality.hpp), or the ONBOARD replay is (OnboardComparison).
     [[nodiscard]] bool suspect() const;
 };
 
