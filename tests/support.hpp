@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "starhorizon/astro/predictor.hpp"
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/geometry.hpp"
 #include "util/normal_random.hpp"  // src/: the simulator's portable normal deviates
@@ -211,6 +212,19 @@ inline void compare_json(const nlohmann::json& want, const nlohmann::json& got, 
 inline const astro::StarCatalog& bundled_catalog() {
     static const astro::StarCatalog catalog = astro::StarCatalog::bundled();
     return catalog;
+}
+
+/// The predictor's environment over the bundled ephemeris, the BRCS of B1969.0 (the Apollo 8-10
+/// era's), made once for the whole test executable.
+inline const astro::PredictorEnvironment& bundled_environment() {
+    static const astro::PredictorEnvironment env = [] {
+        astro::PredictorEnvironment e;
+        e.ephemeris =
+            std::make_shared<const astro::SolarSystemEphemeris>(astro::SolarSystemEphemeris::bundled());
+        e.brcs_from_gcrs = astro::brcs_from_gcrs(1969.0);
+        return e;
+    }();
+    return env;
 }
 
 /// Angles equal modulo 2 pi.

@@ -53,18 +53,6 @@ a::CsmVector translunar_vector() {
     return v;
 }
 
-a::PredictorEnvironment environment() {
-    a::PredictorEnvironment env;
-    env.ephemeris = std::make_shared<const a::SolarSystemEphemeris>(a::SolarSystemEphemeris::bundled());
-    env.brcs_from_gcrs = a::brcs_from_gcrs(1969.0);
-    return env;
-}
-
-const a::PredictorEnvironment& shared_environment() {
-    static const a::PredictorEnvironment env = environment();
-    return env;
-}
-
 // Kepler's problem by f and g functions with the eccentric-anomaly difference dE (elliptic):
 //   n dt = dE + sigma0 / sqrt(a) (1 - cos dE) - (1 - r0/a) sin dE,  sigma0 = r0.v0 / sqrt(mu)
 a::StateVector kepler(const a::StateVector& s0, double mu, double dt) {
@@ -242,11 +230,11 @@ TEST(Predictor, EnergyWithZonalsIsConserved) {
 
 TEST(Predictor, ForwardThenBackwardReturnsWithinOneCentimetre) {
     const a::CsmVector v = translunar_vector();
-    const a::CsmEphemeris forward(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, shared_environment());
+    const a::CsmEphemeris forward(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, sh::test::bundled_environment());
     a::CsmVector end = v;
     end.epoch_tt_s = v.epoch_tt_s + 30 * hour;
     end.brcs = forward.central_state_brcs(end.epoch_tt_s);
-    const a::CsmEphemeris backward(end, v.epoch_tt_s, end.epoch_tt_s, shared_environment());
+    const a::CsmEphemeris backward(end, v.epoch_tt_s, end.epoch_tt_s, sh::test::bundled_environment());
     const a::StateVector back = backward.central_state_brcs(v.epoch_tt_s);
     std::cout << "forward-backward closure over 30 h: " << (back.r_km - v.brcs.r_km).norm() * 1e6 << " mm\n";
     EXPECT_LE((back.r_km - v.brcs.r_km).norm(), cm_km);
@@ -258,8 +246,9 @@ TEST(Predictor, TenTimesTighterToleranceAgreesWithinOneMetre) {
     a::PredictorSettings tight;
     tight.relative_tolerance /= 10.0;
     tight.absolute_tolerance /= 10.0;
-    const a::CsmEphemeris normal(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, shared_environment());
-    const a::CsmEphemeris finer(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, shared_environment(), tight);
+    const a::CsmEphemeris normal(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, sh::test::bundled_environment());
+    const a::CsmEphemeris finer(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, sh::test::bundled_environment(),
+                                tight);
     double worst = 0.0;
     for (double t = 0; t <= 30 * hour; t += 0.5 * hour) {
         worst = std::max(worst, (normal.central_state_brcs(v.epoch_tt_s + t).r_km -
@@ -274,13 +263,14 @@ TEST(Predictor, TenTimesTighterToleranceAgreesWithinOneMetre) {
 TEST(Predictor, RelativeToTheOtherBodyAndBodyFixed) {
     // The CSM relative to the Moon = relative to the Earth - Moon relative to the Earth.
     const a::CsmVector v = translunar_vector();
-    const a::CsmEphemeris eph(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, shared_environment());
+    const a::CsmEphemeris eph(v, v.epoch_tt_s, v.epoch_tt_s + 30 * hour, sh::test::bundled_environment());
     const double t = v.epoch_tt_s + 20 * hour;
     const a::StateVector earth = eph.state_brcs(a::Body::earth, t);
     const a::StateVector moon = eph.state_brcs(a::Body::moon, t);
     const a::StateVector moon_from_earth =
-        shared_environment().ephemeris->state(a::SolarBody::moon, a::SolarBody::earth, t);
-    EXPECT_LE((earth.r_km - moon.r_km - shared_environment().brcs_from_gcrs * moon_from_earth.r_km).norm(),
+        sh::test::bundled_environment().ephemeris->state(a::SolarBody::moon, a::SolarBody::earth, t);
+    EXPECT_LE((earth.r_km - moon.r_km - sh::test::bundled_environment().brcs_from_gcrs * moon_from_earth.r_km)
+                  .norm(),
               difference_of_positions_km);
     // Body-fixed: same length, and theta' brings it back.
     const a::StateVector bf = eph.state_body_fixed(a::Body::earth, t);
@@ -294,13 +284,16 @@ TEST(Predictor, RelativeToTheOtherBodyAndBodyFixed) {
 TEST(Predictor, BadInput) {
     a::CsmVector v = translunar_vector();
     v.brcs.r_km = Eigen::Vector3d(6000.0, 0, 0);  // inside the Earth
-    EXPECT_THROW(a::CsmEphemeris(v, v.epoch_tt_s, v.epoch_tt_s + hour, shared_environment()), sh::Error);
+    EXPECT_THROW(a::CsmEphemeris(v, v.epoch_tt_s, v.epoch_tt_s + hour, sh::test::bundled_environment()),
+                 sh::Error);
     v = translunar_vector();
     v.brcs.v_km_s.x() = std::nan("");
-    EXPECT_THROW(a::CsmEphemeris(v, v.epoch_tt_s, v.epoch_tt_s + hour, shared_environment()), sh::Error);
+    EXPECT_THROW(a::CsmEphemeris(v, v.epoch_tt_s, v.epoch_tt_s + hour, sh::test::bundled_environment()),
+                 sh::Error);
     v = translunar_vector();
     v.epoch_tt_s = a::tt_from_utc({{2045, 1, 1}, 0.0});  // beyond the bundled ephemeris
-    EXPECT_THROW(a::CsmEphemeris(v, v.epoch_tt_s, v.epoch_tt_s + hour, shared_environment()), sh::Error);
+    EXPECT_THROW(a::CsmEphemeris(v, v.epoch_tt_s, v.epoch_tt_s + hour, sh::test::bundled_environment()),
+                 sh::Error);
     // Third bodies without an ephemeris.
     EXPECT_THROW(
         a::CsmEphemeris(translunar_vector(), epoch_1968, epoch_1968 + hour, a::PredictorEnvironment{}),
@@ -313,7 +306,7 @@ TEST(Predictor, AgreesWithTheIndependentFixture) {
     const auto fixture = sh::test::load_json("predictor-fixture.json");
     for (const auto& arc : fixture.at("arcs")) {
         SCOPED_TRACE(arc.at("name").get<std::string>());
-        a::PredictorEnvironment env = shared_environment();
+        a::PredictorEnvironment env = sh::test::bundled_environment();
         env.brcs_from_gcrs = Eigen::Matrix3d::Identity();  // the fixture is in ICRF axes
         a::CsmVector v;
         v.epoch_tt_s = arc.at("epoch_tt_s");
@@ -354,7 +347,7 @@ TEST(Predictor, FiniteDifferenceStateTransitionMatrix) {
         kepler_phi.col(i).tail<3>() = (kp.v_km_s - km.v_km_s) / (2 * fd.step(i));
     }
     EXPECT_LE((phi - kepler_phi).norm(), fd_state_transition * kepler_phi.norm());
-    const a::PerturbedEphemerides full(v, v.epoch_tt_s, t, shared_environment());
+    const a::PerturbedEphemerides full(v, v.epoch_tt_s, t, sh::test::bundled_environment());
     const Eigen::Matrix<double, 6, 6> p = full.state_transition(t);
     Eigen::Matrix<double, 6, 6> j = Eigen::Matrix<double, 6, 6>::Zero();
     j.topRightCorner<3, 3>() = Eigen::Matrix3d::Identity();
@@ -364,14 +357,14 @@ TEST(Predictor, FiniteDifferenceStateTransitionMatrix) {
               << " relative; symplectic defect " << symplectic_error << "\n";
     EXPECT_LT(symplectic_error, symplectic_defect);
     // Halving the steps changes Phi by the O(step^2) truncation only.
-    const a::PerturbedEphemerides half(v, v.epoch_tt_s, t, shared_environment(), {}, 5e-3, 5e-6);
+    const a::PerturbedEphemerides half(v, v.epoch_tt_s, t, sh::test::bundled_environment(), {}, 5e-3, 5e-6);
     EXPECT_LE((half.state_transition(t) - p).norm(), fd_state_transition * p.norm());
 }
 
 TEST(Predictor, GravityGradientAgainstCentralDifferences) {
     // G = d(acceleration)/dr of the full force model (point mass, zonals, Sun and Moon or Earth)
     // against central differences of the acceleration, Earth and Moon, low orbit to cislunar.
-    const auto& env = shared_environment();
+    const auto& env = sh::test::bundled_environment();
     for (const a::Body body : {a::Body::earth, a::Body::moon}) {
         const double t = epoch_1968 + 5 * hour;
         const a::ForceModel forces(body, {}, a::body_pole_brcs(body, env.brcs_from_gcrs, t), env.ephemeris,
@@ -434,9 +427,9 @@ TEST(Predictor, VariationalStateTransitionMatrix) {
 
     a::PredictorSettings full;
     full.state_transition = true;
-    const a::CsmEphemeris arc(v, v.epoch_tt_s, t, shared_environment(), full);
-    const a::PerturbedEphemerides fd(v, v.epoch_tt_s, t, shared_environment());
-    const a::CsmEphemeris plain(v, v.epoch_tt_s, t, shared_environment());
+    const a::CsmEphemeris arc(v, v.epoch_tt_s, t, sh::test::bundled_environment(), full);
+    const a::PerturbedEphemerides fd(v, v.epoch_tt_s, t, sh::test::bundled_environment());
+    const a::CsmEphemeris plain(v, v.epoch_tt_s, t, sh::test::bundled_environment());
     for (const double at : {v.epoch_tt_s + 1 * hour, v.epoch_tt_s + 7.3 * hour, t}) {
         const Eigen::Matrix<double, 6, 6> phi = arc.state_transition(at);
         const Eigen::Matrix<double, 6, 6> fd_phi = fd.state_transition(at);

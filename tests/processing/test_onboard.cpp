@@ -401,24 +401,13 @@ struct Batch {
     a::CsmVector true_vector;
 };
 
-a::PredictorEnvironment environment() {
-    a::PredictorEnvironment env;
-    env.ephemeris = std::make_shared<const a::SolarSystemEphemeris>(a::SolarSystemEphemeris::bundled());
-    env.brcs_from_gcrs = a::brcs_from_gcrs(1969.0);
-    return env;
-}
-const a::PredictorEnvironment& shared_environment() {
-    static const a::PredictorEnvironment env = environment();
-    return env;
-}
-
 // The truth: a translunar coast from an injection-like perigee; the onboard vector two hours
 // later, off by a few km and tenths of m/s; 20 marks from 2.5 to 9.2 h (46,000 to 112,000 km),
 // alternately near and far, their sighting planes turned about the vertical mark by mark.
 // Measured angles from the onboard model at the true state, with h = 24 km and 20 microrad of
 // fixed-seed noise.
 Batch simulated_batch(double true_h_km) {
-    const a::PredictorEnvironment& env = shared_environment();
+    const a::PredictorEnvironment& env = sh::test::bundled_environment();
     Batch batch;
     const double perigee_tt = a::tt_from_utc({{1968, 12, 21}, 15 * hour + 47 * 60.0});
     a::CsmVector perigee;
@@ -475,7 +464,7 @@ double rms_residual_m(const Batch& batch, const a::CsmVector& v, double h_km) {
     a::PredictorSettings stm;
     stm.state_transition = true;
     const a::CsmEphemeris eph(v, batch.reference->start_tt_s(), batch.reference->end_tt_s(),
-                              shared_environment(), stm);
+                              sh::test::bundled_environment(), stm);
     std::vector<sh::OnboardMark> marks = batch.marks;
     for (sh::OnboardMark& m : marks) m.weight_k = 0.0;
     sh::OnboardSettings s;
@@ -550,7 +539,8 @@ TEST(OnboardReplay, LinearizedReplayAgreesWithTheRepredictedVector) {
     a::CsmVector after = batch.reference->vector();
     after.brcs = good.final_at_epoch;
     EXPECT_GT((after.brcs.r_km - batch.reference->vector().brcs.r_km).norm(), 1.0);  // a real correction
-    const a::CsmEphemeris repredicted(after, after.epoch_tt_s, good.final_tt_s, shared_environment());
+    const a::CsmEphemeris repredicted(after, after.epoch_tt_s, good.final_tt_s,
+                                      sh::test::bundled_environment());
     const a::StateVector x = repredicted.central_state_brcs(good.final_tt_s);
     EXPECT_LT((x.r_km - good.final_at_last_mark.r_km).norm(), 1e-3);
     EXPECT_LT((x.v_km_s - good.final_at_last_mark.v_km_s).norm(), 1e-7);
@@ -607,7 +597,7 @@ TEST(OnboardReplay, AStartFarOffIsSuspect) {
     a::PredictorSettings stm;
     stm.state_transition = true;
     const a::CsmEphemeris reference(off, batch.reference->start_tt_s(), batch.reference->end_tt_s(),
-                                    shared_environment(), stm);
+                                    sh::test::bundled_environment(), stm);
     sh::OnboardSettings right;
     right.horizon_altitude_km = 24.0;
     const sh::OnboardReplay r = sh::replay_onboard(reference, a::Body::earth, batch.marks, right);
@@ -669,7 +659,7 @@ TEST(OnboardReplay, MoonMarksFromTheEarthsSphereTakeRzcFromTheMoonAndVzcFromTheE
     }
     const sh::OnboardReplay replay = sh::replay_onboard(*batch.reference, a::Body::moon, marks, s);
     const Eigen::Vector3d pole =
-        a::body_pole_brcs(a::Body::earth, shared_environment().brcs_from_gcrs, marks.front().tt_s);
+        a::body_pole_brcs(a::Body::earth, sh::test::bundled_environment().brcs_from_gcrs, marks.front().tt_s);
     for (std::size_t k = 0; k < marks.size(); ++k) {
         const a::StateVector moon = batch.reference->state_brcs(a::Body::moon, marks[k].tt_s);
         const a::StateVector earth = batch.reference->central_state_brcs(marks[k].tt_s);
@@ -711,7 +701,7 @@ TEST(OnboardReplay, BadInputIsRefused) {
     sh::test::expect_error([&] { replay(batch.marks, no_w); }, sh::ErrorCode::invalid_argument, "WMIDVEL");
     // A reference predicted without its state transition matrix.
     const a::CsmEphemeris plain(batch.reference->vector(), batch.reference->start_tt_s(),
-                                batch.reference->end_tt_s(), shared_environment());
+                                batch.reference->end_tt_s(), sh::test::bundled_environment());
     sh::test::expect_error([&] { sh::replay_onboard(plain, a::Body::earth, batch.marks, s); },
                            sh::ErrorCode::invalid_argument, "state transition");
 }
