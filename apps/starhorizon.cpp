@@ -202,13 +202,7 @@ int run_simulate(const SimulateArgs& a) {
     outputs.output("--truth", truth_path, [&](std::ostream& os) { os << sh::truth_json(sim, seed); });
     outputs.check();
     sim = sh::simulate(scenario, seed, bundled);
-    // The truth's marks carry the cards of the deck as it is written.
-    sh::deck::WrittenDeck written = sh::deck::write_deck_cards(sim.deck);
-    text = std::move(written.text);
-    for (std::size_t b = 0; b < sim.truth.size(); ++b) {
-        for (std::size_t k = 0; k < sim.truth[b].marks.size(); ++k)
-            sim.truth[b].marks[k].card = written.mark_cards.at(b).at(k);
-    }
+    text = sh::write_simulated_deck(sim);  // the truth's marks carry the deck's cards
     outputs.write_all();
     return ok;
 }

@@ -362,12 +362,8 @@ NB_MODULE(_core, m) {
             sh::Scenario scenario = s.scenario;
             if (!deck_name.empty()) scenario.deck.source = deck_name;
             sh::Simulation sim = sh::simulate(scenario, seed, bundled_catalog());
-            sh::deck::WrittenDeck written = sh::deck::write_deck_cards(sim.deck);
-            for (std::size_t b = 0; b < sim.truth.size(); ++b) {
-                for (std::size_t k = 0; k < sim.truth[b].marks.size(); ++k)
-                    sim.truth[b].marks[k].card = written.mark_cards.at(b).at(k);
-            }
-            return nb::make_tuple(written.text, sh::truth_json(sim, seed), sim.deck.source);
+            const std::string text = sh::write_simulated_deck(sim);
+            return nb::make_tuple(text, sh::truth_json(sim, seed), sim.deck.source);
         },
         nb::arg("scenario"), nb::arg("seed"), nb::arg("deck_name") = "");
 

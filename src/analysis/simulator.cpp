@@ -219,4 +219,13 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
     return sim;
 }
 
+std::string write_simulated_deck(Simulation& sim) {
+    deck::WrittenDeck written = deck::write_deck_cards(sim.deck);
+    for (std::size_t b = 0; b < sim.truth.size(); ++b) {
+        for (std::size_t k = 0; k < sim.truth[b].marks.size(); ++k)
+            sim.truth[b].marks[k].card = written.mark_cards.at(b).at(k);
+    }
+    return std::move(written.text);
+}
+
 }  // namespace starhorizon

@@ -54,4 +54,8 @@ struct Simulation {
 Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::StarCatalog& catalog,
                     const ProcessOptions& options = {});
 
+/// The simulated deck's card images (deck::write_deck), each truth mark stamped with the card it
+/// is written on (SimulatedMark::card), as `starhorizon simulate` writes the deck and its truth.
+std::string write_simulated_deck(Simulation& sim);
+
 }  // namespace starhorizon
