@@ -87,13 +87,13 @@ int run_process(const ProcessArgs& a) {
     const sh::deck::Deck deck = sh::deck::read_deck_file(a.deck, bundled);
     Outputs outputs;
     deck_inputs(outputs, a.deck, deck);
-    sh::ProcessResult result;
+    sh::processing::ProcessResult result;
     outputs.primary("--report", a.report,
                     [&](std::ostream& os) { sh::report::write_report(os, deck, result); });
     outputs.output("--json", a.json, [&](std::ostream& os) { sh::report::write_json(os, deck, result); });
     outputs.output("--csv", a.csv, [&](std::ostream& os) { os << sh::report::format_csv(deck, result); });
     outputs.check();
-    result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
+    result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     outputs.write_all();
     if (!result.ok()) {
         std::cerr << "starhorizon: a batch could not be solved (see the report)\n";
@@ -117,16 +117,17 @@ int run_ephem(const EphemArgs& a) {
     const sh::deck::Deck deck = sh::deck::read_deck_file(a.deck, bundled);
     Outputs outputs;
     deck_inputs(outputs, a.deck, deck);
-    sh::ProcessResult result;
+    sh::processing::ProcessResult result;
     outputs.primary("--report", a.report,
                     [&](std::ostream& os) { os << sh::report::format_mark_states(deck, result); });
     outputs.output("--json", a.json,
                    [&](std::ostream& os) { os << sh::report::mark_states_json(deck, result); });
     outputs.check();
-    result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
+    result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     outputs.write_all();
-    const bool predicted = std::none_of(result.batches.begin(), result.batches.end(),
-                                        [](const sh::BatchRun& run) { return run.error.has_value(); });
+    const bool predicted =
+        std::none_of(result.batches.begin(), result.batches.end(),
+                     [](const sh::processing::BatchRun& run) { return run.error.has_value(); });
     return predicted ? ok : not_solved;
 }
 
@@ -195,14 +196,14 @@ int run_simulate(const SimulateArgs& a) {
     outputs.input("the scenario", a.scenario);
     bundled_inputs(outputs);
     std::string text;
-    sh::Simulation sim;
+    sh::analysis::Simulation sim;
     std::string truth_path = a.truth;
     if (truth_path.empty() && !a.deck.empty() && a.deck != "-") truth_path = a.deck + ".truth.json";
     outputs.primary("--deck", a.deck, [&](std::ostream& os) { os << text; });
     outputs.output("--truth", truth_path, [&](std::ostream& os) { os << sh::truth_json(sim, seed); });
     outputs.check();
-    sim = sh::simulate(scenario, seed, bundled);
-    text = sh::write_simulated_deck(sim);  // the truth's marks carry the deck's cards
+    sim = sh::analysis::simulate(scenario, seed, bundled);
+    text = sh::analysis::write_simulated_deck(sim);  // the truth's marks carry the deck's cards
     outputs.write_all();
     return ok;
 }
@@ -220,11 +221,11 @@ int run_montecarlo(const MonteCarloArgs& a) {
     Outputs outputs;
     outputs.input("the scenario", a.scenario);
     bundled_inputs(outputs);
-    sh::MonteCarloResult result;
+    sh::analysis::MonteCarloResult result;
     outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_monte_carlo(result); });
     outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::monte_carlo_json(result); });
     outputs.check();
-    sh::MonteCarloSettings settings;
+    sh::analysis::MonteCarloSettings settings;
     settings.runs = a.runs;
     settings.threads = a.threads;
     settings.seed = seed;
@@ -236,7 +237,7 @@ int run_montecarlo(const MonteCarloArgs& a) {
         std::cerr << "\rmontecarlo: " << done << "/" << total << " runs" << std::flush;
         shown = true;
     };
-    result = sh::monte_carlo(scenario, settings, bundled);
+    result = sh::analysis::monte_carlo(scenario, settings, bundled);
     if (shown) std::cerr << "\n";
     outputs.write_all();
     return ok;
@@ -255,7 +256,7 @@ int run_plan(const PlanArgs& a) {
     while (in.get(first) && std::isspace(static_cast<unsigned char>(first))) {
     }
     Outputs outputs;
-    sh::PlanResult plan;
+    sh::analysis::PlanResult plan;
     const bool scenario = first == '{';
     std::optional<sh::deck::Deck> deck;
     if (!scenario) {
@@ -268,8 +269,8 @@ int run_plan(const PlanArgs& a) {
     outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_plan(plan); });
     outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::plan_json(plan); });
     outputs.check();
-    plan = scenario ? sh::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled)
-                    : sh::plan_deck(*deck, bundled);
+    plan = scenario ? sh::analysis::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled)
+                    : sh::analysis::plan_deck(*deck, bundled);
     outputs.write_all();
     for (const auto& s : plan.solutions) {
         if (s.failure) return not_solved;

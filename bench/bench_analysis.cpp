@@ -15,11 +15,11 @@ void BM_MonteCarloSolutionsPerSecond(benchmark::State& state) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
     sh::Scenario s = sh::bench::sixty_mark_scenario(catalog, 5, sh::deck::MethodSelection::trunnion);
     s.dispersions.truth = sh::ScenarioDispersions::Truth::apriori;
-    sh::MonteCarloSettings settings;
+    sh::analysis::MonteCarloSettings settings;
     settings.runs = static_cast<int>(state.range(0));
     settings.threads = static_cast<int>(state.range(1));
     for (auto _ : state) {
-        benchmark::DoNotOptimize(sh::monte_carlo(s, settings, catalog));
+        benchmark::DoNotOptimize(sh::analysis::monte_carlo(s, settings, catalog));
     }
     state.counters["solutions_per_second"] =
         benchmark::Counter(static_cast<double>(settings.runs) * static_cast<double>(state.iterations()),
@@ -36,11 +36,11 @@ BENCHMARK(BM_MonteCarloSolutionsPerSecond)
 void BM_NavigationMonteCarloRunsPerSecond(benchmark::State& state) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
     const sh::Scenario s = sh::bench::sixty_mark_navigation_scenario(catalog, 5);
-    sh::MonteCarloSettings settings;
+    sh::analysis::MonteCarloSettings settings;
     settings.runs = static_cast<int>(state.range(0));
     settings.threads = static_cast<int>(state.range(1));
     for (auto _ : state) {
-        benchmark::DoNotOptimize(sh::monte_carlo(s, settings, catalog));
+        benchmark::DoNotOptimize(sh::analysis::monte_carlo(s, settings, catalog));
     }
     state.counters["runs_per_second"] =
         benchmark::Counter(static_cast<double>(settings.runs) * static_cast<double>(state.iterations()),

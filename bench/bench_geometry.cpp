@@ -90,7 +90,7 @@ void BM_Method2ObservationWithPartial(benchmark::State& state) {
 }
 BENCHMARK(BM_Method2ObservationWithPartial);
 
-// What the Python package's vectorised geometry.observations does a sighting (bench/bench_python.py
+// What the Python package's vectorised geometry.residuals does a sighting (bench/bench_python.py
 // compares the two): the computed observation, dm/dh and the geometry partials dm/dRv, dm/dV, dm/dU.
 void BM_Method1ObservationWithGeometryPartials(benchmark::State& state) {
     const Fixture& f = fixture();

@@ -37,10 +37,10 @@ void BM_ReplaySixtyOnboardMarks(benchmark::State& state) {
 
     // Stars 0.3 rad above the limb in planes turned 67 deg a mark; angles 0.1 mrad off the model.
     const Eigen::Vector3d pole = a::body_pole_brcs(a::Body::earth, env.brcs_from_gcrs, epoch);
-    const sh::OnboardSettings settings;
-    std::vector<sh::OnboardMark> marks;
+    const sh::processing::OnboardSettings settings;
+    std::vector<sh::processing::OnboardMark> marks;
     for (int k = 0; k < 60; ++k) {
-        sh::OnboardMark m;
+        sh::processing::OnboardMark m;
         m.card = k + 1;
         m.tt_s = epoch + 0.5 * 3600.0 + k * 480.0;
         const a::StateVector x = reference.central_state_brcs(m.tt_s);
@@ -50,14 +50,15 @@ void BM_ReplaySixtyOnboardMarks(benchmark::State& state) {
         const double angular_radius = std::asin(settings.earth_a_km / x.r_km.norm());
         m.u_star_brcs = Eigen::AngleAxisd(angular_radius + 0.3, axis) * (-x.r_km.normalized());
         m.horizon = k % 2 ? sh::geometry::Horizon::far : sh::geometry::Horizon::near;
-        m.measured_rad = sh::onboard_observation(a::Body::earth, x.r_km, x.v_km_s, m.u_star_brcs,
-                                                 m.v_sun_wrt_earth_brcs_km_s, pole, m.horizon, settings)
-                             .q_rad +
-                         1e-4;
+        m.measured_rad =
+            sh::processing::onboard_observation(a::Body::earth, x.r_km, x.v_km_s, m.u_star_brcs,
+                                                m.v_sun_wrt_earth_brcs_km_s, pole, m.horizon, settings)
+                .q_rad +
+            1e-4;
         marks.push_back(m);
     }
     for (auto _ : state) {
-        benchmark::DoNotOptimize(sh::replay_onboard(reference, a::Body::earth, marks, settings));
+        benchmark::DoNotOptimize(sh::processing::replay_onboard(reference, a::Body::earth, marks, settings));
     }
     state.counters["marks"] = static_cast<double>(marks.size());
 }

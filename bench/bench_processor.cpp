@@ -19,7 +19,7 @@ namespace {
 // The 60-mark batch with 10 iterations of both methods, written as a deck.
 std::string sixty_mark_deck(const sh::astro::StarCatalog& catalog) {
     const sh::Scenario s = sh::bench::sixty_mark_scenario(catalog, 10, sh::deck::MethodSelection::both);
-    return sh::deck::write_deck(sh::simulate(s, 1, catalog).deck);
+    return sh::deck::write_deck(sh::analysis::simulate(s, 1, catalog).deck);
 }
 
 void BM_ProcessSixtyMarkDeck(benchmark::State& state) {
@@ -27,8 +27,8 @@ void BM_ProcessSixtyMarkDeck(benchmark::State& state) {
     const std::string text = sixty_mark_deck(catalog);
     for (auto _ : state) {
         const sh::deck::Deck deck = sh::deck::read_deck(text, "bench.deck", catalog);
-        const sh::ProcessResult result =
-            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::processing::ProcessResult result =
+            sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         benchmark::DoNotOptimize(sh::report::format_report(deck, result));
         state.counters["marks"] = static_cast<double>(deck.batches.at(0).marks.size());
     }
@@ -40,11 +40,11 @@ BENCHMARK(BM_ProcessSixtyMarkDeck)->Unit(benchmark::kMillisecond);
 void BM_ProcessSixtyMarkNavigationDeck(benchmark::State& state) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
     const std::string text = sh::deck::write_deck(
-        sh::simulate(sh::bench::sixty_mark_navigation_scenario(catalog, 5), 1, catalog).deck);
+        sh::analysis::simulate(sh::bench::sixty_mark_navigation_scenario(catalog, 5), 1, catalog).deck);
     for (auto _ : state) {
         const sh::deck::Deck deck = sh::deck::read_deck(text, "bench.deck", catalog);
-        const sh::ProcessResult result =
-            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::processing::ProcessResult result =
+            sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         if (!result.ok()) state.SkipWithError("the navigation deck did not solve");
         benchmark::DoNotOptimize(sh::report::format_report(deck, result));
         state.counters["marks"] = static_cast<double>(deck.batches.at(0).marks.size());
@@ -61,8 +61,8 @@ void BM_ProcessTranslunarDeckReportAndJson(benchmark::State& state) {
     if (text.empty()) state.SkipWithError("cannot read data/decks/apollo8-translunar.deck");
     for (auto _ : state) {
         const sh::deck::Deck deck = sh::deck::read_deck(text, "apollo8-translunar.deck", catalog);
-        const sh::ProcessResult result =
-            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::processing::ProcessResult result =
+            sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         benchmark::DoNotOptimize(sh::report::format_report(deck, result));
         benchmark::DoNotOptimize(sh::report::format_json(deck, result));
     }

@@ -52,8 +52,8 @@ int main() try {
     est::Matrix<2> b0 = est::Matrix<2>::Zero();
     b0(1, 1) = 0.1 * 0.1;
     const auto prior = est::Prior<2>::from_covariance(est::Vector<2>(0.0, 0.45), b0);
-    const est::BayesEstimator<2> estimator(model, settings);
-    const est::Estimate<2> e = estimator.run(prior);
+    const est::BayesEstimator<2> estimator(settings);
+    const est::Estimate<2> e = estimator.run(model, prior);
     if (!e.ok()) {
         std::printf("no solution: %s\n", e.failure->c_str());
         return 1;

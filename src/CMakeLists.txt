@@ -22,10 +22,14 @@ add_library(starhorizon_lib
   deck/scenario_reader.cpp
   # the estimator: generic, and the star-horizon model
   estimation/bayes_estimator.cpp
+  estimation/square_root_update.cpp
   estimation/star_horizon_model.cpp
   # the processor: deck -> marks -> estimates -> verdicts
+  processing/solution.cpp
+  processing/marks.cpp
   processing/estimate.cpp
   processing/navigation.cpp
+  processing/batch_problem.cpp
   processing/process.cpp
   processing/quality.cpp
   # the onboard computer's own incorporation of the marks (Comanche055 P23), replayed

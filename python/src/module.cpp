@@ -64,7 +64,7 @@ struct PyScenario {
 };
 
 // The CLI's exit status of a processed deck: 0 done, 3 a batch not solved, 5 suspect.
-int process_status(const sh::ProcessResult& result) {
+int process_status(const sh::processing::ProcessResult& result) {
     if (!result.ok()) return 3;
     if (result.suspect()) return 5;
     return 0;
@@ -188,7 +188,7 @@ nb::dict observations(const InMatrix& r_vehicle_km, const InMatrix& v_vehicle_km
     return out;
 }
 
-// A Monte Carlo in parts (sh::MonteCarlo), its chunks as NumPy arrays: a slot's outcomes as
+// A Monte Carlo in parts (sh::analysis::MonteCarlo), its chunks as NumPy arrays: a slot's outcomes as
 // (ok (n,), error (n, d), covariance (n, d, d)), the doubles exactly as computed.
 class PyMonteCarlo {
 public:
@@ -201,7 +201,7 @@ public:
     [[nodiscard]] const std::vector<std::vector<std::string>>& parameters() const { return parameters_; }
 
     nb::tuple run(int begin, int end) const {
-        sh::MonteCarloChunk chunk;
+        sh::analysis::MonteCarloChunk chunk;
         {
             const nb::gil_scoped_release release;
             chunk = mc_.run(begin, end);
@@ -214,7 +214,7 @@ public:
             double* e = new double[n * d]();
             double* c = new double[n * d * d]();
             for (std::size_t r = 0; r < n; ++r) {
-                const sh::MonteCarloOutcome& o = chunk.outcomes[r][slot];
+                const sh::analysis::MonteCarloOutcome& o = chunk.outcomes[r][slot];
                 ok[r] = o.ok;
                 if (!o.ok) continue;
                 for (std::size_t i = 0; i < d; ++i) {
@@ -234,7 +234,7 @@ public:
         if (nb::len(slots) != mc_.slots()) {
             throw sh::Error(sh::ErrorCode::invalid_argument, "a Monte Carlo chunk needs one entry a slot");
         }
-        sh::MonteCarloChunk chunk;
+        sh::analysis::MonteCarloChunk chunk;
         chunk.begin = begin;
         chunk.threads = threads;
         for (std::size_t slot = 0; slot < mc_.slots(); ++slot) {
@@ -244,14 +244,15 @@ public:
             const auto c =
                 nb::cast<nb::ndarray<const double, nb::ndim<3>, nb::c_contig, nb::device::cpu>>(entry[2]);
             const std::size_t n = ok.shape(0), d = parameters_[slot].size();
-            if (slot == 0) chunk.outcomes.assign(n, std::vector<sh::MonteCarloOutcome>(mc_.slots()));
+            if (slot == 0)
+                chunk.outcomes.assign(n, std::vector<sh::analysis::MonteCarloOutcome>(mc_.slots()));
             if (n != chunk.outcomes.size() || e.shape(0) != n || e.shape(1) != d || c.shape(0) != n ||
                 c.shape(1) != d || c.shape(2) != d) {
                 throw sh::Error(sh::ErrorCode::invalid_argument,
                                 "a Monte Carlo chunk's arrays do not agree in shape");
             }
             for (std::size_t r = 0; r < n; ++r) {
-                sh::MonteCarloOutcome& o = chunk.outcomes[r][slot];
+                sh::analysis::MonteCarloOutcome& o = chunk.outcomes[r][slot];
                 o.ok = ok(r);
                 if (!o.ok) continue;
                 o.error.resize(static_cast<Eigen::Index>(d));
@@ -267,19 +268,19 @@ public:
     }
 
     [[nodiscard]] nb::tuple result() const {
-        const sh::MonteCarloResult r = mc_.result();
+        const sh::analysis::MonteCarloResult r = mc_.result();
         return nb::make_tuple(sh::monte_carlo_json(r), sh::format_monte_carlo(r));
     }
 
 private:
-    static sh::MonteCarloSettings make_settings(int runs, std::uint64_t seed, int threads) {
-        sh::MonteCarloSettings s;
+    static sh::analysis::MonteCarloSettings make_settings(int runs, std::uint64_t seed, int threads) {
+        sh::analysis::MonteCarloSettings s;
         s.runs = runs;
         s.seed = seed;
         s.threads = threads;
         return s;
     }
-    sh::MonteCarlo mc_;
+    sh::analysis::MonteCarlo mc_;
     std::vector<std::vector<std::string>> parameters_;
 };
 
@@ -330,11 +331,11 @@ NB_MODULE(_core, m) {
     m.def(
         "process",
         [](const PyDeck& d) {
-            sh::ProcessResult result;
+            sh::processing::ProcessResult result;
             {
                 const nb::gil_scoped_release release;
-                result =
-                    sh::process_deck(d.deck, sh::deck::catalog_with_user_stars(bundled_catalog(), d.deck));
+                result = sh::processing::process_deck(
+                    d.deck, sh::deck::catalog_with_user_stars(bundled_catalog(), d.deck));
             }
             return nb::make_tuple(sh::report::format_json(d.deck, result),
                                   sh::report::format_report(d.deck, result), process_status(result));
@@ -361,8 +362,8 @@ NB_MODULE(_core, m) {
         [](const PyScenario& s, std::uint64_t seed, const std::string& deck_name) {
             sh::Scenario scenario = s.scenario;
             if (!deck_name.empty()) scenario.deck.source = deck_name;
-            sh::Simulation sim = sh::simulate(scenario, seed, bundled_catalog());
-            const std::string text = sh::write_simulated_deck(sim);
+            sh::analysis::Simulation sim = sh::analysis::simulate(scenario, seed, bundled_catalog());
+            const std::string text = sh::analysis::write_simulated_deck(sim);
             return nb::make_tuple(text, sh::truth_json(sim, seed), sim.deck.source);
         },
         nb::arg("scenario"), nb::arg("seed"), nb::arg("deck_name") = "");
@@ -371,14 +372,14 @@ NB_MODULE(_core, m) {
     m.def(
         "plan_deck",
         [](const PyDeck& d) {
-            const sh::PlanResult p = sh::plan_deck(d.deck, bundled_catalog());
+            const sh::analysis::PlanResult p = sh::analysis::plan_deck(d.deck, bundled_catalog());
             return nb::make_tuple(sh::plan_json(p), sh::format_plan(p));
         },
         nb::arg("deck"));
     m.def(
         "plan_scenario",
         [](const PyScenario& s) {
-            const sh::PlanResult p = sh::plan_scenario(s.scenario, bundled_catalog());
+            const sh::analysis::PlanResult p = sh::analysis::plan_scenario(s.scenario, bundled_catalog());
             return nb::make_tuple(sh::plan_json(p), sh::format_plan(p));
         },
         nb::arg("scenario"));

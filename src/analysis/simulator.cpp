@@ -13,7 +13,9 @@
 #include "starhorizon/geometry/optics.hpp"
 #include "util/normal_random.hpp"
 
-namespace starhorizon {
+namespace starhorizon::analysis {
+
+using processing::MarkGeometry;
 
 namespace {
 
@@ -74,7 +76,7 @@ double card_degrees(double rad, int decimals) {
     return std::round(rad * constants::rad_to_deg * scale) / scale * constants::deg_to_rad;
 }
 
-std::string describe(const ScenarioBatch& b, const PlannedSighting& s, std::size_t k) {
+std::string describe(const deck::ScenarioBatch& b, const deck::PlannedSighting& s, std::size_t k) {
     std::ostringstream os;
     os << "batch " << b.batch.name << ", sighting " << k + 1 << " (star " << s.star << ", "
        << geometry::to_string(s.horizon) << ")";
@@ -83,8 +85,8 @@ std::string describe(const ScenarioBatch& b, const PlannedSighting& s, std::size
 
 }  // namespace
 
-Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::StarCatalog& base_catalog,
-                    const ProcessOptions& options) {
+Simulation simulate(const deck::Scenario& scenario, std::uint64_t seed,
+                    const astro::StarCatalog& base_catalog, const processing::ProcessOptions& options) {
     Simulation sim;
     sim.deck = scenario.deck;
     deck::Deck& d = sim.deck;
@@ -98,9 +100,9 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
             for (const auto& s : b.sightings) planned.add(deck::tt_of_clock(d, s.clock_s));
         d.brcs_year = astro::nearest_besselian_year(planned.empty() ? 1e300 : planned.first_tt_s);
     }
-    const astro::PredictorEnvironment env = deck_environment(d, options);
+    const astro::PredictorEnvironment env = processing::deck_environment(d, options);
     // The marks are made along the true vector: the deck's, or it plus the scenario's offset.
-    astro::CsmVector vector = deck_vector(d);
+    astro::CsmVector vector = processing::deck_vector(d);
     if (scenario.true_vector_offset) {
         vector.brcs.r_km += scenario.true_vector_offset->head<3>();
         vector.brcs.v_km_s += scenario.true_vector_offset->tail<3>();
@@ -108,7 +110,7 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
     }
     std::size_t auto_next = 0;
 
-    for (const ScenarioBatch& sb : scenario.batches) {
+    for (const deck::ScenarioBatch& sb : scenario.batches) {
         deck::Batch batch = sb.batch;
         SimulatedBatch truth{batch.name, sb.true_h_km, sb.true_bias_mrad, sb.noise_mrad, {}};
         deck::TimeSpan span;
@@ -116,11 +118,11 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
         if (span.empty())
             span.first_tt_s = 1e300, span.last_tt_s = -1e300;  // as the predictor takes no sightings
         const astro::CsmEphemeris csm(vector, span.first_tt_s, span.last_tt_s, env, options.predictor);
-        const geometry::Ellipsoid reference = batch_reference(batch);
+        const geometry::Ellipsoid reference = processing::batch_reference(batch);
         const bool optics = batch.methods != deck::MethodSelection::trunnion;
 
         for (std::size_t k = 0; k < sb.sightings.size(); ++k) {
-            const PlannedSighting& plan = sb.sightings[k];
+            const deck::PlannedSighting& plan = sb.sightings[k];
             deck::Mark mark;
             mark.time = {plan.clock_s, d.times, deck::tt_of_clock(d, plan.clock_s)};
             mark.horizon = plan.horizon;
@@ -137,7 +139,7 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
                                 ? catalog.stars()[(auto_next + t) % catalog.stars().size()].name
                                 : plan.star;
                 try {
-                    g = mark_geometry(d, batch, mark, csm, catalog);
+                    g = processing::mark_geometry(d, batch, mark, csm, catalog);
                     obs = geometry::computed_observation_method1(reference, sb.true_h_km,
                                                                  sb.true_bias_mrad * 1e-3, g.input.sighting);
                     const double ta_deg = (obs.m_rad - sb.true_bias_mrad * 1e-3) * constants::rad_to_deg;
@@ -165,8 +167,14 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
                 const astro::Star* s = catalog.find(mark.star);
                 mark.star = s->code.empty() ? s->name : s->code;
             }
-            const double noise = sb.noise_mrad * 1e-3 * unit_normal();
-            mark.trunnion_rad = card_degrees(obs.m_rad + noise, 9);
+            double noise = 0.0;
+            const SimulatedReading reading = simulated_reading(
+                reference, sb.true_h_km, sb.true_bias_mrad, g.input.sighting,
+                [&] { return noise = sb.noise_mrad * 1e-3 * unit_normal(); }, sb.machine_marks);
+            obs = reading.truth;
+            // An OBS card carries the reading in degrees to 9 places; a MARK card its CDU count.
+            mark.trunnion_rad =
+                sb.machine_marks ? reading.trunnion_rad : card_degrees(reading.trunnion_rad, 9);
             if (optics) {
                 // The sextant on the apparent horizon and the apparent star.
                 const Eigen::Matrix3d theta = csm.body_fixed_from_brcs(batch.body, mark.time.tt_s);
@@ -182,8 +190,7 @@ Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::S
             }
             if (sb.machine_marks) {
                 deck::MarkCounts counts;
-                counts.trunnion = geometry::cdu::trunnion_counts(obs.m_rad + noise);
-                mark.trunnion_rad = geometry::cdu::trunnion_rad(counts.trunnion);
+                counts.trunnion = reading.trunnion_counts;
                 if (mark.optics) {
                     // (counts from the rounded degrees: the rounding is far below a count)
                     counts.shaft = geometry::cdu::angle_counts(mark.optics->shaft_rad);
@@ -228,4 +235,4 @@ std::string write_simulated_deck(Simulation& sim) {
     return std::move(written.text);
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::analysis

@@ -15,6 +15,10 @@ StarHorizonModel::StarHorizonModel(const geometry::Ellipsoid& reference, std::ve
             throw Error(ErrorCode::invalid_argument,
                         "mark " + std::to_string(j + 1) + ": the measured trunnion angle must be finite");
         }
+        if (!(std::isfinite(marks_[j].weight_k) && marks_[j].weight_k >= 0.0)) {
+            throw Error(ErrorCode::invalid_argument,
+                        "mark " + std::to_string(j + 1) + ": weight K must be finite and >= 0");
+        }
         if (method_ == Method::line_of_sight && !marks_[j].u_landmark) {
             throw Error(ErrorCode::invalid_argument,
                         "mark " + std::to_string(j + 1) + ": method 2 needs the landmark line of sight");

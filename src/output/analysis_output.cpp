@@ -14,6 +14,11 @@
 
 namespace starhorizon {
 
+using analysis::MonteCarloResult;
+using analysis::MonteCarloSolution;
+using analysis::PlannedMark;
+using analysis::PlannedSolution;
+using analysis::PlanResult;
 using nlohmann::json;
 
 namespace {
@@ -52,14 +57,57 @@ std::pair<const char*, double> printed_unit(const std::string& name) {
     return {"KM", 1.0};
 }
 
+// The solved parameters of a plan, and each one's sigma in a state.
+std::vector<std::string> parameter_names(const PlannedSolution& s) {
+    std::vector<std::string> names;
+    if (!s.apriori_state) return names;
+    for (const int i : s.apriori_state->solved_indices())
+        names.push_back(processing::state_parameters()[static_cast<std::size_t>(i)].name);
+    return names;
+}
+
+Eigen::VectorXd sigmas(const processing::State& state) {
+    return state.solved_covariance().diagonal().cwiseMax(0.0).cwiseSqrt();
+}
+
+// A Monte Carlo solution's (h, bT) part, read by name: zero where a parameter is not solved for.
+struct Horizon {
+    Eigen::Vector2d mean_error = Eigen::Vector2d::Zero(), standard_error = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d sample = Eigen::Matrix2d::Zero(), formal = Eigen::Matrix2d::Zero();
+    std::optional<Eigen::Matrix2d> consider;
+};
+
+Horizon horizon(const MonteCarloSolution& s) {
+    Horizon h;
+    if (s.runs < 2) return h;  // no statistics
+    const int at[2] = {s.index("h"), s.index("bias")};
+    for (int i = 0; i < 2; ++i) {
+        if (at[i] < 0 || s.mean_error.size() == 0) continue;
+        h.mean_error(i) = s.mean_error(at[i]);
+        h.standard_error(i) = s.standard_error(at[i]);
+    }
+    for (int i = 0; i < 2; ++i) {
+        for (int k = 0; k < 2; ++k) {
+            if (at[i] < 0 || at[k] < 0) continue;
+            if (s.sample_covariance.size() > 0) {
+                h.sample(i, k) = s.sample_covariance(at[i], at[k]);
+                h.formal(i, k) = s.formal_covariance(at[i], at[k]);
+            }
+            if (s.consider_covariance) {
+                if (!h.consider) h.consider = Eigen::Matrix2d::Zero();
+                (*h.consider)(i, k) = (*s.consider_covariance)(at[i], at[k]);
+            }
+        }
+    }
+    return h;
+}
+
 }  // namespace
 
 std::string format_monte_carlo(const MonteCarloResult& r) {
     std::ostringstream out;
-    const bool solves_vector =
-        std::any_of(r.solutions.begin(), r.solutions.end(), [](const MonteCarloSolution& s) {
-            return std::find(s.parameters.begin(), s.parameters.end(), "x") != s.parameters.end();
-        });
+    const bool solves_vector = std::any_of(r.solutions.begin(), r.solutions.end(),
+                                           [](const MonteCarloSolution& s) { return s.index("x") >= 0; });
     out << "STARHORIZON " << version() << "   MONTE CARLO   " << r.scenario << "\n"
         << fmt::format(
                "  {} RUNS, SEED {}, {} THREADS; {}{}\n", r.runs, r.seed, r.threads, r.truth_dispersion,
@@ -83,15 +131,15 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
                 100 * s.expected.one_sigma, 100 * s.expected.two_sigma, 100 * s.expected.three_sigma);
         };
         if (s.parameters.size() != 2 || s.parameters[0] != "h" || s.parameters[1] != "bias") {
-            // A batch with a SOLVE card: every solved parameter, one line each.
+            // Any other SOLVE set: every solved parameter, one line each.
             out << "  PARAMETER      MEAN ERROR (+- 1 S.E.)      SAMPLE SIGMA   FORMAL SIGMA   UNIT\n";
             for (std::size_t a = 0; a < s.parameters.size(); ++a) {
                 const auto i = static_cast<Eigen::Index>(a);
                 const auto [unit, scale] = printed_unit(s.parameters[a]);
                 out << fmt::format("  {:<8} {:>13.6f} +- {:>10.6f}   {:>13.6f}  {:>13.6f}   {}\n",
                                    s.parameters[a], scale * s.mean_error(i), scale * s.standard_error(i),
-                                   scale * std::sqrt(s.sample_covariance_state(i, i)),
-                                   scale * std::sqrt(s.formal_covariance_state(i, i)), unit);
+                                   scale * std::sqrt(s.sample_covariance(i, i)),
+                                   scale * std::sqrt(s.formal_covariance(i, i)), unit);
             }
             out << fmt::format("  NEES MEAN {:.4f} ({} PARAMETERS)   95 % BOUNDS [{:.4f}, {:.4f}]   {}\n",
                                s.nees_mean, s.parameters.size(), s.nees_lower, s.nees_upper,
@@ -99,17 +147,17 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
             print_shares("ELLIPSOIDS");
             continue;
         }
+        const Horizon h = horizon(s);
         out << "                                  H (KM)                BT (MRAD)         RHO\n";
         out << fmt::format("  MEAN ERROR (+- 1 S.E.)  {:>9.5f} +- {:>8.5f}    {:>9.6f} +- {:>8.6f}\n",
-                           s.mean_error_h_km, s.standard_error_h_km, s.mean_error_bias_mrad,
-                           s.standard_error_bias_mrad);
+                           h.mean_error(0), h.standard_error(0), h.mean_error(1), h.standard_error(1));
         const auto sigmas = [&](const char* label, const Eigen::Matrix2d& c) {
             out << fmt::format("  {:<22}  {:>9.5f}                {:>9.6f}            {:>8.4f}\n", label,
                                std::sqrt(c(0, 0)), std::sqrt(c(1, 1)), rho_of(c));
         };
-        sigmas("SAMPLE SIGMA", s.sample_covariance);
-        sigmas("FORMAL SIGMA (MEAN P)", s.formal_covariance);
-        if (s.consider_covariance) sigmas("CONSIDER SIGMA", *s.consider_covariance);
+        sigmas("SAMPLE SIGMA", h.sample);
+        sigmas("FORMAL SIGMA (MEAN P)", h.formal);
+        if (h.consider) sigmas("CONSIDER SIGMA", *h.consider);
         out << fmt::format("  NEES MEAN {:.4f}   95 % BOUNDS [{:.4f}, {:.4f}]   {}\n", s.nees_mean,
                            s.nees_lower, s.nees_upper, s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
         print_shares("ELLIPSES");
@@ -120,19 +168,19 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
 std::string monte_carlo_json(const MonteCarloResult& r) {
     json solutions = json::array();
     for (const MonteCarloSolution& s : r.solutions) {
+        const Horizon h = horizon(s);
         solutions.push_back(
             {{"batch", s.batch},
              {"method", static_cast<int>(s.method)},
              {"runs", s.runs},
              {"failed", s.failed},
-             {"mean_error_h_km", s.mean_error_h_km},
-             {"mean_error_bias_mrad", s.mean_error_bias_mrad},
-             {"standard_error_h_km", s.standard_error_h_km},
-             {"standard_error_bias_mrad", s.standard_error_bias_mrad},
-             {"sample_covariance", matrix_json(s.sample_covariance)},
-             {"formal_covariance", matrix_json(s.formal_covariance)},
-             {"consider_covariance",
-              s.consider_covariance ? matrix_json(*s.consider_covariance) : json(nullptr)},
+             {"mean_error_h_km", h.mean_error(0)},
+             {"mean_error_bias_mrad", h.mean_error(1)},
+             {"standard_error_h_km", h.standard_error(0)},
+             {"standard_error_bias_mrad", h.standard_error(1)},
+             {"sample_covariance", matrix_json(h.sample)},
+             {"formal_covariance", matrix_json(h.formal)},
+             {"consider_covariance", h.consider ? matrix_json(*h.consider) : json(nullptr)},
              {"nees_mean", s.nees_mean},
              {"nees_bounds_95", {s.nees_lower, s.nees_upper}},
              {"inside_sigma_ellipses", {s.inside.one_sigma, s.inside.two_sigma, s.inside.three_sigma}},
@@ -140,10 +188,10 @@ std::string monte_carlo_json(const MonteCarloResult& r) {
              {"parameters", s.parameters},
              {"mean_error", vector_json(s.mean_error)},
              {"standard_error", vector_json(s.standard_error)},
-             {"sample_covariance_state", matrix_json(s.sample_covariance_state)},
-             {"formal_covariance_state", matrix_json(s.formal_covariance_state)},
+             {"sample_covariance_state", matrix_json(s.sample_covariance)},
+             {"formal_covariance_state", matrix_json(s.formal_covariance)},
              {"consider_covariance_state",
-              s.consider_covariance_state ? matrix_json(*s.consider_covariance_state) : json(nullptr)},
+              s.consider_covariance ? matrix_json(*s.consider_covariance) : json(nullptr)},
              {"consistent", s.consistent()}});
     }
     return json{{"version", version()},
@@ -174,17 +222,19 @@ std::string format_plan(const PlanResult& plan) {
             out << "  NO PLAN: " << *s.failure << "\n";
             continue;
         }
-        out << fmt::format("  PLANNED       {:>11.4f} {:>14.6f} {:>9.5f}\n", s.planned->sigma_h_km,
-                           s.planned->sigma_bias_mrad, s.planned->rho);
-        if (s.parameters.size() != 2 || s.parameters[0] != "h" || s.parameters[1] != "bias") {
+        out << fmt::format("  PLANNED       {:>11.4f} {:>14.6f} {:>9.5f}\n", s.planned->sigma_h_km(),
+                           s.planned->sigma_bias_mrad(), s.planned->rho());
+        const std::vector<std::string> names = parameter_names(s);
+        if (names.size() != 2 || names[0] != "h" || names[1] != "bias") {
             out << "\n  SOLVED PARAMETER   A PRIORI SIGMA   PLANNED SIGMA   UNIT\n";
-            for (std::size_t a = 0; a < s.parameters.size(); ++a) {
+            const Eigen::VectorXd before = sigmas(*s.apriori_state), after = sigmas(*s.planned);
+            for (std::size_t a = 0; a < names.size(); ++a) {
                 const auto i = static_cast<Eigen::Index>(a);
-                const auto [unit, scale] = printed_unit(s.parameters[a]);
-                const double before = s.apriori_sigmas(i);
-                out << fmt::format("  {:<16} {:>16} {:>15.6f}   {}\n", s.parameters[a],
-                                   before > 0.0 ? fmt::format("{:.6f}", scale * before) : std::string("NONE"),
-                                   scale * s.planned_sigmas(i), unit);
+                const auto [unit, scale] = printed_unit(names[a]);
+                out << fmt::format(
+                    "  {:<16} {:>16} {:>15.6f}   {}\n", names[a],
+                    before(i) > 0.0 ? fmt::format("{:.6f}", scale * before(i)) : std::string("NONE"),
+                    scale * after(i), unit);
             }
         }
         out << "\n  CARD  TIME (UTC)                   STAR               N/F  RANGE (KM)  DM/DH (MRAD/KM)  "
@@ -226,24 +276,32 @@ std::string plan_json(const PlanResult& plan) {
                  {"information_fraction", m.information_fraction},
                  {"rejection", m.rejection.empty() ? json(nullptr) : json(m.rejection)}});
         }
-        const auto sol = [](const Solution& x) {
-            return json{{"h_km", x.h_km},
-                        {"bias_mrad", x.bias_mrad},
-                        {"sigma_h_km", x.sigma_h_km},
-                        {"sigma_bias_mrad", x.sigma_bias_mrad},
-                        {"rho", x.rho},
-                        {"covariance", matrix_json(x.covariance)}};
+        const auto apriori_json = [](const processing::Apriori& a) {
+            return json{{"h_km", a.h_km},
+                        {"bias_mrad", a.bias_mrad},
+                        {"sigma_h_km", a.sigma_h_km},
+                        {"sigma_bias_mrad", a.sigma_bias_mrad},
+                        {"rho", a.rho},
+                        {"covariance", matrix_json(processing::apriori_covariance(a))}};
+        };
+        const auto planned_json = [](const processing::State& x) {
+            return json{{"h_km", x.h_km()},
+                        {"bias_mrad", x.bias_mrad()},
+                        {"sigma_h_km", x.sigma_h_km()},
+                        {"sigma_bias_mrad", x.sigma_bias_mrad()},
+                        {"rho", x.rho()},
+                        {"covariance", matrix_json(Eigen::Matrix2d(x.horizon_covariance()))}};
         };
         solutions.push_back(
             {{"batch", s.batch},
              {"method", static_cast<int>(s.method)},
-             {"apriori", s.apriori ? sol(*s.apriori) : json(nullptr)},
-             {"planned", s.planned ? sol(*s.planned) : json(nullptr)},
+             {"apriori", s.apriori ? apriori_json(*s.apriori) : json(nullptr)},
+             {"planned", s.planned ? planned_json(*s.planned) : json(nullptr)},
              {"failure", s.failure ? json(*s.failure) : json(nullptr)},
-             {"parameters", s.parameters},
-             {"apriori_sigmas", vector_json(s.apriori_sigmas)},
-             {"planned_sigmas", s.planned ? vector_json(s.planned_sigmas) : json(nullptr)},
-             {"planned_covariance", s.planned ? matrix_json(s.planned_covariance) : json(nullptr)},
+             {"parameters", parameter_names(s)},
+             {"apriori_sigmas", s.apriori_state ? vector_json(sigmas(*s.apriori_state)) : json::array()},
+             {"planned_sigmas", s.planned ? vector_json(sigmas(*s.planned)) : json(nullptr)},
+             {"planned_covariance", s.planned ? matrix_json(s.planned->solved_covariance()) : json(nullptr)},
              {"marks", marks}});
     }
     return json{{"version", version()}, {"source", plan.source}, {"solutions", solutions}}.dump(1) + "\n";

@@ -19,6 +19,20 @@ namespace starhorizon::report {
 namespace {
 
 using nlohmann::json;
+using processing::BatchRun;
+using processing::index_bias;
+using processing::index_h;
+using processing::Iteration;
+using processing::MarkGeometry;
+using processing::MarkResidual;
+using processing::Method;
+using processing::OnboardComparison;
+using processing::OnboardReplay;
+using processing::OnboardUpdate;
+using processing::ProcessResult;
+using processing::Solution;
+using processing::State;
+using processing::Verdict;
 
 json optional_value(const std::optional<double>& v) {
     return v ? json(*v) : json(nullptr);
@@ -27,37 +41,37 @@ json vector3(const Eigen::Vector3d& v) {
     return json::array({v.x(), v.y(), v.z()});
 }
 
-json solution_json(const Solution& s) {
-    return {{"h_km", s.h_km},
-            {"bias_mrad", s.bias_mrad},
-            {"bias_counts", geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad)},
-            {"sigma_h_km", s.sigma_h_km},
-            {"sigma_bias_mrad", s.sigma_bias_mrad},
-            {"sigma_bias_counts", geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad)},
-            {"rho", s.rho},
-            {"covariance", json::array({json::array({s.covariance(0, 0), s.covariance(0, 1)}),
-                                        json::array({s.covariance(1, 0), s.covariance(1, 1)})})}};
+json solution_json(const State& s) {
+    const Eigen::Matrix2d c = s.horizon_covariance();
+    return {{"h_km", s.h_km()},
+            {"bias_mrad", s.bias_mrad()},
+            {"bias_counts", geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad())},
+            {"sigma_h_km", s.sigma_h_km()},
+            {"sigma_bias_mrad", s.sigma_bias_mrad()},
+            {"sigma_bias_counts", geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad())},
+            {"rho", s.rho()},
+            {"covariance", json::array({json::array({c(0, 0), c(0, 1)}), json::array({c(1, 0), c(1, 1)})})}};
 }
 
-json iteration_json(const IterationRecord& it) {
-    json j = solution_json(it.solution);
+json iteration_json(const Iteration& it) {
+    json j = solution_json(it.state);
     j["iteration"] = it.iteration;
     j["mu_mrad"] = optional_value(it.statistics.mu);
     j["sigma_mrad"] = optional_value(it.statistics.sigma);
     j["S"] = it.statistics.cost;
     j["used"] = it.statistics.used;
-    j["correction_h_km"] = it.correction_h_km;
-    j["correction_bias_mrad"] = it.correction_bias_mrad;
+    j["correction_h_km"] = it.correction(index_h);
+    j["correction_bias_mrad"] = it.correction(index_bias);
     return j;
 }
 
 json checks_json(const BatchRun& run, const Verdict& v) {
     const auto card = [&](int mark) {
-        return mark >= 0 ? json(run.marks.at(static_cast<std::size_t>(mark)).card) : json(nullptr);
+        return mark >= 0 ? json(run.marks().at(static_cast<std::size_t>(mark)).card) : json(nullptr);
     };
-    const ResidualScaleCheck& rs = v.residual_scale;
-    const LeaveOneOutCheck& lo = v.leave_one_out;
-    const BoundsCheck& b = v.bounds;
+    const processing::ResidualScaleCheck& rs = v.residual_scale;
+    const processing::LeaveOneOutCheck& lo = v.leave_one_out;
+    const processing::BoundsCheck& b = v.bounds;
     return {{"residual_scale",
              {{"tested", rs.tested}, {"S", rs.cost}, {"dof", rs.dof}, {"p", rs.p}, {"passed", rs.passed}}},
             {"leave_one_out",
@@ -82,14 +96,14 @@ json card_time_json(const deck::CardTime& t) {
 }
 
 // One mark's row of the final table.
-json observation_json(const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+json observation_json(const deck::Batch& batch, const BatchRun& run, const Solution& est,
                       const ReportOptions& options, std::size_t k) {
-    const IterationRecord& prefit = est.iterations.front();
-    const IterationRecord& last = est.final_iteration();
+    const Iteration& prefit = est.iterations.front();
+    const Iteration& last = est.final_iteration();
     const deck::Mark& mark = batch.marks[k];
-    const MarkGeometry& m = run.marks[k];
-    const ObservationResult& o = last.observations[k];
-    const ObservationResult& o0 = prefit.observations[k];
+    const MarkGeometry& m = run.marks()[k];
+    const MarkResidual& o = last.residuals[k];
+    const MarkResidual& o0 = prefit.residuals[k];
     json j = card_time_json(mark.time);
     j["card"] = mark.card;
     j["star"] = m.star_code.empty() ? m.star_name : m.star_code;
@@ -100,8 +114,8 @@ json observation_json(const deck::Batch& batch, const BatchRun& run, const Estim
     j["prefit_residual_mrad"] = o0.evaluated() ? json(o0.residual) : json(nullptr);
     j["residual_mrad"] = o.evaluated() ? json(o.residual) : json(nullptr);
     j["computed_mrad"] = o.evaluated() ? json(o.computed) : json(nullptr);
-    j["dm_dh_mrad_per_km"] = o.evaluated() ? json(dm_dh_mrad_per_km(o)) : json(nullptr);
-    j["effective_height_km"] = o.evaluated() ? json(effective_height_km(last, o)) : json(nullptr);
+    j["dm_dh_mrad_per_km"] = o.evaluated() ? json(o.dm_dh_mrad_per_km) : json(nullptr);
+    j["effective_height_km"] = o.evaluated() ? json(processing::effective_height_km(last, o)) : json(nullptr);
     j["weight"] = o.weight;
     j["used"] = o.used;
     j["rejection"] = o.evaluated() ? json(nullptr) : json(o.rejection);
@@ -149,35 +163,36 @@ json deck_json(const deck::Deck& deck) {
 }
 
 // A solution's members but its final table (`observations`, streamed after them).
-json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const Solution& est,
                            const Verdict& verdict) {
     json s;
     s["method"] = static_cast<int>(est.method);
-    s["status"] = to_string(solution_status(est, verdict));
+    s["status"] = to_string(processing::solution_status(est, verdict));
     s["suspect"] = verdict.suspect;
     s["suspect_reasons"] = verdict.reasons;
     s["checks"] = est.failure ? json(nullptr) : checks_json(run, verdict);
-    s["apriori"] = solution_json(est.iterations.front().solution);
+    s["apriori"] = solution_json(est.iterations.front().state);
     json iterations = json::array();
     for (const auto& it : est.iterations) iterations.push_back(iteration_json(it));
     s["iterations"] = iterations;
     s["converged"] = est.converged;
     s["failure"] = est.failure ? json(*est.failure) : json(nullptr);
     // The solved parameters, their values and covariance at the final iterate.
-    const IterationRecord& last = est.final_iteration();
+    const Eigen::VectorXd values = est.state().solved_values();
+    const Eigen::MatrixXd solved_covariance = est.state().solved_covariance();
     json names = json::array(), state = json::array(), covariance = json::array();
     for (const auto& parameter : est.parameters) names.push_back(parameter.name);
-    for (Eigen::Index a = 0; a < last.state.size(); ++a) {
-        state.push_back(last.state(a));
+    for (Eigen::Index a = 0; a < values.size(); ++a) {
+        state.push_back(values(a));
         json row = json::array();
-        for (Eigen::Index b = 0; b < last.state.size(); ++b) row.push_back(last.state_covariance(a, b));
+        for (Eigen::Index b = 0; b < values.size(); ++b) row.push_back(solved_covariance(a, b));
         covariance.push_back(row);
     }
     s["parameters"] = names;
     s["state"] = state;
     s["state_covariance"] = covariance;
-    if (est.vector) {
-        const VectorSolution& v = *est.vector;
+    if (est.solves_vector()) {
+        const astro::CsmVector solved = est.state().vector(), apriori = est.apriori().vector();
         const auto matrix6 = [](const Eigen::Matrix<double, 6, 6>& m) {
             json rows = json::array();
             for (int i = 0; i < 6; ++i) {
@@ -187,20 +202,20 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
             }
             return rows;
         };
-        s["vector"] = {{"tt_s", v.epoch_tt_s},
-                       {"central_body", astro::to_string(v.central_body)},
-                       {"r_brcs_km", vector3(v.solved.r_km)},
-                       {"v_brcs_km_s", vector3(v.solved.v_km_s)},
-                       {"covariance", matrix6(v.covariance)},
+        s["vector"] = {{"tt_s", solved.epoch_tt_s},
+                       {"central_body", astro::to_string(solved.central_body)},
+                       {"r_brcs_km", vector3(solved.brcs.r_km)},
+                       {"v_brcs_km_s", vector3(solved.brcs.v_km_s)},
+                       {"covariance", matrix6(est.state().vector_covariance())},
                        {"apriori",
-                        {{"r_brcs_km", vector3(v.apriori.r_km)},
-                         {"v_brcs_km_s", vector3(v.apriori.v_km_s)},
-                         {"covariance", matrix6(v.apriori_covariance)}}}};
+                        {{"r_brcs_km", vector3(apriori.brcs.r_km)},
+                         {"v_brcs_km_s", vector3(apriori.brcs.v_km_s)},
+                         {"covariance", matrix6(est.apriori().vector_covariance())}}}};
     } else {
         s["vector"] = nullptr;
     }
     if (est.consider) {
-        const ConsiderAnalysis& c = *est.consider;
+        const processing::Consider& c = *est.consider;
         json cov = json::array();
         for (int i = 0; i < 6; ++i) {
             json row = json::array();
@@ -222,16 +237,17 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
     }
     if (batch.edit_k) {
         json passes = json::array();
-        for (const EditPass& pass : est.editing) {
+        for (const estimation::EditPass& pass : est.editing) {
             json cards = json::array();
-            for (int m : pass.edited) cards.push_back(run.marks.at(static_cast<std::size_t>(m)).card);
-            const char* test = pass.test == EditTest::robust     ? "median_mad"
-                               : pass.test == EditTest::mu_sigma ? "mu_sigma"
-                                                                 : "leave_one_out";
+            for (int m : pass.edited) cards.push_back(run.marks().at(static_cast<std::size_t>(m)).card);
+            const char* test = pass.test == estimation::EditTest::robust     ? "median_mad"
+                               : pass.test == estimation::EditTest::mu_sigma ? "mu_sigma"
+                                                                             : "leave_one_out";
             passes.push_back(
                 {{"pass", pass.pass},
                  {"test", test},
-                 {"largest_t", pass.test == EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
+                 {"largest_t",
+                  pass.test == estimation::EditTest::leave_one_out ? json(pass.largest_t) : json(nullptr)},
                  {"robust", pass.robust},
                  {"centre_mrad", pass.centre},
                  {"scale_mrad", pass.scale},
@@ -296,7 +312,7 @@ json onboard_json(const OnboardComparison& c) {
            {"ground_method", c.ground_method == 0 ? json(nullptr) : json(c.ground_method)},
            {"ground_h_km", c.ground_method == 0 ? json(nullptr) : json(c.ground_h_km)},
            {"ground_bias_mrad", c.ground_method == 0 ? json(nullptr) : json(c.ground_bias_mrad)},
-           {"ground_vector", c.ground_vector ? state_json(c.ground_vector->solved) : json(nullptr)}};
+           {"ground_vector", c.ground_vector ? state_json(*c.ground_vector) : json(nullptr)}};
     j["loaded"] = c.loaded ? run_json(*c.loaded) : json(nullptr);
     j["ground"] = c.ground ? run_json(*c.ground) : json(nullptr);
     return j;
@@ -304,7 +320,7 @@ json onboard_json(const OnboardComparison& c) {
 
 }  // namespace
 
-void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& result,
+void write_json(std::ostream& os, const deck::Deck& deck, const processing::ProcessResult& result,
                 const ReportOptions& options) {
     using Stream = detail::JsonStream;
     Stream out(os);
@@ -336,7 +352,7 @@ void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& r
                      {"solve",
                       [&] {
                           json names = json::array();
-                          for (const auto& parameter : solve_parameters(batch.solve))
+                          for (const auto& parameter : processing::solve_parameters(batch.solve))
                               names.push_back(parameter.name);
                           return names;
                       }()},
@@ -344,7 +360,7 @@ void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& r
                      {"error", run.error ? json(*run.error) : json(nullptr)}};
         const auto write_marks = [&](Stream& m) {
             m.begin_array();
-            for (const MarkGeometry& g : run.marks) {
+            for (const MarkGeometry& g : run.marks()) {
                 m.value({{"card", g.card},
                          {"tt_s", g.tt_s},
                          {"star", g.star_code.empty() ? g.star_name : g.star_code},
@@ -357,11 +373,11 @@ void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& r
         const auto write_solutions = [&](Stream& list) {
             list.begin_array();
             for (std::size_t k = 0; k < run.solutions.size(); ++k) {
-                const EstimateResult& est = run.solutions[k];
+                const Solution& est = run.solutions[k];
                 list.write_object(solution_summary_json(batch, run, est, run.verdicts.at(k)),
                                   {{"observations", [&](Stream& o) {
                                         o.begin_array();
-                                        for (std::size_t j = 0; j < est.final_iteration().observations.size();
+                                        for (std::size_t j = 0; j < est.final_iteration().residuals.size();
                                              ++j) {
                                             o.value(observation_json(batch, run, est, options, j));
                                         }
@@ -381,7 +397,8 @@ void write_json(std::ostream& os, const deck::Deck& deck, const ProcessResult& r
     os << "\n";
 }
 
-std::string format_json(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
+std::string format_json(const deck::Deck& deck, const processing::ProcessResult& result,
+                        const ReportOptions& options) {
     std::ostringstream out;
     write_json(out, deck, result, options);
     return out.str();

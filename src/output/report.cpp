@@ -19,6 +19,22 @@ namespace starhorizon::report {
 
 namespace {
 
+using processing::BatchRun;
+using processing::index_bias;
+using processing::index_h;
+using processing::index_vector;
+using processing::Iteration;
+using processing::MarkGeometry;
+using processing::MarkResidual;
+using processing::Method;
+using processing::OnboardComparison;
+using processing::OnboardReplay;
+using processing::OnboardUpdate;
+using processing::ProcessResult;
+using processing::Solution;
+using processing::State;
+using processing::Verdict;
+
 constexpr int width = 132;
 
 // Collects lines and cuts them into pages, each headed by the page line.
@@ -116,7 +132,7 @@ void print_cards(Printer& p, const deck::Deck& deck) {
     }
 }
 
-void print_deck_summary(Printer& p, const deck::Deck& deck, const ProcessResult& result) {
+void print_deck_summary(Printer& p, const deck::Deck& deck, const processing::ProcessResult& result) {
     p.keep(12);
     p.rule('=');
     p.line("DECK SUMMARY");
@@ -129,7 +145,8 @@ void print_deck_summary(Printer& p, const deck::Deck& deck, const ProcessResult&
     }
     zero += deck.times == deck::TimeBase::get ? "    CARD TIMES ARE GET" : "    CARD TIMES ARE GMT";
     p.line(zero);
-    const double year = result.batches.empty() ? deck_brcs_year(deck) : result.batches.front().brcs_year;
+    const double year =
+        result.batches.empty() ? processing::deck_brcs_year(deck) : result.batches.front().brcs_year;
     p.line(fmt::format(
         "  BRCS       MEAN EQUATOR AND EQUINOX OF B{:.1f}{}    1 E.R. = {:.3f} KM    UT1-UTC {:.3f} S", year,
         deck.brcs_year ? "" : " (NEAREST THE DATA)", deck.earth_radius_unit_km, deck.dut1_s));
@@ -164,39 +181,35 @@ void print_marks(Printer& p, const deck::Batch& batch, const BatchRun& run) {
     for (std::size_t k = 0; k < batch.marks.size(); ++k) {
         const deck::Mark& m = batch.marks[k];
         // The geometry (catalog name, range) exists unless the batch failed before it was made.
-        const bool has_geometry = k < run.marks.size();
+        const bool has_geometry = k < run.marks().size();
         std::string line = fmt::format(
             "    {:4}  {:<19}  {:<27}  {:<18}  {}  {:>11.6f} {:>5.2f} {:>13}", m.card,
             format_card_time(m.time), astro::format_utc(m.time.tt_s),
-            has_geometry ? star_label(run.marks[k]) : m.star, geometry::to_string(m.horizon),
+            has_geometry ? star_label(run.marks()[k]) : m.star, geometry::to_string(m.horizon),
             m.trunnion_rad * constants::rad_to_deg, m.weight,
-            has_geometry ? fmt::format("{:.1f}", run.marks[k].csm_brcs.r_km.norm()) : std::string());
+            has_geometry ? fmt::format("{:.1f}", run.marks()[k].csm_brcs.r_km.norm()) : std::string());
         if (m.optics) line += fmt::format("  {:>9.4f}", m.optics->shaft_rad * constants::rad_to_deg);
         p.line(line);
     }
     p.line();
 }
 
-void print_solution_block(Printer& p, const char* label, const Solution& s) {
+void print_solution_block(Printer& p, const char* label, const State& s) {
     p.line(fmt::format("  {:<13} {:>12.6f} {:>11.3f} {:>11.4f} {:>13.6f} {:>13.3f} {:>11.4f} {:>9.5f}", label,
-                       s.bias_mrad, geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad), s.h_km,
-                       s.sigma_bias_mrad, geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad),
-                       s.sigma_h_km, s.rho));
+                       s.bias_mrad(), geometry::cdu::trunnion_counts_from_mrad(s.bias_mrad()), s.h_km(),
+                       s.sigma_bias_mrad(), geometry::cdu::trunnion_counts_from_mrad(s.sigma_bias_mrad()),
+                       s.sigma_h_km(), s.rho()));
 }
 
 // The vector's correction and sigmas at an iterate (the a priori's sigmas for iteration 0), BRCS
 // and radial / along-track / cross-track at the epoch (axes of the iterate's vector).
-void print_vector_block(Printer& p, const EstimateResult& est, const IterationRecord& it) {
-    const VectorSolution& v = *est.vector;
-    const auto k = static_cast<Eigen::Index>(v.offset);
-    astro::StateVector at;
-    at.r_km = it.state.segment<3>(k);
-    at.v_km_s = it.state.segment<3>(k + 3);
-    const Eigen::Matrix3d rsw = rsw_from_brcs(at);
+void print_vector_block(Printer& p, const Iteration& it) {
+    const astro::StateVector at = it.state.vector().brcs;
+    const Eigen::Matrix3d rsw = processing::rsw_from_brcs(at);
     Eigen::Matrix<double, 6, 6> to_rsw = Eigen::Matrix<double, 6, 6>::Zero();
     to_rsw.topLeftCorner<3, 3>() = rsw;
     to_rsw.bottomRightCorner<3, 3>() = rsw;
-    const Eigen::Matrix<double, 6, 6> cov = it.state_covariance.block<6, 6>(k, k);
+    const Eigen::Matrix<double, 6, 6> cov = it.state.vector_covariance();
     const Eigen::Matrix<double, 6, 1> sigma = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
     const Eigen::Matrix<double, 6, 1> sigma_rsw =
         (to_rsw * cov * to_rsw.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
@@ -208,7 +221,7 @@ void print_vector_block(Printer& p, const EstimateResult& est, const IterationRe
             unsigned_zero(1000.0 * x(5), 4)));
     };
     if (it.iteration > 0) {
-        const Eigen::Matrix<double, 6, 1> dx = it.state_correction.segment<6>(k);
+        const Eigen::Matrix<double, 6, 1> dx = it.correction.segment<6>(index_vector);
         line("VECTOR CORRECTION", "XYZ", dx);
         line("", "RSW", to_rsw * dx);
     }
@@ -217,22 +230,23 @@ void print_vector_block(Printer& p, const EstimateResult& est, const IterationRe
 }
 
 // The final vector as cards for a new deck, and the correlation matrix of the solved parameters.
-void print_vector_result(Printer& p, const deck::Deck& deck, const EstimateResult& est) {
-    const VectorSolution& v = *est.vector;
+void print_vector_result(Printer& p, const deck::Deck& deck, const Solution& est) {
+    const astro::CsmVector solved = est.state().vector(), apriori = est.apriori().vector();
     const double er = deck.earth_radius_unit_km;
     p.keep(6);
     p.line(
         "  THE UPDATED CSM VECTOR, AS CARDS FOR A NEW DECK (E.R. AND E.R./HR, BRCS, AT THE VECTOR EPOCH):");
     p.line(fmt::format("    VECTOR {} {}", deck::format_clock(deck.vector.epoch.clock_s),
-                       astro::to_string(v.central_body)));
-    const Eigen::Vector3d r_er = v.solved.r_km / er;
-    const Eigen::Vector3d v_er = v.solved.v_km_s * 3600.0 / er;
+                       astro::to_string(solved.central_body)));
+    const Eigen::Vector3d r_er = solved.brcs.r_km / er;
+    const Eigen::Vector3d v_er = solved.brcs.v_km_s * 3600.0 / er;
     p.line(fmt::format("    POSITION {:.12f} {:.12f} {:.12f}", r_er(0), r_er(1), r_er(2)));
     p.line(fmt::format("    VELOCITY {:.12f} {:.12f} {:.12f}", v_er(0), v_er(1), v_er(2)));
-    const Eigen::Vector3d dr = v.solved.r_km - v.apriori.r_km, dv = v.solved.v_km_s - v.apriori.v_km_s;
+    const Eigen::Vector3d dr = solved.brcs.r_km - apriori.brcs.r_km,
+                          dv = solved.brcs.v_km_s - apriori.brcs.v_km_s;
     p.line(fmt::format("    (MOVED {:.4f} KM AND {:.4f} M/S FROM THE A PRIORI VECTOR)", dr.norm(),
                        1000.0 * dv.norm()));
-    const IterationRecord& last = est.final_iteration();
+    const Eigen::MatrixXd covariance = est.state().solved_covariance();
     const auto n = static_cast<Eigen::Index>(est.parameters.size());
     p.keep(static_cast<int>(n) + 2);
     p.line("  CORRELATIONS OF THE SOLVED PARAMETERS");
@@ -243,29 +257,29 @@ void print_vector_result(Printer& p, const deck::Deck& deck, const EstimateResul
     for (Eigen::Index a = 0; a < n; ++a) {
         std::string row = fmt::format("    {:<5}", est.parameters[static_cast<std::size_t>(a)].symbol);
         for (Eigen::Index b = 0; b <= a; ++b) {
-            const double d = std::sqrt(last.state_covariance(a, a) * last.state_covariance(b, b));
-            row +=
-                fmt::format(" {:>7.4f}", unsigned_zero(d > 0.0 ? last.state_covariance(a, b) / d : 0.0, 4));
+            const double d = std::sqrt(covariance(a, a) * covariance(b, b));
+            row += fmt::format(" {:>7.4f}", unsigned_zero(d > 0.0 ? covariance(a, b) / d : 0.0, 4));
         }
         p.line(row);
     }
 }
 
-void print_statistics(Printer& p, const IterationRecord& it) {
-    const ResidualStatistics& st = it.statistics;
+void print_statistics(Printer& p, const Iteration& it) {
+    const estimation::ResidualStatistics& st = it.statistics;
     std::string line = fmt::format("  ITERATION {:3}  MU {}  SIGMA {} MRAD  S {:>12.4f}  N {:3}",
                                    it.iteration, optional_number(st.mu, "{:>10.6f}", 10, 6),
                                    optional_number(st.sigma, "{:>10.6f}", 10, 6), st.cost, st.used);
     if (it.iteration > 0) {
         line += fmt::format("  CORRECTION DH {:>10.6f} KM  DBT {:>10.7f} MRAD",
-                            unsigned_zero(it.correction_h_km, 6), unsigned_zero(it.correction_bias_mrad, 7));
+                            unsigned_zero(it.correction(index_h), 6),
+                            unsigned_zero(it.correction(index_bias), 7));
     }
     p.line(line);
 }
 
-void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run, const Solution& est,
                        const ReportOptions& options) {
-    const IterationRecord& last = est.final_iteration();
+    const Iteration& last = est.final_iteration();
     const bool method2 = est.method == Method::line_of_sight;
     p.keep(8);
     if (est.failure) {
@@ -273,19 +287,19 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
             "  RESIDUALS, METHOD {}, AT ITERATION {}, THE LAST BEFORE THE ESTIMATE STOPPED (H {:.4f} KM, BT "
             "{:.6f} MRAD: "
             "NOT A SOLUTION)",
-            static_cast<int>(est.method), last.iteration, last.solution.h_km, last.solution.bias_mrad));
+            static_cast<int>(est.method), last.iteration, last.state.h_km(), last.state.bias_mrad()));
     } else {
         p.line(fmt::format("  FINAL RESIDUALS, METHOD {}, AT ITERATION {} (H {:.4f} KM, BT {:.6f} MRAD)",
-                           static_cast<int>(est.method), last.iteration, last.solution.h_km,
-                           last.solution.bias_mrad));
+                           static_cast<int>(est.method), last.iteration, last.state.h_km(),
+                           last.state.bias_mrad()));
     }
     p.line(fmt::format("  {:>4}  {:<19}  {:<14}  {:<3}  {:<2} {:>11} {:>15} {:>10} {:>11} {:>11} {:>11}",
                        "CARD", "TIME", "STAR", "N/F", "FL", "DM (MRAD)", "DM/DH (MR/KM)", "H (KM)",
                        "W (1/MR2)", method2 ? "SFOV (DEG)" : "", "NROT (DEG)"));
     std::vector<std::pair<std::string, std::string>> rejections;  // lead, text
-    for (std::size_t k = 0; k < last.observations.size(); ++k) {
-        const ObservationResult& o = last.observations[k];
-        const MarkGeometry& m = run.marks[k];
+    for (std::size_t k = 0; k < last.residuals.size(); ++k) {
+        const MarkResidual& o = last.residuals[k];
+        const MarkGeometry& m = run.marks()[k];
         std::string flag;
         if (!o.evaluated()) {
             flag = "R";
@@ -302,7 +316,7 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
                         star_label(m).substr(0, 14), geometry::to_string(m.horizon), flag);
         if (o.evaluated()) {
             line += fmt::format(" {:>11.6f} {:>15.8f} {:>10.4f}", unsigned_zero(o.residual, 6),
-                                dm_dh_mrad_per_km(o), effective_height_km(last, o));
+                                o.dm_dh_mrad_per_km, processing::effective_height_km(last, o));
         } else {
             line += fmt::format(" {:>11} {:>15} {:>10}", "-", "-", "-");
         }
@@ -316,10 +330,10 @@ void print_final_table(Printer& p, const deck::Batch& batch, const BatchRun& run
 }
 
 // The checks of quality.hpp, one line each, then the reasons of a suspect solution.
-void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, const EstimateResult& est,
+void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, const Solution& est,
                    const Verdict& v) {
     const auto card = [&](int mark) {
-        return mark >= 0 ? fmt::format("CARD {}", run.marks.at(static_cast<std::size_t>(mark)).card)
+        return mark >= 0 ? fmt::format("CARD {}", run.marks().at(static_cast<std::size_t>(mark)).card)
                          : std::string("-");
     };
     const auto check = [&p](const char* label, const std::string& what, std::optional<bool> passed) {
@@ -329,28 +343,28 @@ void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, co
     };
     p.keep(7 + static_cast<int>(v.reasons.size()));
     p.line("  QUALITY CHECKS (A SOLUTION THAT FAILS ONE IS SUSPECT)");
-    const ResidualScaleCheck& rs = v.residual_scale;
+    const processing::ResidualScaleCheck& rs = v.residual_scale;
     check("RESIDUAL SCALE",
           rs.tested
               ? fmt::format("S {:.4f} FOR {} DEGREES OF FREEDOM: CHI-SQUARE P {:.3g}, FAILS BELOW 0.001",
                             rs.cost, rs.dof, rs.p)
               : std::string("NOT TESTED: NO DEGREES OF FREEDOM"),
           rs.tested ? std::optional<bool>(rs.passed) : std::nullopt);
-    const LeaveOneOutCheck& lo = v.leave_one_out;
+    const processing::LeaveOneOutCheck& lo = v.leave_one_out;
     check("LEAVE-ONE-OUT",
           lo.tested
               ? fmt::format("LARGEST |T| {:.2f} SIGMA ({}), LIMIT {:.2f} SIGMA FOR {} MARKS", lo.largest_t,
                             card(lo.mark), lo.limit, est.final_iteration().statistics.used)
               : std::string("NOT TESTED: TOO FEW MARKS TO CHECK EACH OTHER"),
           lo.tested ? std::optional<bool>(lo.passed) : std::nullopt);
-    const BoundsCheck& b = v.bounds;
-    const Solution& s = est.final_iteration().solution;
+    const processing::BoundsCheck& b = v.bounds;
+    const State& s = est.state();
     check("HORIZON ALTITUDE",
-          fmt::format("H {:.4f} KM, WITHIN {:g} TO {:g} KM FOR THE {}", s.h_km, b.h_min_km, b.h_max_km,
+          fmt::format("H {:.4f} KM, WITHIN {:g} TO {:g} KM FOR THE {}", s.h_km(), b.h_min_km, b.h_max_km,
                       astro::to_string(batch.body)),
           b.h_passed);
     check("TRUNNION BIAS",
-          fmt::format("|BT| {:.6f} MRAD, AT MOST {:g} MRAD", std::fabs(s.bias_mrad), b.max_abs_bias_mrad),
+          fmt::format("|BT| {:.6f} MRAD, AT MOST {:g} MRAD", std::fabs(s.bias_mrad()), b.max_abs_bias_mrad),
           b.bias_passed);
     check("CSM RANGE",
           fmt::format("FARTHEST {:.0f} KM FROM THE BODY ({}), AT MOST {:.0f} KM", b.farthest_km,
@@ -359,31 +373,56 @@ void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, co
     for (const std::string& reason : v.reasons) print_wrapped(p, "  SUSPECT: ", reason);
 }
 
+// The convergence tolerances of the solved parameters, as the CONVERGED line says them: "1E-6 KM
+// AND 1E-6 MRAD, AND 1 MM AND 1 UM/S IN THE VECTOR" (`join` " AND " or " OR ").
+std::string tolerances(const Solution& est, const char* join) {
+    std::string horizon, vector;
+    for (std::size_t a = 0; a < est.parameters.size(); ++a) {
+        const int i = processing::state_index(est.parameters[a].name);
+        const double tol =
+            a < est.tolerances.size() ? est.tolerances[a] : processing::convergence_tolerance(i);
+        const auto upper = [](std::string t) {
+            for (char& c : t) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+            return t;
+        };
+        if (i == index_h || i == index_bias) {
+            horizon += (horizon.empty() ? "" : join) + upper(processing::short_number(tol)) +
+                       (i == index_h ? " KM" : " MRAD");
+        } else if (i == index_vector) {
+            vector += upper(processing::short_number(1e6 * tol)) + " MM";
+        } else if (i == index_vector + 3) {
+            vector += join + upper(processing::short_number(1e9 * tol)) + " UM/S IN THE VECTOR";
+        }
+    }
+    if (horizon.empty()) return vector;
+    return vector.empty() ? horizon : horizon + "," + join + vector;
+}
+
 void print_estimate(Printer& p, const deck::Deck& deck, const deck::Batch& batch, const BatchRun& run,
-                    const EstimateResult& est, const Verdict& verdict, const ReportOptions& options) {
+                    const Solution& est, const Verdict& verdict, const ReportOptions& options) {
     p.keep(10);
     p.line(method_title(est.method));
     p.line(
         "                   BT (MRAD)  BT (COUNTS)      H (KM)  SIG BT (MRAD) SIG BT (COUNTS)  SIG H (KM)    "
         "   RHO");
-    print_solution_block(p, "A PRIORI", est.iterations.front().solution);
+    print_solution_block(p, "A PRIORI", est.iterations.front().state);
     print_statistics(p, est.iterations.front());
-    if (est.vector) print_vector_block(p, est, est.iterations.front());
+    if (est.solves_vector()) print_vector_block(p, est.iterations.front());
     for (std::size_t i = 1; i < est.iterations.size(); ++i) {
         print_solution_block(p, fmt::format("SOLUTION {}", est.iterations[i].iteration).c_str(),
-                             est.iterations[i].solution);
+                             est.iterations[i].state);
         print_statistics(p, est.iterations[i]);
-        if (est.vector) print_vector_block(p, est, est.iterations[i]);
+        if (est.solves_vector()) print_vector_block(p, est.iterations[i]);
     }
     if (!est.editing.empty()) {
         p.line(fmt::format(
             "  RESIDUAL EDITING: {} PASS{} (EACH A FULL ESTIMATE; THE ITERATIONS ABOVE ARE THE LAST PASS'S)",
             est.editing.size(), est.editing.size() == 1 ? "" : "ES"));
-        for (const EditPass& pass : est.editing) {
+        for (const estimation::EditPass& pass : est.editing) {
             std::string cards;
             for (int j : pass.edited)
-                cards += fmt::format(" {}", run.marks.at(static_cast<std::size_t>(j)).card);
-            if (pass.test == EditTest::leave_one_out) {
+                cards += fmt::format(" {}", run.marks().at(static_cast<std::size_t>(j)).card);
+            if (pass.test == estimation::EditTest::leave_one_out) {
                 print_wrapped(
                     p,
                     fmt::format("    PASS {}  LEAVE-ONE-OUT  LARGEST |T| {:.2f} SIGMA > K  EDITED CARD: ",
@@ -401,41 +440,30 @@ void print_estimate(Printer& p, const deck::Deck& deck, const deck::Batch& batch
     if (est.failure) {
         print_wrapped(p, "  ESTIMATE STOPPED, NO SOLUTION: ", *est.failure);
     } else {
-        if (est.vector) {
-            p.line(
-                est.converged
-                    ? "  CONVERGED: THE LAST CORRECTION IS BELOW 1E-6 KM AND 1E-6 MRAD, AND 1 MM AND 1 UM/S "
-                      "IN "
-                      "THE VECTOR"
-                    : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS 1E-6 KM OR 1E-6 MRAD, OR 1 MM OR 1 UM/S "
-                      "IN THE VECTOR (ASK FOR MORE ITERATIONS)");
-        } else {
-            p.line(est.converged
-                       ? "  CONVERGED: THE LAST CORRECTION IS BELOW 1E-6 KM AND 1E-6 MRAD"
-                       : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS 1E-6 KM OR 1E-6 MRAD (ASK FOR "
-                         "MORE ITERATIONS)");
-        }
+        p.line(est.converged ? "  CONVERGED: THE LAST CORRECTION IS BELOW " + tolerances(est, " AND ")
+                             : "  NOT CONVERGED: THE LAST CORRECTION EXCEEDS " + tolerances(est, " OR ") +
+                                   " (ASK FOR MORE ITERATIONS)");
     }
-    if (!est.solves_h() || !est.solves_bias()) {
+    if (!est.solves("h") || !est.solves("bias")) {
         p.line(fmt::format("  HELD AT THE A PRIORI (SOLVE CARD {}): {}", batch.solve_card,
-                           !est.solves_h() && !est.solves_bias() ? "H AND BT"
-                           : !est.solves_h()                     ? "H (ITS SIGMA IS THE A PRIORI'S)"
-                                                                 : "BT (ITS SIGMA IS THE A PRIORI'S)"));
+                           !est.solves("h") && !est.solves("bias") ? "H AND BT"
+                           : !est.solves("h")                      ? "H (ITS SIGMA IS THE A PRIORI'S)"
+                                                                   : "BT (ITS SIGMA IS THE A PRIORI'S)"));
     }
-    if (est.vector && !est.failure) print_vector_result(p, deck, est);
+    if (est.solves_vector() && !est.failure) print_vector_result(p, deck, est);
     if (est.consider) {
-        const ConsiderAnalysis& c = *est.consider;
+        const processing::Consider& c = *est.consider;
         p.keep(7);
         p.line(
             "  CONSIDER COVARIANCE: THE CSM VECTOR'S UNCERTAINTY (VECSIGMA/VECCOV) MAPPED THROUGH THE "
             "PREDICTOR");
         p.line("                              SIG BT (MRAD) SIG BT (COUNTS)  SIG H (KM)       RHO");
         for (const auto& [label, s] :
-             {std::pair<const char*, const Solution*>{"SIGHTING NOISE ONLY", &c.noise_only},
+             {std::pair<const char*, const State*>{"SIGHTING NOISE ONLY", &c.noise_only},
               {"NOISE AND CSM VECTOR", &c.with_vector}}) {
-            p.line(fmt::format("    {:<24} {:>13.6f} {:>15.3f} {:>11.4f} {:>9.5f}", label, s->sigma_bias_mrad,
-                               geometry::cdu::trunnion_counts_from_mrad(s->sigma_bias_mrad), s->sigma_h_km,
-                               s->rho));
+            p.line(fmt::format(
+                "    {:<24} {:>13.6f} {:>15.3f} {:>11.4f} {:>9.5f}", label, s->sigma_bias_mrad(),
+                geometry::cdu::trunnion_counts_from_mrad(s->sigma_bias_mrad()), s->sigma_h_km(), s->rho()));
         }
         const auto& k = c.sensitivity;
         p.line(
@@ -488,7 +516,7 @@ void print_onboard_run(Printer& p, const char* title, const OnboardReplay& repla
         p.line(fmt::format(
             "    CHECK: EVERY INCORPORATED MARK'S |DELTAQ| WITHIN {:g} SIGMA OF ITS PREDICTED SCATTER "
             "(LARGEST {:.1f})",
-            onboard_suspect_sigmas, replay.largest_normalized_residual()));
+            processing::onboard_suspect_sigmas, replay.largest_normalized_residual()));
     }
 }
 
@@ -530,21 +558,21 @@ void print_onboard(Printer& p, const deck::Deck& deck, const deck::Batch& batch,
     p.line("    (EACH AS ITS DIFFERENCE FROM THE A PRIORI VECTOR)");
     vector_line("ONBOARD, LOADED ALTITUDE", c.loaded->final_at_epoch);
     if (ground) vector_line("ONBOARD, GROUND H", c.ground->final_at_epoch);
-    if (c.ground_vector) vector_line("GROUND SOLUTION (SOLVE ... VECTOR)", c.ground_vector->solved);
+    if (c.ground_vector) vector_line("GROUND SOLUTION (SOLVE ... VECTOR)", *c.ground_vector);
     if (c.ground_vector) {
-        const Eigen::Vector3d loaded_off = c.loaded->final_at_epoch.r_km - c.ground_vector->solved.r_km;
-        p.line(fmt::format(
-            "    ONBOARD - GROUND: {:.4f} KM WITH THE LOADED ALTITUDE{}", loaded_off.norm(),
-            ground ? fmt::format(", {:.4f} KM WITH THE GROUND H",
-                                 (c.ground->final_at_epoch.r_km - c.ground_vector->solved.r_km).norm())
-                   : std::string()));
+        const Eigen::Vector3d loaded_off = c.loaded->final_at_epoch.r_km - c.ground_vector->r_km;
+        p.line(fmt::format("    ONBOARD - GROUND: {:.4f} KM WITH THE LOADED ALTITUDE{}", loaded_off.norm(),
+                           ground
+                               ? fmt::format(", {:.4f} KM WITH THE GROUND H",
+                                             (c.ground->final_at_epoch.r_km - c.ground_vector->r_km).norm())
+                               : std::string()));
     }
     p.line();
 }
 
 // The final solutions, one line each; a solution that failed prints no numbers, and a deck with a
 // vector covariance shows the consider sigmas next to the noise-only ones.
-void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& result) {
+void print_summary(Printer& p, const deck::Deck& deck, const processing::ProcessResult& result) {
     const bool consider = deck.vector_covariance.has_value();
     const auto suspect_onboard =
         std::count_if(result.batches.begin(), result.batches.end(),
@@ -561,8 +589,8 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
             continue;
         }
         for (std::size_t k = 0; k < run.solutions.size(); ++k) {
-            const EstimateResult& est = run.solutions[k];
-            const char* status = to_string(solution_status(est, run.verdicts.at(k)));
+            const Solution& est = run.solutions[k];
+            const char* status = to_string(processing::solution_status(est, run.verdicts.at(k)));
             const int iterations = est.final_iteration().iteration;
             if (est.failure) {
                 p.line(fmt::format("  {:<12}  {:6} {:>10} {:>11}{} {:>12} {:>14}{} {:>8} {:6}  {}", name,
@@ -572,17 +600,18 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
                                    status));
                 continue;
             }
-            const Solution& s = est.final_iteration().solution;
+            const State& s = est.state();
             // A solution that solves for the vector has no consider column: its sigmas include it.
             const auto consider_sigma = [&](double sigma) {
                 if (!consider) return std::string();
-                return est.vector ? fmt::format(" {:>9}", "SOLVED") : fmt::format(" {:>9.4f}", sigma);
+                return est.solves_vector() ? fmt::format(" {:>9}", "SOLVED")
+                                           : fmt::format(" {:>9.4f}", sigma);
             };
-            const Solution* c = est.consider ? &est.consider->with_vector : nullptr;
+            const State* c = est.consider ? &est.consider->with_vector : nullptr;
             p.line(fmt::format("  {:<12}  {:6} {:>10.4f} {:>11.4f}{} {:>12.6f} {:>14.6f}{} {:>8.4f} {:6}  {}",
-                               name, static_cast<int>(est.method), s.h_km, s.sigma_h_km,
-                               consider_sigma(c ? c->sigma_h_km : 0.0), s.bias_mrad, s.sigma_bias_mrad,
-                               consider_sigma(c ? c->sigma_bias_mrad : 0.0), s.rho, iterations, status));
+                               name, static_cast<int>(est.method), s.h_km(), s.sigma_h_km(),
+                               consider_sigma(c ? c->sigma_h_km() : 0.0), s.bias_mrad(), s.sigma_bias_mrad(),
+                               consider_sigma(c ? c->sigma_bias_mrad() : 0.0), s.rho(), iterations, status));
         }
     }
     if (consider)
@@ -591,8 +620,7 @@ void print_summary(Printer& p, const deck::Deck& deck, const ProcessResult& resu
             "SIGHTING NOISE ONLY");
     bool solves_vector = false;
     for (const BatchRun& run : result.batches) {
-        for (const EstimateResult& est : run.solutions)
-            solves_vector = solves_vector || est.vector.has_value();
+        for (const Solution& est : run.solutions) solves_vector = solves_vector || est.solves_vector();
     }
     if (solves_vector)
         p.line(
@@ -663,13 +691,14 @@ void print_legend(Printer& p, const ReportOptions& options) {
 
 }  // namespace
 
-std::string format_report(const deck::Deck& deck, const ProcessResult& result, const ReportOptions& options) {
+std::string format_report(const deck::Deck& deck, const processing::ProcessResult& result,
+                          const ReportOptions& options) {
     std::ostringstream out;
     write_report(out, deck, result, options);
     return out.str();
 }
 
-void write_report(std::ostream& out, const deck::Deck& deck, const ProcessResult& result,
+void write_report(std::ostream& out, const deck::Deck& deck, const processing::ProcessResult& result,
                   const ReportOptions& options) {
     Printer p(out, "STARHORIZON " + version() + "   STAR-HORIZON OBSERVATION PROCESSOR   " + deck.title,
               options.page_lines);

@@ -11,19 +11,19 @@ namespace starhorizon {
 
 using nlohmann::json;
 
-std::string truth_json(const Simulation& simulation, std::uint64_t seed) {
+std::string truth_json(const analysis::Simulation& simulation, std::uint64_t seed) {
     json root;
     root["seed"] = seed;
     root["deck"] = simulation.deck.source;
     json batches = json::array();
-    for (const SimulatedBatch& b : simulation.truth) {
+    for (const analysis::SimulatedBatch& b : simulation.truth) {
         json jb;
         jb["name"] = b.name;
         jb["h_km"] = b.true_h_km;
         jb["bias_mrad"] = b.true_bias_mrad;
         jb["noise_mrad"] = b.noise_mrad;
         json marks = json::array();
-        for (const SimulatedMark& m : b.marks) {
+        for (const analysis::SimulatedMark& m : b.marks) {
             marks.push_back({{"card", m.card},
                              {"time_utc", astro::format_utc(m.tt_s)},
                              {"tt_s", m.tt_s},

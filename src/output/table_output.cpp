@@ -13,10 +13,10 @@
 
 namespace starhorizon::report {
 
-std::string format_mark_states(const deck::Deck& deck, const ProcessResult& result) {
+std::string format_mark_states(const deck::Deck& deck, const processing::ProcessResult& result) {
     std::ostringstream text;
     text << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
-    for (const BatchRun& run : result.batches) {
+    for (const processing::BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
         text << "\nBATCH " << batch.name << "   BODY " << astro::to_string(batch.body) << "   BRCS B"
              << run.brcs_year << "\n";
@@ -27,8 +27,8 @@ std::string format_mark_states(const deck::Deck& deck, const ProcessResult& resu
         text << "  CARD  TIME                 UTC                               X (KM)           Y (KM)      "
                 "     Z (KM)"
                 "       VX (KM/S)      VY (KM/S)      VZ (KM/S)\n";
-        for (std::size_t k = 0; k < run.marks.size(); ++k) {
-            const MarkGeometry& m = run.marks[k];
+        for (std::size_t k = 0; k < run.marks().size(); ++k) {
+            const processing::MarkGeometry& m = run.marks()[k];
             const Eigen::Vector3d& r = m.csm_brcs.r_km;
             const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
             text << fmt::format(
@@ -40,9 +40,9 @@ std::string format_mark_states(const deck::Deck& deck, const ProcessResult& resu
     return text.str();
 }
 
-std::string mark_states_json(const deck::Deck& deck, const ProcessResult& result) {
+std::string mark_states_json(const deck::Deck& deck, const processing::ProcessResult& result) {
     nlohmann::json batches = nlohmann::json::array();
-    for (const BatchRun& run : result.batches) {
+    for (const processing::BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
         nlohmann::json jb{
             {"name", batch.name}, {"body", astro::to_string(batch.body)}, {"brcs_year", run.brcs_year}};
@@ -52,8 +52,8 @@ std::string mark_states_json(const deck::Deck& deck, const ProcessResult& result
             continue;
         }
         nlohmann::json states = nlohmann::json::array();
-        for (std::size_t k = 0; k < run.marks.size(); ++k) {
-            const MarkGeometry& m = run.marks[k];
+        for (std::size_t k = 0; k < run.marks().size(); ++k) {
+            const processing::MarkGeometry& m = run.marks()[k];
             const Eigen::Vector3d& r = m.csm_brcs.r_km;
             const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
             states.push_back({{"card", m.card},

@@ -1,11 +1,12 @@
-// The star-horizon estimate of a batch (estimate.hpp): the generic estimator over the
-// star-horizon model, its result in named terms.
+// The star-horizon estimate of (h, bT) from marks of known geometry (estimate.hpp).
 
 #include "starhorizon/processing/estimate.hpp"
 
 #include <cmath>
 
-namespace starhorizon {
+#include "starhorizon/constants.hpp"
+
+namespace starhorizon::processing {
 
 namespace {
 
@@ -28,44 +29,7 @@ void validate(const Apriori& a) {
     }
 }
 
-estimation::EstimatorSettings generic_settings(const EstimatorSettings& s) {
-    estimation::EstimatorSettings g;
-    g.iterations = s.iterations;
-    g.sigma = s.trunnion_sigma_mrad;
-    g.tolerances = {s.tolerance_h_km, s.tolerance_bias_mrad};
-    g.editing = s.editing;
-    g.evaluate_final_residuals = s.evaluate_final_residuals;
-    return g;
-}
-
-IterationRecord named(estimation::Iteration<2>&& it) {
-    IterationRecord rec;
-    rec.iteration = it.iteration;
-    rec.solution = make_solution(it.x(0), it.x(1), it.covariance);
-    rec.correction_h_km = it.correction(0);
-    rec.correction_bias_mrad = it.correction(1);
-    rec.statistics = it.statistics;
-    rec.observations = std::move(it.residuals);
-    rec.state = it.x;
-    rec.state_correction = it.correction;
-    rec.state_covariance = it.covariance;
-    return rec;
-}
-
 }  // namespace
-
-Solution make_solution(double h_km, double bias_mrad, const Eigen::Matrix2d& covariance) {
-    Solution s;
-    s.h_km = h_km;
-    s.bias_mrad = bias_mrad;
-    s.covariance = covariance;
-    s.sigma_h_km = std::sqrt(std::fmax(covariance(0, 0), 0.0));
-    s.sigma_bias_mrad = std::sqrt(std::fmax(covariance(1, 1), 0.0));
-    s.rho = s.sigma_h_km > 0.0 && s.sigma_bias_mrad > 0.0
-                ? covariance(0, 1) / (s.sigma_h_km * s.sigma_bias_mrad)
-                : 0.0;
-    return s;
-}
 
 Eigen::Matrix2d apriori_covariance(const Apriori& a) {
     validate(a);
@@ -75,66 +39,77 @@ Eigen::Matrix2d apriori_covariance(const Apriori& a) {
     return b;
 }
 
-estimation::Prior<2> prior_of(const Apriori& a) {
-    return estimation::Prior<2>::from_covariance(Eigen::Vector2d(a.h_km, a.bias_mrad), apriori_covariance(a));
+Eigen::Matrix2d apriori_information(const Apriori& a) {
+    return estimation::Prior<2>::from_covariance(Eigen::Vector2d(a.h_km, a.bias_mrad), apriori_covariance(a))
+        .information;
 }
 
-Eigen::Matrix2d apriori_information(const Apriori& a) {
-    return prior_of(a).information;
+Apriori apriori_of(const State& s) {
+    return {s.h_km(), s.bias_mrad(), s.sigma_h_km(), s.sigma_bias_mrad(), s.rho()};
+}
+
+State apriori_state(const Apriori& apriori, const astro::CsmVector& vector,
+                    const astro::Matrix6& vector_covariance) {
+    State s;
+    s.x(index_h) = apriori.h_km;
+    s.x(index_bias) = apriori.bias_mrad;
+    s.x.segment<6>(index_vector) = astro::stacked(vector.brcs);
+    s.covariance.topLeftCorner<2, 2>() = apriori_covariance(apriori);
+    s.covariance.bottomRightCorner<6, 6>() = vector_covariance;
+    s.solved[index_h] = s.solved[index_bias] = true;
+    s.epoch_tt_s = vector.epoch_tt_s;
+    s.central_body = vector.central_body;
+    return s;
+}
+
+estimation::EstimatorSettings estimator_settings(int iterations, double trunnion_sigma_mrad,
+                                                 const std::vector<int>& solved,
+                                                 const estimation::EditingRule& editing) {
+    estimation::EstimatorSettings s;
+    s.iterations = iterations;
+    s.sigma = trunnion_sigma_mrad;
+    for (const int i : solved) s.tolerances.push_back(convergence_tolerance(i));
+    s.editing = editing;
+    return s;
 }
 
 StarHorizonEstimator::StarHorizonEstimator(const geometry::Ellipsoid& reference, std::vector<MarkInput> marks,
-                                           const EstimatorSettings& settings)
-    : model_(reference, std::move(marks), settings.method, settings.newton),
-      settings_(settings),
-      estimator_(model_, generic_settings(settings)) {}
+                                           Method method, const estimation::EstimatorSettings& settings,
+                                           const geometry::NewtonSettings& newton)
+    : model_(reference, std::move(marks), method, newton), estimator_(settings) {}
 
-std::vector<ObservationResult> StarHorizonEstimator::evaluate(double h_km, double bias_mrad) const {
-    return estimator_.evaluate(Eigen::Vector2d(h_km, bias_mrad));
+std::vector<estimation::Residual<2>> StarHorizonEstimator::evaluate(double h_km, double bias_mrad) const {
+    return estimator_.evaluate(model_, Eigen::Vector2d(h_km, bias_mrad));
 }
 
-EstimateResult StarHorizonEstimator::run(const Apriori& apriori) const {
-    EstimateResult result;
-    result.method = settings_.method;
-    result.apriori = apriori;
-    result.prior = prior_of(apriori);  // validates
-    result.parameters = model_.parameters();
-    estimation::Estimate<2> e = estimator_.run(result.prior);
-    result.converged = e.converged;
-    result.failure = std::move(e.failure);
-    result.failure_kind = e.failure_kind;
-    result.editing = std::move(e.editing);
-    for (estimation::Iteration<2>& it : e.iterations) result.iterations.push_back(named(std::move(it)));
-    // The horizon points of the final table (the report's and the JSON's Rs).
-    const IterationRecord& last = result.final_iteration();
-    if (!last.observations.empty()) {
-        result.horizon_points_km.assign(last.observations.size(), Eigen::Vector3d::Zero());
-        const Eigen::Vector2d x(last.solution.h_km, last.solution.bias_mrad);
-        for (std::size_t j = 0; j < last.observations.size(); ++j) {
-            if (last.observations[j].evaluated())
-                result.horizon_points_km[j] = model_.observation(x, j).r_horizon_km;
+Solution StarHorizonEstimator::run(const State& apriori) const {
+    if (apriori.solved_indices() != std::vector<int>{index_h, index_bias}) {
+        throw Error(ErrorCode::invalid_argument, "the star-horizon estimator solves for h and bT alone");
+    }
+    const auto prior = estimation::Prior<2>::from_covariance(
+        Eigen::Vector2d(apriori.h_km(), apriori.bias_mrad()), apriori.horizon_covariance());
+    estimation::Estimate<2> e = estimator_.run(model_, prior);
+    std::vector<double> tolerances = estimator_.settings().tolerances;
+    if (tolerances.empty()) tolerances = {convergence_tolerance(index_h), convergence_tolerance(index_bias)};
+    // The final residuals' leave-one-out residuals (the verdict's) and horizon points (the
+    // report's and the JSON's Rs), before the table is handed over.
+    const std::vector<estimation::Residual<2>>& last = e.iterations.back().residuals;
+    std::vector<std::optional<double>> leave_one_out;
+    std::vector<Eigen::Vector3d> points;
+    if (!last.empty()) {
+        leave_one_out = estimation::leave_one_out_residuals(last, prior);
+        points.assign(last.size(), Eigen::Vector3d::Zero());
+        const Eigen::Vector2d x = e.iterations.back().x;
+        for (std::size_t j = 0; j < last.size(); ++j) {
+            if (last[j].evaluated()) points[j] = model_.observation(x, j).r_horizon_km;
         }
     }
-    return result;
+    Solution s = named_solution(
+        model_.method(), apriori, std::move(e), tolerances,
+        [](const Eigen::Vector2d&, std::size_t, const estimation::Residual<2>& r) { return r.partials(0); });
+    s.leave_one_out = std::move(leave_one_out);
+    s.horizon_points_km = std::move(points);
+    return s;
 }
 
-ConsiderAnalysis consider_covariance(const EstimateResult& estimate,
-                                     const std::vector<Eigen::Matrix<double, 1, 6>>& dm_dx0,
-                                     const Eigen::Matrix<double, 6, 6>& vector_covariance,
-                                     const std::optional<Eigen::Matrix<double, 2, 6>>& apriori_cross) {
-    const IterationRecord& last = estimate.final_iteration();
-    // The estimator's own normal equations at the final iterate (estimation::consider_covariance).
-    const std::vector<Eigen::RowVectorXd> rows(dm_dx0.begin(), dm_dx0.end());
-    const estimation::Consider<2> c =
-        estimation::consider_covariance(last.observations, estimate.prior, rows, vector_covariance,
-                                        apriori_cross ? Eigen::MatrixXd(*apriori_cross) : Eigen::MatrixXd());
-    ConsiderAnalysis out;
-    out.sensitivity = c.sensitivity;
-    out.vector_covariance = vector_covariance;
-    const Solution& s = last.solution;
-    out.noise_only = make_solution(s.h_km, s.bias_mrad, c.noise_only);
-    out.with_vector = make_solution(s.h_km, s.bias_mrad, c.with_considered);
-    return out;
-}
-
-}  // namespace starhorizon
+}  // namespace starhorizon::processing

@@ -15,37 +15,14 @@
 #include "starhorizon/error.hpp"
 #include "starhorizon/geometry/validate.hpp"
 
-namespace starhorizon {
-
-namespace onboard_detail {
-
-Vector6 potter_update(Matrix6& w, const Vector6& b, double residual, double variance) {
-    if (!(std::isfinite(variance) && variance > 0.0)) {
-        std::ostringstream os;
-        os.precision(17);
-        os << "measurement variance must be finite and > 0, got " << variance;
-        throw Error(std::isfinite(variance) ? ErrorCode::invalid_argument : ErrorCode::non_finite_input,
-                    os.str());
-    }
-    if (!(std::isfinite(residual) && b.allFinite())) {
-        throw Error(ErrorCode::non_finite_input, "Potter update: residual and b-vector must be finite");
-    }
-    const Vector6 z = w.transpose() * b;                       // ZI (INCORP1, p. 1252)
-    const double a = z.squaredNorm() + variance;               // TRIPA
-    const double gamma = 1.0 / (a + std::sqrt(a * variance));  // GAMMA (INCOR1C)
-    const Vector6 omega = w * z;                               // OMEGA (INCOR2)
-    w.noalias() -= (gamma * omega) * z.transpose();            // INCORP2, p. 1256-1258
-    return omega * (residual / a);                             // DELTAX (INCOR3)
-}
-
-}  // namespace onboard_detail
+namespace starhorizon::processing {
 
 namespace {
 
+using astro::Matrix6;
+using astro::Vector6;
 using geometry::detail::require_direction;
 using geometry::detail::require_finite;
-using onboard_detail::Matrix6;
-using onboard_detail::Vector6;
 
 void validate(const OnboardSettings& s) {
     const double values[] = {s.horizon_altitude_km, s.w_position_km, s.w_velocity_km_s,
@@ -254,7 +231,7 @@ OnboardReplay replay_onboard(const astro::CsmEphemeris& reference, astro::Body h
                 const Vector6 b0 = phi.transpose() * u.b;
                 u.predicted_sigma_m =
                     1e3 * std::sqrt((w0.transpose() * b0).squaredNorm() + 1e-6 * u.variance_m2);
-                const Vector6 step0 = onboard_detail::potter_update(w0, b0, delta_q_km, 1e-6 * u.variance_m2);
+                const Vector6 step0 = estimation::potter_update(w0, b0, delta_q_km, 1e-6 * u.variance_m2);
                 dx0 += step0;
                 u.correction = phi * step0;
                 u.incorporated = true;
@@ -279,4 +256,4 @@ OnboardReplay replay_onboard(const astro::CsmEphemeris& reference, astro::Body h
     return out;
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::processing

@@ -8,7 +8,7 @@
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/math/special_functions/gamma.hpp>
 
-namespace starhorizon {
+namespace starhorizon::processing {
 
 namespace {
 
@@ -27,19 +27,15 @@ std::string grouped(double km) {
     return digits;
 }
 
-int solved_count(const EstimateResult& estimate) {
-    return estimate.parameters.empty() ? parameter_count : static_cast<int>(estimate.parameters.size());
+int solved_count(const Solution& s) {
+    return static_cast<int>(s.parameters.size());
 }
 
-ResidualScaleCheck residual_scale(const EstimateResult& estimate, const QualityLimits& limits) {
+ResidualScaleCheck residual_scale(const Solution& s, const QualityLimits& limits) {
     ResidualScaleCheck c;
-    const IterationRecord& last = estimate.final_iteration();
-    const Apriori& a = estimate.apriori;
-    const int prior_components = estimate.prior_informed
-                                     ? *estimate.prior_informed
-                                     : (a.sigma_h_km > 0.0 ? 1 : 0) + (a.sigma_bias_mrad > 0.0 ? 1 : 0);
+    const Iteration& last = s.final_iteration();
     c.cost = last.statistics.cost;
-    c.dof = last.statistics.used + prior_components - solved_count(estimate);
+    c.dof = last.statistics.used + s.prior_informed - solved_count(s);
     if (c.dof < 1) return c;
     c.tested = true;
     // The upper tail Q(dof/2, S/2) of the chi-square distribution; 0 for an S far in the tail.
@@ -48,12 +44,9 @@ ResidualScaleCheck residual_scale(const EstimateResult& estimate, const QualityL
     return c;
 }
 
-LeaveOneOutCheck leave_one_out(const EstimateResult& estimate, const QualityLimits& limits) {
+LeaveOneOutCheck leave_one_out(const Solution& estimate, const QualityLimits& limits) {
     LeaveOneOutCheck c;
-    const std::vector<std::optional<double>> t =
-        estimate.leave_one_out
-            ? *estimate.leave_one_out
-            : estimation::leave_one_out_residuals(estimate.final_iteration().observations, estimate.prior);
+    const std::vector<std::optional<double>>& t = estimate.leave_one_out;
     int tested = 0;
     for (std::size_t j = 0; j < t.size(); ++j) {
         if (!t[j]) continue;
@@ -72,16 +65,15 @@ LeaveOneOutCheck leave_one_out(const EstimateResult& estimate, const QualityLimi
     return c;
 }
 
-BoundsCheck bounds(const EstimateResult& estimate, const QualityContext& context,
-                   const QualityLimits& limits) {
+BoundsCheck bounds(const Solution& estimate, const QualityContext& context, const QualityLimits& limits) {
     BoundsCheck c;
-    const Solution& s = estimate.final_iteration().solution;
+    const State& s = estimate.state();
     const bool moon = context.body == astro::Body::moon;
     c.h_min_km = moon ? limits.moon_h_min_km : limits.earth_h_min_km;
     c.h_max_km = moon ? limits.moon_h_max_km : limits.earth_h_max_km;
-    c.h_passed = s.h_km >= c.h_min_km && s.h_km <= c.h_max_km;
+    c.h_passed = s.h_km() >= c.h_min_km && s.h_km() <= c.h_max_km;
     c.max_abs_bias_mrad = limits.max_abs_bias_mrad;
-    c.bias_passed = std::fabs(s.bias_mrad) <= c.max_abs_bias_mrad;
+    c.bias_passed = std::fabs(s.bias_mrad()) <= c.max_abs_bias_mrad;
     c.max_range_km = limits.max_range_km;
     for (std::size_t j = 0; j < context.ranges_km.size(); ++j) {
         if (c.farthest_mark < 0 || !(context.ranges_km[j] <= c.farthest_km)) {
@@ -93,29 +85,77 @@ BoundsCheck bounds(const EstimateResult& estimate, const QualityContext& context
     return c;
 }
 
+// The convergence tolerances of the solved parameters as the messages say them: "1e-6 km,
+// 1e-6 mrad, 1 mm, 1 um/s", and the last correction of each: "dh 0.0012 km, ...".
+std::string tolerance_text(const Solution& s) {
+    std::string text;
+    bool vector = false;
+    for (std::size_t a = 0; a < s.parameters.size(); ++a) {
+        const int i = state_index(s.parameters[a].name);
+        const double tol = a < s.tolerances.size() ? s.tolerances[a] : convergence_tolerance(i);
+        std::string item;
+        if (i == index_h || i == index_bias) {
+            item = short_number(tol) + (i == index_h ? " km" : " mrad");
+        } else if (i < index_vector + 3) {
+            if (vector) continue;
+            vector = true;
+            item = short_number(1e6 * tol) + " mm, " +
+                   short_number(1e9 * (a + 3 < s.tolerances.size() ? s.tolerances[a + 3] : 1e-9)) + " um/s";
+        } else {
+            continue;
+        }
+        text += (text.empty() ? "" : ", ") + item;
+    }
+    return text;
+}
+
+std::string correction_text(const Solution& s) {
+    const Iteration& last = s.final_iteration();
+    std::string text;
+    if (s.solves("h")) text += fmt::format("dh {:.3g} km", last.correction(index_h));
+    if (s.solves("bias"))
+        text += fmt::format("{}dbT {:.3g} mrad", text.empty() ? "" : ", ", last.correction(index_bias));
+    if (s.solves_vector()) {
+        text += fmt::format("{}|dr| {:.3g} km, |dv| {:.3g} m/s", text.empty() ? "" : ", ",
+                            last.correction.segment<3>(index_vector).norm(),
+                            1000.0 * last.correction.segment<3>(index_vector + 3).norm());
+    }
+    return text;
+}
+
 }  // namespace
 
-Verdict assess(const EstimateResult& estimate, const QualityContext& context, const QualityLimits& limits) {
+std::string short_number(double v) {
+    std::string text = fmt::format("{:g}", v);
+    // 1e-06 -> 1e-6
+    const std::size_t e = text.find('e');
+    if (e != std::string::npos) {
+        std::size_t digits = e + 1;
+        if (digits < text.size() && (text[digits] == '-' || text[digits] == '+')) {
+            if (text[digits] == '+')
+                text.erase(digits, 1);
+            else
+                ++digits;
+        }
+        while (digits + 1 < text.size() && text[digits] == '0') text.erase(digits, 1);
+    }
+    return text;
+}
+
+std::string convergence_tolerances(const Solution& solution) {
+    return tolerance_text(solution);
+}
+
+Verdict assess(const Solution& estimate, const QualityContext& context, const QualityLimits& limits) {
     Verdict v;
     if (estimate.failure) return v;
-    const IterationRecord& last = estimate.final_iteration();
-    const Solution& s = last.solution;
+    const State& s = estimate.state();
     const char* body = context.body == astro::Body::moon ? "Moon" : "Earth";
-    if (!estimate.converged && estimate.vector) {
-        const auto k = static_cast<Eigen::Index>(estimate.vector->offset);
+    if (!estimate.converged) {
         v.reasons.push_back(fmt::format(
-            "the estimate has not converged: the last correction (dh {:.3g} km, dbT {:.3g} mrad, |dr| {:.3g} "
-            "km, "
-            "|dv| {:.3g} m/s) is above the tolerance (1e-6 km, 1e-6 mrad, 1 mm, 1 um/s); ask for more "
-            "ITERATIONS",
-            last.correction_h_km, last.correction_bias_mrad, last.state_correction.segment<3>(k).norm(),
-            1000.0 * last.state_correction.segment<3>(k + 3).norm()));
-    } else if (!estimate.converged) {
-        v.reasons.push_back(
-            fmt::format("the estimate has not converged: the last correction (dh {:.3g} km, dbT {:.3g} mrad) "
-                        "is above the "
-                        "tolerance (1e-6 km, 1e-6 mrad); ask for more ITERATIONS",
-                        last.correction_h_km, last.correction_bias_mrad));
+            "the estimate has not converged: the last correction ({}) is above the tolerance ({}); ask for "
+            "more ITERATIONS",
+            correction_text(estimate), tolerance_text(estimate)));
     }
     v.residual_scale = residual_scale(estimate, limits);
     if (!v.residual_scale.passed) {
@@ -129,21 +169,21 @@ Verdict assess(const EstimateResult& estimate, const QualityContext& context, co
     v.leave_one_out = leave_one_out(estimate, limits);
     if (!v.leave_one_out.passed) {
         const LeaveOneOutCheck& c = v.leave_one_out;
-        v.reasons.push_back(
-            fmt::format("{} is {:.3g} sigma off the fit of the other marks (leave-one-out), above the limit "
-                        "of {:.3g} sigma for "
-                        "{} marks: a blunder the fit absorbed? (an EDIT card leaves such marks out)",
-                        mark_name(context, c.mark), c.largest_t, c.limit, last.statistics.used));
+        v.reasons.push_back(fmt::format(
+            "{} is {:.3g} sigma off the fit of the other marks (leave-one-out), above the limit "
+            "of {:.3g} sigma for "
+            "{} marks: a blunder the fit absorbed? (an EDIT card leaves such marks out)",
+            mark_name(context, c.mark), c.largest_t, c.limit, estimate.final_iteration().statistics.used));
     }
     v.bounds = bounds(estimate, context, limits);
     if (!v.bounds.h_passed) {
         v.reasons.push_back(
             fmt::format("h = {:.4g} km is outside the {}'s range of sighted horizons, {:g} to {:g} km",
-                        s.h_km, body, v.bounds.h_min_km, v.bounds.h_max_km));
+                        s.h_km(), body, v.bounds.h_min_km, v.bounds.h_max_km));
     }
     if (!v.bounds.bias_passed) {
         v.reasons.push_back(fmt::format("|bT| = {:.4g} mrad is more than a working sextant's {:g} mrad",
-                                        std::fabs(s.bias_mrad), v.bounds.max_abs_bias_mrad));
+                                        std::fabs(s.bias_mrad()), v.bounds.max_abs_bias_mrad));
     }
     if (!v.bounds.range_passed) {
         v.reasons.push_back(mark_name(context, v.bounds.farthest_mark) + ": the CSM is " +
@@ -155,16 +195,16 @@ Verdict assess(const EstimateResult& estimate, const QualityContext& context, co
     return v;
 }
 
-SolutionStatus solution_status(const EstimateResult& estimate, const Verdict& verdict) {
+SolutionStatus solution_status(const Solution& estimate, const Verdict& verdict) {
     switch (estimate.failure_kind) {
-        case FailureKind::no_marks_used:
+        case estimation::FailureKind::no_marks_used:
             return SolutionStatus::no_marks_used;
-        case FailureKind::too_few_marks:
+        case estimation::FailureKind::too_few_marks:
             return SolutionStatus::too_few_marks;
-        case FailureKind::singular:
-        case FailureKind::non_finite:
+        case estimation::FailureKind::singular:
+        case estimation::FailureKind::non_finite:
             return SolutionStatus::stopped;
-        case FailureKind::none:
+        case estimation::FailureKind::none:
             break;
     }
     if (estimate.failure) return SolutionStatus::stopped;
@@ -190,4 +230,4 @@ const char* to_string(SolutionStatus status) {
     return "STOPPED";
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::processing

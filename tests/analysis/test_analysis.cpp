@@ -26,12 +26,12 @@ sh::Scenario scenario(const std::string& name, Truth truth = Truth::apriori) {
     return s;
 }
 
-sh::MonteCarloResult run(const sh::Scenario& s, int runs, int threads = 2, std::uint64_t seed = 7) {
-    sh::MonteCarloSettings settings;
+sh::analysis::MonteCarloResult run(const sh::Scenario& s, int runs, int threads = 2, std::uint64_t seed = 7) {
+    sh::analysis::MonteCarloSettings settings;
     settings.runs = runs;
     settings.threads = threads;
     settings.seed = seed;
-    return sh::monte_carlo(s, settings, catalog());
+    return sh::analysis::monte_carlo(s, settings, catalog());
 }
 
 // How far a Monte Carlo statistic may stray from its model value, in its standard errors: 3, a
@@ -57,15 +57,14 @@ constexpr int plan_monte_carlo_runs = 2000;
 TEST(MonteCarlo, BundledScenariosAreConsistent) {
     for (const char* name : {"apollo8-translunar.json", "apollo10-lunar-approach.json",
                              "apollo8-sequential.json", "apollo8-machine-marks.json"}) {
-        const sh::MonteCarloResult r = run(scenario(name), 300);
+        const sh::analysis::MonteCarloResult r = run(scenario(name), 300);
         for (const auto& s : r.solutions) {
             SCOPED_TRACE(std::string(name) + " " + s.batch + " method " +
                          std::to_string(static_cast<int>(s.method)));
             EXPECT_EQ(s.failed, 0);
             EXPECT_TRUE(s.consistent())
                 << "NEES " << s.nees_mean << " in [" << s.nees_lower << ", " << s.nees_upper
-                << "], mean error " << s.mean_error_h_km << " km " << s.mean_error_bias_mrad << " mrad, SE "
-                << s.standard_error_h_km << " km " << s.standard_error_bias_mrad << " mrad";
+                << "], mean error " << s.mean_error.transpose() << ", SE " << s.standard_error.transpose();
             EXPECT_NEAR(s.inside.two_sigma, s.expected.two_sigma, inside_two_sigma_of_300);
             expect_sigma_within_sampling_error(std::sqrt(s.sample_covariance(0, 0)),
                                                std::sqrt(s.formal_covariance(0, 0)), s.runs, "sigma h");
@@ -75,16 +74,15 @@ TEST(MonteCarlo, BundledScenariosAreConsistent) {
 
 TEST(MonteCarlo, TheSameWhateverTheThreadCount) {
     const sh::Scenario s = scenario("apollo8-translunar.json");
-    const sh::MonteCarloResult one = run(s, 40, 1, 11), three = run(s, 40, 3, 11);
+    const sh::analysis::MonteCarloResult one = run(s, 40, 1, 11), three = run(s, 40, 3, 11);
     ASSERT_EQ(one.solutions.size(), three.solutions.size());
     for (std::size_t k = 0; k < one.solutions.size(); ++k) {
-        EXPECT_EQ(one.solutions[k].mean_error_h_km, three.solutions[k].mean_error_h_km);
-        EXPECT_EQ(one.solutions[k].mean_error_bias_mrad, three.solutions[k].mean_error_bias_mrad);
+        EXPECT_EQ(one.solutions[k].mean_error, three.solutions[k].mean_error);
         EXPECT_EQ(one.solutions[k].sample_covariance, three.solutions[k].sample_covariance);
         EXPECT_EQ(one.solutions[k].nees_mean, three.solutions[k].nees_mean);
     }
-    EXPECT_NE(run(s, 40, 2, 12).solutions[0].mean_error_h_km,
-              one.solutions[0].mean_error_h_km);  // the seed matters
+    EXPECT_NE(run(s, 40, 2, 12).solutions[0].mean_error(0),
+              one.solutions[0].mean_error(0));  // the seed matters
 }
 
 // The Monte Carlo in parts (as the Python package's Dask client runs it): chunks of any size,
@@ -98,15 +96,15 @@ TEST(MonteCarlo, ChunksFoldToTheSameStatistics) {
           std::tuple<const char*, int, Chunks>{"apollo8-onboard.json", 3, {{0, 1}, {1, 3}}}}) {
         SCOPED_TRACE(name);
         const sh::Scenario s = scenario(name);
-        sh::MonteCarloSettings settings;
+        sh::analysis::MonteCarloSettings settings;
         settings.runs = runs;
         settings.threads = 1;
         settings.seed = 5;
-        const std::string whole = sh::monte_carlo_json(sh::monte_carlo(s, settings, catalog()));
-        sh::MonteCarlo folded(s, settings, catalog());
+        const std::string whole = sh::monte_carlo_json(sh::analysis::monte_carlo(s, settings, catalog()));
+        sh::analysis::MonteCarlo folded(s, settings, catalog());
         for (const auto& [begin, end] : chunks) {
-            const sh::MonteCarlo worker(s, settings, catalog());
-            const sh::MonteCarloChunk chunk = worker.run(begin, end);
+            const sh::analysis::MonteCarlo worker(s, settings, catalog());
+            const sh::analysis::MonteCarloChunk chunk = worker.run(begin, end);
             ASSERT_EQ(chunk.outcomes.size(), static_cast<std::size_t>(end - begin));
             ASSERT_EQ(chunk.outcomes.front().size(), folded.slots());
             folded.add(chunk);
@@ -117,17 +115,18 @@ TEST(MonteCarlo, ChunksFoldToTheSameStatistics) {
 
 TEST(MonteCarlo, ChunksOutOfOrderOrIncompleteAreRefused) {
     const sh::Scenario s = scenario("apollo8-translunar.json");
-    sh::MonteCarloSettings settings;
+    sh::analysis::MonteCarloSettings settings;
     settings.runs = 4;
     settings.threads = 1;
-    sh::MonteCarlo mc(s, settings, catalog());
-    const sh::MonteCarloChunk first = mc.run(0, 2), second = mc.run(2, 4);
+    sh::analysis::MonteCarlo mc(s, settings, catalog());
+    const sh::analysis::MonteCarloChunk first = mc.run(0, 2), second = mc.run(2, 4);
     EXPECT_THROW(mc.add(second), sh::Error);  // a gap: runs 0-1 not added
     mc.add(first);
     EXPECT_THROW((void)mc.result(), sh::Error);   // half the runs
     EXPECT_THROW(mc.add(first), sh::Error);       // the same chunk twice
     EXPECT_THROW((void)mc.run(3, 5), sh::Error);  // past the runs
-    sh::MonteCarloChunk bad = second;  // its second run's outcome not of (h, bT): nothing of it folds
+    sh::analysis::MonteCarloChunk bad =
+        second;  // its second run's outcome not of (h, bT): nothing of it folds
     bad.outcomes[1][0].error = Eigen::VectorXd::Zero(3);
     EXPECT_THROW(mc.add(bad), sh::Error);
     mc.add(second);
@@ -140,9 +139,9 @@ TEST(MonteCarlo, ChunksOutOfOrderOrIncompleteAreRefused) {
 TEST(MonteCarlo, DefaultBatchAfterASolvedVectorIsConsistent) {
     sh::Scenario s = scenario("apollo8-navigation.json");
     s.batches[1].batch.solve = sh::deck::SolveSet{};
-    const sh::MonteCarloResult r = run(s, 300);
+    const sh::analysis::MonteCarloResult r = run(s, 300);
     ASSERT_EQ(r.solutions.size(), 2U);
-    const sh::MonteCarloSolution& second = r.solutions[1];
+    const sh::analysis::MonteCarloSolution& second = r.solutions[1];
     ASSERT_EQ(second.runs, 300);
     ASSERT_TRUE(second.consider_covariance);
     EXPECT_TRUE(second.consistent()) << "NEES " << second.nees_mean << " in [" << second.nees_lower << ", "
@@ -163,18 +162,18 @@ TEST(MonteCarlo, FixedTruthUsesTheTrueVectorOffset) {
     s.true_vector_offset = (Eigen::Matrix<double, 6, 1>() << 6.0, -5.0, 4.0, 0.005, -0.004, 0.003).finished();
     sh::Scenario noise_free = s;
     for (auto& b : noise_free.batches) b.noise_mrad = 0.0;
-    const sh::Simulation sim = sh::simulate(noise_free, 1, catalog());
+    const sh::analysis::Simulation sim = sh::analysis::simulate(noise_free, 1, catalog());
     ASSERT_TRUE(sim.true_vector);
-    const sh::ProcessResult p = sh::process_deck(sim.deck, catalog());
+    const sh::processing::ProcessResult p = sh::processing::process_deck(sim.deck, catalog());
     ASSERT_TRUE(p.batches[0].ok());
-    const sh::EstimateResult& est = p.batches[0].solutions[0];
-    ASSERT_TRUE(est.vector);
+    const sh::processing::Solution& est = p.batches[0].solutions[0];
+    ASSERT_TRUE(est.solves_vector());
     Eigen::Matrix<double, 6, 1> expected;
-    expected << est.vector->solved.r_km - sim.true_vector->brcs.r_km,
-        est.vector->solved.v_km_s - sim.true_vector->brcs.v_km_s;
+    expected << est.state().vector().brcs.r_km - sim.true_vector->brcs.r_km,
+        est.state().vector().brcs.v_km_s - sim.true_vector->brcs.v_km_s;
 
-    const sh::MonteCarloResult r = run(s, 100);
-    const sh::MonteCarloSolution& first = r.solutions[0];
+    const sh::analysis::MonteCarloResult r = run(s, 100);
+    const sh::analysis::MonteCarloSolution& first = r.solutions[0];
     ASSERT_EQ(first.runs, 100);
     ASSERT_EQ(first.parameters.size(), 8U);
     bool biased = false;
@@ -190,11 +189,12 @@ TEST(MonteCarlo, FixedTruthUsesTheTrueVectorOffset) {
 
 TEST(MonteCarlo, InjectedModelErrorIsDetected) {
     // The estimator on a sphere while the truth is the Fischer ellipsoid (21 km of flattening).
-    sh::MonteCarloSettings settings;
+    sh::analysis::MonteCarloSettings settings;
     settings.runs = 200;
     settings.threads = 2;
     settings.estimator_reference = sh::geometry::Ellipsoid::sphere(6378.166);
-    const sh::MonteCarloResult r = sh::monte_carlo(scenario("apollo8-translunar.json"), settings, catalog());
+    const sh::analysis::MonteCarloResult r =
+        sh::analysis::monte_carlo(scenario("apollo8-translunar.json"), settings, catalog());
     for (const auto& s : r.solutions) {
         EXPECT_FALSE(s.consistent());
         EXPECT_GT(s.nees_mean, s.nees_upper) << "NEES " << s.nees_mean;
@@ -203,18 +203,19 @@ TEST(MonteCarlo, InjectedModelErrorIsDetected) {
 
 TEST(Plan, MatchesTheMonteCarloSampleCovariance) {
     const sh::Scenario s = scenario("apollo8-translunar.json");
-    const sh::PlanResult plan = sh::plan_scenario(s, catalog());
-    const sh::MonteCarloResult mc = run(s, 400);
+    const sh::analysis::PlanResult plan = sh::analysis::plan_scenario(s, catalog());
+    const sh::analysis::MonteCarloResult mc = run(s, 400);
     ASSERT_EQ(plan.solutions.size(), mc.solutions.size());
     for (std::size_t k = 0; k < plan.solutions.size(); ++k) {
         ASSERT_TRUE(plan.solutions[k].planned);
-        const sh::Solution& p = *plan.solutions[k].planned;
-        const Eigen::Matrix2d& c = mc.solutions[k].sample_covariance;
-        expect_sigma_within_sampling_error(std::sqrt(c(0, 0)), p.sigma_h_km, mc.solutions[k].runs, "sigma h");
-        expect_sigma_within_sampling_error(std::sqrt(c(1, 1)), p.sigma_bias_mrad, mc.solutions[k].runs,
+        const sh::processing::State& p = *plan.solutions[k].planned;
+        const Eigen::MatrixXd& c = mc.solutions[k].sample_covariance;
+        expect_sigma_within_sampling_error(std::sqrt(c(0, 0)), p.sigma_h_km(), mc.solutions[k].runs,
+                                           "sigma h");
+        expect_sigma_within_sampling_error(std::sqrt(c(1, 1)), p.sigma_bias_mrad(), mc.solutions[k].runs,
                                            "sigma bT");
         // A sample correlation's standard error is (1 - rho^2) / sqrt(n), at most 1 / sqrt(n).
-        EXPECT_NEAR(c(0, 1) / std::sqrt(c(0, 0) * c(1, 1)), p.rho,
+        EXPECT_NEAR(c(0, 1) / std::sqrt(c(0, 0) * c(1, 1)), p.rho(),
                     sampling_standard_errors / std::sqrt(mc.solutions[k].runs));
     }
 }
@@ -223,9 +224,9 @@ TEST(Plan, MarksOfAScenarioCarryTheCardsOfItsDeck) {
     // The planned marks are numbered as the deck simulate writes numbers them, and the star's
     // code and name are apart, as in process's JSON.
     const sh::Scenario s = scenario("apollo8-translunar.json");
-    const sh::PlanResult plan = sh::plan_scenario(s, catalog());
-    const sh::deck::Deck deck =
-        sh::deck::read_deck(sh::deck::write_deck(sh::simulate(s, 1, catalog()).deck), "d", catalog());
+    const sh::analysis::PlanResult plan = sh::analysis::plan_scenario(s, catalog());
+    const sh::deck::Deck deck = sh::deck::read_deck(
+        sh::deck::write_deck(sh::analysis::simulate(s, 1, catalog()).deck), "d", catalog());
     ASSERT_FALSE(plan.solutions.empty());
     const auto& marks = plan.solutions[0].marks;
     ASSERT_EQ(marks.size(), deck.batches[0].marks.size());
@@ -243,8 +244,8 @@ TEST(Plan, InformationFractionsByHand) {
     sh::Scenario s = scenario("apollo8-translunar.json");
     s.batches[0].batch.apriori = {false, 0, 24.0, 0.0, 0.0, 0.0, 0.0};
     s.batches[0].batch.methods = sh::deck::MethodSelection::trunnion;
-    const sh::PlanResult plan = sh::plan_scenario(s, catalog());
-    const sh::PlannedSolution& p = plan.solutions.at(0);
+    const sh::analysis::PlanResult plan = sh::analysis::plan_scenario(s, catalog());
+    const sh::analysis::PlannedSolution& p = plan.solutions.at(0);
     ASSERT_TRUE(p.planned);
     double sum = 0.0;
     std::size_t best = 0;
@@ -256,14 +257,14 @@ TEST(Plan, InformationFractionsByHand) {
     sh::Scenario fewer = s;
     fewer.batches[0].sightings.erase(fewer.batches[0].sightings.begin() + static_cast<long>(best));
     // The AUTO stars must stay the same: name them.
-    const sh::Simulation sim = sh::simulate(s, 1, catalog());
+    const sh::analysis::Simulation sim = sh::analysis::simulate(s, 1, catalog());
     for (std::size_t j = 0, k = 0; j < s.batches[0].sightings.size(); ++j) {
         if (j == best) continue;
         fewer.batches[0].sightings[k++].star = sim.deck.batches[0].marks[j].star;
     }
-    const sh::PlanResult without = sh::plan_scenario(fewer, catalog());
-    const double det = p.planned->covariance.determinant();
-    const double det_without = without.solutions.at(0).planned->covariance.determinant();
+    const sh::analysis::PlanResult without = sh::analysis::plan_scenario(fewer, catalog());
+    const double det = p.planned->solved_covariance().determinant();
+    const double det_without = without.solutions.at(0).planned->solved_covariance().determinant();
     EXPECT_NEAR(det / det_without, 1.0 - p.marks[best].information_fraction,
                 sh::test::tol::normal_matrix_inverse);
 }
@@ -276,12 +277,12 @@ namespace {
 // out (for a card with both sigmas, as the deck's). Shares the partials with the library, not its
 // sums, prior or inversion.
 Eigen::Matrix2d planned_covariance_by_hand(const sh::deck::AprioriCard& card,
-                                           const std::vector<sh::PlannedMark>& marks) {
+                                           const std::vector<sh::analysis::PlannedMark>& marks) {
     const double sh2 = card.sigma_h_km * card.sigma_h_km, sb2 = card.sigma_bias_mrad * card.sigma_bias_mrad;
     const double det_b0 = sh2 * sb2 * (1.0 - card.rho * card.rho);
     double nhh = sb2 / det_b0, nhb = -card.rho * card.sigma_h_km * card.sigma_bias_mrad / det_b0,
            nbb = sh2 / det_b0;
-    for (const sh::PlannedMark& m : marks) {
+    for (const sh::analysis::PlannedMark& m : marks) {
         if (!m.rejection.empty()) continue;
         nhh += m.weight * m.dm_dh_mrad_per_km * m.dm_dh_mrad_per_km;
         nhb += m.weight * m.dm_dh_mrad_per_km;
@@ -311,23 +312,23 @@ TEST(Plan, DeckAndSingularCase) {
     // marks at one range without a priori are singular and say so.
     const auto deck = sh::deck::read_deck_file(
         std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
-    const sh::PlanResult plan = sh::plan_deck(deck, catalog());
+    const sh::analysis::PlanResult plan = sh::analysis::plan_deck(deck, catalog());
     ASSERT_EQ(plan.solutions.size(), 2U);
     const std::string text = sh::format_plan(plan);
     const nlohmann::json json = nlohmann::json::parse(sh::plan_json(plan));
     for (std::size_t k = 0; k < plan.solutions.size(); ++k) {
-        const sh::PlannedSolution& s = plan.solutions[k];
+        const sh::analysis::PlannedSolution& s = plan.solutions[k];
         SCOPED_TRACE("method " + std::to_string(static_cast<int>(s.method)));
         ASSERT_TRUE(s.planned);
         ASSERT_EQ(s.marks.size(), deck.batches[0].marks.size());
         const Eigen::Matrix2d p = planned_covariance_by_hand(deck.batches[0].apriori, s.marks);
         const double sigma_h = std::sqrt(p(0, 0)), sigma_bias = std::sqrt(p(1, 1));
         const double rho = p(0, 1) / (sigma_h * sigma_bias);
-        EXPECT_REL_NEAR(s.planned->sigma_h_km, sigma_h, sh::test::tol::closed_form);
-        EXPECT_REL_NEAR(s.planned->sigma_bias_mrad, sigma_bias, sh::test::tol::closed_form);
-        EXPECT_NEAR(s.planned->rho, rho, sh::test::tol::closed_form);
+        EXPECT_REL_NEAR(s.planned->sigma_h_km(), sigma_h, sh::test::tol::closed_form);
+        EXPECT_REL_NEAR(s.planned->sigma_bias_mrad(), sigma_bias, sh::test::tol::closed_form);
+        EXPECT_NEAR(s.planned->rho(), rho, sh::test::tol::closed_form);
         // Each mark's information is its leverage w a' P a.
-        for (const sh::PlannedMark& m : s.marks) {
+        for (const sh::analysis::PlannedMark& m : s.marks) {
             const Eigen::Vector2d a(m.dm_dh_mrad_per_km, 1.0);
             EXPECT_NEAR(m.information_fraction, m.weight * a.dot(p * a), sh::test::tol::closed_form)
                 << "card " << m.card;
@@ -347,29 +348,30 @@ TEST(Plan, DeckAndSingularCase) {
     }
     // The linear P is the estimates' scatter: the deck's scenario, its truth drawn from the same
     // a priori, estimated over many runs.
-    const sh::MonteCarloResult mc = run(scenario("apollo8-translunar.json"), plan_monte_carlo_runs, 2, 19);
+    const sh::analysis::MonteCarloResult mc =
+        run(scenario("apollo8-translunar.json"), plan_monte_carlo_runs, 2, 19);
     ASSERT_EQ(mc.solutions.size(), plan.solutions.size());
     for (std::size_t k = 0; k < plan.solutions.size(); ++k) {
-        const sh::Solution& p = *plan.solutions[k].planned;
-        const sh::MonteCarloSolution& m = mc.solutions[k];
+        const sh::processing::State& p = *plan.solutions[k].planned;
+        const sh::analysis::MonteCarloSolution& m = mc.solutions[k];
         ASSERT_EQ(m.failed, 0);
-        std::cout << "method " << static_cast<int>(m.method) << ": sigma h planned " << p.sigma_h_km
+        std::cout << "method " << static_cast<int>(m.method) << ": sigma h planned " << p.sigma_h_km()
                   << " km, sample " << std::sqrt(m.sample_covariance(0, 0)) << "; sigma bT planned "
-                  << p.sigma_bias_mrad << " mrad, sample " << std::sqrt(m.sample_covariance(1, 1)) << " ("
+                  << p.sigma_bias_mrad() << " mrad, sample " << std::sqrt(m.sample_covariance(1, 1)) << " ("
                   << m.runs << " runs)\n";
-        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)), p.sigma_h_km, m.runs,
+        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(0, 0)), p.sigma_h_km(), m.runs,
                                            "sigma h");
-        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)), p.sigma_bias_mrad, m.runs,
+        expect_sigma_within_sampling_error(std::sqrt(m.sample_covariance(1, 1)), p.sigma_bias_mrad(), m.runs,
                                            "sigma bT");
     }
     auto changed = deck;
     for (auto& m : changed.batches[0].marks) m.trunnion_rad = 0.5;  // measurements do not enter
-    EXPECT_DOUBLE_EQ(sh::plan_deck(changed, catalog()).solutions[0].planned->sigma_h_km,
-                     plan.solutions[0].planned->sigma_h_km);
+    EXPECT_DOUBLE_EQ(sh::analysis::plan_deck(changed, catalog()).solutions[0].planned->sigma_h_km(),
+                     plan.solutions[0].planned->sigma_h_km());
     auto one_mark = deck;
     one_mark.batches[0].marks.resize(1);
     one_mark.batches[0].apriori = {false, 0, 24.0, 0.0, 0.0, 0.0, 0.0};
-    const sh::PlanResult singular = sh::plan_deck(one_mark, catalog());
+    const sh::analysis::PlanResult singular = sh::analysis::plan_deck(one_mark, catalog());
     ASSERT_TRUE(singular.solutions[0].failure);
     EXPECT_NE(singular.solutions[0].failure->find("not separable"), std::string::npos);
     EXPECT_NE(sh::format_plan(singular).find("  NO PLAN: " + *singular.solutions[0].failure),
@@ -380,12 +382,14 @@ TEST(Consider, EqualsTheNoiseCovarianceWithoutVectorUncertainty) {
     auto deck = sh::deck::read_deck_file(
         std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
     deck.vector_covariance = Eigen::Matrix<double, 6, 6>::Zero();
-    const sh::ProcessResult r = sh::process_deck(deck, catalog());
+    const sh::processing::ProcessResult r = sh::processing::process_deck(deck, catalog());
     for (const auto& est : r.batches[0].solutions) {
         ASSERT_TRUE(est.consider);
-        EXPECT_LE((est.consider->with_vector.covariance - est.consider->noise_only.covariance).norm(),
-                  sh::test::tol::few_roundings);
-        EXPECT_REL_NEAR(est.consider->noise_only.sigma_h_km, est.final_iteration().solution.sigma_h_km,
+        EXPECT_LE(
+            (est.consider->with_vector.horizon_covariance() - est.consider->noise_only.horizon_covariance())
+                .norm(),
+            sh::test::tol::few_roundings);
+        EXPECT_REL_NEAR(est.consider->noise_only.sigma_h_km(), est.state().sigma_h_km(),
                         sh::test::tol::closed_form);
     }
 }
@@ -399,8 +403,8 @@ TEST(Consider, MatchesAMonteCarloWithDispersedVectors) {
     s.deck.vector_covariance = px;
     s.dispersions.vector = true;
     s.batches[0].batch.methods = sh::deck::MethodSelection::trunnion;
-    const sh::MonteCarloResult mc = run(s, 250);
-    const sh::MonteCarloSolution& m = mc.solutions.at(0);
+    const sh::analysis::MonteCarloResult mc = run(s, 250);
+    const sh::analysis::MonteCarloSolution& m = mc.solutions.at(0);
     ASSERT_TRUE(m.consider_covariance);
     std::cout << "sigma h: sample " << std::sqrt(m.sample_covariance(0, 0)) << " km, consider "
               << std::sqrt((*m.consider_covariance)(0, 0)) << ", noise only "

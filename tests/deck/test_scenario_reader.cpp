@@ -98,7 +98,7 @@ TEST(ScenarioReader, AcceptsExactlyWhatTheDeckReaderAccepts) {
     // scenario key and its card agree on every value, inside and outside the ranges.
     const json base = json::parse(slurp(bundled_dir / "apollo8-translunar.json"));
     const sh::Scenario scenario = sh::read_scenario(base.dump(), "base.json", catalog());
-    const std::string deck = sh::deck::write_deck(sh::simulate(scenario, 1, catalog()).deck);
+    const std::string deck = sh::deck::write_deck(sh::analysis::simulate(scenario, 1, catalog()).deck);
     ASSERT_TRUE(deck_reads(deck));
     struct Case {
         std::string key;   // a JSON pointer into the scenario

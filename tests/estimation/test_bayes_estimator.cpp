@@ -106,7 +106,7 @@ TEST(BayesEstimator, StraightLineIsOrdinaryLeastSquares) {
     // covariance sigma^2 [[1/n + tbar^2/Sxx, -tbar/Sxx], [-tbar/Sxx, 1/Sxx]].
     const Points p = line_points(25, 1);
     const Line model(p.t, p.y);
-    const est::Estimate<2> e = est::BayesEstimator<2>(model, settings()).run(no_prior());
+    const est::Estimate<2> e = est::BayesEstimator<2>(settings()).run(model, no_prior());
     ASSERT_TRUE(e.ok()) << *e.failure;
     const double n = 25.0;
     double tbar = 0.0, ybar = 0.0;
@@ -140,7 +140,7 @@ TEST(BayesEstimator, APrioriIsAnchoredAtX0) {
     b0 << 0.04, 0.005, 0.005, 0.01;
     const est::Vector<2> x0(1.8, 0.6);
     const auto prior = est::Prior<2>::from_covariance(x0, b0);
-    const est::Estimate<2> e = est::BayesEstimator<2>(model, settings(0.03, 4)).run(prior);
+    const est::Estimate<2> e = est::BayesEstimator<2>(settings(0.03, 4)).run(model, prior);
     ASSERT_TRUE(e.ok());
     // Stack W^1/2 X over L' (L L' = B0^-1) and solve in the least-squares sense.
     const Eigen::LLT<est::Matrix<2>> root(b0.inverse());
@@ -176,7 +176,7 @@ TEST(BayesEstimator, AStateOfAnySize) {
     const auto prior =
         est::Prior<Eigen::Dynamic>::from_covariance(Eigen::VectorXd::Zero(4), Eigen::MatrixXd::Zero(4, 4));
     const est::Estimate<Eigen::Dynamic> e =
-        est::BayesEstimator<Eigen::Dynamic>(model, settings(0.01, 2)).run(prior);
+        est::BayesEstimator<Eigen::Dynamic>(settings(0.01, 2)).run(model, prior);
     ASSERT_TRUE(e.ok()) << *e.failure;
     Eigen::MatrixXd v(30, 4);
     for (int j = 0; j < 30; ++j) {
@@ -192,7 +192,7 @@ TEST(BayesEstimator, NoSolutionFromTooFewOrInseparableMeasurements) {
     // One point for two parameters; points all at one t (a and b not separable); the messages
     // name the model's measurements and parameters.
     const Line one({1.0}, {2.5});
-    const est::Estimate<2> few = est::BayesEstimator<2>(one, settings()).run(no_prior());
+    const est::Estimate<2> few = est::BayesEstimator<2>(settings()).run(one, no_prior());
     ASSERT_FALSE(few.ok());
     EXPECT_EQ(few.failure_kind, est::FailureKind::too_few_marks);
     EXPECT_NE(few.failure->find(
@@ -201,7 +201,7 @@ TEST(BayesEstimator, NoSolutionFromTooFewOrInseparableMeasurements) {
               std::string::npos)
         << *few.failure;
     const Line same_t({1.0, 1.0, 1.0}, {2.4, 2.5, 2.6});
-    const est::Estimate<2> singular = est::BayesEstimator<2>(same_t, settings()).run(no_prior());
+    const est::Estimate<2> singular = est::BayesEstimator<2>(settings()).run(same_t, no_prior());
     ASSERT_FALSE(singular.ok());
     EXPECT_EQ(singular.failure_kind, est::FailureKind::singular);
     EXPECT_NE(singular.failure->find("a and b are not separable from these points; give a priori sigmas"),
@@ -210,8 +210,8 @@ TEST(BayesEstimator, NoSolutionFromTooFewOrInseparableMeasurements) {
     // An a priori on the slope separates them.
     est::Matrix<2> b0 = est::Matrix<2>::Zero();
     b0(1, 1) = 0.01;
-    EXPECT_TRUE(est::BayesEstimator<2>(same_t, settings())
-                    .run(est::Prior<2>::from_covariance(est::Vector<2>(0, 0.5), b0))
+    EXPECT_TRUE(est::BayesEstimator<2>(settings())
+                    .run(same_t, est::Prior<2>::from_covariance(est::Vector<2>(0, 0.5), b0))
                     .ok());
 }
 
@@ -219,7 +219,7 @@ TEST(BayesEstimator, AMeasurementTheModelCannotEvaluateIsLeftOut) {
     const Points p = line_points(12, 3);
     Line model(p.t, p.y);
     model.bad = {4};
-    const est::Estimate<2> e = est::BayesEstimator<2>(model, settings()).run(no_prior());
+    const est::Estimate<2> e = est::BayesEstimator<2>(settings()).run(model, no_prior());
     ASSERT_TRUE(e.ok());
     const auto& r = e.final_iteration().residuals[4];
     EXPECT_FALSE(r.evaluated());
@@ -236,23 +236,23 @@ TEST(BayesEstimator, EditingTakesOutABlunderAndLeaveOneOutIsTheDropInCost) {
     auto edit = settings();
     edit.editing.enabled = true;
     const Line model(p.t, p.y);
-    const est::Estimate<2> edited = est::BayesEstimator<2>(model, edit).run(no_prior());
+    const est::Estimate<2> edited = est::BayesEstimator<2>(edit).run(model, no_prior());
     ASSERT_TRUE(edited.ok());
     EXPECT_TRUE(edited.final_iteration().residuals[7].edited());
     Points without = p;
     without.t.erase(without.t.begin() + 7);
     without.y.erase(without.y.begin() + 7);
     const Line clean(without.t, without.y);
-    const est::Estimate<2> reference = est::BayesEstimator<2>(clean, settings()).run(no_prior());
+    const est::Estimate<2> reference = est::BayesEstimator<2>(settings()).run(clean, no_prior());
     EXPECT_LE((edited.final_iteration().x - reference.final_iteration().x).norm(), tol::closed_form);
 
     const Points q = line_points(10, 5);
-    const est::Estimate<2> full = est::BayesEstimator<2>(Line(q.t, q.y), settings()).run(no_prior());
+    const est::Estimate<2> full = est::BayesEstimator<2>(settings()).run(Line(q.t, q.y), no_prior());
     const auto t = est::leave_one_out_residuals(full.final_iteration().residuals, full.prior);
     for (std::size_t j = 0; j < 10; ++j) {
         std::vector<double> k(10, 1.0);
         k[j] = 0.0;
-        const est::Estimate<2> left = est::BayesEstimator<2>(Line(q.t, q.y, k), settings()).run(no_prior());
+        const est::Estimate<2> left = est::BayesEstimator<2>(settings()).run(Line(q.t, q.y, k), no_prior());
         ASSERT_TRUE(t[j]);
         EXPECT_NEAR(*t[j] * *t[j],
                     full.final_iteration().statistics.cost - left.final_iteration().statistics.cost,

@@ -2,6 +2,7 @@
 // noisy consistency, a priori handling, correlation of near-only batches, method 1 vs method 2,
 // K = 0 marks, rejected marks, and the statistics by hand.
 #include "starhorizon/processing/estimate.hpp"
+#include "starhorizon/processing/navigation.hpp"
 
 #include "support.hpp"
 
@@ -22,7 +23,7 @@ constexpr double at_truth_mrad = 1e-6;
 // From noise-free marks the estimate is the truth once converged (the corrections shrink
 // quadratically, NoiseFreeFromAFarAprioriConvergesToTruth): h to the convergence tolerance on h,
 // bT to ten picoradians, S to what residuals of 1e-8 mrad make (30 marks at w = 400).
-const double at_truth_h_km = sh::EstimatorSettings{}.tolerance_h_km;
+const double at_truth_h_km = sh::processing::convergence_tolerance(sh::processing::index_h);
 constexpr double at_truth_bias_mrad = 1e-8;
 constexpr double at_truth_cost = 1e-12;
 // Two Gauss-Newton steps square the correction twice: "fast" is a shrink by 1e-4 or more.
@@ -57,11 +58,11 @@ struct Plan {
 };
 
 // Marks whose measured angle is the model at the truth plus noise; U' points at the true limb.
-std::vector<sh::MarkInput> synthetic_batch(const Plan& plan, Random& rng) {
-    std::vector<sh::MarkInput> marks;
+std::vector<sh::estimation::MarkInput> synthetic_batch(const Plan& plan, Random& rng) {
+    std::vector<sh::estimation::MarkInput> marks;
     Random noise(77);  // the same noise sequence for every batch
     while (static_cast<int>(marks.size()) < plan.marks) {
-        sh::MarkInput m;
+        sh::estimation::MarkInput m;
         m.sighting.r_vehicle_km = rng.unit_vector() * rng.uniform(plan.min_range_km, plan.max_range_km);
         m.sighting.v_vehicle_km_s = rng.unit_vector() * plan.speed_km_s;
         m.sighting.u_star = rng.unit_vector();
@@ -83,28 +84,43 @@ std::vector<sh::MarkInput> synthetic_batch(const Plan& plan, Random& rng) {
     return marks;
 }
 
-sh::EstimatorSettings settings(sh::Method method, int iterations = 6) {
-    sh::EstimatorSettings s;
+// A batch's settings as the cards give them: the method, iterations, SC and editing.
+struct Setup {
+    sh::estimation::Method method = sh::estimation::Method::trunnion;
+    int iterations = 6;
+    double trunnion_sigma_mrad = 0.05;
+    sh::estimation::EditingRule editing;
+};
+
+Setup settings(sh::estimation::Method method, int iterations = 6) {
+    Setup s;
     s.method = method;
     s.iterations = iterations;
-    s.trunnion_sigma_mrad = 0.05;
     return s;
+}
+
+sh::processing::StarHorizonEstimator make(const g::Ellipsoid& reference,
+                                          std::vector<sh::processing::MarkInput> marks, const Setup& s) {
+    return {
+        reference, std::move(marks), s.method,
+        sh::processing::estimator_settings(s.iterations, s.trunnion_sigma_mrad,
+                                           {sh::processing::index_h, sh::processing::index_bias}, s.editing)};
 }
 
 }  // namespace
 
 TEST(Estimator, NoiseFreeAtTruthStaysAtTruth) {
     Random rng(1);
-    for (const auto method : {sh::Method::trunnion, sh::Method::line_of_sight}) {
-        const sh::StarHorizonEstimator est(fischer, synthetic_batch({}, rng), settings(method));
-        const sh::EstimateResult r = est.run({h_true, bias_true, 10.0, 0.1, 0.0});
+    for (const auto method : {sh::estimation::Method::trunnion, sh::estimation::Method::line_of_sight}) {
+        const auto est = make(fischer, synthetic_batch({}, rng), settings(method));
+        const sh::processing::Solution r = est.run({h_true, bias_true, 10.0, 0.1, 0.0});
         ASSERT_TRUE(r.ok()) << *r.failure;
-        for (const auto& o : r.iterations[0].observations) {
+        for (const auto& o : r.iterations[0].residuals) {
             ASSERT_TRUE(o.used) << o.rejection;
             EXPECT_LT(std::fabs(o.residual), at_truth_mrad);
         }
-        EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, at_truth_h_km);
-        EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, at_truth_bias_mrad);
+        EXPECT_NEAR(r.state().h_km(), h_true, at_truth_h_km);
+        EXPECT_NEAR(r.state().bias_mrad(), bias_true, at_truth_bias_mrad);
         EXPECT_TRUE(r.converged);
         EXPECT_EQ(r.iterations.size(), 7U);
     }
@@ -112,16 +128,16 @@ TEST(Estimator, NoiseFreeAtTruthStaysAtTruth) {
 
 TEST(Estimator, NoiseFreeFromAFarAprioriConvergesToTruth) {
     Random rng(2);
-    const sh::StarHorizonEstimator est(fischer, synthetic_batch({}, rng), settings(sh::Method::trunnion));
-    const sh::EstimateResult r =
+    const auto est = make(fischer, synthetic_batch({}, rng), settings(sh::estimation::Method::trunnion));
+    const sh::processing::Solution r =
         est.run({h_true + 8.0, bias_true - 0.2, 0.0, 0.0, 0.0});  // no a priori weight
     ASSERT_TRUE(r.ok());
-    EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, at_truth_h_km);
-    EXPECT_NEAR(r.final_iteration().solution.bias_mrad, bias_true, at_truth_bias_mrad);
+    EXPECT_NEAR(r.state().h_km(), h_true, at_truth_h_km);
+    EXPECT_NEAR(r.state().bias_mrad(), bias_true, at_truth_bias_mrad);
     EXPECT_LT(r.final_iteration().statistics.cost, at_truth_cost);
     // Quadratic-ish convergence: the corrections shrink fast.
-    EXPECT_LT(std::fabs(r.iterations[3].correction_h_km),
-              quadratic_shrink * std::fabs(r.iterations[1].correction_h_km));
+    EXPECT_LT(std::fabs(r.iterations[3].correction(0)),
+              quadratic_shrink * std::fabs(r.iterations[1].correction(0)));
 }
 
 TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
@@ -131,18 +147,18 @@ TEST(Estimator, NoisyEstimatesLieWithinThreeSigmaAndMethodsAgree) {
     plan.marks = 40;
     for (int trial = 0; trial < 10; ++trial) {
         const auto marks = synthetic_batch(plan, rng);
-        const sh::EstimateResult r1 = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion))
-                                          .run({20.0, 0.0, 0.0, 0.0, 0.0});
-        const sh::EstimateResult r2 =
-            sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::line_of_sight))
+        const sh::processing::Solution r1 =
+            make(fischer, marks, settings(sh::estimation::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+        const sh::processing::Solution r2 =
+            make(fischer, marks, settings(sh::estimation::Method::line_of_sight))
                 .run({20.0, 0.0, 0.0, 0.0, 0.0});
         ASSERT_TRUE(r1.ok() && r2.ok());
-        const sh::Solution& s1 = r1.final_iteration().solution;
-        const sh::Solution& s2 = r2.final_iteration().solution;
-        EXPECT_LT(std::fabs(s1.h_km - h_true), 3 * s1.sigma_h_km) << trial;
-        EXPECT_LT(std::fabs(s1.bias_mrad - bias_true), 3 * s1.sigma_bias_mrad) << trial;
-        EXPECT_LT(std::fabs(s1.h_km - s2.h_km), s1.sigma_h_km) << trial;
-        EXPECT_LT(std::fabs(s1.bias_mrad - s2.bias_mrad), s1.sigma_bias_mrad) << trial;
+        const sh::processing::State& s1 = r1.state();
+        const sh::processing::State& s2 = r2.state();
+        EXPECT_LT(std::fabs(s1.h_km() - h_true), 3 * s1.sigma_h_km()) << trial;
+        EXPECT_LT(std::fabs(s1.bias_mrad() - bias_true), 3 * s1.sigma_bias_mrad()) << trial;
+        EXPECT_LT(std::fabs(s1.h_km() - s2.h_km()), s1.sigma_h_km()) << trial;
+        EXPECT_LT(std::fabs(s1.bias_mrad() - s2.bias_mrad()), s1.sigma_bias_mrad()) << trial;
         // The residual sigma estimates the noise.
         EXPECT_NEAR(*r1.final_iteration().statistics.sigma, plan.noise_mrad, residual_sigma_mrad) << trial;
     }
@@ -160,8 +176,8 @@ TEST(Estimator, NearOnlyMarksCorrelateHAndBias) {
     one_range.body = &moon;
     one_range.speed_km_s = 0.0;
     const auto marks = synthetic_batch(one_range, rng);
-    const sh::EstimateResult none =
-        sh::StarHorizonEstimator(moon, marks, settings(sh::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
+    const sh::processing::Solution none =
+        make(moon, marks, settings(sh::estimation::Method::trunnion)).run({20.0, 0.0, 0.0, 0.0, 0.0});
     ASSERT_FALSE(none.ok());
     EXPECT_NE(none.failure->find("h and bT are not separable from these marks; give a priori sigmas"),
               std::string::npos)
@@ -173,18 +189,17 @@ TEST(Estimator, NearOnlyMarksCorrelateHAndBias) {
     near_only.min_range_km = 50000.0;
     near_only.max_range_km = 80000.0;
     const auto near_marks = synthetic_batch(near_only, rng);
-    const sh::EstimateResult with_apriori =
-        sh::StarHorizonEstimator(fischer, near_marks, settings(sh::Method::trunnion))
+    const sh::processing::Solution with_apriori =
+        make(fischer, near_marks, settings(sh::estimation::Method::trunnion))
             .run({20.0, 0.0, 10.0, 0.1, 0.0});
     ASSERT_TRUE(with_apriori.ok());
-    EXPECT_GT(with_apriori.final_iteration().solution.rho, 0.9);
+    EXPECT_GT(with_apriori.state().rho(), 0.9);
     Plan mixed = near_only;
     mixed.near_only = false;
-    const sh::EstimateResult both =
-        sh::StarHorizonEstimator(fischer, synthetic_batch(mixed, rng), settings(sh::Method::trunnion))
+    const sh::processing::Solution both =
+        make(fischer, synthetic_batch(mixed, rng), settings(sh::estimation::Method::trunnion))
             .run({20.0, 0.0, 10.0, 0.1, 0.0});
-    EXPECT_LT(std::fabs(both.final_iteration().solution.rho),
-              std::fabs(with_apriori.final_iteration().solution.rho));
+    EXPECT_LT(std::fabs(both.state().rho()), std::fabs(with_apriori.state().rho()));
 }
 
 TEST(Estimator, AprioriIsAnchoredAtX0) {
@@ -194,39 +209,40 @@ TEST(Estimator, AprioriIsAnchoredAtX0) {
     Plan plan;
     plan.noise_mrad = 0.05;
     plan.marks = 12;
-    const sh::StarHorizonEstimator est(fischer, synthetic_batch(plan, rng),
-                                       settings(sh::Method::trunnion, 8));
-    const sh::Apriori apriori{20.0, 0.0, 2.0, 0.02, 0.3};
-    const sh::EstimateResult r = est.run(apriori);
-    const sh::IterationRecord& last = r.final_iteration();
+    const auto est = make(fischer, synthetic_batch(plan, rng), settings(sh::estimation::Method::trunnion, 8));
+    const sh::processing::Apriori apriori{20.0, 0.0, 2.0, 0.02, 0.3};
+    const sh::processing::Solution r = est.run(apriori);
+    const sh::processing::Iteration& last = r.final_iteration();
     Eigen::Vector2d lhs = Eigen::Vector2d::Zero();
-    for (const auto& o : last.observations) lhs += o.weight * o.residual * o.partials.transpose();
-    const Eigen::Vector2d dx(last.solution.h_km - apriori.h_km, last.solution.bias_mrad - apriori.bias_mrad);
-    const Eigen::Vector2d rhs = sh::apriori_information(apriori) * dx;
+    for (const auto& o : last.residuals)
+        lhs += o.weight * o.residual * Eigen::Vector2d(o.dm_dh_mrad_per_km, 1.0);
+    const Eigen::Vector2d dx(last.state.h_km() - apriori.h_km, last.state.bias_mrad() - apriori.bias_mrad);
+    const Eigen::Vector2d rhs = sh::processing::apriori_information(apriori) * dx;
     EXPECT_LT((lhs - rhs).norm(), normal_equations_at_convergence * rhs.norm());
     EXPECT_GT(dx.norm(), 0.1);  // the data pulled the solution away from x0 ...
     // ... and the a priori pulled it away from the data-only solution.
-    const sh::EstimateResult free = est.run({20.0, 0.0, 0.0, 0.0, 0.0});
-    EXPECT_GT(std::fabs(free.final_iteration().solution.h_km - last.solution.h_km), 0.05);
+    const sh::processing::Solution free = est.run({20.0, 0.0, 0.0, 0.0, 0.0});
+    EXPECT_GT(std::fabs(free.state().h_km() - last.state.h_km()), 0.05);
 }
 
 TEST(Estimator, AprioriCovarianceAndInformation) {
-    const sh::Apriori a{24.0, 0.01, 3.0, 0.05, -0.4};
-    const Eigen::Matrix2d b = sh::apriori_covariance(a);
+    const sh::processing::Apriori a{24.0, 0.01, 3.0, 0.05, -0.4};
+    const Eigen::Matrix2d b = sh::processing::apriori_covariance(a);
     EXPECT_DOUBLE_EQ(b(0, 0), 9.0);
     EXPECT_DOUBLE_EQ(b(1, 1), 0.0025);
     EXPECT_DOUBLE_EQ(b(0, 1), -0.4 * 3.0 * 0.05);
-    EXPECT_LE((sh::apriori_information(a) * b - Eigen::Matrix2d::Identity()).norm(), tol::closed_form);
+    EXPECT_LE((sh::processing::apriori_information(a) * b - Eigen::Matrix2d::Identity()).norm(),
+              tol::closed_form);
     // A zero sigma carries no information.
-    const Eigen::Matrix2d half = sh::apriori_information({24.0, 0.0, 3.0, 0.0, 0.0});
+    const Eigen::Matrix2d half = sh::processing::apriori_information({24.0, 0.0, 3.0, 0.0, 0.0});
     EXPECT_DOUBLE_EQ(half(0, 0), 1.0 / 9.0);
     EXPECT_DOUBLE_EQ(half(1, 1), 0.0);
-    EXPECT_TRUE(sh::apriori_information({24.0, 0.0, 0.0, 0.0, 0.0}).isZero());
-    EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, 3.0, 0.0, 0.5}),
+    EXPECT_TRUE(sh::processing::apriori_information({24.0, 0.0, 0.0, 0.0, 0.0}).isZero());
+    EXPECT_THROW((void)sh::processing::apriori_information({24.0, 0.0, 3.0, 0.0, 0.5}),
                  sh::Error);  // rho with a zero sigma
-    EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, 3.0, 0.1, 1.0}), sh::Error);
-    EXPECT_THROW((void)sh::apriori_information({24.0, 0.0, -3.0, 0.1, 0.0}), sh::Error);
-    EXPECT_THROW((void)sh::apriori_information({std::nan(""), 0.0, 3.0, 0.1, 0.0}), sh::Error);
+    EXPECT_THROW((void)sh::processing::apriori_information({24.0, 0.0, 3.0, 0.1, 1.0}), sh::Error);
+    EXPECT_THROW((void)sh::processing::apriori_information({24.0, 0.0, -3.0, 0.1, 0.0}), sh::Error);
+    EXPECT_THROW((void)sh::processing::apriori_information({std::nan(""), 0.0, 3.0, 0.1, 0.0}), sh::Error);
 }
 
 TEST(Estimator, StatisticsByHand) {
@@ -242,22 +258,22 @@ TEST(Estimator, StatisticsByHand) {
     marks[0].weight_k = 1.0;
     marks[1].weight_k = 2.0;
     marks[2].weight_k = 0.0;
-    const sh::StarHorizonEstimator est(fischer, marks, settings(sh::Method::trunnion, 1));
-    const sh::EstimateResult r = est.run({h_true, bias_true, 1.0, 0.01, 0.0});
-    const sh::ResidualStatistics& st = r.iterations[0].statistics;
+    const auto est = make(fischer, marks, settings(sh::estimation::Method::trunnion, 1));
+    const sh::processing::Solution r = est.run({h_true, bias_true, 1.0, 0.01, 0.0});
+    const sh::estimation::ResidualStatistics& st = r.iterations[0].statistics;
     EXPECT_EQ(st.used, 2);
     const double kdm1 = 0.1, kdm2 = 2 * -0.2;
     EXPECT_NEAR(*st.mu, (kdm1 + kdm2) / 2, by_hand_mrad);
     const double mu = (kdm1 + kdm2) / 2;
     EXPECT_NEAR(*st.sigma, std::sqrt((kdm1 * kdm1 + kdm2 * kdm2 - 2 * mu * mu) / 1.0), by_hand_mrad);
     EXPECT_NEAR(st.cost, (1 * 0.01 + 2 * 0.04) / 0.0025, by_hand_cost);
-    EXPECT_FALSE(r.iterations[0].observations[2].used);
-    EXPECT_NEAR(r.iterations[0].observations[2].residual, 0.7, by_hand_mrad);  // carried and printed
-    EXPECT_DOUBLE_EQ(r.iterations[0].observations[1].weight, 2.0 / 0.0025);
+    EXPECT_FALSE(r.iterations[0].residuals[2].used);
+    EXPECT_NEAR(r.iterations[0].residuals[2].residual, 0.7, by_hand_mrad);  // carried and printed
+    EXPECT_DOUBLE_EQ(r.iterations[0].residuals[1].weight, 2.0 / 0.0025);
     // The effective height H = h + dm / (dm/dh) zeroes the mark's residual, to first order: the
     // model evaluated at h = H leaves a residual of the second order only.
-    const auto& o = r.iterations[0].observations[0];
-    const double h_effective = sh::effective_height_km(r.iterations[0], o);
+    const auto& o = r.iterations[0].residuals[0];
+    const double h_effective = sh::processing::effective_height_km(r.iterations[0], o);
     EXPECT_GT(std::fabs(h_effective - h_true), 1.0);
     EXPECT_LT(std::fabs(est.evaluate(h_effective, bias_true)[0].residual),
               second_order_share * std::fabs(o.residual));
@@ -269,35 +285,34 @@ TEST(Estimator, RejectedMarksAreReportedNotFatal) {
     marks[3].sighting.u_star = -marks[3].sighting.r_vehicle_km.normalized();  // star along the radius
     marks[5].sighting.r_vehicle_km =
         marks[5].sighting.r_vehicle_km.normalized() * 6000.0;  // inside the Earth
-    const sh::EstimateResult r = sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion))
-                                     .run({h_true, bias_true, 0.0, 0.0, 0.0});
+    const sh::processing::Solution r = make(fischer, marks, settings(sh::estimation::Method::trunnion))
+                                           .run({h_true, bias_true, 0.0, 0.0, 0.0});
     ASSERT_TRUE(r.ok());
-    const auto& obs = r.final_iteration().observations;
+    const auto& obs = r.final_iteration().residuals;
     EXPECT_FALSE(obs[3].used);
     EXPECT_NE(obs[3].rejection.find("parallel to the vehicle radius vector"), std::string::npos)
         << obs[3].rejection;
     EXPECT_FALSE(obs[5].used);
     EXPECT_NE(obs[5].rejection.find("inside the horizon ellipsoid"), std::string::npos) << obs[5].rejection;
     EXPECT_EQ(r.final_iteration().statistics.used, static_cast<int>(marks.size()) - 2);
-    EXPECT_NEAR(r.final_iteration().solution.h_km, h_true, at_truth_h_km);
+    EXPECT_NEAR(r.state().h_km(), h_true, at_truth_h_km);
 }
 
 TEST(Estimator, BadSettings) {
     Random rng(8);
     const auto marks = synthetic_batch({}, rng);
-    auto s = settings(sh::Method::trunnion);
+    auto s = settings(sh::estimation::Method::trunnion);
     s.trunnion_sigma_mrad = 0.0;
-    EXPECT_THROW(sh::StarHorizonEstimator(fischer, marks, s), sh::Error);
-    s = settings(sh::Method::trunnion);
+    EXPECT_THROW(make(fischer, marks, s), sh::Error);
+    s = settings(sh::estimation::Method::trunnion);
     s.iterations = 0;
-    EXPECT_THROW(sh::StarHorizonEstimator(fischer, marks, s), sh::Error);
+    EXPECT_THROW(make(fischer, marks, s), sh::Error);
     auto no_landmark = marks;
     no_landmark[0].u_landmark.reset();
-    EXPECT_THROW(sh::StarHorizonEstimator(fischer, no_landmark, settings(sh::Method::line_of_sight)),
-                 sh::Error);
+    EXPECT_THROW(make(fischer, no_landmark, settings(sh::estimation::Method::line_of_sight)), sh::Error);
     auto negative = marks;
     negative[1].weight_k = -1.0;
-    EXPECT_THROW(sh::StarHorizonEstimator(fischer, negative, settings(sh::Method::trunnion)), sh::Error);
+    EXPECT_THROW(make(fischer, negative, settings(sh::estimation::Method::trunnion)), sh::Error);
 }
 
 TEST(Estimator, EditingRemovesAnInjectedBlunder) {
@@ -312,58 +327,53 @@ TEST(Estimator, EditingRemovesAnInjectedBlunder) {
     blundered[11].measured_rad += 1e-3;
     auto without = marks;
     without.erase(without.begin() + 11);
-    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
-    auto edit = settings(sh::Method::trunnion);
+    const sh::processing::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    auto edit = settings(sh::estimation::Method::trunnion);
     edit.editing.enabled = true;
     edit.editing.k = 4.0;
-    const sh::EstimateResult edited = sh::StarHorizonEstimator(fischer, blundered, edit).run(apriori);
-    const sh::EstimateResult clean =
-        sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion)).run(apriori);
-    const sh::EstimateResult off =
-        sh::StarHorizonEstimator(fischer, blundered, settings(sh::Method::trunnion)).run(apriori);
+    const sh::processing::Solution edited = make(fischer, blundered, edit).run(apriori);
+    const sh::processing::Solution clean =
+        make(fischer, without, settings(sh::estimation::Method::trunnion)).run(apriori);
+    const sh::processing::Solution off =
+        make(fischer, blundered, settings(sh::estimation::Method::trunnion)).run(apriori);
     ASSERT_TRUE(edited.ok());
     ASSERT_GE(edited.editing.size(), 2U);
     EXPECT_TRUE(edited.editing[0].robust);
     EXPECT_EQ(edited.editing[0].edited, std::vector<int>{11});
-    const auto& o = edited.final_iteration().observations[11];
+    const auto& o = edited.final_iteration().residuals[11];
     EXPECT_TRUE(o.edited());
     EXPECT_FALSE(o.used);
     EXPECT_DOUBLE_EQ(o.weight, 0.0);
     EXPECT_NEAR(o.residual, 1.0, blunder_residual_mrad);  // still printed
     EXPECT_NE(o.edit.find("edited in pass 1"), std::string::npos) << o.edit;
     EXPECT_EQ(edited.final_iteration().statistics.used, 29);
-    const int edited_count = static_cast<int>(std::count_if(edited.final_iteration().observations.begin(),
-                                                            edited.final_iteration().observations.end(),
+    const int edited_count = static_cast<int>(std::count_if(edited.final_iteration().residuals.begin(),
+                                                            edited.final_iteration().residuals.end(),
                                                             [](const auto& r) { return r.edited(); }));
     EXPECT_EQ(edited_count, 1);
     // The same sums, the edited mark at weight 0: the same solution to rounding.
-    EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km,
-                    tol::closed_form);
-    EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad,
-                    tol::closed_form);
-    EXPECT_REL_NEAR(edited.final_iteration().solution.sigma_h_km, clean.final_iteration().solution.sigma_h_km,
-                    tol::closed_form);
+    EXPECT_REL_NEAR(edited.state().h_km(), clean.state().h_km(), tol::closed_form);
+    EXPECT_REL_NEAR(edited.state().bias_mrad(), clean.state().bias_mrad(), tol::closed_form);
+    EXPECT_REL_NEAR(edited.state().sigma_h_km(), clean.state().sigma_h_km(), tol::closed_form);
     // The blunder pulls the unedited solution off.
-    EXPECT_GT(
-        std::fabs(off.final_iteration().solution.bias_mrad - clean.final_iteration().solution.bias_mrad),
-        0.01);
+    EXPECT_GT(std::fabs(off.state().bias_mrad() - clean.state().bias_mrad()), 0.01);
     EXPECT_TRUE(off.editing.empty());
-    for (const auto& r : off.final_iteration().observations) EXPECT_FALSE(r.edited());
+    for (const auto& r : off.final_iteration().residuals) EXPECT_FALSE(r.edited());
 }
 
 TEST(Estimator, EditingLeavesCleanAndNoiseFreeBatchesAlone) {
     Random rng(10);
     Plan plan;
     plan.noise_mrad = 0.05;
-    auto edit = settings(sh::Method::trunnion);
+    auto edit = settings(sh::estimation::Method::trunnion);
     edit.editing.enabled = true;
     edit.editing.k = 4.0;
-    const sh::EstimateResult noisy =
-        sh::StarHorizonEstimator(fischer, synthetic_batch(plan, rng), edit).run({24, 0, 10, 0.1, 0});
-    for (const auto& r : noisy.final_iteration().observations) EXPECT_FALSE(r.edited());
-    const sh::EstimateResult exact =
-        sh::StarHorizonEstimator(fischer, synthetic_batch({}, rng), edit).run({24, 0, 10, 0.1, 0});
-    for (const auto& r : exact.final_iteration().observations) EXPECT_FALSE(r.edited());
+    const sh::processing::Solution noisy =
+        make(fischer, synthetic_batch(plan, rng), edit).run({24, 0, 10, 0.1, 0});
+    for (const auto& r : noisy.final_iteration().residuals) EXPECT_FALSE(r.edited());
+    const sh::processing::Solution exact =
+        make(fischer, synthetic_batch({}, rng), edit).run({24, 0, 10, 0.1, 0});
+    for (const auto& r : exact.final_iteration().residuals) EXPECT_FALSE(r.edited());
 }
 
 TEST(Estimator, ConsiderCovarianceByHand) {
@@ -373,20 +383,25 @@ TEST(Estimator, ConsiderCovarianceByHand) {
     Plan plan;
     plan.noise_mrad = 0.05;
     const auto marks = synthetic_batch(plan, rng);
-    const sh::EstimateResult r =
-        sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run({24, 0, 10, 0.1, 0});
-    std::vector<Eigen::Matrix<double, 1, 6>> c(marks.size(), Eigen::Matrix<double, 1, 6>::Zero());
-    for (std::size_t j = 0; j < c.size(); ++j)
-        c[j](0) = sh::dm_dh_mrad_per_km(r.final_iteration().observations[j]);
+    const sh::processing::Solution r =
+        make(fischer, marks, settings(sh::estimation::Method::trunnion)).run({24, 0, 10, 0.1, 0});
+    std::vector<Eigen::RowVectorXd> c(marks.size(), Eigen::RowVectorXd::Zero(6));
+    for (std::size_t j = 0; j < c.size(); ++j) c[j](0) = r.final_iteration().residuals[j].dm_dh_mrad_per_km;
+    const sh::processing::State apriori = sh::processing::apriori_state({24, 0, 10, 0.1, 0});
+    const auto prior =
+        sh::estimation::Prior<2>::from_covariance(Eigen::Vector2d(24, 0), apriori.horizon_covariance());
     // C = dm/dh in component 0: a vector error there acts like an h error, so S(0, 0) = 1.
-    const sh::ConsiderAnalysis zero = sh::consider_covariance(r, c, Eigen::Matrix<double, 6, 6>::Zero());
-    EXPECT_LE((zero.with_vector.covariance - zero.noise_only.covariance).norm(), tol::few_roundings);
-    EXPECT_REL_NEAR(zero.noise_only.sigma_h_km, r.final_iteration().solution.sigma_h_km, tol::closed_form);
+    const sh::processing::Consider zero =
+        sh::processing::consider_vector<2>(r, apriori, prior, c, Eigen::Matrix<double, 6, 6>::Zero());
+    EXPECT_LE((zero.with_vector.horizon_covariance() - zero.noise_only.horizon_covariance()).norm(),
+              tol::few_roundings);
+    EXPECT_REL_NEAR(zero.noise_only.sigma_h_km(), r.state().sigma_h_km(), tol::closed_form);
     Eigen::Matrix<double, 6, 6> px = Eigen::Matrix<double, 6, 6>::Zero();
     px(0, 0) = 4.0;  // km^2
-    const sh::ConsiderAnalysis one = sh::consider_covariance(r, c, px);
+    const sh::processing::Consider one = sh::processing::consider_vector<2>(r, apriori, prior, c, px);
     // S(:, 0) = P sum A' w A e0 = P (P^-1 - B0^-1) e0 = e0 - P B0^-1 e0.
-    const Eigen::Matrix2d p_binv = one.noise_only.covariance * sh::apriori_information({24, 0, 10, 0.1, 0});
+    const Eigen::Matrix2d p_binv =
+        one.noise_only.horizon_covariance() * sh::processing::apriori_information({24, 0, 10, 0.1, 0});
     EXPECT_NEAR(one.sensitivity(0, 0), 1.0 - p_binv(0, 0), tol::normal_matrix_inverse);
     EXPECT_NEAR(one.sensitivity(1, 0), -p_binv(1, 0), tol::normal_matrix_inverse);
     EXPECT_NEAR(one.with_vector.covariance(0, 0),
@@ -402,22 +417,22 @@ TEST(Estimator, NoMarksOrTooFewMarksIsNoSolution) {
     plan.marks = 6;
     auto marks = synthetic_batch(plan, rng);
     for (auto& m : marks) m.weight_k = 0.0;
-    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
-    const sh::EstimateResult none =
-        sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    const sh::processing::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    const sh::processing::Solution none =
+        make(fischer, marks, settings(sh::estimation::Method::trunnion)).run(apriori);
     ASSERT_FALSE(none.ok());
-    EXPECT_EQ(none.failure_kind, sh::FailureKind::no_marks_used);
+    EXPECT_EQ(none.failure_kind, sh::estimation::FailureKind::no_marks_used);
     EXPECT_NE(none.failure->find("no marks used (of 6: 0 rejected by the model, 6 with K = 0, 0 edited)"),
               std::string::npos)
         << *none.failure;
     marks[2].weight_k = 1.0;
-    const sh::EstimateResult one =
-        sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori);
+    const sh::processing::Solution one =
+        make(fischer, marks, settings(sh::estimation::Method::trunnion)).run(apriori);
     ASSERT_FALSE(one.ok());
-    EXPECT_EQ(one.failure_kind, sh::FailureKind::too_few_marks);
+    EXPECT_EQ(one.failure_kind, sh::estimation::FailureKind::too_few_marks);
     EXPECT_NE(one.failure->find("only 1 mark used"), std::string::npos) << *one.failure;
     marks[4].weight_k = 1.0;
-    EXPECT_TRUE(sh::StarHorizonEstimator(fischer, marks, settings(sh::Method::trunnion)).run(apriori).ok());
+    EXPECT_TRUE(make(fischer, marks, settings(sh::estimation::Method::trunnion)).run(apriori).ok());
 }
 
 TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
@@ -430,17 +445,17 @@ TEST(Estimator, LeaveOneOutResidualIsTheDropInCostWithoutTheMark) {
     plan.noise_mrad = 0.05;
     plan.marks = 12;
     const auto marks = synthetic_batch(plan, rng);
-    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
-    const auto est = settings(sh::Method::trunnion, 8);
-    const sh::EstimateResult full = sh::StarHorizonEstimator(fischer, marks, est).run(apriori);
+    const sh::processing::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    const auto est = settings(sh::estimation::Method::trunnion, 8);
+    const sh::processing::Solution full = make(fischer, marks, est).run(apriori);
     ASSERT_TRUE(full.ok());
-    const auto t = sh::estimation::leave_one_out_residuals(full.final_iteration().observations, full.prior);
+    const std::vector<std::optional<double>>& t = full.leave_one_out;
     ASSERT_EQ(t.size(), marks.size());
     for (std::size_t j = 0; j < marks.size(); ++j) {
         ASSERT_TRUE(t[j].has_value()) << j;
         auto without = marks;
         without[j].weight_k = 0.0;
-        const sh::EstimateResult r = sh::StarHorizonEstimator(fischer, without, est).run(apriori);
+        const sh::processing::Solution r = make(fischer, without, est).run(apriori);
         const double drop = full.final_iteration().statistics.cost - r.final_iteration().statistics.cost;
         EXPECT_NEAR(*t[j] * *t[j], drop, leave_one_out_nonlinearity * full.final_iteration().statistics.cost)
             << "mark " << j;
@@ -462,36 +477,33 @@ TEST(Estimator, EditingCatchesABlunderASmallBatchAbsorbs) {
     blundered[3].measured_rad += 20e-3;
     auto without = marks;
     without.erase(without.begin() + 3);
-    const sh::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
-    auto edit = settings(sh::Method::trunnion, 10);
+    const sh::processing::Apriori apriori{24.0, 0.0, 10.0, 0.1, 0.0};
+    auto edit = settings(sh::estimation::Method::trunnion, 10);
     edit.editing.enabled = true;
-    const sh::EstimateResult edited = sh::StarHorizonEstimator(fischer, blundered, edit).run(apriori);
+    const sh::processing::Solution edited = make(fischer, blundered, edit).run(apriori);
     ASSERT_TRUE(edited.ok()) << *edited.failure;
     ASSERT_FALSE(edited.editing.empty());
-    EXPECT_EQ(edited.editing.back().test, sh::EditTest::leave_one_out);
+    EXPECT_EQ(edited.editing.back().test, sh::estimation::EditTest::leave_one_out);
     EXPECT_EQ(edited.editing.back().edited, std::vector<int>{3});
-    const auto& o = edited.final_iteration().observations[3];
+    const auto& o = edited.final_iteration().residuals[3];
     EXPECT_TRUE(o.edited());
     EXPECT_NE(o.edit.find("(leave-one-out)"), std::string::npos) << o.edit;
     for (std::size_t j = 0; j < blundered.size(); ++j) {
         if (j != 3) {
-            EXPECT_FALSE(edited.final_iteration().observations[j].edited()) << j;
+            EXPECT_FALSE(edited.final_iteration().residuals[j].edited()) << j;
         }
     }
-    const sh::EstimateResult clean =
-        sh::StarHorizonEstimator(fischer, without, settings(sh::Method::trunnion, 10)).run(apriori);
-    EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km,
-                    tol::closed_form);
-    EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad, clean.final_iteration().solution.bias_mrad,
-                    tol::closed_form);
+    const sh::processing::Solution clean =
+        make(fischer, without, settings(sh::estimation::Method::trunnion, 10)).run(apriori);
+    EXPECT_REL_NEAR(edited.state().h_km(), clean.state().h_km(), tol::closed_form);
+    EXPECT_REL_NEAR(edited.state().bias_mrad(), clean.state().bias_mrad(), tol::closed_form);
     // Without the leave-one-out pass, the robust pass alone leaves it in.
     auto scatter_only = edit;
     scatter_only.editing.max_leave_one_out_fraction = 0.0;
-    const sh::EstimateResult missed = sh::StarHorizonEstimator(fischer, blundered, scatter_only).run(apriori);
+    const sh::processing::Solution missed = make(fischer, blundered, scatter_only).run(apriori);
     ASSERT_TRUE(missed.ok());
-    EXPECT_FALSE(missed.final_iteration().observations[3].edited());
-    EXPECT_GT(std::fabs(missed.final_iteration().solution.h_km - clean.final_iteration().solution.h_km),
-              10.0);
+    EXPECT_FALSE(missed.final_iteration().residuals[3].edited());
+    EXPECT_GT(std::fabs(missed.state().h_km() - clean.state().h_km()), 10.0);
 }
 
 TEST(Estimator, SharedObservationsAtTheAprioriAreTheSameToTheBit) {
@@ -501,28 +513,28 @@ TEST(Estimator, SharedObservationsAtTheAprioriAreTheSameToTheBit) {
     Random rng(11);
     auto marks = synthetic_batch({}, rng);
     marks[4].sighting.r_vehicle_km = marks[4].sighting.r_vehicle_km.normalized() * 6000.0;  // inside
-    const sh::Apriori apriori{h_true + 3.0, bias_true + 0.1, 10.0, 0.1, 0.0};
-    const sh::StarHorizonEstimator plain(fischer, marks, settings(sh::Method::trunnion));
-    sh::StarHorizonEstimator shared(fischer, marks, settings(sh::Method::trunnion));
+    const sh::processing::Apriori apriori{h_true + 3.0, bias_true + 0.1, 10.0, 0.1, 0.0};
+    const auto plain = make(fischer, marks, settings(sh::estimation::Method::trunnion));
+    auto shared = make(fischer, marks, settings(sh::estimation::Method::trunnion));
     auto table = std::make_shared<const sh::estimation::ObservationsAtAltitude>(
         plain.model().observations_at(apriori.h_km));
     ASSERT_TRUE(table->errors[4].has_value());
     shared.share_observations(table);
-    const sh::EstimateResult a = plain.run(apriori), b = shared.run(apriori);
+    const sh::processing::Solution a = plain.run(apriori), b = shared.run(apriori);
     ASSERT_TRUE(a.ok() && b.ok());
     ASSERT_EQ(a.iterations.size(), b.iterations.size());
     for (std::size_t i = 0; i < a.iterations.size(); ++i) {
-        EXPECT_EQ(a.iterations[i].solution.h_km, b.iterations[i].solution.h_km) << "iteration " << i;
-        EXPECT_EQ(a.iterations[i].solution.bias_mrad, b.iterations[i].solution.bias_mrad);
-        EXPECT_EQ(a.iterations[i].solution.covariance, b.iterations[i].solution.covariance);
+        EXPECT_EQ(a.iterations[i].state.h_km(), b.iterations[i].state.h_km()) << "iteration " << i;
+        EXPECT_EQ(a.iterations[i].state.bias_mrad(), b.iterations[i].state.bias_mrad());
+        EXPECT_EQ(a.iterations[i].state.covariance, b.iterations[i].state.covariance);
     }
-    const auto& prefit_a = a.iterations[0].observations;
-    const auto& prefit_b = b.iterations[0].observations;
+    const auto& prefit_a = a.iterations[0].residuals;
+    const auto& prefit_b = b.iterations[0].residuals;
     for (std::size_t j = 0; j < prefit_a.size(); ++j) {
         EXPECT_EQ(prefit_a[j].residual, prefit_b[j].residual) << "mark " << j;
         EXPECT_EQ(prefit_a[j].rejection, prefit_b[j].rejection) << "mark " << j;
     }
     EXPECT_FALSE(prefit_b[4].rejection.empty());
-    sh::StarHorizonEstimator method2(fischer, marks, settings(sh::Method::line_of_sight));
+    auto method2 = make(fischer, marks, settings(sh::estimation::Method::line_of_sight));
     EXPECT_THROW(method2.share_observations(table), sh::Error);
 }

@@ -20,7 +20,7 @@ namespace {
 
 struct Processed {
     sh::deck::Deck deck;
-    sh::ProcessResult result;
+    sh::processing::ProcessResult result;
 };
 
 const Processed& bundled_deck() {
@@ -29,7 +29,8 @@ const Processed& bundled_deck() {
         Processed out;
         out.deck = sh::deck::read_deck_file(
             std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog);
-        out.result = sh::process_deck(out.deck, sh::deck::catalog_with_user_stars(catalog, out.deck));
+        out.result =
+            sh::processing::process_deck(out.deck, sh::deck::catalog_with_user_stars(catalog, out.deck));
         return out;
     }();
     return p;
@@ -157,11 +158,13 @@ TEST(Outputs, JsonHasTheDocumentedKeys) {
         }
     }
     // The JSON carries the same numbers as the result.
-    const sh::Solution& final1 = bundled_deck().result.batches[0].solutions[0].final_iteration().solution;
-    EXPECT_DOUBLE_EQ(batch.at("solutions")[0].at("iterations").back().at("h_km").get<double>(), final1.h_km);
+    const sh::processing::State& final1 = bundled_deck().result.batches[0].solutions[0].state();
+    EXPECT_DOUBLE_EQ(batch.at("solutions")[0].at("iterations").back().at("h_km").get<double>(),
+                     final1.h_km());
     // 20.861 counts a mrad, as quoted: good to half a unit of its last decimal.
     EXPECT_NEAR(batch.at("solutions")[0].at("iterations").back().at("bias_counts").get<double>(),
-                final1.bias_mrad * 20.861, sh::test::tol::half_last_decimal(3) * std::fabs(final1.bias_mrad));
+                final1.bias_mrad() * 20.861,
+                sh::test::tol::half_last_decimal(3) * std::fabs(final1.bias_mrad()));
 }
 
 TEST(Outputs, ASuspectSolutionIsNotOk) {
@@ -169,8 +172,8 @@ TEST(Outputs, ASuspectSolutionIsNotOk) {
     // the JSON says so with the report's own sentences.
     sh::deck::Deck deck = bundled_deck().deck;
     deck.batches[0].trunnion_sigma_mrad = 0.02;
-    const sh::ProcessResult result =
-        sh::process_deck(deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), deck));
+    const sh::processing::ProcessResult result = sh::processing::process_deck(
+        deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), deck));
     EXPECT_TRUE(result.ok());
     EXPECT_TRUE(result.suspect());
     const json j = json::parse(sh::report::format_json(deck, result));
@@ -216,8 +219,8 @@ TEST(Outputs, StreamedJsonIsWhatOneTreeWouldDump) {
         const sh::astro::StarCatalog& catalog = sh::test::bundled_catalog();
         const sh::deck::Deck deck = sh::deck::read_deck_file(
             std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck", catalog);
-        const sh::ProcessResult result =
-            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::processing::ProcessResult result =
+            sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         const std::string text = sh::report::format_json(deck, result);
         EXPECT_EQ(json::parse(text).dump(1) + "\n", text) << name;
     }

@@ -85,8 +85,8 @@ TEST(Regression, BundledDecksReportsAndJson) {
         SCOPED_TRACE(name);
         const sh::deck::Deck deck =
             sh::deck::read_deck_file(source_dir + "/data/decks/" + name + ".deck", catalog);
-        const sh::ProcessResult result =
-            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::processing::ProcessResult result =
+            sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         const std::string report = sh::report::format_report(deck, result);
         expect_golden(name + ".report", report, false);
         expect_golden(name + ".json", sh::report::format_json(deck, result), true);
@@ -108,31 +108,31 @@ TEST(Regression, MonteCarloAndPlans) {
     const auto& catalog = sh::test::bundled_catalog();
     const sh::Scenario scenario =
         sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-uncertain-vector.json", catalog);
-    sh::MonteCarloSettings settings;
+    sh::analysis::MonteCarloSettings settings;
     settings.runs = 64;
     settings.threads = 2;
     settings.seed = 7;
     expect_golden("montecarlo-apollo8-uncertain-vector.json",
-                  sh::monte_carlo_json(sh::monte_carlo(scenario, settings, catalog)), true);
+                  sh::monte_carlo_json(sh::analysis::monte_carlo(scenario, settings, catalog)), true);
     settings.runs = 6;
     expect_golden("montecarlo-apollo8-navigation.json",
-                  sh::monte_carlo_json(sh::monte_carlo(
+                  sh::monte_carlo_json(sh::analysis::monte_carlo(
                       sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-navigation.json", catalog),
                       settings, catalog)),
                   true);
     expect_golden("plan-apollo8-navigation.json",
-                  sh::plan_json(sh::plan_scenario(
+                  sh::plan_json(sh::analysis::plan_scenario(
                       sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-navigation.json", catalog),
                       catalog)),
                   true);
     expect_golden("plan-apollo8-sequential.json",
-                  sh::plan_json(sh::plan_scenario(
+                  sh::plan_json(sh::analysis::plan_scenario(
                       sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-sequential.json", catalog),
                       catalog)),
                   true);
     expect_golden(
         "plan-apollo10-lunar-approach.json",
-        sh::plan_json(sh::plan_deck(
+        sh::plan_json(sh::analysis::plan_deck(
             sh::deck::read_deck_file(source_dir + "/data/decks/apollo10-lunar-approach.deck", catalog),
             catalog)),
         true);

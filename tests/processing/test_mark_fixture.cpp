@@ -151,8 +151,8 @@ void keep(double& worst, double value) {
 
 // One method's horizon point, m and dm/dh from the geometry core, and the estimator's prefit m and
 // dm/dh at the a priori (h0, bT0), against the fixture.
-void check_observation(const sh::geometry::ComputedObservation& obs, const sh::ObservationResult& prefit,
-                       const json& expected, Worst& worst) {
+void check_observation(const sh::geometry::ComputedObservation& obs,
+                       const sh::processing::MarkResidual& prefit, const json& expected, Worst& worst) {
     const double d_point = (obs.r_horizon_km - to_vector(expected.at("r_horizon_km"))).norm();
     const double m = expected.at("m_rad");
     const double dm_dh = expected.at("dm_dh_rad_per_km");
@@ -168,17 +168,17 @@ void check_observation(const sh::geometry::ComputedObservation& obs, const sh::O
     ASSERT_TRUE(prefit.evaluated()) << prefit.rejection;
     const double d_prefit_m = std::fabs(prefit.computed * sh::constants::mrad_to_rad - m);
     const double d_prefit_dm_dh =
-        sh::test::relative_difference(sh::dm_dh_mrad_per_km(prefit) * sh::constants::mrad_to_rad, dm_dh);
+        sh::test::relative_difference((prefit).dm_dh_mrad_per_km * sh::constants::mrad_to_rad, dm_dh);
     EXPECT_LE(d_prefit_m, tol::m_rad);
     EXPECT_LE(d_prefit_dm_dh, tol::dm_dh_relative);
     keep(worst.prefit_m_rad, d_prefit_m);
     keep(worst.prefit_dm_dh_relative, d_prefit_dm_dh);
 }
 
-void check_mark(const sh::BatchRun& run, const json& mark, Worst& worst) {
+void check_mark(const sh::processing::BatchRun& run, const json& mark, Worst& worst) {
     SCOPED_TRACE("batch " + mark.at("batch").get<std::string>());
-    ASSERT_EQ(run.marks.size(), 1U);
-    const sh::MarkGeometry& g = run.marks.front();
+    ASSERT_EQ(run.marks().size(), 1U);
+    const sh::processing::MarkGeometry& g = run.marks().front();
     const json& expected = mark.at("expected");
 
     const double d_r = (g.csm_brcs.r_km - to_vector(expected.at("csm_brcs_r_km"))).norm();
@@ -198,7 +198,7 @@ void check_mark(const sh::BatchRun& run, const json& mark, Worst& worst) {
     const double h_km = mark.at("h_km");
     const double bias_rad = mark.at("bias_mrad").get<double>() * sh::constants::mrad_to_rad;
     ASSERT_FALSE(run.solutions.empty());
-    const auto& prefit1 = run.solutions.at(0).iterations.at(0).observations.at(0);
+    const auto& prefit1 = run.solutions.at(0).iterations.at(0).residuals.at(0);
     namespace geo = sh::geometry;
     const geo::Sighting& sighting = g.input.sighting;
     check_observation(geo::computed_observation_method1(run.reference, h_km, bias_rad, sighting), prefit1,
@@ -215,7 +215,7 @@ void check_mark(const sh::BatchRun& run, const json& mark, Worst& worst) {
     keep(worst.landmark_rad, d_landmark);
     keep(worst.sextant_deg, d_sextant);
     ASSERT_EQ(run.solutions.size(), 2U);
-    const auto& prefit2 = run.solutions.at(1).iterations.at(0).observations.at(0);
+    const auto& prefit2 = run.solutions.at(1).iterations.at(0).residuals.at(0);
     check_observation(
         geo::computed_observation_method2(run.reference, h_km, bias_rad, sighting, *g.input.u_landmark),
         prefit2, expected.at("method2"), worst);
@@ -235,11 +235,11 @@ TEST(MarkFixture, WholeMarksAgreeWithTheIndependentComputation) {
         const double d_tt = std::fabs(deck.vector.epoch.tt_s - d.at("tt_s").get<double>());
         EXPECT_LE(d_tt, tol::tt_s);
         keep(worst.tt_s, d_tt);
-        const sh::ProcessResult result =
-            sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+        const sh::processing::ProcessResult result =
+            sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         ASSERT_EQ(result.batches.size(), d.at("marks").size());
         for (std::size_t j = 0; j < result.batches.size(); ++j) {
-            const sh::BatchRun& run = result.batches[j];
+            const sh::processing::BatchRun& run = result.batches[j];
             ASSERT_FALSE(run.error) << *run.error;
             EXPECT_EQ(run.brcs_year, d.at("brcs_year_used").get<double>());
             check_mark(run, d.at("marks").at(j), worst);

@@ -9,17 +9,29 @@
 
 #include "starhorizon/analysis/plan.hpp"
 #include "starhorizon/deck/deck.hpp"
+#include "starhorizon/processing/estimate.hpp"
 #include "starhorizon/processing/navigation.hpp"
 #include "starhorizon/processing/process.hpp"
 
 namespace sh = starhorizon;
+namespace sp = starhorizon::processing;
 
 namespace {
 
+// The full state (h, bT, X0) with the parameters of `solve` solved for: the navigation model's
+// held state and an estimate's a priori (no covariance).
+sp::State state_of(double h_km, double bias_mrad, const sh::astro::CsmVector& vector,
+                   const sh::deck::SolveSet& solve) {
+    sp::State s = sp::apriori_state({h_km, bias_mrad, 0.0, 0.0, 0.0}, vector);
+    s.solved.fill(false);
+    for (const int i : sp::solved_indices(solve)) s.solved[static_cast<std::size_t>(i)] = true;
+    return s;
+}
+
 struct Batch {
     sh::deck::Deck deck;
-    std::vector<sh::MarkGeometry> marks;
-    sh::NavigationArc arc;
+    std::vector<sh::processing::MarkGeometry> marks;
+    sh::processing::NavigationArc arc;
     sh::astro::CsmVector vector;
 };
 
@@ -28,20 +40,22 @@ Batch load(const std::string& name) {
     b.deck = sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name,
                                       sh::test::bundled_catalog());
     const sh::deck::Batch& batch = b.deck.batches.front();
-    const sh::astro::PredictorEnvironment env = sh::deck_environment(b.deck, {});
-    b.vector = sh::deck_vector(b.deck);
-    b.marks = sh::batch_geometry(b.deck, batch, env, {},
-                                 sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), b.deck));
-    const sh::deck::TimeSpan span = sh::batch_arc_span(batch, b.vector.epoch_tt_s);
+    const sh::astro::PredictorEnvironment env = sh::processing::deck_environment(b.deck, {});
+    b.vector = sh::processing::deck_vector(b.deck);
+    b.marks = sh::processing::batch_geometry(
+        b.deck, batch, b.vector, env, {},
+        sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), b.deck));
+    const sh::deck::TimeSpan span = sh::processing::batch_arc_span(batch, b.vector.epoch_tt_s);
     b.arc = {span.first_tt_s, span.last_tt_s, env, {}};
     return b;
 }
 
-sh::NavigationModel model_of(const Batch& b, sh::Method method, const sh::deck::SolveSet& solve,
-                             const sh::astro::CsmVector& vector, double h_km = 24.0, double bias_mrad = 0.0) {
+sh::processing::NavigationModel model_of(const Batch& b, sh::estimation::Method method,
+                                         const sh::deck::SolveSet& solve, const sh::astro::CsmVector& vector,
+                                         double h_km = 24.0, double bias_mrad = 0.0) {
     const sh::deck::Batch& batch = b.deck.batches.front();
-    return sh::NavigationModel(sh::batch_reference(batch), batch.body, b.marks, method, solve,
-                               {h_km, bias_mrad, vector}, b.arc, true);
+    return sh::processing::NavigationModel(sh::processing::batch_reference(batch), batch.body, b.marks,
+                                           method, state_of(h_km, bias_mrad, vector, solve), b.arc, true);
 }
 
 constexpr sh::deck::SolveSet all{true, true, true};
@@ -55,10 +69,11 @@ constexpr sh::deck::SolveSet all{true, true, true};
 TEST(Navigation, VectorPartialsAgainstCentralDifferences) {
     for (const char* name : {"apollo8-uncertain-vector.deck", "apollo10-lunar-approach.deck"}) {
         const Batch b = load(name);
-        for (const sh::Method method : {sh::Method::trunnion, sh::Method::line_of_sight}) {
-            if (method == sh::Method::line_of_sight && !b.deck.refsmmat) continue;
-            const sh::NavigationModel model = model_of(b, method, all, b.vector);
-            const Eigen::VectorXd x0 = model.solved(sh::NavigationState{24.0, 0.0, b.vector});
+        for (const sh::estimation::Method method :
+             {sh::estimation::Method::trunnion, sh::estimation::Method::line_of_sight}) {
+            if (method == sh::estimation::Method::line_of_sight && !b.deck.refsmmat) continue;
+            const sh::processing::NavigationModel model = model_of(b, method, all, b.vector);
+            const Eigen::VectorXd x0 = state_of(24.0, 0.0, b.vector, all).solved_values();
             std::vector<Eigen::RowVectorXd> analytic(model.size());
             for (std::size_t j = 0; j < model.size(); ++j) {
                 sh::estimation::Evaluation<Eigen::Dynamic> at;
@@ -73,9 +88,9 @@ TEST(Navigation, VectorPartialsAgainstCentralDifferences) {
                 for (int k = 0; k < 2; ++k) {
                     sh::astro::CsmVector moved = b.vector;
                     (i < 3 ? moved.brcs.r_km(i) : moved.brcs.v_km_s(i - 3)) += k == 0 ? step : -step;
-                    const sh::NavigationModel along(sh::batch_reference(b.deck.batches.front()),
-                                                    b.deck.batches.front().body, b.marks, method,
-                                                    {true, true, false}, {24.0, 0.0, moved}, b.arc, false);
+                    const sh::processing::NavigationModel along(
+                        sh::processing::batch_reference(b.deck.batches.front()), b.deck.batches.front().body,
+                        b.marks, method, state_of(24.0, 0.0, moved, {true, true, false}), b.arc, false);
                     for (std::size_t j = 0; j < model.size() && j < 64; ++j) {
                         sh::estimation::Evaluation<Eigen::Dynamic> e;
                         along.evaluate(horizon, j, e);
@@ -113,32 +128,31 @@ TEST(Navigation, RecoversTheVectorTheMarksWereMadeFrom) {
     truth.brcs.r_km += Eigen::Vector3d(3.0, -2.0, 1.5);
     truth.brcs.v_km_s += Eigen::Vector3d(-2e-3, 3e-3, 1e-3);
     {
-        const sh::NavigationModel at_truth = model_of(b, sh::Method::trunnion, all, truth);
-        const Eigen::VectorXd x_true = at_truth.solved(sh::NavigationState{26.0, 0.03, truth});
+        const sh::processing::NavigationModel at_truth =
+            model_of(b, sh::estimation::Method::trunnion, all, truth);
+        const Eigen::VectorXd x_true = state_of(26.0, 0.03, truth, all).solved_values();
         for (std::size_t j = 0; j < b.marks.size(); ++j) {
             sh::estimation::Evaluation<Eigen::Dynamic> e;
             at_truth.evaluate(x_true, j, e);
             b.marks[j].input.measured_rad = e.computed * sh::constants::mrad_to_rad;
         }
     }
-    const sh::NavigationModel model = model_of(b, sh::Method::trunnion, all, b.vector);
-    sh::NavigationApriori apriori;
-    apriori.horizon = {24.0, 0.0, 0.0, 0.0, 0.0};
-    apriori.vector = b.vector;
-    apriori.vector_covariance = Eigen::Matrix<double, 6, 6>::Zero();
-    sh::EstimatorSettings settings;
-    settings.iterations = 8;
-    const sh::EstimateResult est = sh::estimate_navigation(model, settings, apriori);
+    const sh::processing::NavigationModel model =
+        model_of(b, sh::estimation::Method::trunnion, all, b.vector);
+    // No a priori information: zero variances.
+    const sp::State apriori = state_of(24.0, 0.0, b.vector, all);
+    const sp::Solution est = sp::estimate_navigation(
+        model, sp::estimator_settings(8, 0.05, sp::solved_indices(all)), apriori, std::nullopt);
     ASSERT_TRUE(est.ok()) << *est.failure;
     EXPECT_TRUE(est.converged);
-    ASSERT_TRUE(est.vector);
-    EXPECT_NEAR(est.final_iteration().solution.h_km, 26.0, 1e-6);
-    EXPECT_NEAR(est.final_iteration().solution.bias_mrad, 0.03, 1e-8);
-    EXPECT_LT((est.vector->solved.r_km - truth.brcs.r_km).norm(), 1e-5);
-    EXPECT_LT((est.vector->solved.v_km_s - truth.brcs.v_km_s).norm(), 1e-9);
+    ASSERT_TRUE(est.solves_vector());
+    EXPECT_NEAR(est.state().h_km(), 26.0, 1e-6);
+    EXPECT_NEAR(est.state().bias_mrad(), 0.03, 1e-8);
+    EXPECT_LT((est.state().vector().brcs.r_km - truth.brcs.r_km).norm(), 1e-5);
+    EXPECT_LT((est.state().vector().brcs.v_km_s - truth.brcs.v_km_s).norm(), 1e-9);
     EXPECT_LT(*est.final_iteration().statistics.sigma, 1e-9);
     EXPECT_EQ(est.parameters.size(), 8U);
-    EXPECT_EQ(est.final_iteration().state_covariance.rows(), 8);
+    EXPECT_EQ(est.state().solved_covariance().rows(), 8);
 }
 
 // SOLVE H alone holds bT at its a priori (zero variance) and gives the same h as the default
@@ -146,42 +160,44 @@ TEST(Navigation, RecoversTheVectorTheMarksWereMadeFrom) {
 TEST(Navigation, SubsetsHoldTheOthersAtTheirApriori) {
     const Batch b = load("apollo8-translunar.deck");
     const sh::deck::Batch& batch = b.deck.batches.front();
-    sh::EstimatorSettings settings;
-    settings.iterations = 6;
-    sh::NavigationApriori apriori;
-    apriori.horizon = {24.0, 0.01, 10.0, 0.1, 0.0};
-    apriori.vector = b.vector;
-    const sh::NavigationModel h_only =
-        model_of(b, sh::Method::trunnion, {true, false, false}, b.vector, 24.0, 0.01);
-    const sh::EstimateResult est = sh::estimate_navigation(h_only, settings, apriori);
+    const sh::processing::NavigationModel h_only =
+        model_of(b, sh::estimation::Method::trunnion, {true, false, false}, b.vector, 24.0, 0.01);
+    sp::State apriori = sp::apriori_state({24.0, 0.01, 10.0, 0.1, 0.0}, b.vector);
+    apriori.solved.fill(false);
+    apriori.solved[sp::index_h] = true;
+    const sp::Solution est = sp::estimate_navigation(h_only, sp::estimator_settings(6, 0.05, {sp::index_h}),
+                                                     apriori, std::nullopt);
     ASSERT_TRUE(est.ok());
-    EXPECT_EQ(est.final_iteration().solution.bias_mrad, 0.01);
-    EXPECT_EQ(est.final_iteration().solution.sigma_bias_mrad, 0.1);  // held: the a priori's sigma
-    EXPECT_EQ(est.final_iteration().solution.rho, 0.0);
+    EXPECT_EQ(est.state().bias_mrad(), 0.01);
+    EXPECT_EQ(est.state().sigma_bias_mrad(), 0.1);  // held: the a priori's sigma
+    EXPECT_EQ(est.state().rho(), 0.0);
     // The same with the default estimator: bT's a priori sigma 1e-9 mrad holds it to rounding.
-    std::vector<sh::MarkInput> inputs;
+    std::vector<sh::estimation::MarkInput> inputs;
     for (const auto& m : b.marks) inputs.push_back(m.input);
-    const sh::StarHorizonEstimator two(sh::batch_reference(batch), inputs, {});
-    sh::EstimatorSettings s2;
-    s2.iterations = 6;
-    const sh::StarHorizonEstimator two6(sh::batch_reference(batch), inputs, s2);
-    const sh::EstimateResult held = two6.run({24.0, 0.01, 10.0, 1e-5, 0.0});
+    const sp::StarHorizonEstimator two6(sp::batch_reference(batch), inputs, sh::estimation::Method::trunnion,
+                                        sp::estimator_settings(6, 0.05, {sp::index_h, sp::index_bias}));
+    const sp::Solution held = two6.run(sp::Apriori{24.0, 0.01, 10.0, 1e-5, 0.0});
     ASSERT_TRUE(held.ok());
-    EXPECT_NEAR(est.final_iteration().solution.h_km, held.final_iteration().solution.h_km, 1e-5);
-    EXPECT_NEAR(est.final_iteration().solution.sigma_h_km, held.final_iteration().solution.sigma_h_km,
-                1e-5 * held.final_iteration().solution.sigma_h_km);
+    EXPECT_NEAR(est.state().h_km(), held.state().h_km(), 1e-5);
+    EXPECT_NEAR(est.state().sigma_h_km(), held.state().sigma_h_km(), 1e-5 * held.state().sigma_h_km());
 
     Eigen::Matrix<double, 6, 1> sigmas;
     sigmas << 0.5, 0.5, 0.5, 5e-4, 5e-4, 5e-4;
-    apriori.vector_covariance = Eigen::Matrix<double, 6, 6>(sigmas.cwiseAbs2().asDiagonal());
-    const sh::NavigationModel no_h =
-        model_of(b, sh::Method::trunnion, {false, true, true}, b.vector, 24.0, 0.01);
-    const sh::EstimateResult est2 = sh::estimate_navigation(no_h, settings, apriori);
+    sp::State no_h_apriori = sp::apriori_state({24.0, 0.01, 10.0, 0.1, 0.0}, b.vector,
+                                               Eigen::Matrix<double, 6, 6>(sigmas.cwiseAbs2().asDiagonal()));
+    no_h_apriori.solved.fill(false);
+    for (const int i : sp::solved_indices({false, true, true}))
+        no_h_apriori.solved[static_cast<std::size_t>(i)] = true;
+    const sh::processing::NavigationModel no_h(sp::batch_reference(batch), batch.body, b.marks,
+                                               sh::estimation::Method::trunnion, no_h_apriori, b.arc, true);
+    const sp::Solution est2 = sp::estimate_navigation(
+        no_h, sp::estimator_settings(6, 0.05, sp::solved_indices({false, true, true})), no_h_apriori,
+        std::nullopt);
     ASSERT_TRUE(est2.ok());
-    EXPECT_EQ(est2.final_iteration().solution.h_km, 24.0);
+    EXPECT_EQ(est2.state().h_km(), 24.0);
     EXPECT_EQ(est2.parameters.front().name, "bias");
-    ASSERT_TRUE(est2.vector);
-    EXPECT_EQ(est2.vector->offset, 1);
+    ASSERT_TRUE(est2.solves_vector());
+    EXPECT_FALSE(est2.solves("h"));
 }
 
 // The consider covariance of a SOLVE H BIAS estimate (the generic estimator over the navigation
@@ -191,40 +207,46 @@ TEST(Navigation, SubsetsHoldTheOthersAtTheirApriori) {
 // what they leave out, (v/c) against the angle: 1e-3 relative.
 TEST(Navigation, ConsiderFromTheStateTransitionMatrix) {
     const Batch b = load("apollo8-uncertain-vector.deck");
-    const sh::ProcessResult processed =
-        sh::process_deck(b.deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), b.deck));
-    const sh::EstimateResult& want = processed.batches.front().solutions.front();
+    const sh::processing::ProcessResult processed = sh::processing::process_deck(
+        b.deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), b.deck));
+    const sp::Solution& want = processed.batches.front().solutions.front();
     ASSERT_TRUE(want.consider);
     const sh::deck::Batch& batch = b.deck.batches.front();
-    const sh::NavigationModel model = model_of(b, sh::Method::trunnion, {true, true, false}, b.vector);
-    const sh::NavigationApriori apriori{sh::apriori_from_card(batch.apriori), b.vector,
-                                        b.deck.vector_covariance, std::nullopt};
-    const sh::EstimateResult est =
-        sh::estimate_navigation(model, sh::batch_estimator_settings(batch, sh::Method::trunnion), apriori);
+    const sh::processing::NavigationModel model =
+        model_of(b, sh::estimation::Method::trunnion, {true, true, false}, b.vector);
+    const sp::State apriori =
+        sp::apriori_state({batch.apriori.h_km, batch.apriori.bias_mrad, batch.apriori.sigma_h_km,
+                           batch.apriori.sigma_bias_mrad, batch.apriori.rho},
+                          b.vector, *b.deck.vector_covariance);
+    sh::estimation::EstimatorSettings settings = sp::estimator_settings(
+        batch.iterations, batch.trunnion_sigma_mrad, {sp::index_h, sp::index_bias},
+        sh::estimation::EditingRule{batch.edit_k.has_value(), batch.edit_k.value_or(4.0)});
+    settings.scale_normal = true;
+    const sp::Solution est =
+        sp::estimate_navigation(model, settings, apriori, sp::ConsideredVector{*b.deck.vector_covariance});
     ASSERT_TRUE(est.ok());
     ASSERT_TRUE(est.consider);
     const auto& c = want.consider->with_vector;
-    EXPECT_NEAR(est.consider->with_vector.sigma_h_km, c.sigma_h_km, 1e-9 * c.sigma_h_km);
-    EXPECT_NEAR(est.consider->with_vector.sigma_bias_mrad, c.sigma_bias_mrad, 1e-9 * c.sigma_bias_mrad);
+    EXPECT_NEAR(est.consider->with_vector.sigma_h_km(), c.sigma_h_km(), 1e-9 * c.sigma_h_km());
+    EXPECT_NEAR(est.consider->with_vector.sigma_bias_mrad(), c.sigma_bias_mrad(), 1e-9 * c.sigma_bias_mrad());
     EXPECT_LT((est.consider->sensitivity - want.consider->sensitivity).norm(),
               1e-9 * want.consider->sensitivity.norm());
 
     // Central differences of m along the perturbed trajectories, the star as nominal.
     const sh::astro::PerturbedEphemerides perturbed(b.vector, b.arc.first_tt_s, b.arc.last_tt_s,
                                                     b.arc.environment);
-    const auto& last = want.final_iteration();
-    const Eigen::VectorXd x = Eigen::Vector2d(last.solution.h_km, last.solution.bias_mrad);
+    const Eigen::VectorXd x = Eigen::Vector2d(want.state().h_km(), want.state().bias_mrad());
     double worst = 0.0;
     for (std::size_t j = 0; j < b.marks.size(); ++j) {
         const Eigen::Matrix<double, 1, 6> analytic = model.dm_dx0(x, j);
         for (int i = 0; i < 6; ++i) {
             double m[2];
             for (int k = 0; k < 2; ++k) {
-                sh::MarkInput in = b.marks[j].input;
-                in.sighting =
-                    sh::sighting_along(b.marks[j], perturbed.perturbed(i, k == 0 ? 1 : -1), batch.body);
-                m[k] = sh::geometry::computed_observation_method1(sh::batch_reference(batch), x(0), 0.0,
-                                                                  in.sighting)
+                sh::estimation::MarkInput in = b.marks[j].input;
+                in.sighting = sh::processing::sighting_along(
+                    b.marks[j], perturbed.perturbed(i, k == 0 ? 1 : -1), batch.body);
+                m[k] = sh::geometry::computed_observation_method1(sh::processing::batch_reference(batch),
+                                                                  x(0), 0.0, in.sighting)
                            .m_rad;
             }
             const double fd = (m[0] - m[1]) / (2.0 * perturbed.step(i)) / sh::constants::mrad_to_rad;
@@ -249,21 +271,22 @@ TEST(Navigation, HeldParameterCarriesItsAprioriSigma) {
     text.replace(first, 19, "SOLVE BIAS VECTOR");
     const sh::deck::Deck deck = sh::deck::read_deck(text, "held.deck", catalog);
     ASSERT_EQ(deck.batches.at(0).apriori.sigma_h_km, 10.0);
-    const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+    const sh::processing::ProcessResult result =
+        sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
     ASSERT_TRUE(result.batches.at(0).ok() && result.batches.at(1).ok());
-    const sh::EstimateResult& held = result.batches[0].solutions.front();
-    EXPECT_EQ(held.final_iteration().solution.h_km, 24.0);
-    EXPECT_EQ(held.final_iteration().solution.sigma_h_km, 10.0);
-    ASSERT_TRUE(held.vector);
-    EXPECT_EQ(held.vector->joint_covariance(0, 0), 100.0);
-    EXPECT_EQ(held.vector->joint_covariance.row(0).tail<7>().norm(), 0.0);
-    const sh::EstimateResult& second = result.batches[1].solutions.front();
-    EXPECT_EQ(second.apriori.sigma_h_km, 10.0);
-    EXPECT_EQ(second.iterations.front().solution.sigma_h_km, 10.0);
+    const sp::Solution& held = result.batches[0].solutions.front();
+    EXPECT_EQ(held.state().h_km(), 24.0);
+    EXPECT_EQ(held.state().sigma_h_km(), 10.0);
+    ASSERT_TRUE(held.solves_vector());
+    EXPECT_EQ(held.state().covariance(0, 0), 100.0);
+    EXPECT_EQ(held.state().covariance.row(0).tail<7>().norm(), 0.0);
+    const sp::Solution& second = result.batches[1].solutions.front();
+    EXPECT_EQ(second.apriori().sigma_h_km(), 10.0);
     // The plan carries it alike.
-    const sh::PlanResult plan = sh::plan_deck(deck, catalog);
+    const sh::analysis::PlanResult plan = sh::analysis::plan_deck(deck, catalog);
     ASSERT_EQ(plan.solutions.size(), 2U);
-    EXPECT_EQ(plan.solutions[1].apriori_sigmas(0), 10.0);
+    ASSERT_TRUE(plan.solutions[1].apriori_state);
+    EXPECT_EQ(plan.solutions[1].apriori_state->sigma_h_km(), 10.0);
 }
 
 // A plan of a SOLVE batch is the estimate's first covariance: the normal equations at the a
@@ -273,16 +296,21 @@ TEST(Navigation, PlanIsTheFirstIterationsCovariance) {
     const auto& catalog = sh::test::bundled_catalog();
     const sh::deck::Deck deck = sh::deck::read_deck_file(
         std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-navigation.deck", catalog);
-    const sh::PlanResult plan = sh::plan_deck(deck, catalog);
-    const sh::ProcessResult result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
+    const sh::analysis::PlanResult plan = sh::analysis::plan_deck(deck, catalog);
+    const sh::processing::ProcessResult result =
+        sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
     ASSERT_EQ(plan.solutions.size(), 2U);
-    const sh::PlannedSolution& planned = plan.solutions.front();
+    const sh::analysis::PlannedSolution& planned = plan.solutions.front();
     ASSERT_FALSE(planned.failure) << *planned.failure;
-    ASSERT_EQ(planned.parameters.size(), 8U);
-    const Eigen::MatrixXd& p1 = result.batches.front().solutions.front().iterations.at(1).state_covariance;
-    EXPECT_LT((planned.planned_covariance - p1).cwiseAbs().maxCoeff() / p1.cwiseAbs().maxCoeff(), 1e-12);
+    ASSERT_TRUE(planned.planned);
+    const Eigen::MatrixXd planned_covariance = planned.planned->solved_covariance();
+    ASSERT_EQ(planned_covariance.rows(), 8);
+    const Eigen::MatrixXd p1 =
+        result.batches.front().solutions.front().iterations.at(1).state.solved_covariance();
+    EXPECT_LT((planned_covariance - p1).cwiseAbs().maxCoeff() / p1.cwiseAbs().maxCoeff(), 1e-12);
     // The second batch starts from the first's planned vector covariance: smaller than VECSIGMA.
-    const sh::PlannedSolution& second = plan.solutions.back();
+    const sh::analysis::PlannedSolution& second = plan.solutions.back();
     ASSERT_FALSE(second.failure);
-    for (int i = 2; i < 8; ++i) EXPECT_LT(second.apriori_sigmas(i), planned.apriori_sigmas(i));
+    for (int i = 2; i < 8; ++i)
+        EXPECT_LT(second.apriori_state->sigma_at(i), planned.apriori_state->sigma_at(i));
 }

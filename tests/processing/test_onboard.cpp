@@ -22,8 +22,8 @@
 namespace sh = starhorizon;
 namespace a = sh::astro;
 namespace g = sh::geometry;
-using sh::onboard_detail::Matrix6;
-using sh::onboard_detail::Vector6;
+using sh::astro::Matrix6;
+using sh::astro::Vector6;
 
 namespace {
 
@@ -84,7 +84,7 @@ TEST(OnboardPotter, RecursiveUpdatesEqualTheBatchLeastSquaresWithApriori) {
         for (int i = 0; i < 6; ++i) b(i) = normal();
         const double alpha = 0.5 + 0.1 * j;
         const double y = b.dot(x_true) + std::sqrt(alpha) * normal();
-        x += sh::onboard_detail::potter_update(w, b, y - b.dot(x), alpha);
+        x += sh::estimation::potter_update(w, b, y - b.dot(x), alpha);
         information += b * b.transpose() / alpha;
         rhs += b * y / alpha;
     }
@@ -101,21 +101,21 @@ TEST(OnboardPotter, OneUpdateIsTheKalmanCovarianceUpdate) {
     const Matrix6 e = w * w.transpose();
     Vector6 b = Vector6::Zero();
     b.head<3>() = Eigen::Vector3d(0.3, -0.8, 0.52).normalized();
-    const double alpha = 1e-6 * sh::onboard_variance_m2(4.0e7);  // 40,000 km
-    const double residual = 2.5;                                 // km
-    const Vector6 dx = sh::onboard_detail::potter_update(w, b, residual, alpha);
+    const double alpha = 1e-6 * sh::processing::onboard_variance_m2(4.0e7);  // 40,000 km
+    const double residual = 2.5;                                             // km
+    const Vector6 dx = sh::estimation::potter_update(w, b, residual, alpha);
     const double s = b.dot(e * b) + alpha;
     const Matrix6 e_kalman = e - (e * b) * (e * b).transpose() / s;
     EXPECT_LE((w * w.transpose() - e_kalman).norm() / e_kalman.norm(), tol::closed_form);
     EXPECT_LE((dx - e * b * residual / s).norm() / dx.norm(), tol::closed_form);
-    sh::test::expect_error([&] { sh::onboard_detail::potter_update(w, b, 1.0, 0.0); },
+    sh::test::expect_error([&] { sh::estimation::potter_update(w, b, 1.0, 0.0); },
                            sh::ErrorCode::invalid_argument, "variance");
 }
 
 TEST(OnboardVariance, IsTheFlightProgramsTrunvarAndOneNauticalMileSquared) {
     // P20-P25.agc p. 631: TRUNVAR 2.5E-9, VARSUBL3 3.4299040E+6 (= 1852^2).
-    EXPECT_DOUBLE_EQ(sh::onboard_variance_m2(0.0), 1852.0 * 1852.0);
-    EXPECT_DOUBLE_EQ(sh::onboard_variance_m2(4.0e7), 1.6e15 * 2.5e-9 + 1852.0 * 1852.0);
+    EXPECT_DOUBLE_EQ(sh::processing::onboard_variance_m2(0.0), 1852.0 * 1852.0);
+    EXPECT_DOUBLE_EQ(sh::processing::onboard_variance_m2(4.0e7), 1.6e15 * 2.5e-9 + 1852.0 * 1852.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -134,7 +134,7 @@ TEST(OnboardGeometry, EarthSectionIsTheLibrarysSpheroidLimbInAMeridianPlane) {
     // spheroid (a + h, a + h, b + h)'s meridian, and the limb point of the star's plane is, by the
     // symmetry, the library's method-1 point. Velocities equal (V - VESO = 0: the star
     // unaberrated, as the Sighting's U; the horizon aberrated by V in both).
-    const sh::OnboardSettings base;
+    const sh::processing::OnboardSettings base;
     const g::Ellipsoid fischer(base.earth_a_km, base.earth_a_km, base.earth_b_km);
     int cases = 0;
     for (const double h : {0.0, 18.0, 28.0, 40.0}) {
@@ -155,9 +155,9 @@ TEST(OnboardGeometry, EarthSectionIsTheLibrarysSpheroidLimbInAMeridianPlane) {
                         const Eigen::Vector3d v_bf(rnd.uniform(-3, 3), rnd.uniform(-3, 3),
                                                    rnd.uniform(-3, 3));
                         const Eigen::Matrix3d brcs_from_bf = rnd.rotation();
-                        sh::OnboardSettings settings = base;
+                        sh::processing::OnboardSettings settings = base;
                         settings.horizon_altitude_km = h;
-                        const sh::OnboardObservation o = sh::onboard_observation(
+                        const sh::processing::OnboardObservation o = sh::processing::onboard_observation(
                             a::Body::earth, brcs_from_bf * r_bf, brcs_from_bf * v_bf, brcs_from_bf * u_bf,
                             brcs_from_bf * v_bf, brcs_from_bf * Eigen::Vector3d::UnitZ(), horizon, settings);
                         const g::ComputedObservation lib =
@@ -179,7 +179,7 @@ TEST(OnboardGeometry, EarthSectionIsTheLibrarysSpheroidLimbInAMeridianPlane) {
 
 TEST(OnboardGeometry, MoonCircleIsTheLibrarysSphereLimbInAnyOrientation) {
     Random rnd(102);
-    const sh::OnboardSettings settings;  // HORIZALT 28 km: not used for the Moon
+    const sh::processing::OnboardSettings settings;  // HORIZALT 28 km: not used for the Moon
     const g::Ellipsoid moon = g::Ellipsoid::sphere(settings.moon_radius_km);
     double worst = 0.0;
     for (int k = 0; k < 200; ++k) {
@@ -190,15 +190,15 @@ TEST(OnboardGeometry, MoonCircleIsTheLibrarysSphereLimbInAnyOrientation) {
         const Eigen::Vector3d v(rnd.uniform(-2, 2), rnd.uniform(-2, 2), rnd.uniform(-2, 2));
         const Eigen::Vector3d v_sun(rnd.uniform(-30, 30), rnd.uniform(-30, 30), rnd.uniform(-30, 30));
         const g::Horizon horizon = k % 2 ? g::Horizon::far : g::Horizon::near;
-        const sh::OnboardObservation o =
-            sh::onboard_observation(a::Body::moon, r, v, u, v_sun, rnd.unit(), horizon, settings);
+        const sh::processing::OnboardObservation o =
+            sh::processing::onboard_observation(a::Body::moon, r, v, u, v_sun, rnd.unit(), horizon, settings);
         // Both limb points from the unaberrated star (the library's U, the CMC's US): the same point.
         // Q against the library's m with VESO = V (USSTAR = US, the library's U), and USSTAR's
         // formula with any VESO.
         const g::ComputedObservation lib =
             g::computed_observation_method1(moon, 0.0, 0.0, {r, v, u, horizon});
-        const sh::OnboardObservation o_plain =
-            sh::onboard_observation(a::Body::moon, r, v, u, v, rnd.unit(), horizon, settings);
+        const sh::processing::OnboardObservation o_plain =
+            sh::processing::onboard_observation(a::Body::moon, r, v, u, v, rnd.unit(), horizon, settings);
         worst = std::fmax(worst, std::fabs(o_plain.q_rad - lib.m_rad));
         EXPECT_LE(sh::test::relative_difference(o.r_horizon_km, lib.r_horizon_km), same_limb_rad);
         EXPECT_NEAR(o.ah_km, settings.moon_radius_km, 0.0);
@@ -218,7 +218,7 @@ TEST(OnboardGeometry, EarthSectionAgainstTheSpheroidLimbInObliquePlanes) {
     // far one). Both points are on the limb, so the CMC's Q is above the library's for a near
     // horizon and below for a far one, up to the other difference, HORIZALT added to GETERAD's
     // radius rather than the augmented spheroid's section (section_km below, 0.12 m at 28 km).
-    const sh::OnboardSettings settings;
+    const sh::processing::OnboardSettings settings;
     const double a0 = settings.earth_a_km, b0 = settings.earth_b_km, h = settings.horizon_altitude_km;
     const double e2 = 1.0 - (b0 * b0) / (a0 * a0), e2_h = 1.0 - std::pow((b0 + h) / (a0 + h), 2);
     double section_km = 0.0;
@@ -236,8 +236,8 @@ TEST(OnboardGeometry, EarthSectionAgainstTheSpheroidLimbInObliquePlanes) {
         const Eigen::Vector3d u = star_from_nadir(r, axis, std::asin(a0 / r.norm()) + rnd.uniform(0.05, 1.0));
         const g::Horizon horizon = k % 2 ? g::Horizon::far : g::Horizon::near;
         const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
-        const sh::OnboardObservation o = sh::onboard_observation(a::Body::earth, r, zero, u, zero,
-                                                                 Eigen::Vector3d::UnitZ(), horizon, settings);
+        const sh::processing::OnboardObservation o = sh::processing::onboard_observation(
+            a::Body::earth, r, zero, u, zero, Eigen::Vector3d::UnitZ(), horizon, settings);
         const g::ComputedObservation lib =
             g::computed_observation_method1(fischer, h, 0.0, {r, zero, u, horizon});
         const double above = horizon == g::Horizon::near ? o.q_rad - lib.m_rad : lib.m_rad - o.q_rad;
@@ -251,14 +251,14 @@ TEST(OnboardGeometry, EarthSectionAgainstTheSpheroidLimbInObliquePlanes) {
 // Q at a displaced CSM position, everything else held.
 double q_at(a::Body body, const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Eigen::Vector3d& u,
             const Eigen::Vector3d& v_sun, const Eigen::Vector3d& pole, g::Horizon horizon,
-            const sh::OnboardSettings& s) {
-    return sh::onboard_observation(body, r, v, u, v_sun, pole, horizon, s).q_rad;
+            const sh::processing::OnboardSettings& s) {
+    return sh::processing::onboard_observation(body, r, v, u, v_sun, pole, horizon, s).q_rad;
 }
 Eigen::Vector3d range_times_dq_dr(a::Body body, const Eigen::Vector3d& r, const Eigen::Vector3d& v,
                                   const Eigen::Vector3d& u, const Eigen::Vector3d& v_sun,
                                   const Eigen::Vector3d& pole, g::Horizon horizon,
-                                  const sh::OnboardSettings& s, double step_km) {
-    const double range = sh::onboard_observation(body, r, v, u, v_sun, pole, horizon, s).range_km;
+                                  const sh::processing::OnboardSettings& s, double step_km) {
+    const double range = sh::processing::onboard_observation(body, r, v, u, v_sun, pole, horizon, s).range_km;
     Eigen::Vector3d grad;
     for (int i = 0; i < 3; ++i) {
         const Eigen::Vector3d d = step_km * Eigen::Vector3d::Unit(i);
@@ -274,7 +274,7 @@ TEST(OnboardGeometry, BVectorIsRangeTimesDqDrOfTheCsmPosition) {
     // b = |RCLL| dQ/dr (not d(|RCLL| Q)/dr): without aberration exactly so in the sighting plane,
     // the tangent point sliding along the line of sight; normal to the plane b is 0, where dQ/dr
     // is 0 for the Moon's circle and, for the Earth, the turn of BH with the plane's tilt.
-    const sh::OnboardSettings settings;
+    const sh::processing::OnboardSettings settings;
     const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
     for (int k = 0; k < 40; ++k) {
         for (const a::Body body : {a::Body::moon, a::Body::earth}) {
@@ -285,8 +285,8 @@ TEST(OnboardGeometry, BVectorIsRangeTimesDqDrOfTheCsmPosition) {
                 star_from_nadir(r, r.cross(rnd.unit()), angular_radius + rnd.uniform(0.05, 1.0));
             const g::Horizon horizon = k % 2 ? g::Horizon::far : g::Horizon::near;
             const Eigen::Vector3d pole = Eigen::Vector3d::UnitZ();
-            const sh::OnboardObservation o =
-                sh::onboard_observation(body, r, zero, u, zero, pole, horizon, settings);
+            const sh::processing::OnboardObservation o =
+                sh::processing::onboard_observation(body, r, zero, u, zero, pole, horizon, settings);
             const Eigen::Vector3d fd =
                 range_times_dq_dr(body, r, zero, u, zero, pole, horizon, settings, 1e-2);
             const Eigen::Vector3d in_plane_fd = fd - fd.dot(o.u_bar2) * o.u_bar2;
@@ -311,7 +311,7 @@ TEST(OnboardGeometry, BVectorIsRangeTimesDqDrOfTheCsmPosition) {
 
 TEST(OnboardGeometry, BVectorWithAberrationIsWithinVOverCOfRangeTimesDqDr) {
     Random rnd(105);
-    const sh::OnboardSettings settings;
+    const sh::processing::OnboardSettings settings;
     // b neglects the aberration's partials: |b - |RCLL| dQ/dr| is of order v/c, over sin Q (the
     // star's aberration, normal to the line of sight, against its angle) and sin(US, r) (the
     // plane's turn, about US, for a km normal to it). In units of that bound:
@@ -325,8 +325,8 @@ TEST(OnboardGeometry, BVectorWithAberrationIsWithinVOverCOfRangeTimesDqDr) {
         const Eigen::Vector3d v_sun = 30.0 * rnd.unit();
         const g::Horizon horizon = k % 2 ? g::Horizon::far : g::Horizon::near;
         const Eigen::Vector3d pole = Eigen::Vector3d::UnitZ();
-        const sh::OnboardObservation o =
-            sh::onboard_observation(a::Body::moon, r, v, u, v_sun, pole, horizon, settings);
+        const sh::processing::OnboardObservation o =
+            sh::processing::onboard_observation(a::Body::moon, r, v, u, v_sun, pole, horizon, settings);
         const Eigen::Vector3d fd =
             range_times_dq_dr(a::Body::moon, r, v, u, v_sun, pole, horizon, settings, 1e-2);
         const double v_over_c = (v.norm() + (v - v_sun).norm()) / sh::constants::speed_of_light_km_s;
@@ -340,7 +340,7 @@ TEST(OnboardGeometry, OneIncorporationReducesTheResidualByAlphaOverA) {
     Random rnd(106);
     // DELTAQ's sign against b's: from a CSM 5 km off, one update moves the state so that the
     // residual at the corrected position is the first-order prediction, DELTAQ alpha / a.
-    const sh::OnboardSettings settings;
+    const sh::processing::OnboardSettings settings;
     const Eigen::Vector3d zero = Eigen::Vector3d::Zero(), pole = Eigen::Vector3d::UnitZ();
     for (int k = 0; k < 20; ++k) {
         const a::Body body = k % 2 ? a::Body::earth : a::Body::moon;
@@ -351,18 +351,18 @@ TEST(OnboardGeometry, OneIncorporationReducesTheResidualByAlphaOverA) {
         const g::Horizon horizon = k % 4 < 2 ? g::Horizon::near : g::Horizon::far;
         const double theta = q_at(body, r_true, zero, u, zero, pole, horizon, settings);
         const Eigen::Vector3d r = r_true + 5.0 * rnd.unit();
-        const sh::OnboardObservation o =
-            sh::onboard_observation(body, r, zero, u, zero, pole, horizon, settings);
+        const sh::processing::OnboardObservation o =
+            sh::processing::onboard_observation(body, r, zero, u, zero, pole, horizon, settings);
         const double delta_q_km = o.range_km * (theta - o.q_rad);
-        const double alpha = 1e-6 * sh::onboard_variance_m2(1e3 * o.range_km);
+        const double alpha = 1e-6 * sh::processing::onboard_variance_m2(1e3 * o.range_km);
         Matrix6 w = Matrix6::Zero();
         w.diagonal() << 9.152, 9.152, 9.152, 9.144e-3, 9.144e-3, 9.144e-3;
         Vector6 b = Vector6::Zero();
         b.head<3>() = o.b;
         const double a_term = b.dot(w * w.transpose() * b) + alpha;
-        const Vector6 dx = sh::onboard_detail::potter_update(w, b, delta_q_km, alpha);
-        const sh::OnboardObservation after =
-            sh::onboard_observation(body, r + dx.head<3>(), zero, u, zero, pole, horizon, settings);
+        const Vector6 dx = sh::estimation::potter_update(w, b, delta_q_km, alpha);
+        const sh::processing::OnboardObservation after = sh::processing::onboard_observation(
+            body, r + dx.head<3>(), zero, u, zero, pole, horizon, settings);
         const double residual_after_km = after.range_km * (theta - after.q_rad);
         EXPECT_LT(std::fabs(residual_after_km), 0.5 * std::fabs(delta_q_km));
         // Up to the second-order terms, |dx|^2 / |RCLL|.
@@ -371,23 +371,25 @@ TEST(OnboardGeometry, OneIncorporationReducesTheResidualByAlphaOverA) {
 }
 
 TEST(OnboardGeometry, DegenerateSightingsAreNamed) {
-    const sh::OnboardSettings s;
+    const sh::processing::OnboardSettings s;
     const Eigen::Vector3d zero = Eigen::Vector3d::Zero(), z = Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d r(40000.0, 0.0, 0.0);
     sh::test::expect_error(
-        [&] { sh::onboard_observation(a::Body::earth, r, zero, -r, zero, z, g::Horizon::near, s); },
+        [&] {
+            sh::processing::onboard_observation(a::Body::earth, r, zero, -r, zero, z, g::Horizon::near, s);
+        },
         sh::ErrorCode::star_along_radius, "parallel to the CSM radius");
     // The star and the CSM in the equator: the plane normal to the pole.
     sh::test::expect_error(
         [&] {
-            sh::onboard_observation(a::Body::earth, r, zero, Eigen::Vector3d(-0.9, 0.3, 0.0), zero, z,
-                                    g::Horizon::near, s);
+            sh::processing::onboard_observation(a::Body::earth, r, zero, Eigen::Vector3d(-0.9, 0.3, 0.0),
+                                                zero, z, g::Horizon::near, s);
         },
         sh::ErrorCode::degenerate_geometry, "normal to the Earth's pole");
     sh::test::expect_error(
         [&] {
-            sh::onboard_observation(a::Body::earth, Eigen::Vector3d(6000.0, 0.0, 1000.0), zero,
-                                    Eigen::Vector3d(0.0, 0.6, 0.8), zero, z, g::Horizon::near, s);
+            sh::processing::onboard_observation(a::Body::earth, Eigen::Vector3d(6000.0, 0.0, 1000.0), zero,
+                                                Eigen::Vector3d(0.0, 0.6, 0.8), zero, z, g::Horizon::near, s);
         },
         sh::ErrorCode::vehicle_inside_body, "inside the horizon section");
 }
@@ -397,7 +399,7 @@ TEST(OnboardGeometry, DegenerateSightingsAreNamed) {
 
 struct Batch {
     std::shared_ptr<const a::CsmEphemeris> truth, reference;
-    std::vector<sh::OnboardMark> marks;
+    std::vector<sh::processing::OnboardMark> marks;
     a::CsmVector true_vector;
 };
 
@@ -427,12 +429,12 @@ Batch simulated_batch(double true_h_km) {
     onboard.brcs.v_km_s += Eigen::Vector3d(0.3e-3, 0.2e-3, -0.4e-3);
     batch.reference = std::make_shared<const a::CsmEphemeris>(onboard, epoch, end, env, stm);
 
-    sh::OnboardSettings truth_settings;
+    sh::processing::OnboardSettings truth_settings;
     truth_settings.horizon_altitude_km = true_h_km;
     sh::detail::StandardNormal noise(23);
     const Eigen::Vector3d pole = a::body_pole_brcs(a::Body::earth, env.brcs_from_gcrs, epoch + 0.5 * hour);
     for (int k = 0; k < 20; ++k) {
-        sh::OnboardMark m;
+        sh::processing::OnboardMark m;
         m.card = 10 + k;
         m.tt_s = epoch + 0.5 * hour + k * 0.35 * hour;
         const a::StateVector x = batch.truth->central_state_brcs(m.tt_s);
@@ -446,16 +448,16 @@ Batch simulated_batch(double true_h_km) {
         const double angular_radius = std::asin(truth_settings.earth_a_km / x.r_km.norm());
         m.u_star_brcs = star_from_nadir(x.r_km, axis, angular_radius + 0.15 + 0.02 * k);
         m.horizon = k % 2 ? g::Horizon::far : g::Horizon::near;
-        const sh::OnboardObservation o =
-            sh::onboard_observation(a::Body::earth, x.r_km, x.v_km_s, m.u_star_brcs,
-                                    m.v_sun_wrt_earth_brcs_km_s, pole, m.horizon, truth_settings);
+        const sh::processing::OnboardObservation o =
+            sh::processing::onboard_observation(a::Body::earth, x.r_km, x.v_km_s, m.u_star_brcs,
+                                                m.v_sun_wrt_earth_brcs_km_s, pole, m.horizon, truth_settings);
         m.measured_rad = o.q_rad + 20e-6 * noise();
         batch.marks.push_back(m);
     }
     return batch;
 }
 
-double position_error_km(const Batch& batch, const sh::OnboardReplay& replay) {
+double position_error_km(const Batch& batch, const sh::processing::OnboardReplay& replay) {
     return (replay.final_at_last_mark.r_km - batch.truth->central_state_brcs(replay.final_tt_s).r_km).norm();
 }
 
@@ -465,23 +467,24 @@ double rms_residual_m(const Batch& batch, const a::CsmVector& v, double h_km) {
     stm.state_transition = true;
     const a::CsmEphemeris eph(v, batch.reference->start_tt_s(), batch.reference->end_tt_s(),
                               sh::test::bundled_environment(), stm);
-    std::vector<sh::OnboardMark> marks = batch.marks;
-    for (sh::OnboardMark& m : marks) m.weight_k = 0.0;
-    sh::OnboardSettings s;
+    std::vector<sh::processing::OnboardMark> marks = batch.marks;
+    for (sh::processing::OnboardMark& m : marks) m.weight_k = 0.0;
+    sh::processing::OnboardSettings s;
     s.horizon_altitude_km = h_km;
-    const sh::OnboardReplay r = sh::replay_onboard(eph, a::Body::earth, marks, s);
+    const sh::processing::OnboardReplay r = sh::processing::replay_onboard(eph, a::Body::earth, marks, s);
     double sum = 0.0;
-    for (const sh::OnboardUpdate& u : r.updates) sum += u.delta_q_m * u.delta_q_m;
+    for (const sh::processing::OnboardUpdate& u : r.updates) sum += u.delta_q_m * u.delta_q_m;
     return std::sqrt(sum / static_cast<double>(r.updates.size()));
 }
 
 TEST(OnboardReplay, RightHorizonAltitudeShrinksTheErrorAndTheResiduals) {
     const Batch batch = simulated_batch(24.0);
-    sh::OnboardSettings right;
+    sh::processing::OnboardSettings right;
     right.horizon_altitude_km = 24.0;
-    const sh::OnboardReplay good = sh::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
+    const sh::processing::OnboardReplay good =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
     ASSERT_EQ(good.updates.size(), batch.marks.size());
-    for (const sh::OnboardUpdate& u : good.updates) EXPECT_TRUE(u.incorporated) << u.skipped;
+    for (const sh::processing::OnboardUpdate& u : good.updates) EXPECT_TRUE(u.incorporated) << u.skipped;
     EXPECT_EQ(good.final_tt_s, batch.marks.back().tt_s);
     // The vector's error at the last mark: 20.5 km before (mostly the 0.54 m/s over 8.5 h), 13.2 km
     // after, within the replay's own sigmas there (RSS 30 km: 20 marks of 3-6 km sigma each, the
@@ -500,9 +503,10 @@ TEST(OnboardReplay, RightHorizonAltitudeShrinksTheErrorAndTheResiduals) {
               0.5 * rms_residual_m(batch, batch.reference->vector(), 24.0));
     // The sigmas at the last mark against W0 (9.15 km and 9.1 m/s an axis) mapped there without
     // any mark: the marks have brought each position sigma down.
-    std::vector<sh::OnboardMark> none = batch.marks;
-    for (sh::OnboardMark& m : none) m.weight_k = 0.0;
-    const sh::OnboardReplay prior = sh::replay_onboard(*batch.reference, a::Body::earth, none, right);
+    std::vector<sh::processing::OnboardMark> none = batch.marks;
+    for (sh::processing::OnboardMark& m : none) m.weight_k = 0.0;
+    const sh::processing::OnboardReplay prior =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, none, right);
     for (int i = 0; i < 3; ++i) {
         EXPECT_LT(good.updates.back().sigmas_after(i), 0.5 * prior.updates.back().sigmas_after(i)) << i;
     }
@@ -513,11 +517,13 @@ TEST(OnboardReplay, WrongHorizonAltitudeBiasesTheRange) {
     // closer, by about r dh / R (104 km at 111,000 km; 139 km measured, W and the arc sharing it
     // out), ten times the error with the right altitude.
     const Batch batch = simulated_batch(24.0);
-    sh::OnboardSettings right, wrong;
+    sh::processing::OnboardSettings right, wrong;
     right.horizon_altitude_km = 24.0;
     wrong.horizon_altitude_km = 18.0;
-    const sh::OnboardReplay good = sh::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
-    const sh::OnboardReplay bad = sh::replay_onboard(*batch.reference, a::Body::earth, batch.marks, wrong);
+    const sh::processing::OnboardReplay good =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
+    const sh::processing::OnboardReplay bad =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, batch.marks, wrong);
     const double err_good = position_error_km(batch, good), err_bad = position_error_km(batch, bad);
     EXPECT_GT(err_bad, 5.0 * err_good);  // 152 km against 13 km
     const Eigen::Vector3d shift = bad.final_at_last_mark.r_km - good.final_at_last_mark.r_km;
@@ -533,9 +539,10 @@ TEST(OnboardReplay, LinearizedReplayAgreesWithTheRepredictedVector) {
     // of the corrected vector: the second-order terms of a correction of a few km and tenths of
     // m/s over 8.5 h (0.08 m and 5e-9 km/s measured).
     const Batch batch = simulated_batch(24.0);
-    sh::OnboardSettings right;
+    sh::processing::OnboardSettings right;
     right.horizon_altitude_km = 24.0;
-    const sh::OnboardReplay good = sh::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
+    const sh::processing::OnboardReplay good =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
     a::CsmVector after = batch.reference->vector();
     after.brcs = good.final_at_epoch;
     EXPECT_GT((after.brcs.r_km - batch.reference->vector().brcs.r_km).norm(), 1.0);  // a real correction
@@ -554,8 +561,9 @@ TEST(OnboardReplay, WIsCreatedAtTheFirstMark) {
     // P23's first POINTAXS (ORBWFLAG clear) creates W = diag(WMIDPOS, WMIDVEL) at the mark's time.
     Batch batch = simulated_batch(24.0);
     batch.marks.front().weight_k = 0.0;
-    const sh::OnboardSettings settings;
-    const sh::OnboardReplay r = sh::replay_onboard(*batch.reference, a::Body::earth, batch.marks, settings);
+    const sh::processing::OnboardSettings settings;
+    const sh::processing::OnboardReplay r =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, batch.marks, settings);
     Vector6 expected;
     expected << 9.152, 9.152, 9.152, 9.144e-3, 9.144e-3, 9.144e-3;
     // Phi (Phi^-1 W): the rounding of Phi's condition number (1e3 over the arc).
@@ -571,20 +579,21 @@ TEST(OnboardReplay, WIsCreatedAtTheFirstMark) {
 // CMC's variance is above the marks' 20 microrad, so below 1 in RMS), and the replay passes.
 TEST(OnboardReplay, PredictedScatterOfAConsistentReplay) {
     const Batch batch = simulated_batch(24.0);
-    sh::OnboardSettings right;
+    sh::processing::OnboardSettings right;
     right.horizon_altitude_km = 24.0;
-    const sh::OnboardReplay r = sh::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
-    const sh::OnboardUpdate& first = r.updates.front();
+    const sh::processing::OnboardReplay r =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, batch.marks, right);
+    const sh::processing::OnboardUpdate& first = r.updates.front();
     ASSERT_TRUE(first.incorporated);
     EXPECT_NEAR(first.predicted_sigma_m, std::sqrt(9152.0 * 9152.0 + first.variance_m2), 1e-9 * 9152.0);
     double sum = 0.0;
-    for (const sh::OnboardUpdate& u : r.updates) {
+    for (const sh::processing::OnboardUpdate& u : r.updates) {
         ASSERT_TRUE(u.incorporated);
         EXPECT_GT(u.predicted_sigma_m, std::sqrt(u.variance_m2));  // W adds to the sextant's variance
         sum += std::pow(u.delta_q_m / u.predicted_sigma_m, 2);
     }
     EXPECT_LT(std::sqrt(sum / static_cast<double>(r.updates.size())), 1.5);
-    EXPECT_LT(r.largest_normalized_residual(), sh::onboard_suspect_sigmas);
+    EXPECT_LT(r.largest_normalized_residual(), sh::processing::onboard_suspect_sigmas);
     EXPECT_FALSE(r.suspect());
 }
 
@@ -598,9 +607,10 @@ TEST(OnboardReplay, AStartFarOffIsSuspect) {
     stm.state_transition = true;
     const a::CsmEphemeris reference(off, batch.reference->start_tt_s(), batch.reference->end_tt_s(),
                                     sh::test::bundled_environment(), stm);
-    sh::OnboardSettings right;
+    sh::processing::OnboardSettings right;
     right.horizon_altitude_km = 24.0;
-    const sh::OnboardReplay r = sh::replay_onboard(reference, a::Body::earth, batch.marks, right);
+    const sh::processing::OnboardReplay r =
+        sh::processing::replay_onboard(reference, a::Body::earth, batch.marks, right);
     EXPECT_GT(r.largest_normalized_residual(), 10.0);
     const std::optional<std::string> why = r.suspect();
     ASSERT_TRUE(why);
@@ -610,8 +620,8 @@ TEST(OnboardReplay, AStartFarOffIsSuspect) {
 
 TEST(OnboardReplay, SkippedMarksLeaveTheStateAsIfAbsent) {
     Batch batch = simulated_batch(24.0);
-    const sh::OnboardSettings settings;
-    std::vector<sh::OnboardMark> kept;
+    const sh::processing::OnboardSettings settings;
+    std::vector<sh::processing::OnboardMark> kept;
     for (std::size_t k = 0; k < batch.marks.size(); ++k) {
         if (k == 3 || k == 11) {
             batch.marks[k].weight_k = 0.0;
@@ -623,9 +633,10 @@ TEST(OnboardReplay, SkippedMarksLeaveTheStateAsIfAbsent) {
     const Eigen::Vector3d r0 = batch.reference->state_brcs(a::Body::earth, batch.marks.front().tt_s).r_km;
     batch.marks.front().u_star_brcs = -r0;
     kept.front().u_star_brcs = -r0;
-    const sh::OnboardReplay with =
-        sh::replay_onboard(*batch.reference, a::Body::earth, batch.marks, settings);
-    const sh::OnboardReplay without = sh::replay_onboard(*batch.reference, a::Body::earth, kept, settings);
+    const sh::processing::OnboardReplay with =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, batch.marks, settings);
+    const sh::processing::OnboardReplay without =
+        sh::processing::replay_onboard(*batch.reference, a::Body::earth, kept, settings);
     EXPECT_FALSE(with.updates[0].incorporated);
     EXPECT_NE(with.updates[0].skipped.find("parallel to the CSM radius"), std::string::npos)
         << with.updates[0].skipped;
@@ -646,10 +657,10 @@ TEST(OnboardReplay, MoonMarksFromTheEarthsSphereTakeRzcFromTheMoonAndVzcFromTheE
     // p. 630). The Moon-relative velocity would move Q by 4-8e-8 rad here (the Moon's 1 km/s,
     // 3.4e-6 rad of aberration, turns both lines of sight nearly alike): enough to tell.
     const Batch batch = simulated_batch(24.0);
-    const sh::OnboardSettings s;
-    std::vector<sh::OnboardMark> marks;
+    const sh::processing::OnboardSettings s;
+    std::vector<sh::processing::OnboardMark> marks;
     for (const std::size_t k : {0, 5, 10}) {
-        sh::OnboardMark m;
+        sh::processing::OnboardMark m;
         m.card = static_cast<int>(k) + 1;
         m.tt_s = batch.marks[k].tt_s;
         const Eigen::Vector3d r = batch.reference->state_brcs(a::Body::moon, m.tt_s).r_km;
@@ -657,18 +668,19 @@ TEST(OnboardReplay, MoonMarksFromTheEarthsSphereTakeRzcFromTheMoonAndVzcFromTheE
         m.weight_k = 0.0;
         marks.push_back(m);
     }
-    const sh::OnboardReplay replay = sh::replay_onboard(*batch.reference, a::Body::moon, marks, s);
+    const sh::processing::OnboardReplay replay =
+        sh::processing::replay_onboard(*batch.reference, a::Body::moon, marks, s);
     const Eigen::Vector3d pole =
         a::body_pole_brcs(a::Body::earth, sh::test::bundled_environment().brcs_from_gcrs, marks.front().tt_s);
     for (std::size_t k = 0; k < marks.size(); ++k) {
         const a::StateVector moon = batch.reference->state_brcs(a::Body::moon, marks[k].tt_s);
         const a::StateVector earth = batch.reference->central_state_brcs(marks[k].tt_s);
-        const sh::OnboardObservation cmc =
-            sh::onboard_observation(a::Body::moon, moon.r_km, earth.v_km_s, marks[k].u_star_brcs,
-                                    Eigen::Vector3d::Zero(), pole, marks[k].horizon, s);
-        const sh::OnboardObservation moon_relative =
-            sh::onboard_observation(a::Body::moon, moon.r_km, moon.v_km_s, marks[k].u_star_brcs,
-                                    Eigen::Vector3d::Zero(), pole, marks[k].horizon, s);
+        const sh::processing::OnboardObservation cmc =
+            sh::processing::onboard_observation(a::Body::moon, moon.r_km, earth.v_km_s, marks[k].u_star_brcs,
+                                                Eigen::Vector3d::Zero(), pole, marks[k].horizon, s);
+        const sh::processing::OnboardObservation moon_relative =
+            sh::processing::onboard_observation(a::Body::moon, moon.r_km, moon.v_km_s, marks[k].u_star_brcs,
+                                                Eigen::Vector3d::Zero(), pole, marks[k].horizon, s);
         EXPECT_EQ(replay.updates[k].computed_rad, cmc.q_rad);
         EXPECT_GT(std::fabs(replay.updates[k].computed_rad - moon_relative.q_rad), 1e-8);
         EXPECT_NEAR(replay.updates[k].range_m, 1e3 * cmc.range_km, 1e-6);
@@ -677,32 +689,33 @@ TEST(OnboardReplay, MoonMarksFromTheEarthsSphereTakeRzcFromTheMoonAndVzcFromTheE
 
 TEST(OnboardReplay, BadInputIsRefused) {
     const Batch batch = simulated_batch(24.0);
-    const sh::OnboardSettings s;
-    const auto replay = [&](const std::vector<sh::OnboardMark>& marks, const sh::OnboardSettings& settings) {
-        return sh::replay_onboard(*batch.reference, a::Body::earth, marks, settings);
+    const sh::processing::OnboardSettings s;
+    const auto replay = [&](const std::vector<sh::processing::OnboardMark>& marks,
+                            const sh::processing::OnboardSettings& settings) {
+        return sh::processing::replay_onboard(*batch.reference, a::Body::earth, marks, settings);
     };
     sh::test::expect_error([&] { replay({}, s); }, sh::ErrorCode::invalid_argument, "no marks");
-    std::vector<sh::OnboardMark> swapped = batch.marks;
+    std::vector<sh::processing::OnboardMark> swapped = batch.marks;
     std::swap(swapped[4], swapped[5]);
     sh::test::expect_error([&] { replay(swapped, s); }, sh::ErrorCode::invalid_argument,
                            "card 14: marks out of time order");
-    std::vector<sh::OnboardMark> late = batch.marks;
+    std::vector<sh::processing::OnboardMark> late = batch.marks;
     late.back().tt_s = batch.reference->end_tt_s() + 60.0;
     sh::test::expect_error([&] { replay(late, s); }, sh::ErrorCode::invalid_argument,
                            "outside the reference");
-    std::vector<sh::OnboardMark> negative = batch.marks;
+    std::vector<sh::processing::OnboardMark> negative = batch.marks;
     negative[2].weight_k = -1.0;
     sh::test::expect_error([&] { replay(negative, s); }, sh::ErrorCode::invalid_argument, "K must be >= 0");
-    std::vector<sh::OnboardMark> nan = batch.marks;
+    std::vector<sh::processing::OnboardMark> nan = batch.marks;
     nan[2].measured_rad = std::nan("");
     sh::test::expect_error([&] { replay(nan, s); }, sh::ErrorCode::non_finite_input, "card 12");
-    sh::OnboardSettings no_w = s;
+    sh::processing::OnboardSettings no_w = s;
     no_w.w_velocity_km_s = 0.0;
     sh::test::expect_error([&] { replay(batch.marks, no_w); }, sh::ErrorCode::invalid_argument, "WMIDVEL");
     // A reference predicted without its state transition matrix.
     const a::CsmEphemeris plain(batch.reference->vector(), batch.reference->start_tt_s(),
                                 batch.reference->end_tt_s(), sh::test::bundled_environment());
-    sh::test::expect_error([&] { sh::replay_onboard(plain, a::Body::earth, batch.marks, s); },
+    sh::test::expect_error([&] { sh::processing::replay_onboard(plain, a::Body::earth, batch.marks, s); },
                            sh::ErrorCode::invalid_argument, "state transition");
 }
 

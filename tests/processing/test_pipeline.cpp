@@ -38,17 +38,18 @@ std::string scenario_path(const std::string& name) {
 
 // Simulate, write the deck as text, read it back, process it.
 struct Processed {
-    sh::Simulation sim;
+    sh::analysis::Simulation sim;
     sh::deck::Deck deck;
-    sh::ProcessResult result;
+    sh::processing::ProcessResult result;
 };
 
 Processed simulate_and_process(const sh::Scenario& scenario, std::uint64_t seed = 1) {
     Processed run;
-    run.sim = sh::simulate(scenario, seed, catalog());
+    run.sim = sh::analysis::simulate(scenario, seed, catalog());
     const std::string text = sh::deck::write_deck(run.sim.deck);
     run.deck = sh::deck::read_deck(text, "simulated.deck", catalog());
-    run.result = sh::process_deck(run.deck, sh::deck::catalog_with_user_stars(catalog(), run.deck));
+    run.result =
+        sh::processing::process_deck(run.deck, sh::deck::catalog_with_user_stars(catalog(), run.deck));
     return run;
 }
 
@@ -67,19 +68,19 @@ sh::Scenario translunar(double noise_mrad, bool apriori_at_truth) {
 TEST(Pipeline, NoiseFreeDeckAtTruthHasNoResiduals) {
     const Processed run = simulate_and_process(translunar(0.0, true));
     ASSERT_TRUE(run.result.ok()) << (run.result.batches[0].error ? *run.result.batches[0].error : "");
-    const sh::BatchRun& batch = run.result.batches.at(0);
+    const sh::processing::BatchRun& batch = run.result.batches.at(0);
     ASSERT_EQ(batch.solutions.size(), 2U);
-    for (const sh::EstimateResult& est : batch.solutions) {
+    for (const sh::processing::Solution& est : batch.solutions) {
         double worst = 0.0;
-        for (const auto& o : est.iterations.front().observations) {
+        for (const auto& o : est.iterations.front().residuals) {
             ASSERT_TRUE(o.used) << o.rejection;
             worst = std::max(worst, std::fabs(o.residual));
         }
         std::cout << "method " << static_cast<int>(est.method) << ": worst prefit residual at the truth "
                   << worst * 1e3 << " microrad\n";
         EXPECT_LT(worst, at_truth_mrad);
-        EXPECT_NEAR(est.final_iteration().solution.h_km, 26.0, at_truth_h_km);
-        EXPECT_NEAR(est.final_iteration().solution.bias_mrad, 0.03, at_truth_mrad);
+        EXPECT_NEAR(est.state().h_km(), 26.0, at_truth_h_km);
+        EXPECT_NEAR(est.state().bias_mrad(), 0.03, at_truth_mrad);
     }
 }
 
@@ -88,13 +89,13 @@ TEST(Pipeline, NoisyDeckRecoversTheTruthWithinThreeSigma) {
         const Processed run = simulate_and_process(translunar(0.05, false), seed);
         ASSERT_TRUE(run.result.ok());
         const auto& sols = run.result.batches.at(0).solutions;
-        const sh::Solution& s1 = sols.at(0).final_iteration().solution;
-        const sh::Solution& s2 = sols.at(1).final_iteration().solution;
-        EXPECT_LT(std::fabs(s1.h_km - 26.0), 3 * s1.sigma_h_km) << seed;
-        EXPECT_LT(std::fabs(s1.bias_mrad - 0.03), 3 * s1.sigma_bias_mrad) << seed;
-        EXPECT_LT(std::fabs(s2.h_km - 26.0), 3 * s2.sigma_h_km) << seed;
-        EXPECT_LT(std::fabs(s1.h_km - s2.h_km), s1.sigma_h_km) << seed;
-        EXPECT_LT(std::fabs(s1.bias_mrad - s2.bias_mrad), s1.sigma_bias_mrad) << seed;
+        const sh::processing::State& s1 = sols.at(0).state();
+        const sh::processing::State& s2 = sols.at(1).state();
+        EXPECT_LT(std::fabs(s1.h_km() - 26.0), 3 * s1.sigma_h_km()) << seed;
+        EXPECT_LT(std::fabs(s1.bias_mrad() - 0.03), 3 * s1.sigma_bias_mrad()) << seed;
+        EXPECT_LT(std::fabs(s2.h_km() - 26.0), 3 * s2.sigma_h_km()) << seed;
+        EXPECT_LT(std::fabs(s1.h_km() - s2.h_km()), s1.sigma_h_km()) << seed;
+        EXPECT_LT(std::fabs(s1.bias_mrad() - s2.bias_mrad()), s1.sigma_bias_mrad()) << seed;
         EXPECT_TRUE(sols.at(0).converged && sols.at(1).converged);
     }
 }
@@ -104,8 +105,8 @@ TEST(Pipeline, NearOnlyDeckShowsTheStrongCorrelation) {
     for (auto& p : s.batches[0].sightings) p.horizon = sh::geometry::Horizon::near;
     const Processed near_only = simulate_and_process(s);
     const Processed mixed = simulate_and_process(translunar(0.05, false));
-    const double rho_near = near_only.result.batches[0].solutions[0].final_iteration().solution.rho;
-    const double rho_mixed = mixed.result.batches[0].solutions[0].final_iteration().solution.rho;
+    const double rho_near = near_only.result.batches[0].solutions[0].state().rho();
+    const double rho_mixed = mixed.result.batches[0].solutions[0].state().rho();
     std::cout << "correlation of h and bT: near only " << rho_near << ", near and far " << rho_mixed << "\n";
     EXPECT_GT(rho_near, 0.8);
     EXPECT_LT(std::fabs(rho_mixed), rho_near);
@@ -115,14 +116,14 @@ TEST(Pipeline, SequentialBatchTakesThePreviousSolution) {
     const Processed run =
         simulate_and_process(sh::read_scenario_file(scenario_path("apollo8-sequential.json"), catalog()));
     ASSERT_TRUE(run.result.ok());
-    const sh::Solution& first = run.result.batches[0].solutions[0].final_iteration().solution;
-    const sh::Apriori& second = run.result.batches[1].solutions[0].apriori;
-    EXPECT_DOUBLE_EQ(second.h_km, first.h_km);
-    EXPECT_DOUBLE_EQ(second.sigma_bias_mrad, first.sigma_bias_mrad);
-    EXPECT_DOUBLE_EQ(second.rho, first.rho);
-    const sh::Solution& last = run.result.batches[1].solutions[0].final_iteration().solution;
-    EXPECT_LT(last.sigma_h_km, first.sigma_h_km);  // more information
-    EXPECT_LT(std::fabs(last.h_km - 26.0), 3 * last.sigma_h_km);
+    const sh::processing::State& first = run.result.batches[0].solutions[0].state();
+    const sh::processing::State& second = run.result.batches[1].solutions[0].apriori();
+    EXPECT_DOUBLE_EQ(second.h_km(), first.h_km());
+    EXPECT_DOUBLE_EQ(second.sigma_bias_mrad(), first.sigma_bias_mrad());
+    EXPECT_DOUBLE_EQ(second.rho(), first.rho());
+    const sh::processing::State& last = run.result.batches[1].solutions[0].state();
+    EXPECT_LT(last.sigma_h_km(), first.sigma_h_km());  // more information
+    EXPECT_LT(std::fabs(last.h_km() - 26.0), 3 * last.sigma_h_km());
 }
 
 TEST(Pipeline, MachineMarksAndMoonHorizon) {
@@ -132,9 +133,9 @@ TEST(Pipeline, MachineMarksAndMoonHorizon) {
         const Processed run = simulate_and_process(s);
         ASSERT_TRUE(run.result.ok());
         for (const auto& est : run.result.batches[0].solutions) {
-            const sh::Solution& sol = est.final_iteration().solution;
-            EXPECT_LT(std::fabs(sol.h_km - s.batches[0].true_h_km), 3 * sol.sigma_h_km);
-            EXPECT_LT(std::fabs(sol.bias_mrad - s.batches[0].true_bias_mrad), 3 * sol.sigma_bias_mrad);
+            const sh::processing::State& sol = est.state();
+            EXPECT_LT(std::fabs(sol.h_km() - s.batches[0].true_h_km), 3 * sol.sigma_h_km());
+            EXPECT_LT(std::fabs(sol.bias_mrad() - s.batches[0].true_bias_mrad), 3 * sol.sigma_bias_mrad());
         }
     }
 }
@@ -146,7 +147,7 @@ TEST(Pipeline, BundledDecksAreWhatTheirScenariosMake) {
         SCOPED_TRACE(name);
         sh::Scenario s = sh::read_scenario_file(scenario_path(std::string(name) + ".json"), catalog());
         s.deck.source = std::string(name) + ".deck";
-        const std::string made = sh::deck::write_deck(sh::simulate(s, 1, catalog()).deck);
+        const std::string made = sh::deck::write_deck(sh::analysis::simulate(s, 1, catalog()).deck);
         EXPECT_EQ(made, read_text(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck"))
             << "regenerate with: build/bin/starhorizon simulate data/scenarios/" << name
             << ".json --deck data/decks/" << name << ".deck";
@@ -156,7 +157,7 @@ TEST(Pipeline, BundledDecksAreWhatTheirScenariosMake) {
 TEST(Pipeline, EditCardRemovesABlunderAsIfTheMarkWereNotThere) {
     sh::Scenario s = translunar(0.05, false);
     s.batches[0].batch.edit_k = 4.0;
-    sh::Simulation sim = sh::simulate(s, 3, catalog());
+    sh::analysis::Simulation sim = sh::analysis::simulate(s, 3, catalog());
     sh::deck::Batch& batch = sim.deck.batches[0];
     batch.marks[7].trunnion_rad += 1e-3;  // a 1 mrad blunder
     const sh::deck::Deck with_blunder =
@@ -164,18 +165,16 @@ TEST(Pipeline, EditCardRemovesABlunderAsIfTheMarkWereNotThere) {
     sh::deck::Deck without = sim.deck;
     without.batches[0].marks.erase(without.batches[0].marks.begin() + 7);
     without.batches[0].edit_k.reset();
-    const auto a = sh::process_deck(with_blunder, catalog());
-    const auto b = sh::process_deck(without, catalog());
+    const auto a = sh::processing::process_deck(with_blunder, catalog());
+    const auto b = sh::processing::process_deck(without, catalog());
     ASSERT_TRUE(a.ok() && b.ok());
     for (std::size_t m = 0; m < 2; ++m) {
-        const sh::EstimateResult& edited = a.batches[0].solutions[m];
-        const sh::EstimateResult& clean = b.batches[0].solutions[m];
-        EXPECT_TRUE(edited.final_iteration().observations[7].edited());
+        const sh::processing::Solution& edited = a.batches[0].solutions[m];
+        const sh::processing::Solution& clean = b.batches[0].solutions[m];
+        EXPECT_TRUE(edited.final_iteration().residuals[7].edited());
         EXPECT_EQ(edited.final_iteration().statistics.used, 29);
         // The same sums, the edited mark at weight 0: the same solution to rounding.
-        EXPECT_REL_NEAR(edited.final_iteration().solution.h_km, clean.final_iteration().solution.h_km,
-                        tol::closed_form);
-        EXPECT_REL_NEAR(edited.final_iteration().solution.bias_mrad,
-                        clean.final_iteration().solution.bias_mrad, tol::closed_form);
+        EXPECT_REL_NEAR(edited.state().h_km(), clean.state().h_km(), tol::closed_form);
+        EXPECT_REL_NEAR(edited.state().bias_mrad(), clean.state().bias_mrad(), tol::closed_form);
     }
 }

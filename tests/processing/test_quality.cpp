@@ -2,6 +2,8 @@
 // failure, and the status the report prints.
 #include "starhorizon/processing/quality.hpp"
 
+#include "starhorizon/processing/estimate.hpp"
+
 #include <cmath>
 
 #include "support.hpp"
@@ -16,11 +18,11 @@ namespace {
 const g::Ellipsoid fischer(6378.166, 6378.166, 6356.784);
 
 // A noisy translunar batch (0.05 mrad of noise).
-std::vector<sh::MarkInput> batch(int marks, std::uint64_t seed) {
+std::vector<sh::estimation::MarkInput> batch(int marks, std::uint64_t seed) {
     Random rng(seed);
-    std::vector<sh::MarkInput> out;
+    std::vector<sh::estimation::MarkInput> out;
     while (static_cast<int>(out.size()) < marks) {
-        sh::MarkInput m;
+        sh::estimation::MarkInput m;
         m.sighting.r_vehicle_km = rng.unit_vector() * rng.uniform(20000.0, 150000.0);
         m.sighting.v_vehicle_km_s = rng.unit_vector() * 2.0;
         m.sighting.u_star = rng.unit_vector();
@@ -37,19 +39,20 @@ std::vector<sh::MarkInput> batch(int marks, std::uint64_t seed) {
     return out;
 }
 
-sh::EstimateResult estimate(const std::vector<sh::MarkInput>& marks, double sc_mrad, int iterations = 6) {
-    sh::EstimatorSettings s;
-    s.iterations = iterations;
-    s.trunnion_sigma_mrad = sc_mrad;
-    return sh::StarHorizonEstimator(fischer, marks, s).run({24.0, 0.0, 10.0, 0.1, 0.0});
+sh::processing::Solution estimate(const std::vector<sh::estimation::MarkInput>& marks, double sc_mrad,
+                                  int iterations = 6) {
+    const auto s = sh::processing::estimator_settings(iterations, sc_mrad,
+                                                      {sh::processing::index_h, sh::processing::index_bias});
+    return sh::processing::StarHorizonEstimator(fischer, marks, sh::estimation::Method::trunnion, s)
+        .run(sh::processing::Apriori{24.0, 0.0, 10.0, 0.1, 0.0});
 }
 
-sh::EstimateResult estimate(double sc_mrad, int marks = 30, int iterations = 6) {
+sh::processing::Solution estimate(double sc_mrad, int marks = 30, int iterations = 6) {
     return estimate(batch(marks, 21), sc_mrad, iterations);
 }
 
-sh::QualityContext earth(std::size_t marks, double range_km = 50000.0) {
-    sh::QualityContext c;
+sh::processing::QualityContext earth(std::size_t marks, double range_km = 50000.0) {
+    sh::processing::QualityContext c;
     c.body = sh::astro::Body::earth;
     for (std::size_t j = 0; j < marks; ++j) {
         c.cards.push_back(static_cast<int>(20 + j));
@@ -72,66 +75,66 @@ double chi_square_tail_even_dof(int dof, double s) {
 }  // namespace
 
 TEST(Quality, AGoodBatchPassesEveryCheck) {
-    const sh::EstimateResult r = estimate(0.05);
+    const sh::processing::Solution r = estimate(0.05);
     ASSERT_TRUE(r.ok());
-    const sh::Verdict v = sh::assess(r, earth(30));
+    const sh::processing::Verdict v = sh::processing::assess(r, earth(30));
     EXPECT_FALSE(v.suspect);
     EXPECT_TRUE(v.reasons.empty());
     ASSERT_TRUE(v.residual_scale.tested);
     EXPECT_EQ(v.residual_scale.dof, 30);  // 30 marks + 2 a priori sigmas - 2 parameters
-    EXPECT_GT(v.residual_scale.p, sh::QualityLimits{}.p_min);
+    EXPECT_GT(v.residual_scale.p, sh::processing::QualityLimits{}.p_min);
     EXPECT_NEAR(v.residual_scale.p, chi_square_tail_even_dof(30, v.residual_scale.cost), tol::closed_form);
     ASSERT_TRUE(v.leave_one_out.tested);
     EXPECT_TRUE(v.leave_one_out.passed);
     // The Bonferroni limit: 30 marks, two-sided: 30 erfc(z / sqrt 2) = 1e-3.
-    EXPECT_REL_NEAR(30.0 * std::erfc(v.leave_one_out.limit / std::sqrt(2.0)), sh::QualityLimits{}.p_min,
-                    tol::closed_form);
+    EXPECT_REL_NEAR(30.0 * std::erfc(v.leave_one_out.limit / std::sqrt(2.0)),
+                    sh::processing::QualityLimits{}.p_min, tol::closed_form);
     EXPECT_TRUE(v.bounds.passed());
-    EXPECT_EQ(sh::solution_status(r, v), sh::SolutionStatus::converged);
-    EXPECT_STREQ(sh::to_string(sh::solution_status(r, v)), "CONVERGED");
+    EXPECT_EQ(sh::processing::solution_status(r, v), sh::processing::SolutionStatus::converged);
+    EXPECT_STREQ(sh::processing::to_string(sh::processing::solution_status(r, v)), "CONVERGED");
 }
 
 TEST(Quality, ResidualsFarAboveScAreSuspect) {
     // The same marks weighted with SC = 0.02 mrad (the noise is 0.05): S is about 6 times its
     // degrees of freedom.
-    const sh::EstimateResult r = estimate(0.02);
+    const sh::processing::Solution r = estimate(0.02);
     ASSERT_TRUE(r.ok());
-    const sh::Verdict v = sh::assess(r, earth(30));
+    const sh::processing::Verdict v = sh::processing::assess(r, earth(30));
     EXPECT_TRUE(v.suspect);
     EXPECT_FALSE(v.residual_scale.passed);
-    EXPECT_LT(v.residual_scale.p, sh::QualityLimits{}.p_min);
+    EXPECT_LT(v.residual_scale.p, sh::processing::QualityLimits{}.p_min);
     EXPECT_REL_NEAR(v.residual_scale.p, chi_square_tail_even_dof(30, v.residual_scale.cost),
                     tol::closed_form);
     ASSERT_FALSE(v.reasons.empty());
     EXPECT_NE(v.reasons[0].find("far above the sextant's sigma SC"), std::string::npos) << v.reasons[0];
-    EXPECT_EQ(sh::solution_status(r, v), sh::SolutionStatus::suspect);
+    EXPECT_EQ(sh::processing::solution_status(r, v), sh::processing::SolutionStatus::suspect);
 }
 
 TEST(Quality, BoundsOfTheSolutionAndTheRange) {
-    sh::EstimateResult r = estimate(0.05);
+    sh::processing::Solution r = estimate(0.05);
     ASSERT_TRUE(r.ok());
-    sh::Solution& s = r.iterations.back().solution;
-    s.h_km = 150.0;
-    sh::Verdict v = sh::assess(r, earth(30));
+    sh::processing::State& s = r.iterations.back().state;
+    s.x(sh::processing::index_h) = 150.0;
+    sh::processing::Verdict v = sh::processing::assess(r, earth(30));
     EXPECT_FALSE(v.bounds.h_passed);
     EXPECT_TRUE(v.suspect);
     // The Moon has no atmosphere: 913 km is no lunar horizon, nor is 25 km.
-    sh::QualityContext moon = earth(30);
+    sh::processing::QualityContext moon = earth(30);
     moon.body = sh::astro::Body::moon;
-    s.h_km = 913.0;
-    EXPECT_FALSE(sh::assess(r, moon).bounds.h_passed);
-    s.h_km = 3.0;
-    EXPECT_TRUE(sh::assess(r, moon).bounds.h_passed);
-    s.h_km = 25.0;
-    s.bias_mrad = -2.0;
-    v = sh::assess(r, earth(30));
+    s.x(sh::processing::index_h) = 913.0;
+    EXPECT_FALSE(sh::processing::assess(r, moon).bounds.h_passed);
+    s.x(sh::processing::index_h) = 3.0;
+    EXPECT_TRUE(sh::processing::assess(r, moon).bounds.h_passed);
+    s.x(sh::processing::index_h) = 25.0;
+    s.x(sh::processing::index_bias) = -2.0;
+    v = sh::processing::assess(r, earth(30));
     EXPECT_TRUE(v.bounds.h_passed);
     EXPECT_FALSE(v.bounds.bias_passed);
-    s.bias_mrad = 0.03;
+    s.x(sh::processing::index_bias) = 0.03;
     // A POSITION keyed in km is read 6378 times too far.
-    sh::QualityContext far = earth(30);
+    sh::processing::QualityContext far = earth(30);
     far.ranges_km[7] = 182311586.0;
-    v = sh::assess(r, far);
+    v = sh::processing::assess(r, far);
     EXPECT_FALSE(v.bounds.range_passed);
     EXPECT_EQ(v.bounds.farthest_mark, 7);
     ASSERT_FALSE(v.reasons.empty());
@@ -140,38 +143,38 @@ TEST(Quality, BoundsOfTheSolutionAndTheRange) {
 }
 
 TEST(Quality, NotConvergedIsSuspectAndAFailureIsNoSolution) {
-    const sh::EstimateResult one = estimate(0.05, 30, 1);  // one iteration from 2 km off
+    const sh::processing::Solution one = estimate(0.05, 30, 1);  // one iteration from 2 km off
     ASSERT_TRUE(one.ok());
     ASSERT_FALSE(one.converged);
-    const sh::Verdict v = sh::assess(one, earth(30));
+    const sh::processing::Verdict v = sh::processing::assess(one, earth(30));
     EXPECT_TRUE(v.suspect);
     EXPECT_NE(v.reasons.front().find("has not converged"), std::string::npos);
-    EXPECT_EQ(sh::solution_status(one, v), sh::SolutionStatus::not_converged);
+    EXPECT_EQ(sh::processing::solution_status(one, v), sh::processing::SolutionStatus::not_converged);
 
-    sh::EstimateResult failed = estimate(0.05);
+    sh::processing::Solution failed = estimate(0.05);
     failed.failure = "no marks used";
-    failed.failure_kind = sh::FailureKind::no_marks_used;
-    const sh::Verdict none = sh::assess(failed, earth(30));
+    failed.failure_kind = sh::estimation::FailureKind::no_marks_used;
+    const sh::processing::Verdict none = sh::processing::assess(failed, earth(30));
     EXPECT_FALSE(none.suspect);
-    EXPECT_EQ(sh::solution_status(failed, none), sh::SolutionStatus::no_marks_used);
-    EXPECT_STREQ(sh::to_string(sh::SolutionStatus::no_marks_used), "NO MARKS USED");
+    EXPECT_EQ(sh::processing::solution_status(failed, none), sh::processing::SolutionStatus::no_marks_used);
+    EXPECT_STREQ(sh::processing::to_string(sh::processing::SolutionStatus::no_marks_used), "NO MARKS USED");
 }
 
 TEST(Quality, LeaveOneOutFlagsAnAbsorbedBlunder) {
     // Six marks, one 20 mrad off, no editing: the fit shares the blunder among the six, and the
     // leave-one-out check names the mark.
     auto marks = batch(6, 31);
-    const sh::EstimateResult clean = estimate(marks, 0.05, 10);
+    const sh::processing::Solution clean = estimate(marks, 0.05, 10);
     ASSERT_TRUE(clean.ok());
-    const sh::Verdict good = sh::assess(clean, earth(6));
+    const sh::processing::Verdict good = sh::processing::assess(clean, earth(6));
     EXPECT_FALSE(good.suspect);
     ASSERT_TRUE(good.leave_one_out.tested);
-    EXPECT_REL_NEAR(6.0 * std::erfc(good.leave_one_out.limit / std::sqrt(2.0)), sh::QualityLimits{}.p_min,
-                    tol::closed_form);
+    EXPECT_REL_NEAR(6.0 * std::erfc(good.leave_one_out.limit / std::sqrt(2.0)),
+                    sh::processing::QualityLimits{}.p_min, tol::closed_form);
     marks[2].measured_rad += 20e-3;
-    const sh::EstimateResult blundered = estimate(marks, 0.05, 10);
+    const sh::processing::Solution blundered = estimate(marks, 0.05, 10);
     ASSERT_TRUE(blundered.ok());
-    const sh::Verdict v = sh::assess(blundered, earth(6));
+    const sh::processing::Verdict v = sh::processing::assess(blundered, earth(6));
     EXPECT_TRUE(v.suspect);
     EXPECT_FALSE(v.leave_one_out.passed);
     EXPECT_EQ(v.leave_one_out.mark, 2);

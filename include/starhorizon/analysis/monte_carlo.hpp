@@ -16,10 +16,11 @@
 
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/scenario.hpp"
-#include "starhorizon/processing/estimate.hpp"
+#include "starhorizon/processing/batch_problem.hpp"
 #include "starhorizon/processing/process.hpp"
+#include "starhorizon/processing/solution.hpp"
 
-namespace starhorizon {
+namespace starhorizon::analysis {
 
 struct MonteCarloSettings {
     int runs = 1000;
@@ -32,26 +33,27 @@ struct MonteCarloSettings {
     std::function<void(int, int)> progress;
 };
 
-/// The statistics of one batch and method over the runs. Errors are estimate - truth, (h km,
-/// bT mrad). NEES = e' P^-1 e with P the estimator's covariance (or the consider covariance when
-/// the vector is dispersed); its mean over N runs is chi-square(2N)/N when the estimator is
-/// consistent.
+/// The statistics of one batch and method over the runs, over its solved parameters (SOLVE
+/// card; h and bT by default) in the state's order. Errors are estimate - truth (km, mrad, km/s).
+/// NEES = e' P^-1 e with P the estimator's covariance (or the consider covariance when the vector
+/// is dispersed and not solved for); its mean over N runs is chi-square(d N)/N, d the parameters'
+/// count, when the estimator is consistent.
 struct MonteCarloSolution {
     std::string batch;
-    Method method = Method::trunnion;
+    processing::Method method = processing::Method::trunnion;
     int runs = 0;
     int failed = 0;  ///< runs whose estimate failed (singular normal matrix), left out
-    double mean_error_h_km = 0.0;
-    double mean_error_bias_mrad = 0.0;
-    double standard_error_h_km = 0.0;       ///< of the mean error of h
-    double standard_error_bias_mrad = 0.0;  ///< of the mean error of bT
-    Eigen::Matrix2d sample_covariance = Eigen::Matrix2d::Zero();
-    Eigen::Matrix2d formal_covariance = Eigen::Matrix2d::Zero();  ///< mean of the estimator's P
-    /// With a dispersed vector: the consider covariance at the nominal trajectory.
-    std::optional<Eigen::Matrix2d> consider_covariance;
+    /// The solved parameters' names ("h", "bias", "x", ... "vz"), their mean errors and the
+    /// standard errors of those, the sample covariance of the errors, the mean of the estimator's
+    /// covariance, and with a dispersed vector not solved for the consider covariance at the
+    /// nominal trajectory.
+    std::vector<std::string> parameters;
+    Eigen::VectorXd mean_error, standard_error;
+    Eigen::MatrixXd sample_covariance, formal_covariance;
+    std::optional<Eigen::MatrixXd> consider_covariance;
     double nees_mean = 0.0;
     double nees_lower = 0.0, nees_upper = 0.0;  ///< 95 % bounds of the NEES mean
-    /// Shares of the runs inside the 1-, 2- and 3-sigma ellipses of P (NEES <= 1, 4, 9).
+    /// Shares of the runs inside the 1-, 2- and 3-sigma ellipsoids of P (NEES <= 1, 4, 9).
     struct EllipseShares {
         double one_sigma = 0.0;
         double two_sigma = 0.0;
@@ -61,15 +63,8 @@ struct MonteCarloSolution {
     /// The chi-square(d) CDF at k^2 (two parameters: 1 - exp(-k^2/2), 0.393, 0.865, 0.989): what a
     /// consistent estimator gives.
     EllipseShares expected;
-    /// Every solved parameter (SOLVE card; h and bT by default), in the state's order: their
-    /// names ("h", "bias", "x", ... "vz"), mean errors and standard errors (km, mrad, km/s), the
-    /// sample and formal covariances and, with a dispersed vector not solved for, the consider
-    /// covariance. The (h, bT) members above are these where h and bT are solved for (0 where
-    /// held). The NEES is over all of them: its mean is chi-square(d N)/N, d their count.
-    std::vector<std::string> parameters;
-    Eigen::VectorXd mean_error, standard_error;
-    Eigen::MatrixXd sample_covariance_state, formal_covariance_state;
-    std::optional<Eigen::MatrixXd> consider_covariance_state;
+    /// Where a parameter sits in `parameters`, or -1 when it is not solved for.
+    [[nodiscard]] int index(const std::string& name) const;
     /// NEES mean inside its bounds and every mean error under 3 standard errors.
     [[nodiscard]] bool consistent() const;
 };
@@ -112,8 +107,8 @@ public:
     /// roots of the dispersions.
     /// @throws Error(bad_input) for a scenario that cannot be simulated; Error(invalid_argument)
     ///     for runs < 2.
-    MonteCarlo(const Scenario& scenario, const MonteCarloSettings& settings,
-               const astro::StarCatalog& catalog, const ProcessOptions& options = {});
+    MonteCarlo(const deck::Scenario& scenario, const MonteCarloSettings& settings,
+               const astro::StarCatalog& catalog, const processing::ProcessOptions& options = {});
     ~MonteCarlo();
     MonteCarlo(MonteCarlo&&) noexcept;
     MonteCarlo& operator=(MonteCarlo&&) noexcept;
@@ -148,7 +143,8 @@ private:
 /// the same whatever the thread count.
 /// @throws Error(bad_input) for a scenario that cannot be simulated; Error(invalid_argument) for
 ///     runs < 2.
-MonteCarloResult monte_carlo(const Scenario& scenario, const MonteCarloSettings& settings,
-                             const astro::StarCatalog& catalog, const ProcessOptions& options = {});
+MonteCarloResult monte_carlo(const deck::Scenario& scenario, const MonteCarloSettings& settings,
+                             const astro::StarCatalog& catalog,
+                             const processing::ProcessOptions& options = {});
 
-}  // namespace starhorizon
+}  // namespace starhorizon::analysis

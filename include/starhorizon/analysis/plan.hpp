@@ -3,9 +3,6 @@
 /// Beyond the 1970 processor: which marks to take. The covariance a planned set of marks would
 /// give before any is made, and each mark's share of the information.
 
-#include <array>
-#include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,10 +11,10 @@
 
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/scenario.hpp"
-#include "starhorizon/processing/estimate.hpp"
-#include "starhorizon/processing/process.hpp"
+#include "starhorizon/processing/batch_problem.hpp"
+#include "starhorizon/processing/solution.hpp"
 
-namespace starhorizon {
+namespace starhorizon::analysis {
 
 /// One planned mark's contribution.
 struct PlannedMark {
@@ -27,8 +24,8 @@ struct PlannedMark {
     std::string star_name;  ///< the star's name
     geometry::Horizon horizon = geometry::Horizon::near;
     double range_km = 0.0;
-    double dm_dh_mrad_per_km = 0.0;
-    double weight = 0.0;  ///< K / SC^2
+    double dm_dh_mrad_per_km = 0.0;  ///< 0 when h is not solved for
+    double weight = 0.0;             ///< K / SC^2
     /// The drop in det P when the mark is added last, as a fraction of det P without it:
     /// 1 - det P / det P_(-j) = w_j a_j' P a_j (the mark's leverage).
     double information_fraction = 0.0;
@@ -37,19 +34,15 @@ struct PlannedMark {
 
 struct PlannedSolution {
     std::string batch;
-    Method method = Method::trunnion;
-    std::optional<Solution> apriori;     ///< none when the batch could not be processed
-    std::optional<Solution> planned;     ///< x0 with the a posteriori covariance P
+    processing::Method method = processing::Method::trunnion;
+    /// The a priori (h, bT) in the card's terms; none when the batch could not be processed.
+    std::optional<processing::Apriori> apriori;
+    /// x0 and B0 over the full state (held parameters included), and what is solved.
+    std::optional<processing::State> apriori_state;
+    /// x0 with the a posteriori covariance P; none with a failure.
+    std::optional<processing::State> planned;
     std::optional<std::string> failure;  ///< e.g. a singular normal matrix
     std::vector<PlannedMark> marks;
-    /// Every solved parameter (SOLVE card; h and bT by default): names, a priori and planned
-    /// sigmas (km, mrad, km/s) and the planned covariance; `apriori` and `planned` hold h and bT
-    /// (zero variance where held).
-    std::vector<std::string> parameters;
-    Eigen::VectorXd apriori_sigmas, planned_sigmas;
-    Eigen::MatrixXd planned_covariance;
-    /// With the vector solved for: its planned covariance (what APRIORI PREVIOUS carries).
-    std::optional<VectorSolution> vector;
 };
 
 struct PlanResult {
@@ -62,10 +55,10 @@ struct PlanResult {
 /// not read. APRIORI PREVIOUS batches take the previous batch's planned P. A batch with a SOLVE
 /// card plans its solved parameters (the navigation model's partials, dm/dX0 through Phi).
 PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
-                     const ProcessOptions& options = {});
+                     const processing::ProcessOptions& options = {});
 
 /// The plan of a scenario: its noise-free deck, planned.
-PlanResult plan_scenario(const Scenario& scenario, const astro::StarCatalog& catalog,
-                         const ProcessOptions& options = {});
+PlanResult plan_scenario(const deck::Scenario& scenario, const astro::StarCatalog& catalog,
+                         const processing::ProcessOptions& options = {});
 
-}  // namespace starhorizon
+}  // namespace starhorizon::analysis

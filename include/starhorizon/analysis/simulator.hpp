@@ -18,9 +18,39 @@
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/scenario.hpp"
-#include "starhorizon/processing/process.hpp"
+#include "starhorizon/geometry/cdu.hpp"
+#include "starhorizon/geometry/observation.hpp"
+#include "starhorizon/processing/batch_problem.hpp"
 
-namespace starhorizon {
+namespace starhorizon::analysis {
+
+/// What the sextant reads of a mark whose truth is (h, bT), the CSM where `truth` has it:
+/// the true angle (method 1's horizon point on the true horizon), the reading (the true angle
+/// plus the noise, or for machine marks the trunnion CDU's count of it), and the sextant's
+/// landmark line on the true horizon (body-fixed, geometric: unit(Rs - Rv)).
+struct SimulatedReading {
+    geometry::ComputedObservation truth;  ///< at (h, bT) (m_rad includes bT)
+    double trunnion_rad = 0.0;            ///< the reading (rad)
+    long trunnion_counts = 0;             ///< its trunnion CDU count (machine marks)
+    Eigen::Vector3d u_landmark = Eigen::Vector3d::Zero();
+};
+
+/// A mark's reading: `noise_rad()` is called once, after the truth is computed (so that a mark
+/// the truth cannot see draws no noise).
+/// @throws Error as geometry::computed_observation_method1 (a star occulted, ...).
+template <typename Noise>
+SimulatedReading simulated_reading(const geometry::Ellipsoid& reference, double h_km, double bias_mrad,
+                                   const geometry::Sighting& truth, Noise&& noise_rad, bool machine_marks) {
+    SimulatedReading r;
+    r.truth = geometry::computed_observation_method1(reference, h_km, bias_mrad * 1e-3, truth);
+    r.trunnion_rad = r.truth.m_rad + noise_rad();
+    if (machine_marks) {
+        r.trunnion_counts = geometry::cdu::trunnion_counts(r.trunnion_rad);
+        r.trunnion_rad = geometry::cdu::trunnion_rad(r.trunnion_counts);
+    }
+    r.u_landmark = (r.truth.r_horizon_km - truth.r_vehicle_km).normalized();
+    return r;
+}
 
 /// The truth behind one simulated mark.
 struct SimulatedMark {
@@ -51,11 +81,11 @@ struct Simulation {
 /// Simulates a scenario with a seed (the same seed gives the same deck on every machine).
 /// @throws Error(bad_input) for a planned sighting that cannot be made (star occulted, below the
 ///     horizon, trunnion outside [0, 90) deg, no AUTO star in the window), naming it.
-Simulation simulate(const Scenario& scenario, std::uint64_t seed, const astro::StarCatalog& catalog,
-                    const ProcessOptions& options = {});
+Simulation simulate(const deck::Scenario& scenario, std::uint64_t seed, const astro::StarCatalog& catalog,
+                    const processing::ProcessOptions& options = {});
 
 /// The simulated deck's card images (deck::write_deck), each truth mark stamped with the card it
 /// is written on (SimulatedMark::card), as `starhorizon simulate` writes the deck and its truth.
 std::string write_simulated_deck(Simulation& sim);
 
-}  // namespace starhorizon
+}  // namespace starhorizon::analysis

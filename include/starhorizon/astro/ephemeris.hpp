@@ -22,6 +22,16 @@ struct StateVector {
     Eigen::Vector3d v_km_s = Eigen::Vector3d::Zero();
 };
 
+/// A state vector as one 6-vector (r, v) (km, km/s), and a 6 x 6 matrix over it (a covariance in
+/// km^2, km^2/s, km^2/s^2; a state transition matrix).
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+inline Vector6 stacked(const StateVector& s) {
+    Vector6 x;
+    x << s.r_km, s.v_km_s;
+    return x;
+}
+
 /// Bodies of the solar-system ephemeris (NAIF ids in brackets).
 enum class SolarBody {
     solar_system_barycenter,  // [0]

@@ -67,4 +67,11 @@ Scenario read_scenario(const std::string& json_text, const std::string& source,
                        const astro::StarCatalog& catalog);
 Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog);
 
+namespace deck {
+using starhorizon::PlannedSighting;
+using starhorizon::Scenario;
+using starhorizon::ScenarioBatch;
+using starhorizon::ScenarioDispersions;
+}  // namespace deck
+
 }  // namespace starhorizon

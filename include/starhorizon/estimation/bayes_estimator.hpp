@@ -345,35 +345,19 @@ Consider<N> consider_covariance(const std::vector<Residual<N>>& residuals, const
     return out;
 }
 
-/// The iterative Bayes estimator over a measurement model.
+/// The iterative Bayes estimator: its settings, applied to a measurement model at each run. It
+/// keeps no reference to a model (the model is passed to run() and evaluate()), so an estimator
+/// may be copied, moved and shared freely, and outlive any model it was used with.
 template <int N>
 class BayesEstimator {
 public:
-    /// @param[in] model  the measurement model (kept by reference: it must outlive the estimator)
-    /// @throws Error(invalid_argument) for sigma <= 0, iterations < 1, a negative or non-finite
-    ///     K, tolerances not one a parameter, or bad editing settings.
-    BayesEstimator(const MeasurementModel<N>& model, EstimatorSettings settings)
-        : model_(model), settings_(std::move(settings)), parameters_(model.parameters()) {
+    /// @throws Error(invalid_argument) for sigma <= 0, iterations < 1, or bad editing settings.
+    explicit BayesEstimator(EstimatorSettings settings) : settings_(std::move(settings)) {
         if (!(std::isfinite(settings_.sigma) && settings_.sigma > 0.0)) {
             throw Error(ErrorCode::invalid_argument, "the measurements' sigma must be finite and > 0");
         }
         if (settings_.iterations < 1)
             throw Error(ErrorCode::invalid_argument, "the estimator needs at least one iteration");
-        if (N != Eigen::Dynamic && static_cast<int>(parameters_.size()) != N) {
-            throw Error(ErrorCode::invalid_argument, "the model's parameters are not the state's size");
-        }
-        if (settings_.tolerances.empty()) settings_.tolerances.assign(parameters_.size(), 1e-6);
-        if (settings_.tolerances.size() != parameters_.size()) {
-            throw Error(ErrorCode::invalid_argument, "one tolerance a parameter is needed");
-        }
-        for (std::size_t j = 0; j < model_.size(); ++j) {
-            const double k = model_.weight_scale(j);
-            if (!(std::isfinite(k) && k >= 0.0)) {
-                throw Error(ErrorCode::invalid_argument, model_.measurement_name() + " " +
-                                                             std::to_string(j + 1) +
-                                                             ": weight K must be finite and >= 0");
-            }
-        }
         const EditingRule& rule = settings_.editing;
         if (rule.enabled &&
             (!(std::isfinite(rule.k) && rule.k > 0.0) || rule.max_passes < 1 ||
@@ -384,306 +368,341 @@ public:
         }
     }
 
-    [[nodiscard]] const std::vector<Parameter>& parameters() const { return parameters_; }
     [[nodiscard]] const EstimatorSettings& settings() const { return settings_; }
-    [[nodiscard]] const MeasurementModel<N>& model() const { return model_; }
 
-    /// The estimate from an a priori. Measurements the model cannot evaluate at an iterate are
-    /// reported in that iterate's residuals and left out of its sums; a singular normal matrix,
-    /// fewer measurements used than parameters, or a value that is not finite ends the estimate
-    /// with `failure` set.
-    [[nodiscard]] Estimate<N> run(const Prior<N>& prior) const {
-        if (prior.x0.size() != static_cast<Eigen::Index>(parameters_.size())) {
+    /// The estimate of `model`'s state from an a priori. Measurements the model cannot evaluate
+    /// at an iterate are reported in that iterate's residuals and left out of its sums; a
+    /// singular normal matrix, fewer measurements used than parameters, or a value that is not
+    /// finite ends the estimate with `failure` set.
+    /// @throws Error(invalid_argument) for an a priori or tolerances not of the model's state
+    ///     size, or a negative or non-finite K.
+    [[nodiscard]] Estimate<N> run(const MeasurementModel<N>& model, const Prior<N>& prior) const {
+        const Pass pass(model, settings_);
+        if (prior.x0.size() != static_cast<Eigen::Index>(pass.parameters_.size())) {
             throw Error(ErrorCode::invalid_argument, "the a priori is not the state's size");
         }
-        if (!settings_.editing.enabled) return run_once(prior, {});
-        return run_editing(prior);
+        if (!settings_.editing.enabled) return pass.run_once(prior, {});
+        return pass.run_editing(prior);
     }
 
-    /// The residuals and partials at a state, without estimating (e.g. for plans), every
-    /// measurement with K > 0 used.
-    [[nodiscard]] std::vector<Residual<N>> evaluate(const Vector<N>& x) const { return evaluate(x, {}); }
+    /// The residuals and partials of `model` at a state, without estimating (e.g. for plans),
+    /// every measurement with K > 0 used.
+    [[nodiscard]] std::vector<Residual<N>> evaluate(const MeasurementModel<N>& model,
+                                                    const Vector<N>& x) const {
+        return Pass(model, settings_).evaluate(x, {});
+    }
 
 private:
-    [[nodiscard]] std::string plural() const { return model_.measurement_name() + "s"; }
-
-    [[nodiscard]] std::vector<Residual<N>> evaluate(const Vector<N>& x,
-                                                    const std::vector<std::string>& edits) const {
-        std::vector<Residual<N>> out(model_.size());
-        const double sigma2 = settings_.sigma * settings_.sigma;
-        Evaluation<N> e;
-        for (std::size_t j = 0; j < out.size(); ++j) {
-            Residual<N>& r = out[j];
-            const double k = model_.weight_scale(j);
-            r.weight = k / sigma2;
-            r.partials = Row<N>::Zero(1, x.size());
-            try {
-                model_.evaluate(x, j, e);
-                r.computed = e.computed;
-                r.residual = e.residual;
-                r.partials = e.partials;
-                r.used = k > 0.0;
-                if (j < edits.size() && !edits[j].empty()) {
-                    r.edit = edits[j];
-                    r.used = false;
-                    r.weight = 0.0;
-                }
-            } catch (const Error& err) {
-                r.rejection = err.what();
-                r.used = false;
+    // One use of the estimator on one model: lives for the call only.
+    class Pass {
+    public:
+        Pass(const MeasurementModel<N>& model, const EstimatorSettings& settings)
+            : model_(model), settings_(settings), parameters_(model.parameters()) {
+            if (N != Eigen::Dynamic && static_cast<int>(parameters_.size()) != N) {
+                throw Error(ErrorCode::invalid_argument, "the model's parameters are not the state's size");
             }
-        }
-        return out;
-    }
-
-    [[nodiscard]] ResidualStatistics statistics(const std::vector<Residual<N>>& residuals, const Vector<N>& x,
-                                                const Prior<N>& prior) const {
-        ResidualStatistics st;
-        double sum = 0.0, sum_sq = 0.0;
-        for (std::size_t j = 0; j < residuals.size(); ++j) {
-            const Residual<N>& r = residuals[j];
-            if (!r.used) continue;
-            const double k_dm = model_.weight_scale(j) * r.residual;
-            ++st.used;
-            sum += k_dm;
-            sum_sq += k_dm * k_dm;
-            st.cost += r.weight * r.residual * r.residual;
-        }
-        const Vector<N> dx = x - prior.x0;
-        st.cost += dx.dot(prior.information * dx);
-        if (st.used > 0) st.mu = sum / st.used;
-        if (st.used > 1) {
-            const double n = st.used;
-            st.sigma = std::sqrt(std::fmax(sum_sq - n * *st.mu * *st.mu, 0.0) / (n - 1.0));
-        }
-        return st;
-    }
-
-    // "no marks used (of 24: 24 rejected by the model, ...): there is no solution".
-    [[nodiscard]] std::string too_few(const std::vector<Residual<N>>& residuals, int used) const {
-        int rejected = 0, edited = 0, zero_k = 0;
-        for (const Residual<N>& r : residuals) {
-            if (!r.evaluated()) {
-                ++rejected;
-            } else if (r.edited()) {
-                ++edited;
-            } else if (!r.used) {
-                ++zero_k;
+            if (settings_.tolerances.empty()) {
+                settings_.tolerances.assign(parameters_.size(), 1e-6);
+            } else if (settings_.tolerances.size() != parameters_.size()) {
+                throw Error(ErrorCode::invalid_argument, "one tolerance a parameter is needed");
             }
-        }
-        std::ostringstream os;
-        os << (used == 0 ? "no " + plural() + " used"
-                         : "only " + std::to_string(used) + " " + model_.measurement_name() + " used")
-           << " (of " << residuals.size() << ": " << rejected << " rejected by the model, " << zero_k
-           << " with K = 0, " << edited << " edited), fewer than the " << parameters_.size()
-           << " parameters solved for (" << symbols(", ") << "): there is no solution";
-        return os.str();
-    }
-
-    // "h, bT" or "h and bT".
-    [[nodiscard]] std::string symbols(const char* separator, const char* last = nullptr) const {
-        std::string s;
-        for (std::size_t i = 0; i < parameters_.size(); ++i) {
-            if (i > 0) s += (last != nullptr && i + 1 == parameters_.size()) ? last : separator;
-            s += parameters_[i].symbol;
-        }
-        return s;
-    }
-
-    [[nodiscard]] Estimate<N> run_once(const Prior<N>& prior, const std::vector<std::string>& edits) const {
-        Estimate<N> result;
-        result.parameters = parameters_;
-        result.prior = prior;
-        const Eigen::Index n = prior.x0.size();
-        Vector<N> x = prior.x0;
-        Iteration<N> prefit;
-        prefit.iteration = 0;
-        prefit.x = x;
-        prefit.covariance = prior.covariance;
-        prefit.correction = Vector<N>::Zero(n);
-        prefit.residuals = evaluate(x, edits);
-        prefit.statistics = statistics(prefit.residuals, x, prior);
-        result.iterations.push_back(std::move(prefit));
-
-        for (int i = 1; i <= settings_.iterations; ++i) {
-            const std::vector<Residual<N>>& residuals = result.iterations.back().residuals;
-            if (const int used = result.iterations.back().statistics.used;
-                used < static_cast<int>(parameters_.size())) {
-                result.failure = "iteration " + std::to_string(i) + ": " + too_few(residuals, used);
-                result.failure_kind = used == 0 ? FailureKind::no_marks_used : FailureKind::too_few_marks;
-                return result;
-            }
-            const NormalEquations<N> ne = normal_equations(residuals, prior, x);
-            double rcond = 0.0;
-            const std::optional<Matrix<N>> covariance =
-                invert_normal(ne.normal, settings_.min_reciprocal_condition, &rcond, settings_.scale_normal);
-            if (!covariance) {
-                std::ostringstream os;
-                os.precision(3);
-                os << "iteration " << i << ": the normal matrix is singular (reciprocal condition number "
-                   << rcond << ", " << result.iterations.back().statistics.used << " " << plural()
-                   << " used): " << symbols(", ", " and ") << " are not separable from these " << plural()
-                   << "; give a priori sigmas";
-                result.failure = os.str();
-                result.failure_kind = FailureKind::singular;
-                return result;
-            }
-            const Vector<N> dx = *covariance * ne.rhs;
-            if (!(dx.allFinite() && covariance->allFinite())) {
-                result.failure =
-                    "iteration " + std::to_string(i) + ": the correction or its covariance is not finite";
-                result.failure_kind = FailureKind::non_finite;
-                return result;
-            }
-            x += dx;
-            Iteration<N> rec;
-            rec.iteration = i;
-            rec.x = x;
-            rec.covariance = *covariance;
-            rec.correction = dx;
-            if (i < settings_.iterations || settings_.evaluate_final_residuals || settings_.editing.enabled) {
-                rec.residuals = evaluate(x, edits);
-                rec.statistics = statistics(rec.residuals, x, prior);
-            }
-            const bool finite_cost = std::isfinite(rec.statistics.cost);
-            result.iterations.push_back(std::move(rec));
-            // Only iteration 0's and the last iteration's residuals are kept: memory is two tables
-            // of the batch, whatever the iteration count.
-            if (i >= 2)
-                std::vector<Residual<N>>().swap(result.iterations[static_cast<std::size_t>(i) - 1].residuals);
-            if (!finite_cost) {
-                result.failure =
-                    "iteration " + std::to_string(i) + ": the cost S of the residuals is not finite";
-                result.failure_kind = FailureKind::non_finite;
-                return result;
-            }
-            result.converged = true;
-            for (Eigen::Index k = 0; k < n; ++k) {
-                result.converged =
-                    result.converged && std::fabs(dx(k)) < settings_.tolerances[static_cast<std::size_t>(k)];
-            }
-        }
-        return result;
-    }
-
-    static double median(std::vector<double> v) {
-        const std::size_t n = v.size();
-        std::nth_element(v.begin(), v.begin() + static_cast<long>(n / 2), v.end());
-        const double upper = v[n / 2];
-        if (n % 2 == 1) return upper;
-        return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<long>(n / 2)));
-    }
-
-    [[nodiscard]] Estimate<N> run_editing(const Prior<N>& prior) const {
-        const EditingRule& rule = settings_.editing;
-        const std::string unit = model_.measurement_unit().empty() ? "" : " " + model_.measurement_unit();
-        std::vector<std::string> edits(model_.size());
-        std::vector<EditPass> passes;
-        Estimate<N> result;
-        for (int pass = 1; pass <= rule.max_passes; ++pass) {
-            result = run_once(prior, edits);
-            if (result.failure) break;
-            const Iteration<N>& last = result.final_iteration();
-            EditPass p;
-            p.pass = pass;
-            p.robust = pass == 1;
-            p.test = p.robust ? EditTest::robust : EditTest::mu_sigma;
-            if (p.robust) {
-                std::vector<double> k_dm;
-                for (std::size_t j = 0; j < model_.size(); ++j) {
-                    if (last.residuals[j].used)
-                        k_dm.push_back(model_.weight_scale(j) * last.residuals[j].residual);
-                }
-                if (k_dm.size() < 3) break;
-                p.centre = median(k_dm);
-                for (double& v : k_dm) v = std::fabs(v - p.centre);
-                p.scale = 1.4826 * median(k_dm);  // MAD, scaled to a Gaussian's sigma
-            } else {
-                if (!last.statistics.sigma) break;
-                p.centre = *last.statistics.mu;
-                p.scale = *last.statistics.sigma;
-            }
-            // A scatter under 1 % of sigma is no noise to edit against (e.g. a noise-free batch).
-            if (!(p.scale > 0.01 * settings_.sigma)) break;
-            std::vector<std::string> next(model_.size());
             for (std::size_t j = 0; j < model_.size(); ++j) {
-                const Residual<N>& r = last.residuals[j];
                 const double k = model_.weight_scale(j);
-                if (!r.evaluated() || !(k > 0.0)) continue;
-                const double deviation = std::fabs(k * r.residual - p.centre);
-                if (deviation > rule.k * p.scale) {
-                    std::ostringstream os;
-                    os.precision(4);
-                    os << "edited in pass " << pass << ": |K dm - " << (p.robust ? "median" : "mu")
-                       << "| = " << deviation << unit << " > " << rule.k << " x "
-                       << (p.robust ? "1.4826 MAD" : "sigma") << " = " << rule.k * p.scale << unit;
-                    next[j] = os.str();
-                    p.edited.push_back(static_cast<int>(j));
+                if (!(std::isfinite(k) && k >= 0.0)) {
+                    throw Error(ErrorCode::invalid_argument, model_.measurement_name() + " " +
+                                                                 std::to_string(j + 1) +
+                                                                 ": weight K must be finite and >= 0");
                 }
             }
-            passes.push_back(p);
-            const auto same = [&] {
-                for (std::size_t j = 0; j < edits.size(); ++j) {
-                    if (edits[j].empty() != next[j].empty()) return false;
-                }
-                return true;
-            };
-            if (same()) break;
-            edits = std::move(next);
-            if (pass == rule.max_passes) result = run_once(prior, edits);  // the last edits' estimate
         }
-        if (!result.failure) result = edit_left_out_blunders(prior, std::move(result), edits, passes);
-        result.editing = std::move(passes);
-        return result;
-    }
 
-    [[nodiscard]] Estimate<N> edit_left_out_blunders(const Prior<N>& prior, Estimate<N> result,
-                                                     std::vector<std::string>& edits,
-                                                     std::vector<EditPass>& passes) const {
-        const EditingRule& rule = settings_.editing;
-        const std::string unit = model_.measurement_unit().empty() ? "" : " " + model_.measurement_unit();
-        const int used_at_start = result.final_iteration().statistics.used;
-        const int budget =
-            rule.max_leave_one_out_fraction > 0.0
-                ? std::max(1, static_cast<int>(std::floor(rule.max_leave_one_out_fraction * used_at_start)))
-                : 0;
-        for (int edited = 0; edited < budget && edited < rule.max_passes; ++edited) {
-            const Iteration<N>& last = result.final_iteration();
-            if (last.statistics.used - 1 < static_cast<int>(parameters_.size()) + 1) break;  // too few left
-            const std::vector<std::optional<double>> t = leave_one_out_residuals(last.residuals, prior);
-            int worst = -1;
-            for (std::size_t j = 0; j < t.size(); ++j) {
-                if (t[j] &&
-                    (worst < 0 || std::fabs(*t[j]) > std::fabs(*t[static_cast<std::size_t>(worst)]))) {
-                    worst = static_cast<int>(j);
+        [[nodiscard]] std::string plural() const { return model_.measurement_name() + "s"; }
+
+        [[nodiscard]] std::vector<Residual<N>> evaluate(const Vector<N>& x,
+                                                        const std::vector<std::string>& edits) const {
+            std::vector<Residual<N>> out(model_.size());
+            const double sigma2 = settings_.sigma * settings_.sigma;
+            Evaluation<N> e;
+            for (std::size_t j = 0; j < out.size(); ++j) {
+                Residual<N>& r = out[j];
+                const double k = model_.weight_scale(j);
+                r.weight = k / sigma2;
+                r.partials = Row<N>::Zero(1, x.size());
+                try {
+                    model_.evaluate(x, j, e);
+                    r.computed = e.computed;
+                    r.residual = e.residual;
+                    r.partials = e.partials;
+                    r.used = k > 0.0;
+                    if (j < edits.size() && !edits[j].empty()) {
+                        r.edit = edits[j];
+                        r.used = false;
+                        r.weight = 0.0;
+                    }
+                } catch (const Error& err) {
+                    r.rejection = err.what();
+                    r.used = false;
                 }
             }
-            if (worst < 0 || !(std::fabs(*t[static_cast<std::size_t>(worst)]) > rule.k)) break;
-            const auto j = static_cast<std::size_t>(worst);
-            EditPass p;
-            p.pass = passes.empty() ? 1 : passes.back().pass + 1;
-            p.test = EditTest::leave_one_out;
-            p.largest_t = std::fabs(*t[j]);
-            p.scale = std::fabs(last.residuals[j].residual) / p.largest_t;
-            p.edited.push_back(worst);
+            return out;
+        }
+
+        [[nodiscard]] ResidualStatistics statistics(const std::vector<Residual<N>>& residuals,
+                                                    const Vector<N>& x, const Prior<N>& prior) const {
+            ResidualStatistics st;
+            double sum = 0.0, sum_sq = 0.0;
+            for (std::size_t j = 0; j < residuals.size(); ++j) {
+                const Residual<N>& r = residuals[j];
+                if (!r.used) continue;
+                const double k_dm = model_.weight_scale(j) * r.residual;
+                ++st.used;
+                sum += k_dm;
+                sum_sq += k_dm * k_dm;
+                st.cost += r.weight * r.residual * r.residual;
+            }
+            const Vector<N> dx = x - prior.x0;
+            st.cost += dx.dot(prior.information * dx);
+            if (st.used > 0) st.mu = sum / st.used;
+            if (st.used > 1) {
+                const double n = st.used;
+                st.sigma = std::sqrt(std::fmax(sum_sq - n * *st.mu * *st.mu, 0.0) / (n - 1.0));
+            }
+            return st;
+        }
+
+        // "no marks used (of 24: 24 rejected by the model, ...): there is no solution".
+        [[nodiscard]] std::string too_few(const std::vector<Residual<N>>& residuals, int used) const {
+            int rejected = 0, edited = 0, zero_k = 0;
+            for (const Residual<N>& r : residuals) {
+                if (!r.evaluated()) {
+                    ++rejected;
+                } else if (r.edited()) {
+                    ++edited;
+                } else if (!r.used) {
+                    ++zero_k;
+                }
+            }
             std::ostringstream os;
-            os.precision(4);
-            os << "edited in pass " << p.pass << " (leave-one-out): the " << model_.measurement_name()
-               << " is " << p.largest_t << " sigma off the fit of the other " << plural()
-               << ", more than k = " << rule.k << " (its sigma " << p.scale << unit
-               << " from the sigma, K and its leverage): a blunder the fit had absorbed";
-            edits[j] = os.str();
-            passes.push_back(p);
-            Estimate<N> next = run_once(prior, edits);
-            if (next.failure) break;
-            result = std::move(next);
+            os << (used == 0 ? "no " + plural() + " used"
+                             : "only " + std::to_string(used) + " " + model_.measurement_name() + " used")
+               << " (of " << residuals.size() << ": " << rejected << " rejected by the model, " << zero_k
+               << " with K = 0, " << edited << " edited), fewer than the " << parameters_.size()
+               << " parameters solved for (" << symbols(", ") << "): there is no solution";
+            return os.str();
         }
-        return result;
-    }
 
-    const MeasurementModel<N>& model_;
+        // "h, bT" or "h and bT".
+        [[nodiscard]] std::string symbols(const char* separator, const char* last = nullptr) const {
+            std::string s;
+            for (std::size_t i = 0; i < parameters_.size(); ++i) {
+                if (i > 0) s += (last != nullptr && i + 1 == parameters_.size()) ? last : separator;
+                s += parameters_[i].symbol;
+            }
+            return s;
+        }
+
+        [[nodiscard]] Estimate<N> run_once(const Prior<N>& prior,
+                                           const std::vector<std::string>& edits) const {
+            Estimate<N> result;
+            result.parameters = parameters_;
+            result.prior = prior;
+            const Eigen::Index n = prior.x0.size();
+            Vector<N> x = prior.x0;
+            Iteration<N> prefit;
+            prefit.iteration = 0;
+            prefit.x = x;
+            prefit.covariance = prior.covariance;
+            prefit.correction = Vector<N>::Zero(n);
+            prefit.residuals = evaluate(x, edits);
+            prefit.statistics = statistics(prefit.residuals, x, prior);
+            result.iterations.push_back(std::move(prefit));
+
+            for (int i = 1; i <= settings_.iterations; ++i) {
+                const std::vector<Residual<N>>& residuals = result.iterations.back().residuals;
+                if (const int used = result.iterations.back().statistics.used;
+                    used < static_cast<int>(parameters_.size())) {
+                    result.failure = "iteration " + std::to_string(i) + ": " + too_few(residuals, used);
+                    result.failure_kind = used == 0 ? FailureKind::no_marks_used : FailureKind::too_few_marks;
+                    return result;
+                }
+                const NormalEquations<N> ne = normal_equations(residuals, prior, x);
+                double rcond = 0.0;
+                const std::optional<Matrix<N>> covariance = invert_normal(
+                    ne.normal, settings_.min_reciprocal_condition, &rcond, settings_.scale_normal);
+                if (!covariance) {
+                    std::ostringstream os;
+                    os.precision(3);
+                    os << "iteration " << i << ": the normal matrix is singular (reciprocal condition number "
+                       << rcond << ", " << result.iterations.back().statistics.used << " " << plural()
+                       << " used): " << symbols(", ", " and ") << " are not separable from these " << plural()
+                       << "; give a priori sigmas";
+                    result.failure = os.str();
+                    result.failure_kind = FailureKind::singular;
+                    return result;
+                }
+                const Vector<N> dx = *covariance * ne.rhs;
+                if (!(dx.allFinite() && covariance->allFinite())) {
+                    result.failure =
+                        "iteration " + std::to_string(i) + ": the correction or its covariance is not finite";
+                    result.failure_kind = FailureKind::non_finite;
+                    return result;
+                }
+                x += dx;
+                Iteration<N> rec;
+                rec.iteration = i;
+                rec.x = x;
+                rec.covariance = *covariance;
+                rec.correction = dx;
+                if (i < settings_.iterations || settings_.evaluate_final_residuals ||
+                    settings_.editing.enabled) {
+                    rec.residuals = evaluate(x, edits);
+                    rec.statistics = statistics(rec.residuals, x, prior);
+                }
+                const bool finite_cost = std::isfinite(rec.statistics.cost);
+                result.iterations.push_back(std::move(rec));
+                // Only iteration 0's and the last iteration's residuals are kept: memory is two tables
+                // of the batch, whatever the iteration count.
+                if (i >= 2)
+                    std::vector<Residual<N>>().swap(
+                        result.iterations[static_cast<std::size_t>(i) - 1].residuals);
+                if (!finite_cost) {
+                    result.failure =
+                        "iteration " + std::to_string(i) + ": the cost S of the residuals is not finite";
+                    result.failure_kind = FailureKind::non_finite;
+                    return result;
+                }
+                result.converged = true;
+                for (Eigen::Index k = 0; k < n; ++k) {
+                    result.converged = result.converged &&
+                                       std::fabs(dx(k)) < settings_.tolerances[static_cast<std::size_t>(k)];
+                }
+            }
+            return result;
+        }
+
+        static double median(std::vector<double> v) {
+            const std::size_t n = v.size();
+            std::nth_element(v.begin(), v.begin() + static_cast<long>(n / 2), v.end());
+            const double upper = v[n / 2];
+            if (n % 2 == 1) return upper;
+            return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<long>(n / 2)));
+        }
+
+        [[nodiscard]] Estimate<N> run_editing(const Prior<N>& prior) const {
+            const EditingRule& rule = settings_.editing;
+            const std::string unit = model_.measurement_unit().empty() ? "" : " " + model_.measurement_unit();
+            std::vector<std::string> edits(model_.size());
+            std::vector<EditPass> passes;
+            Estimate<N> result;
+            for (int pass = 1; pass <= rule.max_passes; ++pass) {
+                result = run_once(prior, edits);
+                if (result.failure) break;
+                const Iteration<N>& last = result.final_iteration();
+                EditPass p;
+                p.pass = pass;
+                p.robust = pass == 1;
+                p.test = p.robust ? EditTest::robust : EditTest::mu_sigma;
+                if (p.robust) {
+                    std::vector<double> k_dm;
+                    for (std::size_t j = 0; j < model_.size(); ++j) {
+                        if (last.residuals[j].used)
+                            k_dm.push_back(model_.weight_scale(j) * last.residuals[j].residual);
+                    }
+                    if (k_dm.size() < 3) break;
+                    p.centre = median(k_dm);
+                    for (double& v : k_dm) v = std::fabs(v - p.centre);
+                    p.scale = 1.4826 * median(k_dm);  // MAD, scaled to a Gaussian's sigma
+                } else {
+                    if (!last.statistics.sigma) break;
+                    p.centre = *last.statistics.mu;
+                    p.scale = *last.statistics.sigma;
+                }
+                // A scatter under 1 % of sigma is no noise to edit against (e.g. a noise-free batch).
+                if (!(p.scale > 0.01 * settings_.sigma)) break;
+                std::vector<std::string> next(model_.size());
+                for (std::size_t j = 0; j < model_.size(); ++j) {
+                    const Residual<N>& r = last.residuals[j];
+                    const double k = model_.weight_scale(j);
+                    if (!r.evaluated() || !(k > 0.0)) continue;
+                    const double deviation = std::fabs(k * r.residual - p.centre);
+                    if (deviation > rule.k * p.scale) {
+                        std::ostringstream os;
+                        os.precision(4);
+                        os << "edited in pass " << pass << ": |K dm - " << (p.robust ? "median" : "mu")
+                           << "| = " << deviation << unit << " > " << rule.k << " x "
+                           << (p.robust ? "1.4826 MAD" : "sigma") << " = " << rule.k * p.scale << unit;
+                        next[j] = os.str();
+                        p.edited.push_back(static_cast<int>(j));
+                    }
+                }
+                passes.push_back(p);
+                const auto same = [&] {
+                    for (std::size_t j = 0; j < edits.size(); ++j) {
+                        if (edits[j].empty() != next[j].empty()) return false;
+                    }
+                    return true;
+                };
+                if (same()) break;
+                edits = std::move(next);
+                if (pass == rule.max_passes) result = run_once(prior, edits);  // the last edits' estimate
+            }
+            if (!result.failure) result = edit_left_out_blunders(prior, std::move(result), edits, passes);
+            result.editing = std::move(passes);
+            return result;
+        }
+
+        [[nodiscard]] Estimate<N> edit_left_out_blunders(const Prior<N>& prior, Estimate<N> result,
+                                                         std::vector<std::string>& edits,
+                                                         std::vector<EditPass>& passes) const {
+            const EditingRule& rule = settings_.editing;
+            const std::string unit = model_.measurement_unit().empty() ? "" : " " + model_.measurement_unit();
+            const int used_at_start = result.final_iteration().statistics.used;
+            const int budget =
+                rule.max_leave_one_out_fraction > 0.0
+                    ? std::max(1,
+                               static_cast<int>(std::floor(rule.max_leave_one_out_fraction * used_at_start)))
+                    : 0;
+            for (int edited = 0; edited < budget && edited < rule.max_passes; ++edited) {
+                const Iteration<N>& last = result.final_iteration();
+                if (last.statistics.used - 1 < static_cast<int>(parameters_.size()) + 1)
+                    break;  // too few left
+                const std::vector<std::optional<double>> t = leave_one_out_residuals(last.residuals, prior);
+                int worst = -1;
+                for (std::size_t j = 0; j < t.size(); ++j) {
+                    if (t[j] &&
+                        (worst < 0 || std::fabs(*t[j]) > std::fabs(*t[static_cast<std::size_t>(worst)]))) {
+                        worst = static_cast<int>(j);
+                    }
+                }
+                if (worst < 0 || !(std::fabs(*t[static_cast<std::size_t>(worst)]) > rule.k)) break;
+                const auto j = static_cast<std::size_t>(worst);
+                EditPass p;
+                p.pass = passes.empty() ? 1 : passes.back().pass + 1;
+                p.test = EditTest::leave_one_out;
+                p.largest_t = std::fabs(*t[j]);
+                p.scale = std::fabs(last.residuals[j].residual) / p.largest_t;
+                p.edited.push_back(worst);
+                std::ostringstream os;
+                os.precision(4);
+                os << "edited in pass " << p.pass << " (leave-one-out): the " << model_.measurement_name()
+                   << " is " << p.largest_t << " sigma off the fit of the other " << plural()
+                   << ", more than k = " << rule.k << " (its sigma " << p.scale << unit
+                   << " from the sigma, K and its leverage): a blunder the fit had absorbed";
+                edits[j] = os.str();
+                passes.push_back(p);
+                Estimate<N> next = run_once(prior, edits);
+                if (next.failure) break;
+                result = std::move(next);
+            }
+            return result;
+        }
+
+        const MeasurementModel<N>& model_;
+        EstimatorSettings settings_;
+        std::vector<Parameter> parameters_;
+    };
+
     EstimatorSettings settings_;
-    std::vector<Parameter> parameters_;
 };
 
 extern template class BayesEstimator<2>;

@@ -17,14 +17,11 @@
 #include "starhorizon/geometry/horizon.hpp"
 #include "starhorizon/geometry/observation.hpp"
 
-namespace starhorizon {
+namespace starhorizon::estimation {
 
 /// Estimation method: 1 = trunnion only (the horizon point from the limb conditions), 2 =
 /// sextant line of sight (the horizon point in the plane of Rv and the landmark line U').
 enum class Method { trunnion = 1, line_of_sight = 2 };
-
-/// The parameters the star-horizon estimate solves for, x = [h, bT].
-inline constexpr int parameter_count = 2;
 
 /// One mark as the model sees it: body-fixed geometry at its time and the measurement.
 struct MarkInput {
@@ -34,8 +31,6 @@ struct MarkInput {
     double measured_rad = 0.0;  ///< Tr, the measured trunnion angle (rad)
     double weight_k = 1.0;      ///< K_j >= 0; K = 0: carried and printed, not used
 };
-
-namespace estimation {
 
 /// Method 1's computed observations of a set of sightings at one altitude h, bias 0: what every
 /// run of a Monte Carlo evaluates first (its a priori h) on the same nominal geometry, computed
@@ -50,8 +45,8 @@ struct ObservationsAtAltitude {
 class StarHorizonModel final : public MeasurementModel<2> {
 public:
     /// @param[in] reference  the horizon body's reference ellipsoid (a0, b0, c0)
-    /// @throws Error(invalid_argument) for a non-finite measured angle, or method 2 with a mark
-    ///     that lacks its landmark line of sight.
+    /// @throws Error(invalid_argument) for a non-finite measured angle, a negative or non-finite
+    ///     K, or method 2 with a mark that lacks its landmark line of sight.
     StarHorizonModel(const geometry::Ellipsoid& reference, std::vector<MarkInput> marks, Method method,
                      const geometry::NewtonSettings& newton = {});
 
@@ -91,6 +86,4 @@ private:
     std::shared_ptr<const ObservationsAtAltitude> shared_;
 };
 
-}  // namespace estimation
-
-}  // namespace starhorizon
+}  // namespace starhorizon::estimation

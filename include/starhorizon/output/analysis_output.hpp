@@ -10,10 +10,10 @@
 
 namespace starhorizon {
 
-std::string format_monte_carlo(const MonteCarloResult& result);
-std::string monte_carlo_json(const MonteCarloResult& result);
+std::string format_monte_carlo(const analysis::MonteCarloResult& result);
+std::string monte_carlo_json(const analysis::MonteCarloResult& result);
 
-std::string format_plan(const PlanResult& plan);
-std::string plan_json(const PlanResult& plan);
+std::string format_plan(const analysis::PlanResult& plan);
+std::string plan_json(const analysis::PlanResult& plan);
 
 }  // namespace starhorizon

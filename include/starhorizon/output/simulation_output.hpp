@@ -10,6 +10,6 @@
 namespace starhorizon {
 
 /// The truth as JSON text: the seed, the deck, and every batch's truth and marks.
-std::string truth_json(const Simulation& simulation, std::uint64_t seed);
+std::string truth_json(const analysis::Simulation& simulation, std::uint64_t seed);
 
 }  // namespace starhorizon

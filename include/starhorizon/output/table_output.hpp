@@ -16,10 +16,10 @@ namespace starhorizon::report {
 
 /// Every mark's predicted CSM state relative to its batch's horizon body, BRCS (km, km/s):
 /// card, card time, UTC, position and velocity; a batch that could not be processed says why.
-std::string format_mark_states(const deck::Deck& deck, const ProcessResult& result);
+std::string format_mark_states(const deck::Deck& deck, const processing::ProcessResult& result);
 /// The same as JSON text: {"version", "deck", "batches": [{"name", "body", "brcs_year",
 /// "states": [{"card", "time", "time_utc", "tt_s", "r_km", "v_km_s"}] or "error"}]}.
-std::string mark_states_json(const deck::Deck& deck, const ProcessResult& result);
+std::string mark_states_json(const deck::Deck& deck, const processing::ProcessResult& result);
 
 /// The catalog's mean places at an instant in the BRCS of a Besselian year.
 struct MeanPlaces {

@@ -28,29 +28,14 @@
 #include <Eigen/Core>
 
 #include "starhorizon/astro/predictor.hpp"
-#include "starhorizon/deck/deck.hpp"
 #include "starhorizon/estimation/bayes_estimator.hpp"
-#include "starhorizon/processing/estimate.hpp"
-#include "starhorizon/processing/process.hpp"
+#include "starhorizon/processing/marks.hpp"
+#include "starhorizon/processing/solution.hpp"
 
-namespace starhorizon {
+namespace starhorizon::processing {
 
-struct MarkGeometry;
-
-/// The names of the full state's parameters in order: "h", "bias", "x", "y", "z", "vx", "vy",
-/// "vz" (the JSON's `parameters`), and those a SOLVE set solves for, in that order.
-std::vector<estimation::Parameter> solve_parameters(const deck::SolveSet& solve);
-
-/// The full state at one point: h, bT and the CSM vector.
-struct NavigationState {
-    double h_km = 0.0;
-    double bias_mrad = 0.0;
-    astro::CsmVector vector;  ///< at its epoch, relative to its central body, BRCS (km, km/s)
-};
-
-/// The vector's part of a state: (r, v) as one 6-vector (km, km/s).
-using Vector6 = Eigen::Matrix<double, 6, 1>;
-using Matrix6 = Eigen::Matrix<double, 6, 6>;
+using astro::Matrix6;
+using astro::Vector6;
 
 /// The span and the predictor of the trajectories a navigation model predicts.
 struct NavigationArc {
@@ -72,18 +57,17 @@ struct PredictedArc {
 /// from several threads, though the estimator makes them from one).
 class NavigationModel final : public estimation::MeasurementModel<Eigen::Dynamic> {
 public:
-    /// @param[in] marks  the marks' nominal geometry (process.hpp): the measurement, K, theta(t),
+    /// @param[in] marks  the marks' nominal geometry (marks.hpp): the measurement, K, theta(t),
     ///     the star before aberration and the sextant lines
-    /// @param[in] held  the a priori full state: the values of the parameters not solved for,
-    ///     and the vector whose epoch and central body every state keeps
+    /// @param[in] held  the a priori full state: which parameters are solved for (at least one),
+    ///     the values of the others, and the vector whose epoch and central body every state keeps
     /// @param[in] vector_partials  predict the state transition matrix (needed when the vector is
     ///     solved for or considered)
-    /// @throws Error(invalid_argument) for an empty SOLVE set, or method 2 with a mark without
+    /// @throws Error(invalid_argument) for nothing solved for, or method 2 with a mark without
     ///     its landmark line.
     NavigationModel(const geometry::Ellipsoid& reference, astro::Body body,
-                    const std::vector<MarkGeometry>& marks, Method method, const deck::SolveSet& solve,
-                    NavigationState held, NavigationArc arc, bool vector_partials,
-                    const geometry::NewtonSettings& newton = {});
+                    const std::vector<MarkGeometry>& marks, Method method, const State& held,
+                    NavigationArc arc, bool vector_partials, const geometry::NewtonSettings& newton = {});
 
     [[nodiscard]] std::vector<estimation::Parameter> parameters() const override { return parameters_; }
     [[nodiscard]] std::size_t size() const override { return marks_.size(); }
@@ -98,12 +82,8 @@ public:
     void evaluate(const Eigen::VectorXd& x, std::size_t j,
                   estimation::Evaluation<Eigen::Dynamic>& out) const override;
 
-    /// The full state at x (solved parameters from x, the others held).
-    [[nodiscard]] NavigationState state_at(const Eigen::VectorXd& x) const;
-    /// The solved parameters of a full state.
-    [[nodiscard]] Eigen::VectorXd solved(const NavigationState& state) const;
-    /// The full state's 8 x 8 covariance (h, bT, X0) restricted to the solved parameters.
-    [[nodiscard]] Eigen::MatrixXd solved(const Eigen::Matrix<double, 8, 8>& full) const;
+    /// The full state's values at x (solved parameters from x, the others held).
+    [[nodiscard]] StateVector state_at(const Eigen::VectorXd& x) const;
     /// Where the solved parameters sit in the full state (0 h, 1 bT, 2-7 the vector).
     [[nodiscard]] const std::vector<int>& indices() const { return indices_; }
 
@@ -128,8 +108,8 @@ public:
     /// at 1e5 km. The Monte Carlo's choice (monte_carlo.hpp); off by default.
     void freeze_partials(bool on) { freeze_ = on; }
 
-    [[nodiscard]] const deck::SolveSet& solve() const { return solve_; }
-    [[nodiscard]] const NavigationState& held() const { return held_; }
+    [[nodiscard]] const State& held() const { return held_; }
+    [[nodiscard]] bool solves_vector() const { return held_.solves_vector(); }
     [[nodiscard]] Method method() const { return method_; }
 
 private:
@@ -161,8 +141,7 @@ private:
     astro::Body body_;
     std::vector<Mark> marks_;
     Method method_;
-    deck::SolveSet solve_;
-    NavigationState held_;
+    State held_;
     NavigationArc arc_;
     bool vector_partials_;
     geometry::NewtonSettings newton_;
@@ -175,46 +154,36 @@ private:
     bool freeze_ = false;
 };
 
-/// The a priori of a navigation estimate: the batch's APRIORI (h, bT) and the CSM vector with its
-/// covariance (VECSIGMA/VECCOV, or the previous batch's solution for APRIORI PREVIOUS).
-struct NavigationApriori {
-    Apriori horizon;
-    astro::CsmVector vector;
-    std::optional<Matrix6> vector_covariance;  ///< km^2, km^2/s, km^2/s^2
-    /// APRIORI PREVIOUS after a vector solution: the previous batch's joint covariance of (h, bT,
-    /// X0), which replaces the block-diagonal one of `horizon` and `vector_covariance`.
-    std::optional<Eigen::Matrix<double, 8, 8>> joint_covariance;
+/// The vector considered by an estimate that does not solve for it (docs/model.md §6): its
+/// covariance P_X at its epoch, whose partials dm/dX0 the model's state transition matrix gives.
+struct ConsideredVector {
+    Matrix6 covariance = Matrix6::Zero();  ///< km^2, km^2/s, km^2/s^2
 };
 
-/// The a priori of a batch that starts from `start` (batch_vector): the joint covariance with it.
-inline NavigationApriori navigation_apriori(const Apriori& horizon, const BatchVector& start) {
-    return {horizon, start.vector, start.covariance, start.joint_covariance};
-}
+/// The estimate of one method over a batch with the navigation model: the generic estimator over
+/// a NavigationModel, the result the general Solution; with a considered vector, the consider
+/// covariance from dm/dX0 of the model (and the a priori's cross covariance with the vector,
+/// when `apriori` carries one from an earlier solution).
+/// The normal matrix is scaled to a unit diagonal (EstimatorSettings::scale_normal): the
+/// parameters' units (km, km/s) differ by orders of magnitude.
+/// @param[in] apriori  x0 and B0 over the full state, and what is solved (the model's held())
+/// @throws Error(invalid_argument) for an invalid a priori, or a model whose held values are not
+///     the a priori's.
+Solution estimate_navigation(const NavigationModel& model, const estimation::EstimatorSettings& settings,
+                             const State& apriori, const std::optional<ConsideredVector>& considered);
 
-/// The full a priori covariance (h, bT, X0), 8 x 8.
-Eigen::Matrix<double, 8, 8> full_apriori_covariance(const NavigationApriori& apriori);
-
-/// A parameter held at its a priori (h or bT left out of SOLVE) keeps the a priori's variance,
-/// uncorrelated with the solved ones: what it is known to, and what APRIORI PREVIOUS carries on.
-/// `b0` the full a priori covariance (full_apriori_covariance); `joint_covariance` over
-/// (h, bT, X0), or `solution`'s over (h, bT).
-void hold_apriori_variance(Eigen::Matrix<double, 8, 8>& joint_covariance, const deck::SolveSet& solve,
-                           const Eigen::Matrix<double, 8, 8>& b0);
-void hold_apriori_variance(Solution& solution, const deck::SolveSet& solve,
-                           const Eigen::Matrix<double, 8, 8>& b0);
-
-/// The estimate of one method over a batch with a SOLVE set other than the default: the generic
-/// estimator over a NavigationModel, the result in the processor's named terms (h and bT in
-/// `solution`, their covariance zero where held; the solved state, its covariance and the vector
-/// in `state`, `state_covariance` and `vector`); with a vector covariance and the vector not
-/// solved for, the consider covariance from dm/dX0 of the model.
-/// @throws Error(invalid_argument) for an invalid a priori, VECTOR without a covariance, or a
-///     model whose held values (NavigationModel::held) are not the a priori's.
-EstimateResult estimate_navigation(const NavigationModel& model, const EstimatorSettings& settings,
-                                   const NavigationApriori& apriori);
+/// The consider covariance of a solution of (h, bT) (or one of them) for a vector it did not
+/// solve for (docs/model.md §6): from its final residuals, the estimate's prior, and dm/dX0
+/// (`dm_dx0`, one row a mark, zero for a mark not used). `apriori` is the full a priori (its
+/// cross covariance of (h, bT) with the vector enters; zero unless it was carried from one
+/// earlier estimate). N: the prior's size (2 for the (h, bT) estimate, Dynamic for the
+/// navigation model's).
+template <int N>
+Consider consider_vector(const Solution& solution, const State& apriori, const estimation::Prior<N>& prior,
+                         const std::vector<Eigen::RowVectorXd>& dm_dx0, const Matrix6& vector_covariance);
 
 /// The radial, along-track, cross-track axes of a state (rows of the matrix: v_rsw = rsw * v_brcs):
 /// R = unit(r), W = unit(r x v), S = W x R.
 Eigen::Matrix3d rsw_from_brcs(const astro::StateVector& state);
 
-}  // namespace starhorizon
+}  // namespace starhorizon::processing

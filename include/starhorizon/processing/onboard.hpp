@@ -29,9 +29,10 @@
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/predictor.hpp"
 #include "starhorizon/constants.hpp"
+#include "starhorizon/estimation/square_root_update.hpp"
 #include "starhorizon/geometry/horizon.hpp"
 
-namespace starhorizon {
+namespace starhorizon::processing {
 
 /// The CMC's pad loads and fixed constants the replay uses.
 struct OnboardSettings {
@@ -149,26 +150,6 @@ struct OnboardObservation {
     Eigen::Vector3d b;
 };
 
-namespace onboard_detail {
-
-using Vector6 = Eigen::Matrix<double, 6, 1>;
-using Matrix6 = Eigen::Matrix<double, 6, 6>;
-
-/// INCORP1 + INCORP2 (MEASUREMENT_INCORPORATION.agc pp. 1252-1260), the Potter square-root
-/// update of one scalar measurement y = b' x + noise:
-///     z = W' b,  a = z'z + alpha,  gamma = 1 / (a + sqrt(a alpha)),  omega = W z,
-///     delta x = omega residual / a,  W <- W - gamma omega z',
-/// so that W W' becomes E - (E b)(E b)' / (b' E b + alpha), E = W W' (the Kalman update of the
-/// covariance).
-/// @param[in,out] w  the square root W of the covariance (E = W W'), in the units of x
-/// @param[in] b  the measurement's gradient (units of y per unit of x)
-/// @param[in] residual  y - b' x (units of y)
-/// @param[in] variance  alpha, the measurement's variance (units of y squared), > 0
-/// @return delta x (units of x), to be added to the state.
-Vector6 potter_update(Matrix6& w, const Vector6& b, double residual, double variance);
-
-}  // namespace onboard_detail
-
 /// P23's computation at one mark (HORIZ and R23.55, P20-P25.agc pp. 625-630):
 ///     UBAR2 = unit(US x RZC), UBAR0 = unit(UZ x UBAR2), UBAR1 = unit(UBAR2 x UBAR0)
 ///     Earth: AH = AEARTH + h, BH = GETERAD(sin L) + h, sin L = UBAR1 . UZ,
@@ -246,4 +227,4 @@ double onboard_variance_m2(double range_m);
 OnboardReplay replay_onboard(const astro::CsmEphemeris& reference, astro::Body horizon_body,
                              const std::vector<OnboardMark>& marks, const OnboardSettings& settings);
 
-}  // namespace starhorizon
+}  // namespace starhorizon::processing

@@ -23,9 +23,9 @@
 #include <vector>
 
 #include "starhorizon/astro/frames.hpp"
-#include "starhorizon/processing/estimate.hpp"
+#include "starhorizon/processing/solution.hpp"
 
-namespace starhorizon {
+namespace starhorizon::processing {
 
 /// The limits of the checks, with their reasons (docs/model.md, "Verdicts").
 struct QualityLimits {
@@ -93,10 +93,14 @@ struct QualityContext {
     std::vector<double> ranges_km;          ///< each mark's CSM distance from the body's centre
 };
 
-/// The verdict on an estimate. An estimate that failed (EstimateResult::failure) gets an empty
+/// The verdict on an estimate. An estimate that failed (Solution::failure) gets an empty
 /// verdict: it is no solution, and its status says why.
-Verdict assess(const EstimateResult& estimate, const QualityContext& context,
-               const QualityLimits& limits = {});
+Verdict assess(const Solution& solution, const QualityContext& context, const QualityLimits& limits = {});
+
+/// The convergence tolerances of a solution's solved parameters, as its messages say them
+/// ("1e-6 km, 1e-6 mrad, 1 mm, 1 um/s"), and a number as they write it (1e-06 as "1e-6").
+std::string convergence_tolerances(const Solution& solution);
+std::string short_number(double v);
 
 /// The status of a solution, as the report's SUMMARY prints it.
 enum class SolutionStatus {
@@ -108,9 +112,9 @@ enum class SolutionStatus {
     stopped,        ///< no solution: a singular normal matrix or a non-finite value
 };
 
-SolutionStatus solution_status(const EstimateResult& estimate, const Verdict& verdict);
+SolutionStatus solution_status(const Solution& solution, const Verdict& verdict);
 
 /// "CONVERGED", "NOT CONVERGED", "SUSPECT", "NO MARKS USED", "TOO FEW MARKS", "STOPPED".
 const char* to_string(SolutionStatus status);
 
-}  // namespace starhorizon
+}  // namespace starhorizon::processing
