@@ -37,7 +37,7 @@ if(TARGET line_fit)
   add_test(NAME example.line_fit COMMAND line_fit)
 endif()
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
-  processing/test_navigation.cpp processing/test_onboard.cpp
+  processing/test_navigation.cpp processing/test_onboard.cpp processing/test_ownership.cpp
   deck/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
