@@ -338,61 +338,59 @@ Solution MethodProblem::solve() const {
     return s;
 }
 
-AprioriInformation MethodProblem::information_at_apriori() const {
+namespace {
+
+// The normal equations of a model at the a priori x0 (over the solved parameters): P and each
+// mark's information w a' P a.
+template <int N>
+AprioriInformation information_at(const estimation::MeasurementModel<N>& model,
+                                  const estimation::Prior<N>& prior,
+                                  const estimation::EstimatorSettings& settings, const State& apriori) {
     AprioriInformation out;
-    const std::vector<int> idx = apriori_.solved_indices();
-    const bool h_solved = apriori_.solved[index_h];
-    const auto fill = [&](const auto& residuals, const auto& p, bool planned) {
-        for (const auto& r : residuals) {
-            MarkResidual m;
-            m.used = r.used;
-            m.rejection = r.rejection;
-            m.weight = r.weight;
-            double information = 0.0;
-            if (r.evaluated()) {
-                const auto a = r.partials.transpose().eval();
-                m.dm_dh_mrad_per_km = h_solved ? a(0) : 0.0;
-                if (planned && r.used) information = r.weight * a.dot(p * a);
-            }
-            out.marks.push_back(std::move(m));
-            out.information.push_back(information);
+    const std::vector<int> idx = apriori.solved_indices();
+    const bool h_solved = apriori.solved[index_h];
+    const std::vector<estimation::Residual<N>> obs =
+        estimation::BayesEstimator<N>(settings).evaluate(model, prior.x0);
+    const std::optional<estimation::Matrix<N>> inverse =
+        estimation::invert_normal<N>(estimation::normal_equations(obs, prior, prior.x0).normal,
+                                     settings.min_reciprocal_condition, nullptr, settings.scale_normal);
+    if (inverse) {
+        out.planned = iterate_state(apriori, prior.x0, *inverse);
+    } else {
+        out.failure =
+            "the normal matrix is singular: " +
+            std::string(idx == std::vector<int>{index_h, index_bias} ? "h and bT are"
+                                                                     : "the solved parameters are") +
+            " not separable from these sightings; give a priori sigmas";
+    }
+    for (const estimation::Residual<N>& r : obs) {
+        MarkResidual m;
+        m.used = r.used;
+        m.rejection = r.rejection;
+        m.weight = r.weight;
+        double information = 0.0;
+        if (r.evaluated()) {
+            const estimation::Vector<N> a = r.partials.transpose();
+            m.dm_dh_mrad_per_km = h_solved ? a(0) : 0.0;
+            if (inverse && r.used) information = r.weight * a.dot(*inverse * a);
         }
-    };
-    const std::string what =
-        idx == std::vector<int>{index_h, index_bias} ? "h and bT are" : "the solved parameters are";
-    const std::string singular = "the normal matrix is singular: " + what +
-                                 " not separable from these sightings; give a priori sigmas";
+        out.marks.push_back(std::move(m));
+        out.information.push_back(information);
+    }
+    return out;
+}
+
+}  // namespace
+
+AprioriInformation MethodProblem::information_at_apriori() const {
     if (fixed_) {
-        const std::vector<estimation::Residual<2>> obs =
-            fixed_->evaluate(apriori_.h_km(), apriori_.bias_mrad());
         const auto prior = estimation::Prior<2>::from_covariance(
             Eigen::Vector2d(apriori_.h_km(), apriori_.bias_mrad()), apriori_.horizon_covariance());
-        const std::optional<Eigen::Matrix2d> inverse = estimation::invert_normal<2>(
-            estimation::normal_equations(obs, prior, prior.x0).normal, settings_.min_reciprocal_condition);
-        const Eigen::Matrix2d p = inverse ? *inverse : Eigen::Matrix2d::Zero();
-        if (inverse) {
-            out.planned = iterate_state(apriori_, prior.x0, p);
-        } else {
-            out.failure = singular;
-        }
-        fill(obs, p, inverse.has_value());
-        return out;
+        return information_at<2>(fixed_->model(), prior, settings_, apriori_);
     }
     const auto prior = estimation::Prior<Eigen::Dynamic>::from_covariance(apriori_.solved_values(),
                                                                           apriori_.solved_covariance());
-    const estimation::BayesEstimator<Eigen::Dynamic> estimator(settings_);
-    const std::vector<estimation::Residual<Eigen::Dynamic>> obs = estimator.evaluate(*navigation_, prior.x0);
-    const auto inverse = estimation::invert_normal<Eigen::Dynamic>(
-        estimation::normal_equations(obs, prior, prior.x0).normal, settings_.min_reciprocal_condition,
-        nullptr, settings_.scale_normal);
-    const Eigen::MatrixXd p = inverse ? *inverse : Eigen::MatrixXd::Zero(prior.x0.size(), prior.x0.size());
-    if (inverse) {
-        out.planned = iterate_state(apriori_, prior.x0, p);
-    } else {
-        out.failure = singular;
-    }
-    fill(obs, p, inverse.has_value());
-    return out;
+    return information_at<Eigen::Dynamic>(*navigation_, prior, settings_, apriori_);
 }
 
 }  // namespace starhorizon::processing
