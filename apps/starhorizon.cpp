@@ -119,9 +119,9 @@ int run_ephem(const EphemArgs& a) {
     deck_inputs(outputs, a.deck, deck);
     sh::processing::ProcessResult result;
     outputs.primary("--report", a.report,
-                    [&](std::ostream& os) { os << sh::report::format_mark_states(deck, result); });
+                    [&](std::ostream& os) { sh::report::write_mark_states(os, deck, result); });
     outputs.output("--json", a.json,
-                   [&](std::ostream& os) { os << sh::report::mark_states_json(deck, result); });
+                   [&](std::ostream& os) { sh::report::write_mark_states_json(os, deck, result); });
     outputs.check();
     result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     outputs.write_all();
@@ -266,8 +266,8 @@ int run_plan(const PlanArgs& a) {
         outputs.input("the scenario", a.input);
         bundled_inputs(outputs);
     }
-    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_plan(plan); });
-    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::plan_json(plan); });
+    outputs.primary("--report", a.report, [&](std::ostream& os) { sh::write_plan(os, plan); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { sh::write_plan_json(os, plan); });
     outputs.check();
     plan = scenario ? sh::analysis::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled)
                     : sh::analysis::plan_deck(*deck, bundled);

@@ -11,6 +11,7 @@
 
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/starhorizon.hpp"
+#include "util/json_stream.hpp"
 
 namespace starhorizon {
 
@@ -206,8 +207,7 @@ std::string monte_carlo_json(const MonteCarloResult& r) {
            "\n";
 }
 
-std::string format_plan(const PlanResult& plan) {
-    std::ostringstream out;
+void write_plan(std::ostream& out, const PlanResult& plan) {
     out << "STARHORIZON " << version() << "   SIGHTING PLAN   " << plan.source << "\n"
         << "  A POSTERIORI COVARIANCE FROM THE PLANNED MARKS ALONE (PARTIALS AT THE A PRIORI; NO "
            "MEASUREMENT)\n";
@@ -255,56 +255,78 @@ std::string format_plan(const PlanResult& plan) {
             out << line << "\n";
         }
     }
+}
+
+std::string format_plan(const PlanResult& plan) {
+    std::ostringstream out;
+    write_plan(out, plan);
     return out.str();
 }
 
+void write_plan_json(std::ostream& os, const PlanResult& plan) {
+    using Stream = detail::JsonStream;
+    const auto apriori_json = [](const processing::Apriori& a) {
+        return json{{"h_km", a.h_km},
+                    {"bias_mrad", a.bias_mrad},
+                    {"sigma_h_km", a.sigma_h_km},
+                    {"sigma_bias_mrad", a.sigma_bias_mrad},
+                    {"rho", a.rho},
+                    {"covariance", matrix_json(processing::apriori_covariance(a))}};
+    };
+    const auto planned_json = [](const processing::State& x) {
+        return json{{"h_km", x.h_km()},
+                    {"bias_mrad", x.bias_mrad()},
+                    {"sigma_h_km", x.sigma_h_km()},
+                    {"sigma_bias_mrad", x.sigma_bias_mrad()},
+                    {"rho", x.rho()},
+                    {"covariance", matrix_json(Eigen::Matrix2d(x.horizon_covariance()))}};
+    };
+    const auto write_solution = [&](Stream& out, const PlannedSolution& s) {
+        const json small{
+            {"batch", s.batch},
+            {"method", static_cast<int>(s.method)},
+            {"apriori", s.apriori ? apriori_json(*s.apriori) : json(nullptr)},
+            {"planned", s.planned ? planned_json(*s.planned) : json(nullptr)},
+            {"failure", s.failure ? json(*s.failure) : json(nullptr)},
+            {"parameters", parameter_names(s)},
+            {"apriori_sigmas", s.apriori_state ? vector_json(sigmas(*s.apriori_state)) : json::array()},
+            {"planned_sigmas", s.planned ? vector_json(sigmas(*s.planned)) : json(nullptr)},
+            {"planned_covariance", s.planned ? matrix_json(s.planned->solved_covariance()) : json(nullptr)}};
+        out.write_object(
+            small,
+            {{"marks", [&](Stream& marks) {
+                  marks.begin_array();
+                  for (const PlannedMark& m : s.marks) {
+                      marks.value({{"card", m.card},
+                                   {"time_utc", astro::format_utc(m.tt_s)},
+                                   {"tt_s", m.tt_s},
+                                   {"star", m.star},
+                                   {"star_name", m.star_name},
+                                   {"horizon", geometry::to_string(m.horizon)},
+                                   {"range_km", m.range_km},
+                                   {"dm_dh_mrad_per_km",
+                                    m.rejection.empty() ? json(m.dm_dh_mrad_per_km) : json(nullptr)},
+                                   {"weight", m.weight},
+                                   {"information_fraction", m.information_fraction},
+                                   {"rejection", m.rejection.empty() ? json(nullptr) : json(m.rejection)}});
+                  }
+                  marks.end_array();
+              }}});
+    };
+    Stream out(os);
+    out.write_object({{"version", version()}, {"source", plan.source}},
+                     {{"solutions", [&](Stream& list) {
+                           list.begin_array();
+                           for (const auto& s : plan.solutions) write_solution(list, s);
+                           list.end_array();
+                       }}});
+    os << "\n";
+}
+
 std::string plan_json(const PlanResult& plan) {
-    json solutions = json::array();
-    for (const PlannedSolution& s : plan.solutions) {
-        json marks = json::array();
-        for (const PlannedMark& m : s.marks) {
-            marks.push_back(
-                {{"card", m.card},
-                 {"time_utc", astro::format_utc(m.tt_s)},
-                 {"tt_s", m.tt_s},
-                 {"star", m.star},
-                 {"star_name", m.star_name},
-                 {"horizon", geometry::to_string(m.horizon)},
-                 {"range_km", m.range_km},
-                 {"dm_dh_mrad_per_km", m.rejection.empty() ? json(m.dm_dh_mrad_per_km) : json(nullptr)},
-                 {"weight", m.weight},
-                 {"information_fraction", m.information_fraction},
-                 {"rejection", m.rejection.empty() ? json(nullptr) : json(m.rejection)}});
-        }
-        const auto apriori_json = [](const processing::Apriori& a) {
-            return json{{"h_km", a.h_km},
-                        {"bias_mrad", a.bias_mrad},
-                        {"sigma_h_km", a.sigma_h_km},
-                        {"sigma_bias_mrad", a.sigma_bias_mrad},
-                        {"rho", a.rho},
-                        {"covariance", matrix_json(processing::apriori_covariance(a))}};
-        };
-        const auto planned_json = [](const processing::State& x) {
-            return json{{"h_km", x.h_km()},
-                        {"bias_mrad", x.bias_mrad()},
-                        {"sigma_h_km", x.sigma_h_km()},
-                        {"sigma_bias_mrad", x.sigma_bias_mrad()},
-                        {"rho", x.rho()},
-                        {"covariance", matrix_json(Eigen::Matrix2d(x.horizon_covariance()))}};
-        };
-        solutions.push_back(
-            {{"batch", s.batch},
-             {"method", static_cast<int>(s.method)},
-             {"apriori", s.apriori ? apriori_json(*s.apriori) : json(nullptr)},
-             {"planned", s.planned ? planned_json(*s.planned) : json(nullptr)},
-             {"failure", s.failure ? json(*s.failure) : json(nullptr)},
-             {"parameters", parameter_names(s)},
-             {"apriori_sigmas", s.apriori_state ? vector_json(sigmas(*s.apriori_state)) : json::array()},
-             {"planned_sigmas", s.planned ? vector_json(sigmas(*s.planned)) : json(nullptr)},
-             {"planned_covariance", s.planned ? matrix_json(s.planned->solved_covariance()) : json(nullptr)},
-             {"marks", marks}});
-    }
-    return json{{"version", version()}, {"source", plan.source}, {"solutions", solutions}}.dump(1) + "\n";
+    std::ostringstream out;
+    write_plan_json(out, plan);
+    return out.str();
 }
 
 }  // namespace starhorizon

@@ -10,11 +10,11 @@
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/starhorizon.hpp"
+#include "util/json_stream.hpp"
 
 namespace starhorizon::report {
 
-std::string format_mark_states(const deck::Deck& deck, const processing::ProcessResult& result) {
-    std::ostringstream text;
+void write_mark_states(std::ostream& text, const deck::Deck& deck, const processing::ProcessResult& result) {
     text << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
     for (const processing::BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
@@ -37,36 +37,56 @@ std::string format_mark_states(const deck::Deck& deck, const processing::Process
                 r.z(), v.x(), v.y(), v.z());
         }
     }
+}
+
+std::string format_mark_states(const deck::Deck& deck, const processing::ProcessResult& result) {
+    std::ostringstream text;
+    write_mark_states(text, deck, result);
     return text.str();
 }
 
-std::string mark_states_json(const deck::Deck& deck, const processing::ProcessResult& result) {
-    nlohmann::json batches = nlohmann::json::array();
-    for (const processing::BatchRun& run : result.batches) {
+void write_mark_states_json(std::ostream& os, const deck::Deck& deck,
+                            const processing::ProcessResult& result) {
+    using Stream = detail::JsonStream;
+    Stream out(os);
+    const auto write_batch = [&](Stream& s, const processing::BatchRun& run) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
-        nlohmann::json jb{
+        nlohmann::json small{
             {"name", batch.name}, {"body", astro::to_string(batch.body)}, {"brcs_year", run.brcs_year}};
         if (run.error) {
-            jb["error"] = *run.error;
-            batches.push_back(jb);
-            continue;
+            small["error"] = *run.error;
+            s.value(small);
+            return;
         }
-        nlohmann::json states = nlohmann::json::array();
-        for (std::size_t k = 0; k < run.marks().size(); ++k) {
-            const processing::MarkGeometry& m = run.marks()[k];
-            const Eigen::Vector3d& r = m.csm_brcs.r_km;
-            const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
-            states.push_back({{"card", m.card},
-                              {"time", deck::format_card_time(batch.marks[k].time)},
-                              {"time_utc", astro::format_utc(m.tt_s)},
-                              {"tt_s", m.tt_s},
-                              {"r_km", {r.x(), r.y(), r.z()}},
-                              {"v_km_s", {v.x(), v.y(), v.z()}}});
-        }
-        jb["states"] = states;
-        batches.push_back(jb);
-    }
-    return nlohmann::json{{"version", version()}, {"deck", deck.source}, {"batches", batches}}.dump(1) + "\n";
+        s.write_object(small, {{"states", [&](Stream& states) {
+                                    states.begin_array();
+                                    for (std::size_t k = 0; k < run.marks().size(); ++k) {
+                                        const processing::MarkGeometry& m = run.marks()[k];
+                                        const Eigen::Vector3d& r = m.csm_brcs.r_km;
+                                        const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
+                                        states.value({{"card", m.card},
+                                                      {"time", deck::format_card_time(batch.marks[k].time)},
+                                                      {"time_utc", astro::format_utc(m.tt_s)},
+                                                      {"tt_s", m.tt_s},
+                                                      {"r_km", {r.x(), r.y(), r.z()}},
+                                                      {"v_km_s", {v.x(), v.y(), v.z()}}});
+                                    }
+                                    states.end_array();
+                                }}});
+    };
+    out.write_object({{"version", version()}, {"deck", deck.source}},
+                     {{"batches", [&](Stream& s) {
+                           s.begin_array();
+                           for (const auto& run : result.batches) write_batch(s, run);
+                           s.end_array();
+                       }}});
+    os << "\n";
+}
+
+std::string mark_states_json(const deck::Deck& deck, const processing::ProcessResult& result) {
+    std::ostringstream out;
+    write_mark_states_json(out, deck, result);
+    return out.str();
 }
 
 MeanPlaces mean_places(const astro::StarCatalog& catalog, double brcs_year, double tt_s) {

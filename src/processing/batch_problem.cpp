@@ -214,14 +214,14 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
 
     // The marks as the (h, bT) model reads them: the readings, and re-sighted from the start
     // vector's trajectory when it is not the geometry's.
-    std::vector<MarkInput> inputs;
+    auto inputs = std::make_shared<std::vector<MarkInput>>();
     // ... and as the navigation model reads them: the geometry, with the readings' sextant line
     // aberrated back to the apparent one the sextant sees, unit(U' + V/c).
     std::vector<MarkGeometry> measured;
     if (default_solve) {
         std::optional<astro::CsmEphemeris> csm;
         if (resighted) csm.emplace(start_.vector, arc.first_tt_s, arc.last_tt_s, g.environment, g.predictor);
-        inputs.reserve(marks.size());
+        inputs->reserve(marks.size());
         for (std::size_t j = 0; j < marks.size(); ++j) {
             MarkInput in = marks[j].input;
             if (!readings.empty()) {
@@ -229,7 +229,7 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
                 if (readings[j].u_landmark) in.u_landmark = readings[j].u_landmark;
             }
             if (csm) in.sighting = sighting_along(marks[j], *csm, batch.body);
-            inputs.push_back(std::move(in));
+            inputs->push_back(std::move(in));
         }
     } else if (!readings.empty()) {
         measured = marks;

@@ -78,6 +78,12 @@ StarHorizonEstimator::StarHorizonEstimator(const geometry::Ellipsoid& reference,
                                            const geometry::NewtonSettings& newton)
     : model_(reference, std::move(marks), method, newton), estimator_(settings) {}
 
+StarHorizonEstimator::StarHorizonEstimator(const geometry::Ellipsoid& reference,
+                                           std::shared_ptr<const std::vector<MarkInput>> marks, Method method,
+                                           const estimation::EstimatorSettings& settings,
+                                           const geometry::NewtonSettings& newton)
+    : model_(reference, std::move(marks), method, newton), estimator_(settings) {}
+
 std::vector<estimation::Residual<2>> StarHorizonEstimator::evaluate(double h_km, double bias_mrad) const {
     return estimator_.evaluate(model_, Eigen::Vector2d(h_km, bias_mrad));
 }

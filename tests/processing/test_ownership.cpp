@@ -84,8 +84,9 @@ TEST(Ownership, EstimatorsCopiedMovedAndDestroyedInAnyOrder) {
                                                                sh::estimation::Method::trunnion, settings);
     const sp::Solution want = original->run(apriori);
     sp::StarHorizonEstimator copy = *original;
-    sp::StarHorizonEstimator assigned(sp::batch_reference(d.batches.front()), {},
-                                      sh::estimation::Method::trunnion, settings);
+    sp::StarHorizonEstimator assigned(sp::batch_reference(d.batches.front()),
+                                      std::vector<sh::estimation::MarkInput>{}, sh::estimation::Method::trunnion,
+                                      settings);
     assigned = *original;
     sp::StarHorizonEstimator moved = std::move(*original);
     original.reset();  // the copies must not read the original's model

@@ -49,10 +49,14 @@ public:
     ///     K, or method 2 with a mark that lacks its landmark line of sight.
     StarHorizonModel(const geometry::Ellipsoid& reference, std::vector<MarkInput> marks, Method method,
                      const geometry::NewtonSettings& newton = {});
+    /// The same over marks shared with other models (the methods of one batch).
+    StarHorizonModel(const geometry::Ellipsoid& reference,
+                     std::shared_ptr<const std::vector<MarkInput>> marks, Method method,
+                     const geometry::NewtonSettings& newton = {});
 
     [[nodiscard]] std::vector<Parameter> parameters() const override;
-    [[nodiscard]] std::size_t size() const override { return marks_.size(); }
-    [[nodiscard]] double weight_scale(std::size_t j) const override { return marks_[j].weight_k; }
+    [[nodiscard]] std::size_t size() const override { return marks_->size(); }
+    [[nodiscard]] double weight_scale(std::size_t j) const override { return (*marks_)[j].weight_k; }
     [[nodiscard]] std::string measurement_name() const override { return "mark"; }
     [[nodiscard]] std::string measurement_unit() const override { return "mrad"; }
 
@@ -74,13 +78,13 @@ public:
     /// The table for share_observations: every mark's observation at h (km), bias 0.
     [[nodiscard]] ObservationsAtAltitude observations_at(double h_km) const;
 
-    [[nodiscard]] const std::vector<MarkInput>& marks() const { return marks_; }
+    [[nodiscard]] const std::vector<MarkInput>& marks() const { return *marks_; }
     [[nodiscard]] const geometry::Ellipsoid& reference() const { return reference_; }
     [[nodiscard]] Method method() const { return method_; }
 
 private:
     geometry::Ellipsoid reference_;
-    std::vector<MarkInput> marks_;
+    std::shared_ptr<const std::vector<MarkInput>> marks_;
     Method method_;
     geometry::NewtonSettings newton_;
     std::shared_ptr<const ObservationsAtAltitude> shared_;

@@ -3,6 +3,7 @@
 /// The tables of the `ephem` and `stars` commands, as text and as JSON (docs/json-schema.md):
 /// the predicted CSM state at every mark of a processed deck, and the catalog's mean places.
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -16,9 +17,13 @@ namespace starhorizon::report {
 
 /// Every mark's predicted CSM state relative to its batch's horizon body, BRCS (km, km/s):
 /// card, card time, UTC, position and velocity; a batch that could not be processed says why.
+/// Written to a stream as it is made (a million marks are not held as text).
+void write_mark_states(std::ostream& out, const deck::Deck& deck, const processing::ProcessResult& result);
 std::string format_mark_states(const deck::Deck& deck, const processing::ProcessResult& result);
-/// The same as JSON text: {"version", "deck", "batches": [{"name", "body", "brcs_year",
+/// The same as JSON, streamed: {"version", "deck", "batches": [{"name", "body", "brcs_year",
 /// "states": [{"card", "time", "time_utc", "tt_s", "r_km", "v_km_s"}] or "error"}]}.
+void write_mark_states_json(std::ostream& out, const deck::Deck& deck,
+                            const processing::ProcessResult& result);
 std::string mark_states_json(const deck::Deck& deck, const processing::ProcessResult& result);
 
 /// The catalog's mean places at an instant in the BRCS of a Besselian year.

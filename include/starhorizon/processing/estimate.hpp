@@ -66,6 +66,11 @@ public:
     StarHorizonEstimator(const geometry::Ellipsoid& reference, std::vector<MarkInput> marks, Method method,
                          const estimation::EstimatorSettings& settings,
                          const geometry::NewtonSettings& newton = {});
+    /// The same over marks shared with other estimators (the methods of one batch).
+    StarHorizonEstimator(const geometry::Ellipsoid& reference,
+                         std::shared_ptr<const std::vector<MarkInput>> marks, Method method,
+                         const estimation::EstimatorSettings& settings,
+                         const geometry::NewtonSettings& newton = {});
 
     /// The estimate from an a priori; the final table's horizon points and leave-one-out
     /// residuals with it. `apriori` gives x0 and B0 in its (h, bT) block (apriori_state); its
