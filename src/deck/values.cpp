@@ -272,8 +272,14 @@ std::string csm_position(const Eigen::Vector3d& r_km, astro::Body central_body) 
     // BRCS axes: the equator of the Besselian year, near enough to the body's own for a body of
     // revolution to within its flattening times the precession (far below a km).
     const geometry::Ellipsoid body = default_reference(central_body);
-    if (body.F(r_km) > 1.0) return "";
     const bool moon = central_body == astro::Body::moon;
+    // Each component first: the norm of 1e308s would overflow.
+    if (!(r_km.cwiseAbs().maxCoeff() <= max_csm_distance_km && r_km.norm() <= max_csm_distance_km)) {
+        return "puts the CSM " + format_for_message(r_km.stableNorm(), 7) + " km from the centre of the " +
+               (moon ? "Moon" : "Earth") + ", more than " + number(max_csm_distance_km) +
+               " km (beyond Jupiter's orbit): no trajectory the processor predicts goes that far";
+    }
+    if (body.F(r_km) > 1.0) return "";
     return "puts the CSM inside the " + std::string(moon ? "Moon" : "Earth") +
            ": |R| = " + format_for_message(r_km.norm(), 7) + " km, inside the " +
            (moon ? "1738.09 km sphere" : "Fischer ellipsoid (6378.166 km, polar 6356.784 km)");
@@ -282,7 +288,7 @@ std::string csm_position(const Eigen::Vector3d& r_km, astro::Body central_body) 
 std::string csm_velocity(const Eigen::Vector3d& v_km_s) {
     return v_km_s.norm() < constants::speed_of_light_km_s
                ? ""
-               : "is faster than light: |V| = " + format_for_message(v_km_s.norm(), 7) +
+               : "is faster than light: |V| = " + format_for_message(v_km_s.stableNorm(), 7) +
                      " km/s (c = 299792.458 km/s)";
 }
 

@@ -35,6 +35,10 @@ inline constexpr double max_proper_motion_mas_per_yr = 20000.0, max_parallax_mas
 /// The CSM vector's 1-sigma uncertainty (a consider covariance is linear: far beyond these it
 /// means nothing).
 inline constexpr double max_position_sigma_km = 10000.0, max_velocity_sigma_km_s = 10.0;
+/// The CSM's distance from its central body: a billion km is beyond Jupiter's orbit, far beyond
+/// any trajectory the processor predicts (a position keyed in km as e.r., 4e7 km, still reads:
+/// the verdicts catch it), and keeps the predictor's arithmetic finite (1e308 would not).
+inline constexpr double max_csm_distance_km = 1e9;
 /// The earth-radius unit of POSITION and VELOCITY (km).
 inline constexpr double max_earth_radius_unit_km = 1e5;
 /// REFSMMAT: max |R R' - I|; a STARVEC's | |v| - 1 |.
@@ -86,7 +90,8 @@ std::string vector_covariance(const Eigen::Matrix<double, 6, 6>& m);
 /// The vector covariance of a deck that solves for the vector (SOLVE ... VECTOR): also positive
 /// definite, every component informed (a sigma of 0, "known", is for the consider covariance).
 std::string solved_vector_covariance(const Eigen::Matrix<double, 6, 6>& m);
-/// The CSM position at the vector's epoch: outside the central body's reference surface.
+/// The CSM position at the vector's epoch: outside the central body's reference surface, and
+/// within max_csm_distance_km of its centre.
 std::string csm_position(const Eigen::Vector3d& r_km, astro::Body central_body);
 /// The CSM velocity: below the speed of light.
 std::string csm_velocity(const Eigen::Vector3d& v_km_s);
