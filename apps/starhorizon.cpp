@@ -31,6 +31,7 @@
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/values.hpp"
 #include "starhorizon/output/analysis_output.hpp"
+#include "starhorizon/output/data_check_output.hpp"
 #include "starhorizon/output/report.hpp"
 #include "starhorizon/output/simulation_output.hpp"
 #include "starhorizon/output/table_output.hpp"

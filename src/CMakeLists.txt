@@ -41,6 +41,7 @@ add_library(starhorizon_lib
   output/analysis_output.cpp
   output/simulation_output.cpp
   output/table_output.cpp
+  output/data_check_output.cpp
 )
 add_library(starhorizon::starhorizon ALIAS starhorizon_lib)
 set_target_properties(starhorizon_lib PROPERTIES

@@ -1,7 +1,8 @@
 #pragma once
 /// @file data_check.hpp
 /// Checks of the data the processor reads (`starhorizon check-ephemeris`): every Chebyshev
-/// record of an SPK file, and a bundled file against its provenance (size and SHA-256).
+/// record of an SPK file, and a bundled file against its provenance (size and SHA-256). The
+/// check's report and JSON are output/data_check_output.hpp's.
 
 #include <cstdint>
 #include <optional>
@@ -56,9 +57,5 @@ struct EphemerisCheck {
 /// and the record (astro::SpkFile); a size or checksum that differs from the provenance's is
 /// reported in the result (provenance_matches()).
 EphemerisCheck check_ephemeris(const std::string& path);
-
-/// The check as the CLI prints it, and as JSON (docs/json-schema.md).
-std::string format_ephemeris_check(const EphemerisCheck& check);
-std::string ephemeris_check_json(const EphemerisCheck& check);
 
 }  // namespace starhorizon
