@@ -67,14 +67,8 @@ double load_double(const unsigned char* p, ByteOrder order) {
     return d;
 }
 
-std::string trimmed(const unsigned char* p, std::size_t n) {
-    std::string s(reinterpret_cast<const char*>(p), n);
-    const auto end = s.find_last_not_of(std::string(" \0", 2));
-    return end == std::string::npos ? std::string() : s.substr(0, end + 1);
-}
-
-// Printable form of an id word or LOCFMT for messages ('DAF/SPK ' -> "DAF/SPK", bytes as \xNN).
-std::string printable(const unsigned char* p, std::size_t n) {
+// Bytes as text: printable ASCII as it is, every other byte (a control, DEL, >= 0x80) as \xNN.
+std::string escaped(const unsigned char* p, std::size_t n) {
     std::string s;
     for (std::size_t i = 0; i < n; ++i) {
         if (p[i] >= 0x20 && p[i] < 0x7f) {
@@ -85,7 +79,20 @@ std::string printable(const unsigned char* p, std::size_t n) {
             s += buf;
         }
     }
-    return "'" + s + "'";
+    return s;
+}
+
+// A name field of the file (the internal file name, a segment's name) as text, trailing blanks
+// and NULs removed: the names go into reports, messages and JSON, which hold text, so a byte that
+// is not printable ASCII is kept as \xNN (a raw one would make invalid UTF-8 of the JSON).
+std::string name_field(const unsigned char* p, std::size_t n) {
+    while (n > 0 && (p[n - 1] == ' ' || p[n - 1] == '\0')) --n;
+    return escaped(p, n);
+}
+
+// Printable form of an id word or LOCFMT for messages ('DAF/SPK ' -> "DAF/SPK", bytes as \xNN).
+std::string printable(const unsigned char* p, std::size_t n) {
+    return "'" + escaped(p, n) + "'";
 }
 
 std::string number(double x) {
@@ -234,7 +241,7 @@ FileRecord parse_file_record(const unsigned char* r, const std::string& path) {
                         "the FTP validation string (bytes 699-726) is damaged: the file was probably "
                         "copied in text mode");
     }
-    f.internal_name = trimmed(r + ifname_at, ifname_chars);
+    f.internal_name = name_field(r + ifname_at, ifname_chars);
     f.fward = load_int32(r + fward_at, f.order);
     f.bward = load_int32(r + bward_at, f.order);
     f.free_address = load_int32(r + free_at, f.order);
@@ -288,7 +295,7 @@ std::vector<SpkSegmentSummary> read_summaries(const SpkBytes& file, const FileRe
             summary.data_type = load_int32(ints + 12, f.order);
             summary.begin_address = load_int32(ints + 16, f.order);
             summary.end_address = load_int32(ints + 20, f.order);
-            summary.name = trimmed(bytes + record_bytes + i * summary_name_chars, summary_name_chars);
+            summary.name = name_field(bytes + record_bytes + i * summary_name_chars, summary_name_chars);
             summaries.push_back(std::move(summary));
         }
         previous = record;

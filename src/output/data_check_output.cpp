@@ -19,7 +19,7 @@ std::string format_ephemeris_check(const EphemerisCheck& c) {
         "CONSECUTIVE RECORDS WITHIN {:.3g} M AND {:.3g} MM/S\n",
         c.size_bytes, c.segments.size(), astro::spk_join_tolerance_km * 1e3,
         astro::spk_join_tolerance_km_s * 1e6);
-    // A segment's name is its file's bytes: .c_str() prints it up to a NUL, as printf did.
+    // (A segment's name is printable ASCII: the SPK reader writes other bytes as \xNN.)
     for (const SegmentCheck& s : c.segments) {
         out << fmt::format(
             "  {:3}/{:<3} {:<28} {:6} RECORDS OF {:>5.1f} DAYS, DEGREE {:2}; JOINS WITHIN {:.2g} MM AND "

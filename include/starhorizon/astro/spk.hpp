@@ -89,7 +89,9 @@ std::string naif_body_name(int naif_id);
 
 /// One segment summary, as the file states it.
 struct SpkSegmentSummary {
-    std::string name;          ///< segment name from the name record, trailing blanks removed
+    /// Segment name from the name record, trailing blanks and NULs removed; a byte that is not
+    /// printable ASCII is written \xNN (names go into reports and JSON, which hold text).
+    std::string name;
     double start_tdb_s = 0.0;  ///< first instant covered (TDB s since J2000.0)
     double end_tdb_s = 0.0;    ///< last instant covered (TDB s since J2000.0)
     int target_id = 0;         ///< NAIF id of the body whose motion the segment gives
@@ -257,7 +259,8 @@ public:
     [[nodiscard]] const std::string& path() const { return path_; }
     /// "LTL-IEEE" or "BIG-IEEE".
     [[nodiscard]] const std::string& binary_format() const { return binary_format_; }
-    /// The internal file name of the file record ("NIO2SPK" for DE440), trailing blanks removed.
+    /// The internal file name of the file record ("NIO2SPK" for DE440), trailing blanks and NULs
+    /// removed, a byte that is not printable ASCII written \xNN (as SpkSegmentSummary::name).
     [[nodiscard]] const std::string& internal_name() const { return internal_name_; }
     /// Every segment summary, in file order (loaded or not).
     [[nodiscard]] const std::vector<SpkSegmentSummary>& summaries() const { return summaries_; }
