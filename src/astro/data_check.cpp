@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nettle/sha2.h>
 
+#include "starhorizon/astro/ephemeris.hpp"
 #include "starhorizon/error.hpp"
 
 namespace starhorizon {
@@ -63,7 +64,11 @@ std::optional<Provenance> provenance_of(const std::string& data_path) {
 EphemerisCheck check_ephemeris(const std::string& path) {
     EphemerisCheck check;
     check.path = path;
-    // The summaries first, then every pair of bodies with type-2 segments, read and checked.
+    // First what the processor requires of a file an EPHEMERIS card names, by the processor's own
+    // reader: the bodies, centres, segment types and frames it reads, and their common span. A file
+    // that passes here is one the processor opens, and one it refuses fails here with its message.
+    (void)astro::SolarSystemEphemeris(path);
+    // Then every pair of bodies with type-2 segments, read and every record checked.
     const astro::SpkFile index(path, {});
     std::vector<astro::SpkBodyPair> pairs;
     for (const auto& s : index.summaries()) {

@@ -1,6 +1,9 @@
-// An SPK file's header, whoever reads it: the names in it (its internal file name, the segments'
-// names) come out as printable text, so that no report or JSON copies raw bytes (a campaign on
-// f23eb49 found a non-ASCII byte in the internal name that made the JSON writer throw, exit 4).
+// One rule for an SPK file's header, whoever reads it: `check-ephemeris` (check_ephemeris) refuses
+// every file the processor refuses when a deck's EPHEMERIS card names it, with the same message,
+// and the names in a file's header (its internal file name, the segments' names) come out as
+// printable text, so that no report or JSON copies raw bytes (a campaign on f23eb49 found 144
+// header flips check-ephemeris passed and process refused, and a non-ASCII byte in the internal
+// name that made the JSON writer throw).
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -40,10 +43,13 @@ std::int32_t int32_at(const std::vector<unsigned char>& b, std::size_t at) {
 }
 
 // The byte offsets of the bundled file's header fields (docs in starhorizon/astro/spk.hpp): the
-// internal file name, and segment i's name.
+// internal file name, and of segment i's summary its six integers and its name.
 constexpr std::size_t internal_name_at = 16;
 std::size_t summary_record_at(const std::vector<unsigned char>& b) {
     return (static_cast<std::size_t>(int32_at(b, 76)) - 1) * 1024;  // FWARD
+}
+std::size_t summary_integers_at(const std::vector<unsigned char>& b, std::size_t segment) {
+    return summary_record_at(b) + 24 + segment * 40 + 16;  // NEXT, PREV, NSUM; then 5 words a summary
 }
 std::size_t segment_name_at(const std::vector<unsigned char>& b, std::size_t segment) {
     return summary_record_at(b) + 1024 + segment * 40;
@@ -59,7 +65,62 @@ sh::deck::Deck deck_naming(const std::string& spk, const TempDir& folder) {
                                fs::path(folder.path(spk)).parent_path().string());
 }
 
+// What process says of the deck's file: "" when it opens it.
+std::string process_says(const sh::deck::Deck& deck) {
+    try {
+        (void)sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog(), deck));
+    } catch (const sh::Error& e) {
+        EXPECT_EQ(e.code(), sh::ErrorCode::bad_input);
+        return e.what();
+    }
+    return "";
+}
+
+// What check-ephemeris says of a file: "" when it passes.
+std::string check_says(const std::string& spk) {
+    try {
+        (void)sh::check_ephemeris(spk);
+    } catch (const sh::Error& e) {
+        EXPECT_EQ(e.code(), sh::ErrorCode::bad_input);
+        return e.what();
+    }
+    return "";
+}
+
 }  // namespace
+
+TEST(SpkHeader, CheckEphemerisRefusesWhatProcessRefusesInItsWords) {
+    const std::vector<unsigned char> bundled = bundled_bytes();
+    const TempDir dir;
+    const std::string spk = dir.path("flip.bsp");
+    const sh::deck::Deck deck = deck_naming("flip.bsp", dir);
+    ASSERT_EQ(deck.ephemeris_path, spk);
+    const std::string card = "flip.deck: card " + std::to_string(deck.ephemeris_card) + " (EPHEMERIS): ";
+    dir.write("flip.bsp", bundled);
+    ASSERT_EQ(process_says(deck), "");
+    ASSERT_EQ(check_says(spk), "");
+    // Each byte of the target, centre and type of each of the four segments, flipped.
+    const char* const fields[] = {"target", "centre", "frame", "type"};
+    int flips = 0;
+    for (std::size_t segment = 0; segment < 4; ++segment) {
+        for (const std::size_t field : {0U, 1U, 3U}) {
+            for (std::size_t byte = 0; byte < 4; ++byte) {
+                SCOPED_TRACE("segment " + std::to_string(segment + 1) + ", " + fields[field] + ", byte " +
+                             std::to_string(byte));
+                std::vector<unsigned char> flipped = bundled;
+                flipped.at(summary_integers_at(bundled, segment) + 4 * field + byte) ^= 0xFFU;
+                dir.write("flip.bsp", flipped);
+                const std::string processed = process_says(deck);
+                const std::string checked = check_says(spk);
+                ASSERT_FALSE(checked.empty())
+                    << "check-ephemeris passed a file process refuses: " << processed;
+                EXPECT_EQ(card + checked, processed);
+                ++flips;
+            }
+        }
+    }
+    EXPECT_EQ(flips, 48);
+}
 
 TEST(SpkHeader, NamesWithBytesThatAreNotPrintableAsciiComeOutAsText) {
     std::vector<unsigned char> bytes = bundled_bytes();

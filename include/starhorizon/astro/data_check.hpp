@@ -53,9 +53,13 @@ struct EphemerisCheck {
     }
 };
 
-/// Checks an SPK file. A corrupted record throws Error(bad_input) naming the file, the segment
-/// and the record (astro::SpkFile); a size or checksum that differs from the provenance's is
-/// reported in the result (provenance_matches()).
+/// Checks an SPK file: first as the processor opens a file an EPHEMERIS card names
+/// (astro::SolarSystemEphemeris: the Sun, Earth-Moon barycentre, Earth and Moon segments, type 2,
+/// frame J2000), then every record of every type-2 segment. A file the processor refuses throws
+/// its Error(bad_input), word for word; a corrupted record throws Error(bad_input) naming the
+/// file, the segment and the record (astro::SpkFile); a size or checksum that differs from the
+/// provenance's is reported in the result (provenance_matches()).
+/// @throws Error(io) when the file cannot be read.
 EphemerisCheck check_ephemeris(const std::string& path);
 
 }  // namespace starhorizon
