@@ -18,6 +18,7 @@ add_library(starhorizon_lib
   deck/deck_header_cards.cpp
   deck/deck_batch_cards.cpp
   deck/deck_batch_checks.cpp
+  deck/deck_checks.cpp
   deck/deck_writer.cpp
   deck/scenario_reader.cpp
   # the estimator: generic, and the star-horizon model

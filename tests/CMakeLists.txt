@@ -47,7 +47,7 @@ target_link_libraries(test_star_catalog PRIVATE ERFA::erfa)
 starhorizon_add_test(test_ephemeris astro/test_ephemeris.cpp astro/test_spk_reader.cpp
   astro/test_spk_header_checks.cpp)
 target_link_libraries(test_ephemeris PRIVATE ERFA::erfa)
-starhorizon_add_test(test_deck deck/test_deck_reader.cpp deck/test_deck_writer.cpp)
+starhorizon_add_test(test_deck deck/test_deck_reader.cpp deck/test_deck_writer.cpp deck/test_deck_rules.cpp)
 target_link_libraries(test_deck PRIVATE GeographicLib::GeographicLib)
 # The deck corpus (tests/decks/): each bad deck must fail with its .expected message.
 starhorizon_add_test(test_deck_corpus deck/test_deck_corpus.cpp)
@@ -272,7 +272,7 @@ starhorizon_cli_test(simulate.bad_scenario 2 ARGS simulate ${bad_scenarios}/wron
   STDERR "batches\\[0\\].sigma_mrad")
 foreach(command simulate montecarlo plan)
   starhorizon_cli_test(${command}.same_times 2 ARGS ${command} ${bad_scenarios}/same_times.json
-    STDERR "batches\\[0\\]: sightings 1 and 2 are both at 004:00:00.000")
+    STDERR "batches\\[0\\].sightings\\[1\\].time: 004:00:00.000 is also the time of a mark before it")
   starhorizon_cli_test(${command}.number_overflow 2 ARGS ${command} ${bad_scenarios}/number_overflow.json
     STDERR "^number_overflow.json: line 4, column [0-9]+: number overflow parsing '1e400'")
   starhorizon_cli_test(${command}.coercion 2 ARGS ${command} ${bad_scenarios}/coercion.json

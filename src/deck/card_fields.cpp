@@ -46,6 +46,10 @@ void Problems::line(int card, int column, const std::string& what) {
                   (column > 0 ? ", column " + std::to_string(column) : std::string()) + ": " + what);
 }
 
+void Problems::at(int sort_key, std::string_view location, const std::string& what) {
+    add(sort_key, source_ + ": " + (location.empty() ? "" : std::string(location) + ": ") + what);
+}
+
 std::string Problems::message() const {
     std::vector<Problem> sorted = problems_;
     std::sort(sorted.begin(), sorted.end(),

@@ -20,9 +20,10 @@ inline constexpr std::size_t max_card_columns = 80;
 inline constexpr std::size_t max_hour_digits = 6;
 inline constexpr double max_clock_s = 1e6 * 3600.0;
 
-/// Every problem found in a deck, turned into one message at the end: one line per problem,
+/// Every problem found in an input, turned into one message at the end: one line per problem,
 /// sorted by card number (deck-level problems last), in the order found within a card; the first
-/// max_listed of them, then one line "and N more problems".
+/// max_listed of them, then one line "and N more problems". Both readers collect into one: the
+/// deck reader names cards and fields, the scenario reader JSON key paths (at()).
 class Problems {
 public:
     explicit Problems(std::string source) : source_(std::move(source)) {}
@@ -36,6 +37,10 @@ public:
     /// "SOURCE: card N: what" or, with a column, "SOURCE: card N, column C: what" (the line
     /// itself, before it is split into fields).
     void line(int card, int column, const std::string& what);
+    /// "SOURCE: location: what" ("SOURCE: what" for an empty location): a place that is not a card
+    /// (a scenario's JSON key path), listed with the problems of `sort_key` (as a card number: 0
+    /// after every other) in the order found.
+    void at(int sort_key, std::string_view location, const std::string& what);
 
     /// The problems a message lists at most.
     static constexpr std::size_t max_listed = 100;

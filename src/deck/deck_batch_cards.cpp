@@ -91,9 +91,6 @@ void DeckReader::apriori(const CardFields&, FieldReader& f) {
                 a.previous_method = static_cast<int>(*m);
             }
         }
-        if (deck_.batches.size() == 1) {
-            f.error(1, "a priori", "is not possible in the first batch: there is no previous batch");
-        }
         return;
     }
     if (!f.expect_count({5}, usage)) return;
@@ -185,23 +182,10 @@ void DeckReader::solve(const CardFields& card, FieldReader& f) {
         flag = true;
     }
     if (!ok) return;
-    if (set.vector && !deck_.vector_covariance) {
-        f.error(static_cast<int>(f.count()), "solved parameter",
-                "needs the vector's a priori covariance: a VECSIGMA or VECCOV card in the deck's header");
-        return;
-    }
-    if (set.vector) {
-        if (const std::string why = values::solved_vector_covariance(*deck_.vector_covariance);
-            !why.empty()) {
-            f.error(static_cast<int>(f.count()), "solved parameter",
-                    "needs a priori information on every component of the vector, but the VECSIGMA/VECCOV "
-                    "covariance " +
-                        why);
-            return;
-        }
-    }
+    // Whether the vector's covariance allows SOLVE ... VECTOR is a check of meaning (deck_checks).
     b.solve = set;
     b.solve_card = card.number;
+    batch_states_.back().solve_given = true;
 }
 
 void DeckReader::onboard(const CardFields& card, FieldReader& f) {
@@ -247,6 +231,8 @@ void DeckReader::mark(const CardFields& card, FieldReader& f, bool machine) {
         state.optics_given = f.count() == 9;
         if (const auto clock = f.time(1, "time")) {
             state.clock_s = clock->clock_s;
+            m.time.clock_s = clock->clock_s;
+            m.time.base = deck_.times;
             if (const auto t = card_time(f, 1, "time", *clock)) {
                 m.time = *t;
                 state.tt_ok = true;

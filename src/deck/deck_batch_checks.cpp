@@ -1,10 +1,12 @@
-// The deck reader's checks at the end of a batch: missing cards and the default ellipsoid,
-// method 2's needs and APRIORI PREVIOUS, duplicate times and sorting, the batch limits.
+// The deck reader's steps at the end of a batch (missing cards, the default ellipsoid, the marks
+// sorted into time order), and the deck's checks of meaning (deck_checks.hpp) run on the whole
+// deck read, each problem named by its card.
 
 #include <algorithm>
 #include <limits>
 
 #include "deck/deck_reader.hpp"
+#include "util/text.hpp"
 
 namespace starhorizon::deck::detail {
 
@@ -15,9 +17,7 @@ void DeckReader::finish_batch() {
     Batch& b = deck_.batches.back();
     BatchState& state = batch_states_.back();
     check_batch_cards(b, state);
-    check_batch_methods(b, state);
-    check_batch_times(b, state);
-    check_batch_limits(b, state);
+    sort_batch_marks(b, state);
 }
 
 void DeckReader::check_batch_cards(Batch& b, const BatchState& state) {
@@ -34,74 +34,18 @@ void DeckReader::check_batch_cards(Batch& b, const BatchState& state) {
             problems_.card(b.card, "BATCH", label + " has no " + keyword + " card: " + why);
         }
     }
-    if (b.marks.empty()) problems_.card(b.card, "BATCH", label + " has no OBS or MARK cards");
-
-    const auto ellipsoid_card = state.first_card.find("ELLIPSOID");
-    if (ellipsoid_card == state.first_card.end()) {
-        b.ellipsoid = default_ellipsoid(b.body);
-    } else if (state.body_ok && b.body == astro::Body::moon && state.ellipsoid_word &&
-               named_ellipsoid(*state.ellipsoid_word)) {
-        problems_.field(ellipsoid_card->second, 1, "ellipsoid",
-                        "'" + field_text(ellipsoid_card->second, 1) +
-                            "' is an Earth ellipsoid: a MOON batch needs SPHERE r_km or a_km b_km c_km");
-    }
+    if (state.first_card.count("ELLIPSOID") == 0) b.ellipsoid = default_ellipsoid(b.body);
 }
 
-void DeckReader::check_batch_methods(const Batch& b, const BatchState& state) {
+// Marks out of time order are sorted (stably: cards of one time keep their order), with a note.
+void DeckReader::sort_batch_marks(Batch& b, BatchState& state) {
     const std::string label = batch_label(b, state);
-    if (state.method_ok && b.methods != MethodSelection::trunnion) {
-        const int method_card = state.first_card.at("METHOD");
-        if (refsmmat_cards_.empty()) {
-            problems_.field(
-                method_card, 1, "method",
-                "'" + field_text(method_card, 1) +
-                    "' needs the deck's REFSMMAT (REFSMMAT cards for rows 1, 2 and 3), and the deck "
-                    "has none");
-        }
-        for (std::size_t i = 0; i < b.marks.size(); ++i) {
-            const MarkState& m = state.marks[i];
-            if (m.fields_ok && !m.optics_given) {
-                problems_.card(b.marks[i].card, m.machine ? "MARK" : "OBS",
-                               label + " runs method 2 (METHOD card " + std::to_string(method_card) +
-                                   "): the mark needs the shaft and gimbal angles, fields 6-9");
-            }
-        }
-    }
-    const auto apriori_card = state.first_card.find("APRIORI");
-    if (b.apriori.from_previous && b.apriori.previous_method != 0 && deck_.batches.size() > 1 &&
-        apriori_card != state.first_card.end()) {
-        const Batch& previous = deck_.batches[deck_.batches.size() - 2];
-        const BatchState& previous_state = batch_states_[batch_states_.size() - 2];
-        if (!previous_state.method_ok) return;
-        const bool has_it = b.apriori.previous_method == 1
-                                ? previous.methods != MethodSelection::line_of_sight
-                                : previous.methods != MethodSelection::trunnion;
-        if (!has_it) {
-            problems_.field(apriori_card->second, 2, "previous method",
-                            "'" + field_text(apriori_card->second, 2) + "': the previous " +
-                                batch_label(previous, previous_state) + " runs only method " +
-                                (previous.methods == MethodSelection::trunnion ? "1" : "2"));
-        }
-    }
-}
-
-void DeckReader::check_batch_times(Batch& b, BatchState& state) {
-    const std::string label = batch_label(b, state);
-    std::map<double, int> card_at;  // keyed time -> its first mark card
     std::vector<int> out_of_order;
     double latest = -std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < b.marks.size(); ++i) {
         const auto& clock = state.marks[i].clock_s;
         if (!clock) continue;
-        const int card = b.marks[i].card;
-        const auto [it, added] = card_at.emplace(*clock, card);
-        if (!added) {
-            problems_.field(card, 1, "time",
-                            "'" + field_text(card, 1) + "' is the time of card " +
-                                std::to_string(it->second) + " too: two marks of " + label +
-                                " at the same time");
-        }
-        if (*clock < latest) out_of_order.push_back(card);
+        if (*clock < latest) out_of_order.push_back(b.marks[i].card);
         latest = std::max(latest, *clock);
     }
     if (out_of_order.empty()) return;
@@ -126,35 +70,105 @@ void DeckReader::check_batch_times(Batch& b, BatchState& state) {
                                        " out of time order; the marks are sorted by time"});
 }
 
-void DeckReader::check_batch_limits(const Batch& b, const BatchState& state) {
-    if (!state.limits_ok) return;
-    const std::string label = batch_label(b, state);
-    const std::string raise = "; a LIMITS card raises it";
-    if (b.marks.size() > static_cast<std::size_t>(b.max_observations)) {
-        problems_.card(b.card, "BATCH",
-                       label + " has " + std::to_string(b.marks.size()) + " marks, more than the limit of " +
-                           std::to_string(b.max_observations) + raise);
+// ---------------------------------------------------------------------------------------------
+// The deck's checks of meaning
+
+// Each site of check_deck at its card (and field).
+class DeckReader::CardSites : public Sites {
+public:
+    explicit CardSites(DeckReader& reader) : reader_(reader) {}
+
+    void report(const Site& site, const std::string& what) override {
+        Problems& problems = reader_.problems_;
+        const Deck& deck = reader_.deck_;
+        switch (site.item) {
+            case Item::position:
+                problems.card(reader_.position_card_, "POSITION", what);
+                return;
+            case Item::velocity:
+                problems.card(reader_.velocity_card_, "VELOCITY", what);
+                return;
+            case Item::time_base:
+                problems.field(reader_.times_card_, 1, "time base", what);
+                return;
+            default:
+                break;
+        }
+        const Batch& b = deck.batches.at(site.batch);
+        const BatchState& state = reader_.batch_states_.at(site.batch);
+        const auto card_of = [&](const char* keyword) { return state.first_card.at(keyword); };
+        switch (site.item) {
+            case Item::batch:
+            case Item::marks:
+                problems.card(b.card, "BATCH", what);
+                return;
+            case Item::ellipsoid:
+                problems.field(card_of("ELLIPSOID"), 1, "ellipsoid", what);
+                return;
+            case Item::apriori:
+                problems.field(card_of("APRIORI"), 1, "a priori", what);
+                return;
+            case Item::previous_method:
+                problems.field(card_of("APRIORI"), 2, "previous method", what);
+                return;
+            case Item::method:
+                problems.field(card_of("METHOD"), 1, "method", what);
+                return;
+            case Item::solve:
+                problems.field(b.solve_card, vector_field(b.solve_card), "solved parameter", what);
+                return;
+            case Item::mark:
+                problems.card(b.marks.at(site.mark).card, state.marks.at(site.mark).machine ? "MARK" : "OBS",
+                              what);
+                return;
+            case Item::mark_time:
+                problems.field(b.marks.at(site.mark).card, 1, "time", what);
+                return;
+            default:
+                problems.card(b.card, "BATCH", what);
+                return;
+        }
     }
-    // The span in TT when every time was converted (GET and TT count SI seconds; a GMT span
-    // may hold a leap second), else as keyed.
-    const bool all_tt =
-        std::all_of(state.marks.begin(), state.marks.end(), [](const MarkState& m) { return m.tt_ok; });
-    std::optional<std::size_t> first, last;
-    const auto t = [&](std::size_t i) { return all_tt ? b.marks[i].time.tt_s : *state.marks[i].clock_s; };
-    for (std::size_t i = 0; i < b.marks.size(); ++i) {
-        if (!state.marks[i].clock_s) continue;
-        if (!first || t(i) < t(*first)) first = i;
-        if (!last || t(i) >= t(*last)) last = i;
+
+private:
+    // The field of a SOLVE card that names VECTOR.
+    [[nodiscard]] int vector_field(int card) const {
+        const CardFields fields =
+            split_card(card, reader_.deck_.cards.at(static_cast<std::size_t>(card - 1)).text);
+        for (std::size_t k = 0; k < fields.fields.size(); ++k) {
+            if (text::upper(fields.fields[k]) == "VECTOR") return static_cast<int>(k + 1);
+        }
+        return 1;
     }
-    if (!first) return;
-    const double span_h = (t(*last) - t(*first)) / 3600.0;
-    if (span_h > b.max_span_hours) {
-        problems_.card(b.card, "BATCH",
-                       label + " spans " + format_for_message(span_h) + " h (card " +
-                           std::to_string(b.marks[*first].card) + " to card " +
-                           std::to_string(b.marks[*last].card) + "), more than the limit of " +
-                           format_for_message(b.max_span_hours) + " h" + raise);
+    DeckReader& reader_;
+};
+
+DeckFacts DeckReader::facts() const {
+    DeckFacts f;
+    f.position_ok = vector_read_ && eradius_ok_ && position_card_ > 0 && position_ok_;
+    f.velocity_ok = eradius_ok_ && velocity_card_ > 0 && velocity_ok_;
+    f.time_base_given = times_card_ > 0 && times_ok_;
+    f.liftoff_given = present("LIFTOFF");
+    f.refsmmat_given = !refsmmat_cards_.empty();
+    f.vector_covariance_given = vecsigma_card_ > 0 || !veccov_cards_.empty();
+    for (const BatchState& state : batch_states_) {
+        BatchFacts& b = f.batches.emplace_back();
+        b.name_ok = state.name_ok;
+        b.body_ok = state.body_ok;
+        b.ellipsoid_given = state.ellipsoid_word.has_value();
+        b.method_ok = state.method_ok;
+        b.limits_ok = state.limits_ok;
+        b.solve_given = state.solve_given;
+        for (const MarkState& m : state.marks) {
+            b.marks.push_back({m.clock_s.has_value(), m.tt_ok, m.fields_ok && !m.optics_given});
+        }
     }
+    return f;
+}
+
+void DeckReader::check_meaning() {
+    CardSites sites(*this);
+    check_deck(deck_, facts(), sites);
 }
 
 }  // namespace starhorizon::deck::detail

@@ -1,5 +1,6 @@
 // The deck reader's deck cards (TITLE ... STARVEC, before the first BATCH card), and the end of
-// the header: the liftoff and vector times to TT, the REFSMMAT checked as a whole.
+// the header: the liftoff and vector times to TT, the REFSMMAT and the vector covariance checked
+// as a whole (the vector itself is a check of meaning, deck_checks.hpp).
 
 #include <cmath>
 #include <filesystem>
@@ -378,22 +379,6 @@ void DeckReader::finish_header() {
     }
     finish_refsmmat();
     finish_vector_covariance();
-    finish_vector();
-}
-
-void DeckReader::finish_vector() {
-    // Each component read and ERADIUS good: the CSM outside its central body, slower than light.
-    if (!vector_read_ || !eradius_ok_) return;
-    if (position_card_ > 0 && position_ok_) {
-        const std::string why =
-            values::csm_position(deck_.vector.r_er * deck_.earth_radius_unit_km, deck_.vector.body);
-        if (!why.empty()) problems_.card(position_card_, "POSITION", "the position " + why);
-    }
-    if (velocity_card_ > 0 && velocity_ok_) {
-        const std::string why =
-            values::csm_velocity(deck_.vector.v_er_per_hr * (deck_.earth_radius_unit_km / 3600.0));
-        if (!why.empty()) problems_.card(velocity_card_, "VELOCITY", "the velocity " + why);
-    }
 }
 
 void DeckReader::finish_refsmmat() {

@@ -64,9 +64,6 @@ const std::map<std::string, DeckReader::CardKind>& DeckReader::card_kinds() {
 // ---------------------------------------------------------------------------------------------
 // Lines and cards
 
-// ---------------------------------------------------------------------------------------------
-// Lines and cards
-
 void LineSplitter::bytes(std::string_view chunk) {
     for (const char c : chunk) {
         if (reader_.stopped()) return;
@@ -126,6 +123,7 @@ Deck DeckReader::finish() {
         if (!header_done_) finish_header();
         if (in_batch()) finish_batch();
         finish_deck();
+        check_meaning();
     }
     if (!problems_.empty()) throw Error(ErrorCode::bad_input, problems_.message());
     return std::move(deck_);
@@ -292,11 +290,6 @@ void DeckReader::finish_deck() {
     }
     if (any_readable_ && !present("END")) {
         problems_.deck("no END card: the deck may be truncated (every deck ends with an END card)");
-    }
-    if (times_card_ > 0 && times_ok_ && deck_.times == TimeBase::get && !present("LIFTOFF")) {
-        problems_.field(
-            times_card_, 1, "time base",
-            "'" + field_text(times_card_, 1) + "' needs a LIFTOFF card: GET counts from the liftoff GMT");
     }
 }
 

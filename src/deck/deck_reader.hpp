@@ -4,7 +4,9 @@
 //   deck_reader.cpp        lines, keywords and placement; the end of the deck; read_deck
 //   deck_header_cards.cpp  the deck cards (before the first BATCH) and the header's TT times
 //   deck_batch_cards.cpp   the batch cards and the marks
-//   deck_batch_checks.cpp  what is checked when a batch ends (cards, methods, times, limits)
+//   deck_batch_checks.cpp  the end of a batch (missing cards, time order), and the deck's
+//                          checks of meaning (deck_checks.hpp, shared with the scenario reader)
+//                          with each problem at its card
 // Not installed.
 
 #include <map>
@@ -17,6 +19,7 @@
 #include <Eigen/Core>
 
 #include "deck/card_fields.hpp"
+#include "deck/deck_checks.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/values.hpp"
@@ -46,6 +49,7 @@ struct BatchState {
     bool body_ok = false;
     bool method_ok = false;
     bool limits_ok = true;
+    bool solve_given = false;                   // a SOLVE card read into Batch::solve
     std::optional<std::string> ellipsoid_word;  // FISCHER, WGS84, SPHERE or CUSTOM, when read
     std::vector<MarkState> marks;               // parallel to Batch::marks, in card order
 };
@@ -165,27 +169,22 @@ private:
     void finish_header();
     void finish_refsmmat();
     void finish_vector_covariance();
-    void finish_vector();
     void finish_batch();
     void check_batch_cards(Batch& batch, const BatchState& state);
-    void check_batch_methods(const Batch& batch, const BatchState& state);
-    void check_batch_times(Batch& batch, BatchState& state);
-    void check_batch_limits(const Batch& batch, const BatchState& state);
+    void sort_batch_marks(Batch& batch, BatchState& state);
     void finish_deck();
+    /// The deck's checks of meaning (check_deck), each problem at its card.
+    void check_meaning();
+    [[nodiscard]] DeckFacts facts() const;
+    class CardSites;
 
     [[nodiscard]] bool in_batch() const { return !deck_.batches.empty(); }
-    [[nodiscard]] std::string batch_label(const Batch& batch, const BatchState& state) const {
+    [[nodiscard]] static std::string batch_label(const Batch& batch, const BatchState& state) {
         return state.name_ok ? "batch '" + batch.name + "'"
                              : "the batch of card " + std::to_string(batch.card);
     }
     [[nodiscard]] bool present(const std::string& keyword) const {
         return keywords_present_.count(keyword) > 0;
-    }
-    /// Field k of a card as keyed (for messages about a card read earlier).
-    [[nodiscard]] std::string field_text(int card, int k) const {
-        const CardFields fields =
-            detail::split_card(card, deck_.cards.at(static_cast<std::size_t>(card - 1)).text);
-        return std::string(fields.fields.at(static_cast<std::size_t>(k - 1)));
     }
 
     Deck deck_;

@@ -1,6 +1,8 @@
-// The scenario reader (docs/scenario-format.md): strict JSON, every problem collected, each named
-// by its JSON key path, and every value checked by the deck's own checks (deck_values.hpp), so
-// that a scenario accepts exactly what a deck does.
+// The scenario reader (docs/scenario-format.md): strict JSON, every problem collected with its
+// JSON key path, and every value checked by the deck's own checks (deck/values.hpp). The reader
+// turns the JSON into the deck it describes (a Deck whose marks are the planned sightings) and
+// runs the deck reader's own checks of meaning on it (deck_checks.hpp): a scenario accepts
+// exactly what a deck does, and a mistake gets the same words in both, only the location differs.
 
 #include <algorithm>
 #include <cmath>
@@ -8,12 +10,13 @@
 #include <initializer_list>
 #include <map>
 #include <set>
-#include <sstream>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "deck/card_fields.hpp"
+#include "deck/deck_checks.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/deck/scenario.hpp"
 #include "starhorizon/deck/values.hpp"
@@ -26,55 +29,19 @@ namespace {
 
 using nlohmann::json;
 namespace values = deck::values;
+using deck::detail::Item;
 
-// The message of a library exception without its "[json.exception.type.N] " prefix.
-std::string without_prefix(const std::string& what) {
-    const std::size_t close = what.find("] ");
-    return what.rfind("[json.exception.", 0) == 0 && close != std::string::npos ? what.substr(close + 2)
-                                                                                : what;
+// ---------------------------------------------------------------------------------------------
+// Text for messages
+
+// A string as a message quotes it.
+std::string shown(std::string_view s) {
+    return std::string(s);
 }
 
-// "line L, column C" of a byte offset.
-std::string position_of(const std::string& text, std::size_t offset) {
-    offset = std::min(offset, text.size());
-    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(offset), '\n');
-    const std::size_t start = text.rfind('\n', offset == 0 ? 0 : offset - 1);
-    const std::size_t column = start == std::string::npos ? offset + 1 : offset - start;
-    return "line " + std::to_string(line) + ", column " + std::to_string(column);
-}
-
-// Every problem of a scenario, "SOURCE: path: what", in reading order: the first 100, then a count.
-class Problems {
-public:
-    explicit Problems(std::string source) : source_(std::move(source)) {}
-    void add(const std::string& path, const std::string& what) {
-        ++count_;
-        if (listed_.size() < max_listed)
-            listed_.push_back(source_ + ": " + (path.empty() ? "" : path + ": ") + what);
-    }
-    [[nodiscard]] bool empty() const { return count_ == 0; }
-    [[nodiscard]] std::string message() const {
-        std::string out;
-        for (const auto& p : listed_) out += (out.empty() ? "" : "\n") + p;
-        if (count_ > max_listed) {
-            out += "\n" + source_ + ": and " + std::to_string(count_ - max_listed) +
-                   " more problems (the first " + std::to_string(max_listed) + " are listed)";
-        }
-        return out;
-    }
-
-private:
-    static constexpr std::size_t max_listed = 100;
-    std::string source_;
-    std::vector<std::string> listed_;
-    std::size_t count_ = 0;
-};
-
-std::string key_path(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-}
-std::string index_path(const std::string& path, std::size_t k) {
-    return path + "[" + std::to_string(k) + "]";
+// A value as JSON, for "expected ..., got VALUE".
+std::string dumped(const json& j) {
+    return j.dump();
 }
 
 // A value as the message quotes it: a string as it is, a number in its shortest form, anything
@@ -86,8 +53,58 @@ std::string raw(const json& j) {
         return v == std::floor(v) && std::fabs(v) < 1e15 ? fmt::format("{:.0f}", v)
                                                          : text::format_round_trip(v);
     }
-    return j.dump();
+    return dumped(j);
 }
+
+// The message of a library exception without its "[json.exception.type.N] " prefix.
+std::string without_prefix(const std::string& what) {
+    const std::size_t close = what.find("] ");
+    return what.rfind("[json.exception.", 0) == 0 && close != std::string::npos ? what.substr(close + 2)
+                                                                                : what;
+}
+
+// "line L, column C" of a byte offset.
+std::string position_of(std::string_view text, std::size_t offset) {
+    offset = std::min(offset, text.size());
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(offset), '\n');
+    const std::size_t start = text.rfind('\n', offset == 0 ? 0 : offset - 1);
+    const std::size_t column = start == std::string_view::npos || offset == 0 ? offset + 1 : offset - start;
+    return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+std::string key_path(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+}
+std::string index_path(const std::string& path, std::size_t k) {
+    return path + "[" + std::to_string(k) + "]";
+}
+
+// Problems are listed in the scenario's order: the top level, then each batch, then dispersions.
+int sort_key(const std::string& path) {
+    constexpr std::string_view batches = "batches[";
+    if (path.rfind(batches, 0) == 0) {
+        long index = 0;
+        const std::size_t close = path.find(']');
+        if (close != std::string::npos &&
+            text::parse_long(std::string_view(path).substr(batches.size(), close - batches.size()), index) ==
+                text::NumberStatus::ok &&
+            index >= 0 && index < 1000000000L) {
+            return 2 + static_cast<int>(index);
+        }
+    }
+    return path.rfind("dispersions", 0) == 0 ? 0 : 1;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The reader
+
+// What the reader could read of a batch besides its Batch and ScenarioBatch.
+struct BatchRead {
+    deck::detail::BatchFacts facts;  // facts.marks: one a planned sighting, in ScenarioBatch order
+    std::size_t listed = 0;          // sightings from the "sightings" list (those of "plan" follow)
+    bool sightings_key = false;
+    bool plan_key = false;
+};
 
 // The typed accessors: each reports what is wrong at its path and returns nullopt.
 class ScenarioReader {
@@ -98,8 +115,10 @@ public:
     Scenario read(const std::string& json_text);
 
 private:
-    void fail(const std::string& path, const std::string& what) { problems_.add(path, what); }
-    // A deck_values check of a value already read: "'raw' why".
+    class KeySites;
+
+    void fail(const std::string& path, const std::string& what) { problems_.at(sort_key(path), path, what); }
+    // A values:: check of a value already read: "'raw' why".
     bool check(const std::string& path, const json& j, const std::string& why) {
         if (!why.empty()) fail(path, "'" + raw(j) + "' " + why);
         return why.empty();
@@ -108,7 +127,7 @@ private:
     // Keys outside `allowed` ("comment" is always allowed) are errors, not silently defaults.
     bool object(const json& j, const std::string& path, std::initializer_list<const char*> allowed) {
         if (!j.is_object()) {
-            fail(path.empty() ? "scenario" : path, "expected an object, got " + j.dump());
+            fail(path.empty() ? "scenario" : path, "expected an object, got " + dumped(j));
             return false;
         }
         for (auto it = j.begin(); it != j.end(); ++it) {
@@ -125,7 +144,7 @@ private:
     }
     std::optional<double> number(const json& j, const std::string& path) {
         if (!j.is_number()) {
-            fail(path, "expected a number, got " + j.dump());
+            fail(path, "expected a number, got " + dumped(j));
             return std::nullopt;
         }
         const double v = j.get<double>();
@@ -154,14 +173,14 @@ private:
         const json* m = member(j, path, key, false);
         if (!m) return std::nullopt;
         if (!m->is_boolean()) {
-            fail(key_path(path, key), "expected true or false, got " + m->dump());
+            fail(key_path(path, key), "expected true or false, got " + dumped(*m));
             return std::nullopt;
         }
         return m->get<bool>();
     }
     std::optional<std::string> text(const json& j, const std::string& path) {
         if (!j.is_string()) {
-            fail(path, "expected a string, got " + j.dump());
+            fail(path, "expected a string, got " + dumped(j));
             return std::nullopt;
         }
         return j.get<std::string>();
@@ -180,12 +199,12 @@ private:
             if (*s == w) return s;
             list += (list.empty() ? "" : ", ") + std::string(w);
         }
-        fail(path, "'" + *s + "' is not one of " + list);
+        fail(path, "'" + shown(*s) + "' is not one of " + list);
         return std::nullopt;
     }
     std::optional<Eigen::Vector3d> vector3(const json& j, const std::string& path) {
         if (!j.is_array() || j.size() != 3) {
-            fail(path, "expected an array of 3 numbers, got " + j.dump());
+            fail(path, "expected an array of 3 numbers, got " + dumped(j));
             return std::nullopt;
         }
         Eigen::Vector3d v;
@@ -200,7 +219,7 @@ private:
     const json* array(const json& j, const std::string& path, const char* key, bool required = false) {
         const json* m = member(j, path, key, required);
         if (m && !m->is_array()) {
-            fail(key_path(path, key), "expected an array, got " + m->dump());
+            fail(key_path(path, key), "expected an array, got " + dumped(*m));
             return nullptr;
         }
         return m;
@@ -212,44 +231,103 @@ private:
         std::string why;
         const auto reading = deck::detail::parse_clock(*s, why);
         if (!reading) {
-            fail(path, "'" + *s + "' " + why);
+            fail(path, "'" + shown(*s) + "' " + why);
             return std::nullopt;
         }
         if (reading->negative && !negative_allowed) {
-            fail(path, "'" + *s + "' is negative: only GET times (\"times\": \"GET\") may be");
+            fail(path, "'" + shown(*s) + "' is negative: only GET times (\"times\": \"GET\") may be");
             return std::nullopt;
         }
         return reading->clock_s;
     }
 
+    json parse(const std::string& json_text);
     void read_header(const json& root);
     void read_vector(const json& root);
     void read_vector_uncertainty(const json& root);
     void read_refsmmat(const json& root);
     void read_stars(const json& root);
     void read_batches(const json& root);
-    void read_batch(const json& j, const std::string& path, std::size_t index);
-    std::optional<deck::EllipsoidSpec> read_ellipsoid(const json& batch, const std::string& path,
-                                                      astro::Body body);
-    bool read_apriori(const json& j, const std::string& path, deck::AprioriCard& a, std::size_t index);
-    void read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb);
-    void check_sighting_times(const ScenarioBatch& sb, const std::string& path);
+    void read_batch(const json& j, const std::string& path);
+    std::optional<deck::EllipsoidSpec> read_ellipsoid(const json& e, const std::string& path);
+    bool read_apriori(const json& j, const std::string& path, deck::AprioriCard& a);
+    void read_solve(const json& list, const std::string& path, deck::Batch& batch, BatchRead& br);
+    void read_onboard(const json& onboard, const std::string& path, deck::Batch& batch);
+    void read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb, BatchRead& br);
+    void read_plan(const json& plan, const std::string& path, ScenarioBatch& sb, BatchRead& br);
     void read_dispersions(const json& root);
     void read_true_vector_offset(const json& root);
 
-    Problems problems_;
+    deck::Deck planned_deck();
+    [[nodiscard]] deck::detail::DeckFacts facts() const;
+    void check_meaning();
+
+    deck::detail::Problems problems_;
     std::string source_;
     const astro::StarCatalog& catalog_;
     astro::StarCatalog lookup_;  // the catalog and the scenario's user stars
     Scenario sc_;
-    bool date_ok_ = false, times_ok_ = true;
-    std::vector<bool> batch_methods_ok_;
+    std::vector<BatchRead> batch_reads_;  // parallel to sc_.batches
+    bool date_ok_ = false, times_ok_ = true, time_base_given_ = false, liftoff_given_ = false;
+    bool eradius_ok_ = true;
+    bool vector_body_ok_ = false, epoch_tt_ok_ = false;
+    bool position_read_ = false, velocity_read_ = false;  // read, in km (or in e.r. with eradius_ok_)
+    bool refsmmat_given_ = false, vector_covariance_given_ = false;
 };
 
-Scenario ScenarioReader::read(const std::string& json_text) {
-    json root;
+// Each site of check_deck at its key path.
+class ScenarioReader::KeySites : public deck::detail::Sites {
+public:
+    explicit KeySites(ScenarioReader& reader) : reader_(reader) {}
+
+    void report(const deck::detail::Site& site, const std::string& what) override {
+        reader_.fail(path(site), what);
+    }
+
+    [[nodiscard]] std::string path(const deck::detail::Site& site) const {
+        switch (site.item) {
+            case Item::position:
+            case Item::velocity:
+                return "vector";
+            case Item::time_base:
+                return "times";
+            default:
+                break;
+        }
+        const std::string batch = index_path("batches", site.batch);
+        const BatchRead& br = reader_.batch_reads_.at(site.batch);
+        const std::string plan = key_path(batch, "plan");
+        const std::string sightings = key_path(batch, "sightings");
+        switch (site.item) {
+            case Item::marks:
+                return br.sightings_key ? sightings : br.plan_key ? plan : batch;
+            case Item::ellipsoid:
+                return key_path(batch, "ellipsoid");
+            case Item::apriori:
+                return key_path(batch, "apriori");
+            case Item::previous_method:
+                return key_path(key_path(batch, "apriori"), "previous");
+            case Item::method:
+                return key_path(batch, "method");
+            case Item::solve:
+                return key_path(batch, "solve");
+            case Item::mark:
+                return site.mark < br.listed ? index_path(sightings, site.mark) : plan;
+            case Item::mark_time:
+                return site.mark < br.listed ? key_path(index_path(sightings, site.mark), "time") : plan;
+            default:
+                return batch;
+        }
+    }
+
+private:
+    ScenarioReader& reader_;
+};
+
+// The JSON, or Error(bad_input) naming where it is not JSON.
+json ScenarioReader::parse(const std::string& json_text) {
     try {
-        root = json::parse(json_text);
+        return json::parse(json_text);
     } catch (const json::parse_error& e) {
         (void)e.byte;  // the message gives the line and column
         throw Error(ErrorCode::bad_input, source_ + ": not valid JSON: " + without_prefix(e.what()));
@@ -264,6 +342,10 @@ Scenario ScenarioReader::read(const std::string& json_text) {
         }
         throw Error(ErrorCode::bad_input, source_ + ": " + where + what + " (beyond the range of a double)");
     }
+}
+
+Scenario ScenarioReader::read(const std::string& json_text) {
+    const json root = parse(json_text);
     sc_.source = source_;
     sc_.deck.source = source_;
     if (object(root, "",
@@ -278,6 +360,7 @@ Scenario ScenarioReader::read(const std::string& json_text) {
         read_stars(root);
         read_batches(root);
         read_dispersions(root);
+        check_meaning();
     }
     if (!problems_.empty()) throw Error(ErrorCode::bad_input, problems_.message());
     return std::move(sc_);
@@ -297,10 +380,11 @@ void ScenarioReader::read_header(const json& root) {
                 d.date_zero = *parsed;
                 date_ok_ = true;
             } else {
-                fail("date", "'" + *s + "' " + why);
+                fail("date", "'" + shown(*s) + "' " + why);
             }
         }
     }
+    liftoff_given_ = root.contains("liftoff");
     if (const json* liftoff = member(root, "", "liftoff", false)) {
         if (const auto clock = this->clock(*liftoff, "liftoff", false); clock && date_ok_) {
             try {
@@ -316,20 +400,22 @@ void ScenarioReader::read_header(const json& root) {
         if (const auto t = word(*times, "times", {"GMT", "GET"})) {
             d.times = *t == "GET" ? deck::TimeBase::get : deck::TimeBase::gmt;
             times_ok_ = true;
-            if (d.times == deck::TimeBase::get && !root.contains("liftoff")) {
-                fail("times", "'GET' needs a liftoff: GET counts from the liftoff GMT");
-                times_ok_ = false;
-            }
+            time_base_given_ = true;
         }
     }
+    // GET without a liftoff is a check of meaning (check_meaning); its times cannot be converted.
     if (d.times == deck::TimeBase::get && !d.liftoff) times_ok_ = false;
     if (const auto year = number(root, "", "brcs_year", false);
         year && check("brcs_year", root.at("brcs_year"), values::brcs_year(*year))) {
         d.brcs_year = *year;
     }
-    if (const auto km = number(root, "", "earth_radius_km", false);
-        km && check("earth_radius_km", root.at("earth_radius_km"), values::earth_radius_unit_km(*km))) {
-        d.earth_radius_unit_km = *km;
+    if (root.contains("earth_radius_km")) {
+        eradius_ok_ = false;
+        if (const auto km = number(root, "", "earth_radius_km", false);
+            km && check("earth_radius_km", root.at("earth_radius_km"), values::earth_radius_unit_km(*km))) {
+            d.earth_radius_unit_km = *km;
+            eradius_ok_ = true;
+        }
     }
     if (const auto s = number(root, "", "ut1_utc_s", false);
         s && check("ut1_utc_s", root.at("ut1_utc_s"), values::ut1_utc_s(*s))) {
@@ -361,50 +447,50 @@ void ScenarioReader::read_vector(const json& root) {
             if (date_ok_ && times_ok_) {
                 try {
                     d.vector.epoch.tt_s = deck::tt_of_clock(d, *clock);
+                    epoch_tt_ok_ = true;
                 } catch (const Error& e) {
                     fail("vector.time", "cannot be converted to TT: " + std::string(e.what()));
                 }
             }
         }
     }
-    bool body_ok = false;
     if (const json* b = member(*v, "vector", "body")) {
         if (const auto body = word(*b, "vector.body", {"EARTH", "MOON"})) {
             d.vector.body = *body == "MOON" ? astro::Body::moon : astro::Body::earth;
-            body_ok = true;
+            vector_body_ok_ = true;
         }
     }
-    std::optional<Eigen::Vector3d> r_km, v_km_s;
+    // The deck keeps e.r. and e.r./hour: a vector in km is converted with the e.r. unit (a good
+    // one or the default, which the conversion back undoes).
     const double er = d.earth_radius_unit_km;
     if (v->contains("r_km") || v->contains("v_km_s")) {
         if (v->contains("r_er") || v->contains("v_er_per_hr"))
             fail("vector", "give r_km and v_km_s, or r_er and v_er_per_hr");
-        if (const json* r = member(*v, "vector", "r_km")) r_km = vector3(*r, "vector.r_km");
-        if (const json* w = member(*v, "vector", "v_km_s")) v_km_s = vector3(*w, "vector.v_km_s");
-        if (r_km) d.vector.r_er = *r_km / er;
-        if (v_km_s) d.vector.v_er_per_hr = *v_km_s * 3600.0 / er;
+        if (const json* r = member(*v, "vector", "r_km")) {
+            if (const auto x = vector3(*r, "vector.r_km")) {
+                d.vector.r_er = *x / er;
+                position_read_ = true;
+            }
+        }
+        if (const json* w = member(*v, "vector", "v_km_s")) {
+            if (const auto x = vector3(*w, "vector.v_km_s")) {
+                d.vector.v_er_per_hr = *x * (3600.0 / er);
+                velocity_read_ = true;
+            }
+        }
     } else {
         if (const json* r = member(*v, "vector", "r_er")) {
             if (const auto x = vector3(*r, "vector.r_er")) {
                 d.vector.r_er = *x;
-                r_km = *x * er;
+                position_read_ = eradius_ok_;
             }
         }
         if (const json* w = member(*v, "vector", "v_er_per_hr")) {
             if (const auto x = vector3(*w, "vector.v_er_per_hr")) {
                 d.vector.v_er_per_hr = *x;
-                v_km_s = *x * (er / 3600.0);
+                velocity_read_ = eradius_ok_;
             }
         }
-    }
-    // As the POSITION and VELOCITY cards: outside the central body, slower than light.
-    if (r_km && body_ok) {
-        const std::string why = values::csm_position(*r_km, d.vector.body);
-        if (!why.empty()) fail("vector", "the position " + why);
-    }
-    if (v_km_s) {
-        const std::string why = values::csm_velocity(*v_km_s);
-        if (!why.empty()) fail("vector", "the velocity " + why);
     }
 }
 
@@ -434,6 +520,7 @@ void ScenarioReader::read_true_vector_offset(const json& root) {
 
 void ScenarioReader::read_vector_uncertainty(const json& root) {
     deck::Deck& d = sc_.deck;
+    vector_covariance_given_ = root.contains("vector_sigma") || root.contains("vector_covariance");
     if (root.contains("vector_sigma") && root.contains("vector_covariance")) {
         fail("vector_covariance", "give vector_sigma or vector_covariance, not both");
         return;
@@ -495,6 +582,7 @@ void ScenarioReader::read_vector_uncertainty(const json& root) {
 }
 
 void ScenarioReader::read_refsmmat(const json& root) {
+    refsmmat_given_ = root.contains("refsmmat");
     const json* m = member(root, "", "refsmmat", false);
     if (!m) return;
     if (!m->is_array() || m->size() != 3) {
@@ -536,7 +624,8 @@ void ScenarioReader::read_stars(const json& root) {
             if (!check(key_path(p, "name"), s.at("name"), values::user_star_name(*name, catalog_))) {
                 ok = false;
             } else if (!names.insert(text::lower(*name)).second) {
-                fail(key_path(p, "name"), "'" + *name + "' is the name of another star of the scenario too");
+                fail(key_path(p, "name"),
+                     "'" + shown(*name) + "' is the name of another star of the scenario too");
                 ok = false;
             }
         } else {
@@ -598,51 +687,43 @@ void ScenarioReader::read_stars(const json& root) {
     }
 }
 
-std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& batch, const std::string& path,
-                                                                  astro::Body body) {
-    const json* e = member(batch, path, "ellipsoid", false);
-    if (!e) {
-        return deck::default_ellipsoid(body);
-    }
-    const std::string p = key_path(path, "ellipsoid");
-    if (e->is_string()) {
-        auto named = deck::named_ellipsoid(e->get<std::string>());
+// The ELLIPSOID card's key, as given (whether a MOON batch may have it is a check of meaning).
+std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& e, const std::string& p) {
+    if (e.is_string()) {
+        auto named = deck::named_ellipsoid(e.get<std::string>());
         if (!named) {
-            fail(p, "'" + e->get<std::string>() + "' is not FISCHER, WGS84, {\"sphere_km\": r} or [a, b, c]");
-            return std::nullopt;
-        }
-        if (body == astro::Body::moon) {
-            fail(p, "'" + named->name +
-                        "' is an Earth ellipsoid: a MOON batch needs {\"sphere_km\": r} or [a, b, c]");
+            fail(p, "'" + raw(e) + "' is not FISCHER, WGS84, {\"sphere_km\": r} or [a, b, c]");
             return std::nullopt;
         }
         return named;
     }
-    if (e->is_object()) {
-        if (!object(*e, p, {"sphere_km"})) return std::nullopt;
-        const auto r = number(*e, p, "sphere_km");
-        if (!r || !check(key_path(p, "sphere_km"), e->at("sphere_km"), values::semi_axis_km(*r)))
+    if (e.is_object()) {
+        if (!object(e, p, {"sphere_km"})) return std::nullopt;
+        const auto r = number(e, p, "sphere_km");
+        if (!r || !check(key_path(p, "sphere_km"), e.at("sphere_km"), values::semi_axis_km(*r)))
             return std::nullopt;
         return deck::EllipsoidSpec{"SPHERE", *r, *r, *r};
     }
-    const auto abc = vector3(*e, p);
+    const auto abc = vector3(e, p);
     if (!abc) return std::nullopt;
     bool ok = true;
     for (std::size_t i = 0; i < 3; ++i)
-        ok = check(index_path(p, i), (*e)[i], values::semi_axis_km((*abc)[static_cast<long>(i)])) && ok;
+        ok = check(index_path(p, i), e[i], values::semi_axis_km((*abc)[static_cast<long>(i)])) && ok;
     if (!ok) return std::nullopt;
     return deck::EllipsoidSpec{"CUSTOM", abc->x(), abc->y(), abc->z()};
 }
 
-bool ScenarioReader::read_apriori(const json& j, const std::string& path, deck::AprioriCard& a,
-                                  std::size_t index) {
+// The APRIORI card's key (whether a PREVIOUS may be is a check of meaning).
+bool ScenarioReader::read_apriori(const json& j, const std::string& path, deck::AprioriCard& a) {
     if (j.is_string()) {
         if (j.get<std::string>() != "PREVIOUS") {
-            fail(path, "'" + j.get<std::string>() + "' is not \"PREVIOUS\" (or an object)");
+            fail(path, "'" + raw(j) + "' is not \"PREVIOUS\" (or an object)");
             return false;
         }
         a.from_previous = true;
-    } else if (j.is_object() && j.contains("previous")) {
+        return true;
+    }
+    if (j.is_object() && j.contains("previous")) {
         if (!object(j, path, {"previous"})) return false;
         a.from_previous = true;
         const auto m = whole(j, path, "previous");
@@ -652,33 +733,26 @@ bool ScenarioReader::read_apriori(const json& j, const std::string& path, deck::
             return false;
         }
         a.previous_method = static_cast<int>(*m);
-    } else {
-        if (!object(j, path, {"h_km", "bias_mrad", "sigma_h_km", "sigma_bias_mrad", "rho"})) return false;
-        const auto h = number(j, path, "h_km");
-        const auto b = number(j, path, "bias_mrad");
-        const auto sh = number(j, path, "sigma_h_km");
-        const auto sb = number(j, path, "sigma_bias_mrad");
-        const auto rho = number(j, path, "rho", false);
-        const bool h_ok = h && check(key_path(path, "h_km"), j.at("h_km"), values::apriori_h_km(*h));
-        const bool b_ok =
-            b && check(key_path(path, "bias_mrad"), j.at("bias_mrad"), values::apriori_bias_mrad(*b));
-        const bool sh_ok =
-            sh && check(key_path(path, "sigma_h_km"), j.at("sigma_h_km"), values::sigma_h_km(*sh));
-        const bool sb_ok = sb && check(key_path(path, "sigma_bias_mrad"), j.at("sigma_bias_mrad"),
-                                       values::sigma_bias_mrad(*sb));
-        bool rho_ok =
-            !j.contains("rho") || (rho && check(key_path(path, "rho"), j.at("rho"), values::rho(*rho)));
-        if (rho && rho_ok && sh_ok && sb_ok) {
-            rho_ok = check(key_path(path, "rho"), j.at("rho"), values::rho_with_sigmas(*rho, *sh, *sb));
-        }
-        if (!(h_ok && b_ok && sh_ok && sb_ok && rho_ok)) return false;
-        a = {false, 0, *h, *b, *sh, *sb, rho.value_or(0.0)};
         return true;
     }
-    if (index == 0) {
-        fail(path, "PREVIOUS is not possible in the first batch: there is no previous batch");
-        return false;
+    if (!object(j, path, {"h_km", "bias_mrad", "sigma_h_km", "sigma_bias_mrad", "rho"})) return false;
+    const auto h = number(j, path, "h_km");
+    const auto b = number(j, path, "bias_mrad");
+    const auto sh = number(j, path, "sigma_h_km");
+    const auto sb = number(j, path, "sigma_bias_mrad");
+    const auto rho = number(j, path, "rho", false);
+    const bool h_ok = h && check(key_path(path, "h_km"), j.at("h_km"), values::apriori_h_km(*h));
+    const bool b_ok =
+        b && check(key_path(path, "bias_mrad"), j.at("bias_mrad"), values::apriori_bias_mrad(*b));
+    const bool sh_ok = sh && check(key_path(path, "sigma_h_km"), j.at("sigma_h_km"), values::sigma_h_km(*sh));
+    const bool sb_ok =
+        sb && check(key_path(path, "sigma_bias_mrad"), j.at("sigma_bias_mrad"), values::sigma_bias_mrad(*sb));
+    bool rho_ok = !j.contains("rho") || (rho && check(key_path(path, "rho"), j.at("rho"), values::rho(*rho)));
+    if (rho && rho_ok && sh_ok && sb_ok) {
+        rho_ok = check(key_path(path, "rho"), j.at("rho"), values::rho_with_sigmas(*rho, *sh, *sb));
     }
+    if (!(h_ok && b_ok && sh_ok && sb_ok && rho_ok)) return false;
+    a = {false, 0, *h, *b, *sh, *sb, rho.value_or(0.0)};
     return true;
 }
 
@@ -692,18 +766,19 @@ void ScenarioReader::read_batches(const json& root) {
     std::map<std::string, std::size_t> names;
     for (std::size_t b = 0; b < batches->size(); ++b) {
         const std::string p = index_path("batches", b);
-        read_batch((*batches)[b], p, b);  // adds the batch, good or not (problems are reported)
+        read_batch((*batches)[b], p);  // adds the batch, good or not (problems are reported)
         const std::string key = text::lower(sc_.batches.back().batch.name);
         if (!key.empty() && !names.emplace(key, b).second) {
-            fail(key_path(p, "name"), "'" + sc_.batches.back().batch.name + "' is the name of batches[" +
-                                          std::to_string(names[key]) + "] too");
+            fail(key_path(p, "name"), "'" + shown(sc_.batches.back().batch.name) +
+                                          "' is the name of batches[" + std::to_string(names[key]) + "] too");
         }
     }
 }
 
-void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t index) {
-    batch_methods_ok_.resize(index + 1, false);
+void ScenarioReader::read_batch(const json& j, const std::string& p) {
     ScenarioBatch& sb = sc_.batches.emplace_back();
+    BatchRead& br = batch_reads_.emplace_back();
+    br.facts.marks_known = false;
     if (!object(j, p,
                 {"name", "body", "ellipsoid", "truth", "noise_mrad", "apriori", "sigma_mrad", "iterations",
                  "method", "limits", "edit_k", "machine_marks", "attitude", "auto_trunnion_deg", "sightings",
@@ -711,79 +786,50 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
         return;
     }
     deck::Batch& batch = sb.batch;
-    bool ok = true;
     if (const auto name = text(j, p, "name")) {
-        ok = check(key_path(p, "name"), j.at("name"), values::name(*name)) && ok;
+        br.facts.name_ok = check(key_path(p, "name"), j.at("name"), values::name(*name));
         batch.name = *name;
-    } else {
-        ok = false;
     }
-    bool body_ok = false;
     if (const json* body = member(j, p, "body")) {
         if (const auto w = word(*body, key_path(p, "body"), {"EARTH", "MOON"})) {
             batch.body = *w == "MOON" ? astro::Body::moon : astro::Body::earth;
-            body_ok = true;
+            br.facts.body_ok = true;
         }
     }
-    ok = ok && body_ok;
-    if (body_ok) {
-        const auto e = read_ellipsoid(j, p, batch.body);
-        ok = ok && e;
-        if (e) batch.ellipsoid = *e;
+    if (const json* e = member(j, p, "ellipsoid", false)) {
+        if (const auto ellipsoid = read_ellipsoid(*e, key_path(p, "ellipsoid"))) {
+            batch.ellipsoid = *ellipsoid;
+            br.facts.ellipsoid_given = true;
+        }
+    } else {
+        batch.ellipsoid = deck::default_ellipsoid(batch.body);
     }
     if (const json* a = member(j, p, "apriori"))
-        ok = read_apriori(*a, key_path(p, "apriori"), batch.apriori, index) && ok;
+        (void)read_apriori(*a, key_path(p, "apriori"), batch.apriori);
     if (const auto sc = number(j, p, "sigma_mrad")) {
-        ok = check(key_path(p, "sigma_mrad"), j.at("sigma_mrad"), values::sigma_sc_mrad(*sc)) && ok;
+        check(key_path(p, "sigma_mrad"), j.at("sigma_mrad"), values::sigma_sc_mrad(*sc));
         batch.trunnion_sigma_mrad = *sc;
-    } else {
-        ok = false;
     }
     if (const auto n = number(j, p, "iterations")) {
         if (check(key_path(p, "iterations"), j.at("iterations"), values::iterations(*n))) {
             batch.iterations = static_cast<int>(*n);  // (a whole number in 1-100: no overflow)
-        } else {
-            ok = false;
         }
-    } else {
-        ok = false;
     }
-    bool method_ok = false;
     if (const json* m = member(j, p, "method")) {
         // "1", "2", "BOTH", or the numbers 1 and 2 (not 1.9).
-        const std::string path = key_path(p, "method");
         const std::string keyed = m->is_number() ? m->dump() : m->is_string() ? m->get<std::string>() : "";
         if (keyed == "1" || keyed == "2" || keyed == "BOTH") {
             batch.methods = keyed == "1"   ? deck::MethodSelection::trunnion
                             : keyed == "2" ? deck::MethodSelection::line_of_sight
                                            : deck::MethodSelection::both;
-            method_ok = true;
-            if (batch.methods != deck::MethodSelection::trunnion && !sc_.deck.refsmmat) {
-                fail(path, "'" + keyed + "' needs the scenario's refsmmat, and it has none (or a bad one)");
-                method_ok = false;
-            }
+            br.facts.method_ok = true;
         } else {
-            fail(path, "'" + raw(*m) + "' is not 1, 2 or BOTH");
-        }
-    }
-    ok = ok && method_ok;
-    batch_methods_ok_[index] = method_ok;
-    // APRIORI PREVIOUS m: the previous batch must run method m.
-    if (method_ok && batch.apriori.from_previous && batch.apriori.previous_method != 0 && index > 0 &&
-        batch_methods_ok_[index - 1]) {
-        const deck::MethodSelection previous = sc_.batches[index - 1].batch.methods;
-        const bool has = batch.apriori.previous_method == 1 ? previous != deck::MethodSelection::line_of_sight
-                                                            : previous != deck::MethodSelection::trunnion;
-        if (!has) {
-            fail(key_path(key_path(p, "apriori"), "previous"),
-                 "'" + std::to_string(batch.apriori.previous_method) +
-                     "': the previous batch runs only method " +
-                     (previous == deck::MethodSelection::trunnion ? "1" : "2"));
-            ok = false;
+            fail(key_path(p, "method"), "'" + raw(*m) + "' is not 1, 2 or BOTH");
         }
     }
     if (const json* limits = member(j, p, "limits", false)) {
         const std::string lp = key_path(p, "limits");
+        br.facts.limits_ok = false;
         if (object(*limits, lp, {"max_observations", "max_span_hours"})) {
             const auto n = number(*limits, lp, "max_observations");
             const auto h = number(*limits, lp, "max_span_hours");
@@ -793,119 +839,37 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
                                          values::max_span_hours(*h));
             if (n_ok) batch.max_observations = static_cast<int>(*n);
             if (h_ok) batch.max_span_hours = *h;
-            ok = ok && n_ok && h_ok;
-        } else {
-            ok = false;
+            br.facts.limits_ok = n_ok && h_ok;
         }
     }
     if (const auto k = number(j, p, "edit_k", false)) {
-        if (check(key_path(p, "edit_k"), j.at("edit_k"), values::edit_k(*k))) {
-            batch.edit_k = *k;
-        } else {
-            ok = false;
-        }
-    } else if (j.contains("edit_k")) {
-        ok = false;
+        if (check(key_path(p, "edit_k"), j.at("edit_k"), values::edit_k(*k))) batch.edit_k = *k;
     }
     if (const json* truth = member(j, p, "truth")) {
         const std::string tp = key_path(p, "truth");
         if (object(*truth, tp, {"h_km", "bias_mrad"})) {
             const auto h = number(*truth, tp, "h_km");
             const auto b = number(*truth, tp, "bias_mrad");
-            const bool h_ok = h && check(key_path(tp, "h_km"), truth->at("h_km"), values::apriori_h_km(*h));
-            const bool b_ok =
-                b && check(key_path(tp, "bias_mrad"), truth->at("bias_mrad"), values::apriori_bias_mrad(*b));
-            if (h_ok) sb.true_h_km = *h;
-            if (b_ok) sb.true_bias_mrad = *b;
-            ok = ok && h_ok && b_ok;
-        } else {
-            ok = false;
+            if (h && check(key_path(tp, "h_km"), truth->at("h_km"), values::apriori_h_km(*h)))
+                sb.true_h_km = *h;
+            if (b &&
+                check(key_path(tp, "bias_mrad"), truth->at("bias_mrad"), values::apriori_bias_mrad(*b))) {
+                sb.true_bias_mrad = *b;
+            }
         }
-    } else {
-        ok = false;
     }
     if (const auto noise = number(j, p, "noise_mrad", false)) {
         // As SC: a sextant's noise, 0 for none.
         const std::string why = *noise == 0.0  ? ""
                                 : *noise < 0.0 ? "must be >= 0 mrad"
                                                : values::sigma_sc_mrad(*noise);
-        ok = check(key_path(p, "noise_mrad"), j.at("noise_mrad"), why) && ok;
+        check(key_path(p, "noise_mrad"), j.at("noise_mrad"), why);
         sb.noise_mrad = *noise;
-    } else if (j.contains("noise_mrad")) {
-        ok = false;
     }
-    if (const auto machine = boolean(j, p, "machine_marks")) {
-        sb.machine_marks = *machine;
-    } else if (j.contains("machine_marks")) {
-        ok = false;
-    }
-    // "solve": what the batch's SOLVE card says, ["H", "BIAS", "VECTOR"] in any order.
-    if (const json* list = array(j, p, "solve")) {
-        const std::string sp = key_path(p, "solve");
-        deck::SolveSet set{false, false, false};
-        bool solve_ok = !list->empty();
-        if (list->empty()) fail(sp, "must name at least one of H, BIAS, VECTOR");
-        for (std::size_t k = 0; k < list->size(); ++k) {
-            const auto w = word((*list)[k], index_path(sp, k), {"H", "BIAS", "VECTOR"});
-            if (!w) {
-                solve_ok = false;
-                continue;
-            }
-            bool& flag = *w == "H" ? set.h : *w == "BIAS" ? set.bias : set.vector;
-            if (flag) {
-                fail(index_path(sp, k), "'" + *w + "' is named twice");
-                solve_ok = false;
-            }
-            flag = true;
-        }
-        if (solve_ok && set.vector && !sc_.deck.vector_covariance) {
-            fail(sp, "VECTOR needs the vector's a priori covariance: vector_sigma or vector_covariance");
-            solve_ok = false;
-        } else if (solve_ok && set.vector) {
-            if (const std::string why = values::solved_vector_covariance(*sc_.deck.vector_covariance);
-                !why.empty()) {
-                fail(sp,
-                     "VECTOR needs a priori information on every component of the vector, but the vector "
-                     "covariance " +
-                         why);
-                solve_ok = false;
-            }
-        }
-        if (solve_ok) batch.solve = set;
-        ok = ok && solve_ok;
-    } else if (j.contains("solve")) {
-        ok = false;
-    }
-    // "onboard": the ONBOARD card, {"h_km", "w_position_m", "w_velocity_m_s"}.
-    if (const json* onboard = member(j, p, "onboard", false)) {
-        const std::string op = key_path(p, "onboard");
-        if (object(*onboard, op, {"h_km", "w_position_m", "w_velocity_m_s"})) {
-            deck::OnboardCard o;
-            const auto h = number(*onboard, op, "h_km");
-            bool o_ok =
-                h && check(key_path(op, "h_km"), onboard->at("h_km"), values::onboard_altitude_km(*h));
-            if (h) o.h_km = *h;
-            const bool has_w = onboard->contains("w_position_m") || onboard->contains("w_velocity_m_s");
-            if (has_w) {
-                const auto wr = number(*onboard, op, "w_position_m");
-                const auto wv = number(*onboard, op, "w_velocity_m_s");
-                o_ok = wr &&
-                       check(key_path(op, "w_position_m"), onboard->at("w_position_m"),
-                             values::onboard_w_sigma(*wr)) &&
-                       o_ok;
-                o_ok = wv &&
-                       check(key_path(op, "w_velocity_m_s"), onboard->at("w_velocity_m_s"),
-                             values::onboard_w_sigma(*wv)) &&
-                       o_ok;
-                if (wr) o.w_position_km = *wr / 1000.0;
-                if (wv) o.w_velocity_km_s = *wv / 1000.0;
-            }
-            if (o_ok) batch.onboard = o;
-            ok = ok && o_ok;
-        } else {
-            ok = false;
-        }
-    }
+    if (const auto machine = boolean(j, p, "machine_marks")) sb.machine_marks = *machine;
+    if (const json* list = array(j, p, "solve")) read_solve(*list, key_path(p, "solve"), batch, br);
+    if (const json* onboard = member(j, p, "onboard", false))
+        read_onboard(*onboard, key_path(p, "onboard"), batch);
     if (const json* attitude = member(j, p, "attitude", false)) {
         const std::string ap = key_path(p, "attitude");
         if (object(*attitude, ap, {"shaft_deg"})) {
@@ -913,181 +877,204 @@ void ScenarioReader::read_batch(const json& j, const std::string& p, std::size_t
             if (sa &&
                 check(key_path(ap, "shaft_deg"), attitude->at("shaft_deg"), values::optics_angle_deg(*sa))) {
                 sb.shaft_deg = *sa;
-            } else {
-                ok = false;
             }
-        } else {
-            ok = false;
         }
     }
     if (const json* w = member(j, p, "auto_trunnion_deg", false)) {
         const std::string wp = key_path(p, "auto_trunnion_deg");
         if (!w->is_array() || w->size() != 2) {
-            fail(wp, "expected [min, max], got " + w->dump());
-            ok = false;
+            fail(wp, "expected [min, max], got " + dumped(*w));
         } else {
             const auto lo = number((*w)[0], index_path(wp, 0));
             const auto hi = number((*w)[1], index_path(wp, 1));
             const bool lo_ok = lo && check(index_path(wp, 0), (*w)[0], values::trunnion_deg(*lo));
             const bool hi_ok = hi && check(index_path(wp, 1), (*w)[1], values::trunnion_deg(*hi));
-            if (lo_ok && hi_ok && !(*lo < *hi)) {
-                fail(wp, "min must be below max");
-                ok = false;
-            }
-            ok = ok && lo_ok && hi_ok;
+            if (lo_ok && hi_ok && !(*lo < *hi)) fail(wp, "min must be below max");
             if (lo && hi) {
                 sb.auto_min_trunnion_deg = *lo;
                 sb.auto_max_trunnion_deg = *hi;
             }
         }
     }
-    read_sightings(j, p, sb);
-    (void)ok;  // every problem is reported; the scenario is rejected as a whole
+    read_sightings(j, p, sb, br);
 }
 
-void ScenarioReader::read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb) {
+// "solve": what the batch's SOLVE card says, ["H", "BIAS", "VECTOR"] in any order (whether the
+// vector's covariance allows VECTOR is a check of meaning).
+void ScenarioReader::read_solve(const json& list, const std::string& sp, deck::Batch& batch, BatchRead& br) {
+    deck::SolveSet set{false, false, false};
+    bool solve_ok = !list.empty();
+    if (list.empty()) fail(sp, "must name at least one of H, BIAS, VECTOR");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+        const auto w = word(list[k], index_path(sp, k), {"H", "BIAS", "VECTOR"});
+        if (!w) {
+            solve_ok = false;
+            continue;
+        }
+        bool& flag = *w == "H" ? set.h : *w == "BIAS" ? set.bias : set.vector;
+        if (flag) {
+            fail(index_path(sp, k), "'" + *w + "' is named twice");
+            solve_ok = false;
+        }
+        flag = true;
+    }
+    if (!solve_ok) return;
+    batch.solve = set;
+    br.facts.solve_given = true;
+}
+
+// "onboard": the ONBOARD card, {"h_km", "w_position_m", "w_velocity_m_s"}.
+void ScenarioReader::read_onboard(const json& onboard, const std::string& op, deck::Batch& batch) {
+    if (!object(onboard, op, {"h_km", "w_position_m", "w_velocity_m_s"})) return;
+    deck::OnboardCard o;
+    const auto h = number(onboard, op, "h_km");
+    bool o_ok = h && check(key_path(op, "h_km"), onboard.at("h_km"), values::onboard_altitude_km(*h));
+    if (h) o.h_km = *h;
+    if (onboard.contains("w_position_m") || onboard.contains("w_velocity_m_s")) {
+        const auto wr = number(onboard, op, "w_position_m");
+        const auto wv = number(onboard, op, "w_velocity_m_s");
+        o_ok =
+            wr &&
+            check(key_path(op, "w_position_m"), onboard.at("w_position_m"), values::onboard_w_sigma(*wr)) &&
+            o_ok;
+        o_ok = wv &&
+               check(key_path(op, "w_velocity_m_s"), onboard.at("w_velocity_m_s"),
+                     values::onboard_w_sigma(*wv)) &&
+               o_ok;
+        if (wr) o.w_position_km = *wr / 1000.0;
+        if (wv) o.w_velocity_km_s = *wv / 1000.0;
+    }
+    if (o_ok) batch.onboard = o;
+}
+
+// The batch's planned marks: its "sightings", then its "plan"'s. Every listed sighting becomes a
+// planned mark, good or not (br.facts.marks says what of it was read), so that a check of meaning
+// names it by its index.
+void ScenarioReader::read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb,
+                                    BatchRead& br) {
     const bool negative_allowed = sc_.deck.times == deck::TimeBase::get;
-    const std::size_t limit = static_cast<std::size_t>(sb.batch.max_observations);
-    bool any = false;
+    br.sightings_key = batch.contains("sightings");
+    br.plan_key = batch.contains("plan");
+    br.facts.marks_known = br.sightings_key || br.plan_key;
     const auto known_star = [&](const std::string& star, const std::string& p) {
         if (star == "AUTO" || lookup_.find(star) != nullptr) return true;
-        fail(p, "'" + star +
+        fail(p, "'" + shown(star) +
                     "' is not a star of the catalog or of the scenario (a DSKY star code 01-45, which is "
-                    "octal: no "
-                    "digit 8 or 9; a catalog name; the name of one of its stars; or AUTO)");
+                    "octal: no digit 8 or 9; a catalog name; the name of one of its stars; or AUTO)");
         return false;
     };
-    if (const json* list = array(batch, path, "sightings")) {
-        any = true;
-        if (list->size() > limit) {
-            fail(key_path(path, "sightings"),
-                 std::to_string(list->size()) + " sightings, more than the batch's limit of " +
-                     std::to_string(limit) + " marks; limits.max_observations raises it");
-            return;
-        }
-        for (std::size_t k = 0; k < list->size(); ++k) {
+    if (br.sightings_key) {
+        const json* list = array(batch, path, "sightings");
+        if (list == nullptr) br.facts.marks_known = false;
+        for (std::size_t k = 0; list != nullptr && k < list->size(); ++k) {
             const std::string p = index_path(key_path(path, "sightings"), k);
             const json& s = (*list)[k];
+            PlannedSighting& planned = sb.sightings.emplace_back();
+            deck::detail::MarkFacts& facts = br.facts.marks.emplace_back();
             if (!object(s, p, {"time", "star", "horizon", "weight"})) continue;
-            PlannedSighting planned;
-            bool ok = true;
             const json* t = member(s, p, "time");
-            const auto clock = t ? this->clock(*t, key_path(p, "time"), negative_allowed) : std::nullopt;
-            ok = ok && clock;
-            if (clock) planned.clock_s = *clock;
-            const auto star = text(s, p, "star");
-            ok = ok && star && known_star(*star, key_path(p, "star"));
-            if (star) planned.star = *star;
+            if (const auto clock =
+                    t ? this->clock(*t, key_path(p, "time"), negative_allowed) : std::nullopt) {
+                planned.clock_s = *clock;
+                facts.clock_ok = true;
+            }
+            if (const auto star = text(s, p, "star")) {
+                (void)known_star(*star, key_path(p, "star"));
+                planned.star = *star;
+            }
             const json* h = member(s, p, "horizon");
-            const auto horizon = h ? word(*h, key_path(p, "horizon"), {"N", "F"}) : std::nullopt;
-            ok = ok && horizon;
-            if (horizon) planned.horizon = *horizon == "N" ? geometry::Horizon::near : geometry::Horizon::far;
+            if (const auto horizon = h ? word(*h, key_path(p, "horizon"), {"N", "F"}) : std::nullopt) {
+                planned.horizon = *horizon == "N" ? geometry::Horizon::near : geometry::Horizon::far;
+            }
             if (const auto weight = number(s, p, "weight", false)) {
-                ok = check(key_path(p, "weight"), s.at("weight"), values::weight_k(*weight)) && ok;
+                check(key_path(p, "weight"), s.at("weight"), values::weight_k(*weight));
                 planned.weight = *weight;
-            } else if (s.contains("weight")) {
-                ok = false;
             }
-            if (ok) sb.sightings.push_back(planned);
+        }
+        br.listed = sb.sightings.size();
+    }
+    if (const json* plan = member(batch, path, "plan", false))
+        read_plan(*plan, key_path(path, "plan"), sb, br);
+    if (!br.sightings_key && !br.plan_key) fail(path, "a batch needs 'sightings' or a 'plan'");
+    for (std::size_t k = 0; k < sb.sightings.size(); ++k) {
+        if (br.facts.marks[k].clock_ok && !(std::fabs(sb.sightings[k].clock_s) < deck::detail::max_clock_s)) {
+            fail(path,
+                 "a sighting falls 1000000 hours or more from time zero, beyond what a card time holds");
+            break;
         }
     }
-    if (const json* plan = member(batch, path, "plan", false)) {
-        any = true;
-        const std::string p = key_path(path, "plan");
-        if (!object(*plan, p, {"start", "interval_s", "count", "stars", "horizons"})) return;
-        const json* start_json = member(*plan, p, "start");
-        const auto start =
-            start_json ? this->clock(*start_json, key_path(p, "start"), negative_allowed) : std::nullopt;
-        const auto interval = number(*plan, p, "interval_s");
-        const auto count = whole(*plan, p, "count");
-        bool ok = start && interval && count;
-        if (interval && !(*interval > 0.0)) {
-            fail(key_path(p, "interval_s"), "'" + raw(plan->at("interval_s")) + "' must be > 0 s");
-            ok = false;
-        }
-        // The count against the batch's limit before a single sighting is made (1e8 would not fit).
-        if (count && !(*count >= 1.0 &&
-                       *count + static_cast<double>(sb.sightings.size()) <= static_cast<double>(limit))) {
-            fail(key_path(p, "count"), "'" + raw(plan->at("count")) + "' " +
-                                           (*count < 1.0 ? std::string("must be >= 1")
-                                                         : "makes more sightings than the batch's limit of " +
-                                                               std::to_string(limit) +
-                                                               " marks; limits.max_observations raises it"));
-            ok = false;
-        }
-        std::vector<std::string> stars{"AUTO"};
-        if (const json* list = array(*plan, p, "stars")) {
-            stars.clear();
-            for (std::size_t k = 0; k < list->size(); ++k) {
-                const auto s = text((*list)[k], index_path(key_path(p, "stars"), k));
-                ok = ok && s && known_star(*s, index_path(key_path(p, "stars"), k));
-                if (s) stars.push_back(*s);
-            }
-            if (list->empty()) {
-                fail(key_path(p, "stars"), "must not be empty");
-                ok = false;
-            }
-        } else if (plan->contains("stars")) {
-            ok = false;
-        }
-        std::vector<geometry::Horizon> horizons{geometry::Horizon::near, geometry::Horizon::far};
-        if (const json* list = array(*plan, p, "horizons")) {
-            horizons.clear();
-            for (std::size_t k = 0; k < list->size(); ++k) {
-                const auto h = word((*list)[k], index_path(key_path(p, "horizons"), k), {"N", "F"});
-                ok = ok && h;
-                if (h) horizons.push_back(*h == "N" ? geometry::Horizon::near : geometry::Horizon::far);
-            }
-            if (list->empty()) {
-                fail(key_path(p, "horizons"), "must not be empty");
-                ok = false;
-            }
-        } else if (plan->contains("horizons")) {
-            ok = false;
-        }
-        if (ok) {
-            for (int k = 0; k < static_cast<int>(*count); ++k) {
-                sb.sightings.push_back({*start + k * *interval,
-                                        stars[static_cast<std::size_t>(k) % stars.size()],
-                                        horizons[static_cast<std::size_t>(k) % horizons.size()], 1.0});
-            }
-        }
-    }
-    if (!any) fail(path, "a batch needs 'sightings' or a 'plan'");
-    check_sighting_times(sb, path);
 }
 
-// As the deck's batch checks: no two marks at one time, and the span within the batch's limit.
-void ScenarioReader::check_sighting_times(const ScenarioBatch& sb, const std::string& path) {
-    if (sb.sightings.empty()) return;
-    std::map<double, std::size_t> seen;
-    double first = sb.sightings.front().clock_s, last = first;
-    for (std::size_t k = 0; k < sb.sightings.size(); ++k) {
-        const double t = sb.sightings[k].clock_s;
-        const auto [it, added] = seen.emplace(t, k);
-        if (!added) {
-            fail(path, "sightings " + std::to_string(it->second + 1) + " and " + std::to_string(k + 1) +
-                           " are both at " + deck::format_clock(t) +
-                           ": two marks of a batch at the same time");
+// "plan": a regular plan, {"start", "interval_s", "count", "stars", "horizons"}.
+void ScenarioReader::read_plan(const json& plan, const std::string& p, ScenarioBatch& sb, BatchRead& br) {
+    const bool negative_allowed = sc_.deck.times == deck::TimeBase::get;
+    const auto limit = static_cast<std::size_t>(sb.batch.max_observations);
+    br.facts.marks_known = false;  // until the plan is read
+    if (!object(plan, p, {"start", "interval_s", "count", "stars", "horizons"})) return;
+    const json* start_json = member(plan, p, "start");
+    const auto start =
+        start_json ? this->clock(*start_json, key_path(p, "start"), negative_allowed) : std::nullopt;
+    const auto interval = number(plan, p, "interval_s");
+    const auto count = whole(plan, p, "count");
+    bool ok = start && interval && count;
+    if (interval && !(*interval > 0.0)) {
+        fail(key_path(p, "interval_s"), "'" + raw(plan.at("interval_s")) + "' must be > 0 s");
+        ok = false;
+    }
+    // The count against the batch's limit before a single sighting is made (1e8 would not fit).
+    if (count &&
+        !(*count >= 1.0 && *count + static_cast<double>(sb.sightings.size()) <= static_cast<double>(limit))) {
+        fail(key_path(p, "count"),
+             "'" + raw(plan.at("count")) + "' " +
+                 (*count < 1.0 ? std::string("must be >= 1")
+                               : "makes more sightings than the batch's limit of " + std::to_string(limit) +
+                                     " marks; limits.max_observations raises it"));
+        ok = false;
+    }
+    const auto known_star = [&](const std::string& star, const std::string& path) {
+        if (star == "AUTO" || lookup_.find(star) != nullptr) return true;
+        fail(path, "'" + shown(star) +
+                       "' is not a star of the catalog or of the scenario (a DSKY star code 01-45, which is "
+                       "octal: no digit 8 or 9; a catalog name; the name of one of its stars; or AUTO)");
+        return false;
+    };
+    std::vector<std::string> stars{"AUTO"};
+    if (const json* list = array(plan, p, "stars")) {
+        stars.clear();
+        for (std::size_t k = 0; k < list->size(); ++k) {
+            const auto s = text((*list)[k], index_path(key_path(p, "stars"), k));
+            ok = ok && s && known_star(*s, index_path(key_path(p, "stars"), k));
+            if (s) stars.push_back(*s);
         }
-        first = std::min(first, t);
-        last = std::max(last, t);
+        if (list->empty()) {
+            fail(key_path(p, "stars"), "must not be empty");
+            ok = false;
+        }
+    } else if (plan.contains("stars")) {
+        ok = false;
     }
-    if (!(std::fabs(last) < deck::detail::max_clock_s && std::fabs(first) < deck::detail::max_clock_s)) {
-        fail(path, "a sighting falls 1000000 hours or more from time zero, beyond what a card time holds");
+    std::vector<geometry::Horizon> horizons{geometry::Horizon::near, geometry::Horizon::far};
+    if (const json* list = array(plan, p, "horizons")) {
+        horizons.clear();
+        for (std::size_t k = 0; k < list->size(); ++k) {
+            const auto h = word((*list)[k], index_path(key_path(p, "horizons"), k), {"N", "F"});
+            ok = ok && h;
+            if (h) horizons.push_back(*h == "N" ? geometry::Horizon::near : geometry::Horizon::far);
+        }
+        if (list->empty()) {
+            fail(key_path(p, "horizons"), "must not be empty");
+            ok = false;
+        }
+    } else if (plan.contains("horizons")) {
+        ok = false;
     }
-    if (sb.sightings.size() > static_cast<std::size_t>(sb.batch.max_observations)) {
-        fail(path, std::to_string(sb.sightings.size()) + " sightings, more than the batch's limit of " +
-                       std::to_string(sb.batch.max_observations) +
-                       " marks; limits.max_observations raises it");
+    if (!ok) return;
+    for (int k = 0; k < static_cast<int>(*count); ++k) {
+        sb.sightings.push_back({*start + k * *interval, stars[static_cast<std::size_t>(k) % stars.size()],
+                                horizons[static_cast<std::size_t>(k) % horizons.size()], 1.0});
+        br.facts.marks.push_back({true, false, false});
     }
-    const double span_h = (last - first) / 3600.0;
-    if (span_h > sb.batch.max_span_hours) {
-        fail(path, "the sightings span " + deck::detail::format_for_message(span_h) +
-                       " h, more than the batch's limit of " +
-                       deck::detail::format_for_message(sb.batch.max_span_hours) +
-                       " h; limits.max_span_hours raises it");
-    }
+    br.facts.marks_known = true;
 }
 
 void ScenarioReader::read_dispersions(const json& root) {
@@ -1113,11 +1100,62 @@ void ScenarioReader::read_dispersions(const json& root) {
     }
     if (const auto v = boolean(*j, "dispersions", "vector")) {
         d.vector = *v;
-        if (d.vector && !sc_.deck.vector_covariance && !root.contains("vector_sigma") &&
-            !root.contains("vector_covariance")) {
+        if (d.vector && !vector_covariance_given_) {
             fail("dispersions.vector", "needs the scenario's vector_sigma or vector_covariance");
         }
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The deck the scenario describes, checked as a deck
+
+// The scenario's deck with its batches, each with a mark at each planned sighting (no reading
+// yet: the simulator makes those), its times converted to TT where they can be.
+deck::Deck ScenarioReader::planned_deck() {
+    deck::Deck d = sc_.deck;
+    const bool convertible = date_ok_ && times_ok_;
+    for (std::size_t i = 0; i < sc_.batches.size(); ++i) {
+        deck::Batch& b = d.batches.emplace_back(sc_.batches[i].batch);
+        BatchRead& br = batch_reads_[i];
+        const auto& sightings = sc_.batches[i].sightings;
+        for (std::size_t k = 0; k < sightings.size(); ++k) {
+            deck::Mark& m = b.marks.emplace_back();
+            deck::detail::MarkFacts& facts = br.facts.marks[k];
+            m.time.clock_s = sightings[k].clock_s;
+            m.time.base = d.times;
+            m.star = sightings[k].star;
+            m.horizon = sightings[k].horizon;
+            m.weight = sightings[k].weight;
+            if (convertible && facts.clock_ok && std::fabs(m.time.clock_s) < deck::detail::max_clock_s) {
+                try {
+                    m.time.tt_s = deck::tt_of_clock(d, m.time.clock_s);
+                    facts.tt_ok = true;
+                } catch (const Error&) {
+                    // outside ERFA's calendar: checked as keyed
+                }
+            }
+        }
+    }
+    return d;
+}
+
+deck::detail::DeckFacts ScenarioReader::facts() const {
+    deck::detail::DeckFacts f;
+    f.position_ok = position_read_ && vector_body_ok_;
+    f.velocity_ok = velocity_read_;
+    f.time_base_given = time_base_given_;
+    f.liftoff_given = liftoff_given_;
+    f.refsmmat_given = refsmmat_given_;
+    f.vector_covariance_given = vector_covariance_given_;
+    for (const BatchRead& br : batch_reads_) f.batches.push_back(br.facts);
+    return f;
+}
+
+void ScenarioReader::check_meaning() {
+    const deck::Deck planned = planned_deck();
+    const deck::detail::DeckFacts f = facts();
+    KeySites sites(*this);
+    deck::detail::check_deck(planned, f, sites);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -92,4 +94,34 @@ TEST(DeckFormatDoc, ExampleIsATestedDeck) {
     ASSERT_NE(end, std::string::npos);
     EXPECT_EQ(doc.substr(start + marker.size(), end - start - marker.size()),
               slurp(decks_dir / "good" / "two-batches-both-methods.deck"));
+}
+
+namespace {
+
+// A message line without its source and location ("SOURCE: card N, field K (name): " and the
+// other forms of docs/deck-format.md, "Errors").
+std::string text_after_location(const std::string& line) {
+    static const std::regex location(
+        R"(^[^ :]+: (card \d+(, field \d+ \([^()]*\)| \([A-Z0-9]+\)|, column \d+)?: )?)");
+    return std::regex_replace(line, location, "", std::regex_constants::format_first_only);
+}
+
+}  // namespace
+
+// The messages docs/deck-format.md lists are the corpus's, after their location.
+TEST(DeckFormatDoc, ExampleMessagesAreCorpusMessages) {
+    std::set<std::string> corpus;
+    for (const auto& name : stems(decks_dir / "bad", ".expected")) {
+        std::istringstream lines(slurp(decks_dir / "bad" / (name + ".expected")));
+        for (std::string line; std::getline(lines, line);) corpus.insert(text_after_location(line));
+    }
+    const std::string doc = slurp(fs::path(STARHORIZON_DOCS_DIR) / "deck-format.md");
+    std::istringstream lines(doc);
+    int examples = 0;
+    for (std::string line; std::getline(lines, line);) {
+        if (line.rfind("    flight.deck: ", 0) != 0) continue;
+        ++examples;
+        EXPECT_EQ(corpus.count(text_after_location(line.substr(4))), 1U) << line;
+    }
+    EXPECT_GE(examples, 15);
 }

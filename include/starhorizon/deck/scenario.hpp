@@ -48,23 +48,32 @@ struct ScenarioDispersions {
 };
 
 /// A whole scenario: the deck-level cards (title, date, liftoff, times, BRCS, vector, REFSMMAT,
-/// optics, user stars) and the batches.
+/// optics, user stars) and the batches: the deck it describes, but for the marks the simulator
+/// makes, and the simulation's own keys.
 struct Scenario {
     std::string source;
-    deck::Deck deck;  ///< deck-level fields only; batches are made by the simulator
-    std::vector<ScenarioBatch> batches;
-    ScenarioDispersions dispersions;  ///< used by monte_carlo only
+    deck::Deck deck;                     ///< deck-level fields only; batches are made by the simulator
+    std::vector<ScenarioBatch> batches;  ///< each with its Batch (no marks) and planned sightings
+    ScenarioDispersions dispersions;     ///< used by monte_carlo only
     /// The true vector's offset from the deck's (km, km/s): the marks are made along vector +
     /// offset (a deck whose SOLVE VECTOR batch has something to correct); none: along the vector.
     std::optional<Eigen::Matrix<double, 6, 1>> true_vector_offset;
 };
 
 /// Reads a scenario (JSON, docs/scenario-format.md). Strict, as the deck reader: every value is
-/// checked with the deck's own checks (deck_values.hpp), every problem is collected, and one
-/// Error(bad_input) lists them, each naming the scenario and the JSON key path of what is wrong.
-/// @throws Error(bad_input); Error(io) when the file cannot be read.
+/// checked with the deck's own checks (deck/values.hpp), and the deck the scenario describes (its
+/// marks at the planned sightings) with the deck reader's own checks of meaning, so that a
+/// mistake gets the deck's words. Every problem is collected, and one Error(bad_input) lists them,
+/// each naming the scenario and the JSON key path of what is wrong
+/// ("apollo8.json: batches[1].apriori.previous: ...").
+/// @param[in] json_text  the scenario's bytes
+/// @param[in] source  name for messages (the file name)
+/// @param[in] catalog  the star catalog sightings' stars are looked up in (with the scenario's own)
+/// @throws Error(bad_input).
 Scenario read_scenario(const std::string& json_text, const std::string& source,
                        const astro::StarCatalog& catalog);
+/// Reads a scenario file (its name without the folder is the source): at most 10 MB.
+/// @throws Error(io) when it cannot be read; otherwise as read_scenario.
 Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog);
 
 }  // namespace starhorizon

@@ -1,5 +1,5 @@
 #pragma once
-/// @file deck_values.hpp
+/// @file values.hpp
 /// What a deck value may be (docs/deck-format.md, "Ranges"): checked alike by the deck reader
 /// (cards), the scenario reader (JSON keys) and the CLI (option values), so that every front end
 /// accepts exactly the same values. Every check returns "" for a good value, else what is wrong
