@@ -282,6 +282,45 @@ foreach(command simulate montecarlo plan)
   starhorizon_cli_test(${command}.vector_inside_the_earth 2 ARGS ${command} ${bad_scenarios}/vector_inside_the_earth.json
     STDERR "vector: the position puts the CSM inside the Earth")
 endforeach()
+# The campaign's findings on f23eb49 (tests/scenarios/bad/): bad input naming its key path,
+# exit 2, from every command that reads a scenario (the readers' own tests: tests/deck/).
+foreach(command simulate montecarlo plan)
+  starhorizon_cli_test(${command}.nested_too_deep 2 ARGS ${command} ${bad_scenarios}/nested_too_deep.json
+    STDERR "^nested_too_deep.json: line 1, column 44: arrays and objects nested more than 32 deep")
+  starhorizon_cli_test(${command}.duplicate_keys 2 ARGS ${command} ${bad_scenarios}/duplicate_keys.json
+    STDERR "batches\\[0\\].sigma_mrad: the key is given twice in its object")
+  # (plan takes a file that does not begin with '{' for a deck: the deck reader says the same)
+  starhorizon_cli_test(${command}.byte_order_mark 2 ARGS ${command} ${bad_scenarios}/byte_order_mark.json
+    STDERR "^byte_order_mark.json: (line|card) 1, column 1: the file begins with a UTF-8 byte-order mark")
+  starhorizon_cli_test(${command}.empty_sightings 2 ARGS ${command} ${bad_scenarios}/empty_sightings.json
+    STDERR "batches\\[0\\].sightings: batch 'B' has no marks")
+  starhorizon_cli_test(${command}.position_beyond_any_trajectory 2 ARGS ${command}
+    ${bad_scenarios}/position_beyond_any_trajectory.json STDERR "vector: the position puts the CSM 1e\\+308 km")
+endforeach()
+# Nested 60,000 deep (it overflowed the stack: exit 139), and a scenario of endless blanks or NUL
+# bytes (read to the 10 MB limit, no further).
+string(REPEAT "[" 60000 open_brackets)
+string(REPEAT "]" 60000 close_brackets)
+file(WRITE ${cli_out}/nested-60000.json "${open_brackets}${close_brackets}\n")
+foreach(command simulate montecarlo)
+  starhorizon_cli_test(${command}.nested_60000 2 ARGS ${command} ${cli_out}/nested-60000.json
+    STDERR "^nested-60000.json: line 1, column 33: arrays and objects nested more than 32 deep")
+endforeach()
+# (plan reads a file that does not begin with '{' as a deck)
+starhorizon_cli_test(plan.nested_60000 2 ARGS plan ${cli_out}/nested-60000.json
+  STDERR "^nested-60000.json: this is JSON, not a deck of cards \\(its first card begins with '\\['\\)")
+# (in 256 MB of address space where the sanitizers, which reserve terabytes, are not on)
+set(bounded "")
+if(NOT STARHORIZON_SANITIZE)
+  set(bounded "'${PRLIMIT}' --as=268435456 ")
+endif()
+foreach(command simulate montecarlo)
+  add_test(NAME cli.${command}.endless_blanks COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=sh@@-c@@tr '[:cntrl:]' ' ' </dev/zero | timeout 60 ${bounded}'$<TARGET_FILE:starhorizon_cli>' ${command} /dev/stdin"
+    -DEXPECT_EXIT=2 "-DEXPECT_STDERR=^stdin: more than 10 MB: no scenario is that large"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
+  starhorizon_cli_test(${command}.dev_zero 2 ARGS ${command} /dev/zero STDERR "^zero: more than 10 MB")
+endforeach()
 starhorizon_cli_test(plan.count_too_large 2 ARGS plan ${bad_scenarios}/plan_count_too_large.json
   STDERR "plan.count: '100000000' makes more sightings than the batch's limit of 60")
 starhorizon_cli_test(simulate.seed_negative 1 ARGS simulate ${scenarios}/apollo8-translunar.json --seed -1

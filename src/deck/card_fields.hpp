@@ -133,6 +133,13 @@ private:
     Problems& problems_;
 };
 
+/// What is wrong with a file that begins with a UTF-8 byte-order mark (bytes EF BB BF), which
+/// neither reader takes (a deck is ASCII, a scenario JSON, RFC 8259 §8.1): the same words from both.
+inline std::string byte_order_mark_problem() {
+    return "the file begins with a UTF-8 byte-order mark (bytes EF BB BF): decks and scenarios are read "
+           "without one; save the file without it";
+}
+
 /// A number for a message: up to `digits` significant digits, as %g writes it.
 std::string format_for_message(double value, int digits = 6);
 

@@ -151,13 +151,18 @@ void DeckReader::line(std::string_view kept, std::size_t length, std::size_t nul
 }
 
 void DeckReader::read_line(int number, std::string_view line, std::size_t length) {
+    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) {
+        problems_.line(number, 1, byte_order_mark_problem() + "; reading stopped");
+        stop();
+        return;
+    }
     const std::string_view trimmed = text::trim(line);
     const bool blank = trimmed.empty();
     const bool comment = !trimmed.empty() && trimmed.front() == '*';
-    if (!any_card_ && !comment && !trimmed.empty() && trimmed.front() == '{') {
-        problems_.deck(
-            "this is JSON, not a deck of cards (its first card begins with '{'): a scenario is read by "
-            "'starhorizon simulate', 'montecarlo' and 'plan'");
+    if (!any_card_ && !comment && !trimmed.empty() && (trimmed.front() == '{' || trimmed.front() == '[')) {
+        problems_.deck("this is JSON, not a deck of cards (its first card begins with '" +
+                       std::string(1, trimmed.front()) +
+                       "'): a scenario is read by 'starhorizon simulate', 'montecarlo' and 'plan'");
         stop();
         return;
     }

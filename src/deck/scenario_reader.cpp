@@ -1,8 +1,9 @@
-// The scenario reader (docs/scenario-format.md): strict JSON, every problem collected with its
-// JSON key path, and every value checked by the deck's own checks (deck/values.hpp). The reader
-// turns the JSON into the deck it describes (a Deck whose marks are the planned sightings) and
-// runs the deck reader's own checks of meaning on it (deck_checks.hpp): a scenario accepts
-// exactly what a deck does, and a mistake gets the same words in both, only the location differs.
+// The scenario reader (docs/scenario-format.md): strict JSON (no byte-order mark, no key given
+// twice, bounded in size and nesting), every problem collected with its JSON key path, and every
+// value checked by the deck's own checks (deck/values.hpp). The reader turns the JSON into the
+// deck it describes (a Deck whose marks are the planned sightings) and runs the deck reader's own
+// checks of meaning on it (deck_checks.hpp): a scenario accepts exactly what a deck does, and a
+// mistake gets the same words in both, only the location differs.
 
 #include <algorithm>
 #include <cmath>
@@ -34,20 +35,39 @@ using deck::detail::Item;
 // ---------------------------------------------------------------------------------------------
 // Text for messages
 
-// A string as a message quotes it.
-std::string shown(std::string_view s) {
-    return std::string(s);
+/// The most of a value a message shows: a message names a value, it does not copy a 10 MB one.
+constexpr std::size_t max_shown_chars = 120;
+
+// `s` for a message: control bytes (and, with ascii_only, every byte >= 0x80) as \xNN, so that a
+// message is one line of text; at most `max_chars` of it, then "...". A cut never splits a UTF-8
+// character.
+std::string shown(std::string_view s, std::size_t max_chars = max_shown_chars, bool ascii_only = false) {
+    std::string out;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        if (out.size() >= max_chars) {
+            while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xC0U) == 0x80U) out.pop_back();
+            if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xC0U) out.pop_back();
+            return out + "...";
+        }
+        const auto c = static_cast<unsigned char>(s[i]);
+        if (c < 0x20 || c == 0x7F || (ascii_only && c >= 0x80)) {
+            out += fmt::format("\\x{:02X}", static_cast<unsigned>(c));
+        } else {
+            out += static_cast<char>(c);
+        }
+    }
+    return out;
 }
 
 // A value as JSON, for "expected ..., got VALUE".
 std::string dumped(const json& j) {
-    return j.dump();
+    return shown(j.dump(-1, ' ', true, json::error_handler_t::replace));
 }
 
 // A value as the message quotes it: a string as it is, a number in its shortest form, anything
 // else as JSON.
 std::string raw(const json& j) {
-    if (j.is_string()) return j.get<std::string>();
+    if (j.is_string()) return shown(j.get<std::string>());
     if (j.is_number() && std::isfinite(j.get<double>())) {
         const double v = j.get<double>();
         return v == std::floor(v) && std::fabs(v) < 1e15 ? fmt::format("{:.0f}", v)
@@ -73,7 +93,8 @@ std::string position_of(std::string_view text, std::size_t offset) {
 }
 
 std::string key_path(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
+    const std::string k = shown(key, 60);
+    return path.empty() ? k : path + "." + k;
 }
 std::string index_path(const std::string& path, std::size_t k) {
     return path + "[" + std::to_string(k) + "]";
@@ -94,6 +115,134 @@ int sort_key(const std::string& path) {
     }
     return path.rfind("dispersions", 0) == 0 ? 0 : 1;
 }
+
+// ---------------------------------------------------------------------------------------------
+// Strict JSON
+
+// The offset of the first '[' or '{' nested deeper than max_scenario_nesting (npos: none).
+std::size_t too_deep_at(std::string_view text) {
+    std::size_t depth = 0;
+    bool in_string = false, escaped = false;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (in_string) {
+            if (escaped) {
+                escaped = false;
+            } else if (c == '\\') {
+                escaped = true;
+            } else if (c == '"') {
+                in_string = false;
+            }
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > max_scenario_nesting) return i;
+        } else if ((c == ']' || c == '}') && depth > 0) {
+            --depth;
+        }
+    }
+    return std::string_view::npos;
+}
+
+// nlohmann's DOM parser (iterative, so no depth overflows its stack), with two rules of its own:
+// arrays and objects nest at most max_scenario_nesting deep (a deeper value would overflow the
+// stack of whatever walks it recursively, dump() included), and a key given twice in one object
+// is recorded by its path (nlohmann keeps the last value silently).
+class StrictSax {
+public:
+    explicit StrictSax(json& result) : dom_(result, true) {}
+
+    bool null() {
+        next();
+        return dom_.null();
+    }
+    bool boolean(bool b) {
+        next();
+        return dom_.boolean(b);
+    }
+    bool number_integer(json::number_integer_t n) {
+        next();
+        return dom_.number_integer(n);
+    }
+    bool number_unsigned(json::number_unsigned_t n) {
+        next();
+        return dom_.number_unsigned(n);
+    }
+    bool number_float(json::number_float_t x, const json::string_t& s) {
+        next();
+        return dom_.number_float(x, s);
+    }
+    bool string(json::string_t& s) {
+        next();
+        return dom_.string(s);
+    }
+    bool binary(json::binary_t& b) {
+        next();
+        return dom_.binary(b);
+    }
+    bool start_object(std::size_t n) { return open(false) && dom_.start_object(n); }
+    bool key(json::string_t& k) {
+        Frame& f = frames_.back();
+        if (!f.keys.insert(k).second) duplicates_.push_back(key_path(f.path, k));
+        f.key = k;
+        return dom_.key(k);
+    }
+    bool end_object() {
+        close();
+        return dom_.end_object();
+    }
+    bool start_array(std::size_t n) { return open(true) && dom_.start_array(n); }
+    bool end_array() {
+        close();
+        return dom_.end_array();
+    }
+    template <class Exception>
+    bool parse_error(std::size_t position, const std::string& token, const Exception& e) {
+        return dom_.parse_error(position, token, e);  // throws e
+    }
+
+    [[nodiscard]] bool too_deep() const { return too_deep_; }
+    /// The key paths of the keys given twice, in reading order.
+    [[nodiscard]] const std::vector<std::string>& duplicates() const { return duplicates_; }
+
+private:
+    struct Frame {
+        bool array = false;
+        std::size_t index = 0;  // arrays: the next element's
+        std::string path;
+        std::string key;  // objects: the last key read
+        std::set<std::string> keys;
+    };
+    // A value of the innermost array ends: the next one is the next index.
+    void next() {
+        if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+    }
+    bool open(bool array) {
+        if (frames_.size() >= max_scenario_nesting) {
+            too_deep_ = true;
+            return false;
+        }
+        std::string path;
+        if (!frames_.empty()) {
+            const Frame& f = frames_.back();
+            path = f.array ? index_path(f.path, f.index) : key_path(f.path, f.key);
+        }
+        frames_.push_back({array, 0, std::move(path), {}, {}});
+        return true;
+    }
+    void close() {
+        frames_.pop_back();
+        next();
+    }
+
+    nlohmann::detail::json_sax_dom_parser<json> dom_;
+    std::vector<Frame> frames_;
+    std::vector<std::string> duplicates_;
+    bool too_deep_ = false;
+};
+
+// The bytes of a UTF-8 byte-order mark.
+constexpr std::string_view byte_order_mark = "\xEF\xBB\xBF";
 
 // ---------------------------------------------------------------------------------------------
 // The reader
@@ -324,13 +473,25 @@ private:
     ScenarioReader& reader_;
 };
 
-// The JSON, or Error(bad_input) naming where it is not JSON.
+// The JSON, or Error(bad_input) naming where it is not strict JSON.
 json ScenarioReader::parse(const std::string& json_text) {
+    if (json_text.size() > max_scenario_bytes) {
+        throw Error(ErrorCode::bad_input, source_ + ": more than " +
+                                              std::to_string(max_scenario_bytes / 1000000) +
+                                              " MB: no scenario is that large");
+    }
+    if (json_text.rfind(byte_order_mark, 0) == 0) {
+        throw Error(ErrorCode::bad_input,
+                    source_ + ": line 1, column 1: " + deck::detail::byte_order_mark_problem());
+    }
+    json root;
+    StrictSax sax(root);
     try {
-        return json::parse(json_text);
+        (void)json::sax_parse(json_text, &sax);
     } catch (const json::parse_error& e) {
         (void)e.byte;  // the message gives the line and column
-        throw Error(ErrorCode::bad_input, source_ + ": not valid JSON: " + without_prefix(e.what()));
+        throw Error(ErrorCode::bad_input,
+                    source_ + ": not valid JSON: " + shown(without_prefix(e.what()), 300, true));
     } catch (const json::exception& e) {
         // A number beyond a double (1e400): name it, and where it is.
         std::string where;
@@ -340,8 +501,23 @@ json ScenarioReader::parse(const std::string& json_text) {
             const std::size_t at = json_text.find(what.substr(open + 1, close - open - 1));
             if (at != std::string::npos) where = position_of(json_text, at) + ": ";
         }
-        throw Error(ErrorCode::bad_input, source_ + ": " + where + what + " (beyond the range of a double)");
+        throw Error(ErrorCode::bad_input,
+                    source_ + ": " + where + shown(what, 300, true) + " (beyond the range of a double)");
     }
+    if (sax.too_deep()) {
+        throw Error(ErrorCode::bad_input,
+                    source_ + ": " + position_of(json_text, too_deep_at(json_text)) +
+                        ": arrays and objects nested more than " + std::to_string(max_scenario_nesting) +
+                        " deep: no scenario nests that deep (a batch's sightings are 5 deep)");
+    }
+    if (!sax.duplicates().empty()) {
+        for (const std::string& path : sax.duplicates()) {
+            fail(path,
+                 "the key is given twice in its object: a second value would silently replace the first");
+        }
+        throw Error(ErrorCode::bad_input, problems_.message());
+    }
+    return root;
 }
 
 Scenario ScenarioReader::read(const std::string& json_text) {
@@ -1168,15 +1344,18 @@ Scenario read_scenario(const std::string& json_text, const std::string& source,
 Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(ErrorCode::io, "cannot read scenario file '" + path + "'");
-    // A scenario is a few kilobytes; one of more than 10 MB is no scenario.
-    constexpr std::size_t max_bytes = 10000000;
-    std::string text(max_bytes + 1, '\0');
-    in.read(text.data(), static_cast<std::streamsize>(text.size()));
-    text.resize(static_cast<std::size_t>(in.gcount()));
     const std::size_t slash = path.find_last_of('/');
     const std::string source = slash == std::string::npos ? path : path.substr(slash + 1);
-    if (text.size() > max_bytes)
-        throw Error(ErrorCode::bad_input, source + ": more than 10 MB: no scenario is that large");
+    // A block at a time, and no more than the limit and a byte: memory and time stay bounded
+    // whatever the file is (/dev/zero, a pipe of endless blanks).
+    std::string text;
+    std::vector<char> block(1 << 16);
+    while (in && text.size() <= max_scenario_bytes) {
+        const std::size_t want = std::min(block.size(), max_scenario_bytes + 1 - text.size());
+        in.read(block.data(), static_cast<std::streamsize>(want));
+        text.append(block.data(), static_cast<std::size_t>(in.gcount()));
+    }
+    if (in.bad()) throw Error(ErrorCode::io, "error reading scenario file '" + path + "'");
     return read_scenario(text, source, catalog);
 }
 

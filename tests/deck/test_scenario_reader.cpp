@@ -151,3 +151,81 @@ TEST(ScenarioReader, AcceptsExactlyWhatTheDeckReaderAccepts) {
     EXPECT_GT(accepted, 40);  // both outcomes, many times
     EXPECT_LT(accepted, checked - 100);
 }
+
+namespace {
+
+// The message of a scenario text that must fail.
+std::string failure(const std::string& text) {
+    try {
+        (void)sh::read_scenario(text, "x.json", catalog());
+    } catch (const sh::Error& e) {
+        EXPECT_EQ(e.code(), sh::ErrorCode::bad_input) << e.what();
+        return e.what();
+    }
+    ADD_FAILURE() << "read without an error";
+    return "";
+}
+
+}  // namespace
+
+TEST(ScenarioReader, RefusesNestingBeyondTheLimitWhereItStarts) {
+    // 60,000 deep once overflowed the stack (exit 139) and printed the value in the message.
+    const std::size_t deep = 60000;
+    const std::string arrays = std::string(deep, '[') + std::string(deep, ']');
+    const std::string message = failure(arrays);
+    EXPECT_EQ(message, "x.json: line 1, column " + std::to_string(sh::max_scenario_nesting + 1) +
+                           ": arrays and objects nested more than 32 deep: no scenario nests that deep (a "
+                           "batch's sightings are 5 deep)");
+    std::string objects;
+    for (std::size_t i = 0; i < deep; ++i) objects += "{\"comment\":\n";
+    objects += "0" + std::string(deep, '}');
+    EXPECT_NE(failure(objects).find("x.json: line 33, column 1: arrays and objects nested"),
+              std::string::npos);
+    // Just within the limit reads as far as its keys (the nesting is in an ignored comment).
+    json base = json::parse(slurp(bundled_dir / "apollo8-translunar.json"));
+    json comment = 0;
+    for (std::size_t i = 0; i + 1 < sh::max_scenario_nesting; ++i) comment = json::array({comment});
+    base["comment"] = comment;
+    EXPECT_NO_THROW((void)sh::read_scenario(base.dump(), "x.json", catalog()));
+}
+
+TEST(ScenarioReader, StopsAtTheSizeLimit) {
+    EXPECT_EQ(failure(std::string(sh::max_scenario_bytes + 1, ' ')),
+              "x.json: more than 10 MB: no scenario is that large");
+    // A file is read no further than the limit and a byte: /dev/zero ends.
+    try {
+        (void)sh::read_scenario_file("/dev/zero", catalog());
+        ADD_FAILURE() << "/dev/zero read";
+    } catch (const sh::Error& e) {
+        EXPECT_EQ(std::string(e.what()), "zero: more than 10 MB: no scenario is that large");
+    }
+}
+
+TEST(ScenarioReader, CutsLongValuesAndEscapesControlsInMessages) {
+    json s = json::parse(slurp(bundled_dir / "apollo8-translunar.json"));
+    s["title"] = std::string(1000000, 'T');
+    s["batches"][0]["iterations"] = json::array();
+    for (int i = 0; i < 100000; ++i) s["batches"][0]["iterations"].push_back(i);
+    s["batches"][0]["name"] = "A\nB";
+    s["batches"][0][std::string(500, 'k') + "\x01"] = 1;
+    const std::string message = failure(s.dump());
+    std::istringstream lines(message);
+    int count = 0;
+    for (std::string line; std::getline(lines, line); ++count)
+        EXPECT_LT(line.size(), 300U) << line.substr(0, 300);
+    EXPECT_EQ(count, 4) << message;
+    EXPECT_NE(message.find("batches[0].name: 'A\\x0AB' is not one token"), std::string::npos) << message;
+    EXPECT_NE(message.find("kkk...: unknown key"), std::string::npos) << message;
+}
+
+TEST(ScenarioReader, KeepsTheScenarioShapeTheSimulatorReads) {
+    // The deck is the header alone; each batch its Batch, without marks, and its planned sightings.
+    const sh::Scenario s =
+        sh::read_scenario_file((bundled_dir / "apollo8-navigation.json").string(), catalog());
+    EXPECT_TRUE(s.deck.batches.empty());
+    ASSERT_EQ(s.batches.size(), 2U);
+    for (const auto& b : s.batches) {
+        EXPECT_TRUE(b.batch.marks.empty());
+        EXPECT_FALSE(b.sightings.empty());
+    }
+}

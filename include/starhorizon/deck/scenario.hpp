@@ -5,6 +5,7 @@
 /// and an attitude rule, and for a Monte Carlo how each run is dispersed. The simulator
 /// (analysis/simulator.hpp) turns one into a deck; this is its strict reader.
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,13 @@
 #include "starhorizon/deck/deck.hpp"
 
 namespace starhorizon {
+
+/// A scenario is a few kilobytes: one of more than this many bytes is no scenario, and is refused
+/// before it is parsed (read_scenario_file reads no more of a file than this and a byte).
+inline constexpr std::size_t max_scenario_bytes = 10000000;
+/// The deepest arrays and objects of a scenario may nest (a batch's sightings are 5 deep): a
+/// deeper one is refused as it is parsed, naming its line and column.
+inline constexpr std::size_t max_scenario_nesting = 32;
 
 /// One planned sighting.
 struct PlannedSighting {
@@ -60,20 +68,20 @@ struct Scenario {
     std::optional<Eigen::Matrix<double, 6, 1>> true_vector_offset;
 };
 
-/// Reads a scenario (JSON, docs/scenario-format.md). Strict, as the deck reader: every value is
-/// checked with the deck's own checks (deck/values.hpp), and the deck the scenario describes (its
-/// marks at the planned sightings) with the deck reader's own checks of meaning, so that a
-/// mistake gets the deck's words. Every problem is collected, and one Error(bad_input) lists them,
-/// each naming the scenario and the JSON key path of what is wrong
-/// ("apollo8.json: batches[1].apriori.previous: ...").
+/// Reads a scenario (JSON, docs/scenario-format.md). Strict, as the deck reader: JSON without a
+/// byte-order mark or a key given twice, at most max_scenario_bytes and max_scenario_nesting deep;
+/// every value checked with the deck's own checks (deck/values.hpp), and the deck the scenario
+/// describes (its marks at the planned sightings) with the deck reader's own checks of meaning,
+/// so that a mistake gets the deck's words. Every problem is collected, and one Error(bad_input) lists them, each naming the scenario and the
+/// JSON key path of what is wrong ("apollo8.json: batches[1].apriori.previous: ...").
 /// @param[in] json_text  the scenario's bytes
 /// @param[in] source  name for messages (the file name)
 /// @param[in] catalog  the star catalog sightings' stars are looked up in (with the scenario's own)
 /// @throws Error(bad_input).
 Scenario read_scenario(const std::string& json_text, const std::string& source,
                        const astro::StarCatalog& catalog);
-/// Reads a scenario file (its name without the folder is the source): at most 10 MB.
-/// @throws Error(io) when it cannot be read; otherwise as read_scenario.
+/// Reads a scenario file (no more of it than max_scenario_bytes and a byte); its name without
+/// the folder is the source. @throws Error(io) when it cannot be read; otherwise as read_scenario.
 Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog);
 
 }  // namespace starhorizon
