@@ -294,8 +294,12 @@ foreach(command simulate montecarlo plan)
     STDERR "^byte_order_mark.json: (line|card) 1, column 1: the file begins with a UTF-8 byte-order mark")
   starhorizon_cli_test(${command}.empty_sightings 2 ARGS ${command} ${bad_scenarios}/empty_sightings.json
     STDERR "batches\\[0\\].sightings: batch 'B' has no marks")
+  starhorizon_cli_test(${command}.beyond_the_ephemeris 2 ARGS ${command} ${bad_scenarios}/beyond_the_ephemeris.json
+    STDERR "vector.time: the epoch .* is outside the bundled ephemeris.*batches\\[0\\].sightings\\[0\\].time")
   starhorizon_cli_test(${command}.position_beyond_any_trajectory 2 ARGS ${command}
     ${bad_scenarios}/position_beyond_any_trajectory.json STDERR "vector: the position puts the CSM 1e\\+308 km")
+  starhorizon_cli_test(${command}.true_vector_inside_the_earth 2 ARGS ${command}
+    ${bad_scenarios}/true_vector_inside_the_earth.json STDERR "true_vector_offset: the true position")
 endforeach()
 # Nested 60,000 deep (it overflowed the stack: exit 139), and a scenario of endless blanks or NUL
 # bytes (read to the 10 MB limit, no further).

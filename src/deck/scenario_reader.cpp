@@ -18,6 +18,8 @@
 
 #include "deck/card_fields.hpp"
 #include "deck/deck_checks.hpp"
+#include "starhorizon/astro/ephemeris.hpp"
+#include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/deck/scenario.hpp"
 #include "starhorizon/deck/values.hpp"
@@ -255,6 +257,16 @@ struct BatchRead {
     bool plan_key = false;
 };
 
+// The span of the bundled ephemeris (TT s since J2000.0): the simulator predicts every time of a
+// scenario with it.
+std::pair<double, double> bundled_coverage() {
+    static const std::pair<double, double> span = [] {
+        const astro::SolarSystemEphemeris e = astro::SolarSystemEphemeris::bundled();
+        return std::pair<double, double>{e.start_tt_s(), e.end_tt_s()};
+    }();
+    return span;
+}
+
 // The typed accessors: each reports what is wrong at its path and returns nullopt.
 class ScenarioReader {
 public:
@@ -410,6 +422,8 @@ private:
     deck::Deck planned_deck();
     [[nodiscard]] deck::detail::DeckFacts facts() const;
     void check_meaning();
+    void check_ephemeris_span(const deck::Deck& planned, const deck::detail::DeckFacts& facts);
+    void check_true_vector(const deck::Deck& planned, const deck::detail::DeckFacts& facts);
 
     deck::detail::Problems problems_;
     std::string source_;
@@ -1332,6 +1346,62 @@ void ScenarioReader::check_meaning() {
     const deck::detail::DeckFacts f = facts();
     KeySites sites(*this);
     deck::detail::check_deck(planned, f, sites);
+    check_ephemeris_span(planned, f);
+    check_true_vector(planned, f);
+}
+
+// The simulator predicts every time of a scenario with the bundled ephemeris: a scenario whose
+// vector epoch or sightings fall outside it is bad input (a deck may name its own ephemeris,
+// which the processor checks when it opens it).
+void ScenarioReader::check_ephemeris_span(const deck::Deck& planned, const deck::detail::DeckFacts& facts) {
+    const auto [start, end] = bundled_coverage();
+    const auto outside = [&, start = start, end = end](double clock_s, double tt_s) -> std::string {
+        if (tt_s >= start && tt_s <= end) return "";
+        std::string utc;
+        try {
+            utc = " (" + astro::format_utc(tt_s) + ")";
+        } catch (const Error&) {
+            // beyond ERFA's calendar: the clock alone
+        }
+        return deck::format_clock(clock_s) + utc + " is outside the bundled ephemeris, " +
+               astro::format_utc(start) + " to " + astro::format_utc(end) +
+               ": the simulator predicts every time of a scenario with it";
+    };
+    if (epoch_tt_ok_) {
+        const std::string why = outside(planned.vector.epoch.clock_s, planned.vector.epoch.tt_s);
+        if (!why.empty()) fail("vector.time", "the epoch " + why);
+    }
+    KeySites sites(*this);
+    for (std::size_t i = 0; i < planned.batches.size(); ++i) {
+        const auto& marks = planned.batches[i].marks;
+        for (std::size_t k = 0; k < marks.size(); ++k) {
+            if (!facts.batches[i].marks[k].tt_ok) continue;
+            const std::string why = outside(marks[k].time.clock_s, marks[k].time.tt_s);
+            if (why.empty()) continue;
+            sites.report({Item::mark_time, i, k}, "the sighting at " + why);
+            break;  // the first of the batch
+        }
+    }
+}
+
+// The marks are made along the vector plus true_vector_offset: that vector too outside the body
+// and slower than light.
+void ScenarioReader::check_true_vector(const deck::Deck& planned, const deck::detail::DeckFacts& facts) {
+    if (!sc_.true_vector_offset) return;
+    const deck::VectorCards& v = planned.vector;
+    const double er = planned.earth_radius_unit_km;
+    const Eigen::Vector3d r_km = v.r_er * er;
+    const Eigen::Vector3d v_km_s = v.v_er_per_hr * (er / 3600.0);
+    if (facts.position_ok && values::csm_position(r_km, v.body).empty()) {
+        const std::string why = values::csm_position(r_km + sc_.true_vector_offset->head<3>(), v.body);
+        if (!why.empty())
+            fail("true_vector_offset", "the true position (the vector's plus this offset) " + why);
+    }
+    if (facts.velocity_ok && values::csm_velocity(v_km_s).empty()) {
+        const std::string why = values::csm_velocity(v_km_s + sc_.true_vector_offset->tail<3>());
+        if (!why.empty())
+            fail("true_vector_offset", "the true velocity (the vector's plus this offset) " + why);
+    }
 }
 
 }  // namespace

@@ -72,12 +72,13 @@ struct Scenario {
 /// byte-order mark or a key given twice, at most max_scenario_bytes and max_scenario_nesting deep;
 /// every value checked with the deck's own checks (deck/values.hpp), and the deck the scenario
 /// describes (its marks at the planned sightings) with the deck reader's own checks of meaning,
-/// so that a mistake gets the deck's words. Every problem is collected, and one Error(bad_input) lists them, each naming the scenario and the
+/// so that a mistake gets the deck's words; every time within the bundled ephemeris. Every
+/// problem is collected, and one Error(bad_input) lists them, each naming the scenario and the
 /// JSON key path of what is wrong ("apollo8.json: batches[1].apriori.previous: ...").
 /// @param[in] json_text  the scenario's bytes
 /// @param[in] source  name for messages (the file name)
 /// @param[in] catalog  the star catalog sightings' stars are looked up in (with the scenario's own)
-/// @throws Error(bad_input).
+/// @throws Error(bad_input); Error(io) when the bundled ephemeris cannot be read.
 Scenario read_scenario(const std::string& json_text, const std::string& source,
                        const astro::StarCatalog& catalog);
 /// Reads a scenario file (no more of it than max_scenario_bytes and a byte); its name without
