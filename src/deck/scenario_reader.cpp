@@ -45,13 +45,13 @@ constexpr std::size_t max_shown_chars = 120;
 // character.
 std::string shown(std::string_view s, std::size_t max_chars = max_shown_chars, bool ascii_only = false) {
     std::string out;
-    for (std::size_t i = 0; i < s.size(); ++i) {
+    for (const char ch : s) {
         if (out.size() >= max_chars) {
             while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xC0U) == 0x80U) out.pop_back();
             if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xC0U) out.pop_back();
             return out + "...";
         }
-        const auto c = static_cast<unsigned char>(s[i]);
+        const auto c = static_cast<unsigned char>(ch);
         if (c < 0x20 || c == 0x7F || (ascii_only && c >= 0x80)) {
             out += fmt::format("\\x{:02X}", static_cast<unsigned>(c));
         } else {
@@ -412,8 +412,9 @@ private:
     void read_batch(const json& j, const std::string& path);
     std::optional<deck::EllipsoidSpec> read_ellipsoid(const json& e, const std::string& path);
     bool read_apriori(const json& j, const std::string& path, deck::AprioriCard& a);
-    void read_solve(const json& list, const std::string& path, deck::Batch& batch, BatchRead& br);
-    void read_onboard(const json& onboard, const std::string& path, deck::Batch& batch);
+    void read_solve(const json& list, const std::string& sp, deck::Batch& batch, BatchRead& br);
+    void read_onboard(const json& onboard, const std::string& op, deck::Batch& batch);
+    bool known_star(const std::string& star, const std::string& path);
     void read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb, BatchRead& br);
     void read_plan(const json& plan, const std::string& path, ScenarioBatch& sb, BatchRead& br);
     void read_dispersions(const json& root);
@@ -457,7 +458,7 @@ public:
             default:
                 break;
         }
-        const std::string batch = index_path("batches", site.batch);
+        std::string batch = index_path("batches", site.batch);
         const BatchRead& br = reader_.batch_reads_.at(site.batch);
         const std::string plan = key_path(batch, "plan");
         const std::string sightings = key_path(batch, "sightings");
@@ -1146,13 +1147,6 @@ void ScenarioReader::read_sightings(const json& batch, const std::string& path, 
     br.sightings_key = batch.contains("sightings");
     br.plan_key = batch.contains("plan");
     br.facts.marks_known = br.sightings_key || br.plan_key;
-    const auto known_star = [&](const std::string& star, const std::string& p) {
-        if (star == "AUTO" || lookup_.find(star) != nullptr) return true;
-        fail(p, "'" + shown(star) +
-                    "' is not a star of the catalog or of the scenario (a DSKY star code 01-45, which is "
-                    "octal: no digit 8 or 9; a catalog name; the name of one of its stars; or AUTO)");
-        return false;
-    };
     if (br.sightings_key) {
         const json* list = array(batch, path, "sightings");
         if (list == nullptr) br.facts.marks_known = false;
@@ -1195,6 +1189,16 @@ void ScenarioReader::read_sightings(const json& batch, const std::string& path, 
     }
 }
 
+// A sighting's star: AUTO, or a star of the catalog or of the scenario.
+bool ScenarioReader::known_star(const std::string& star, const std::string& path) {
+    if (star == "AUTO" || lookup_.find(star) != nullptr) return true;
+    fail(path,
+         "'" + shown(star) +
+             "' is not a star of the catalog or of the scenario (a DSKY star code 01-45, which is octal: "
+             "no digit 8 or 9; a catalog name; the name of one of its stars; or AUTO)");
+    return false;
+}
+
 // "plan": a regular plan, {"start", "interval_s", "count", "stars", "horizons"}.
 void ScenarioReader::read_plan(const json& plan, const std::string& p, ScenarioBatch& sb, BatchRead& br) {
     const bool negative_allowed = sc_.deck.times == deck::TimeBase::get;
@@ -1221,13 +1225,6 @@ void ScenarioReader::read_plan(const json& plan, const std::string& p, ScenarioB
                                      " marks; limits.max_observations raises it"));
         ok = false;
     }
-    const auto known_star = [&](const std::string& star, const std::string& path) {
-        if (star == "AUTO" || lookup_.find(star) != nullptr) return true;
-        fail(path, "'" + shown(star) +
-                       "' is not a star of the catalog or of the scenario (a DSKY star code 01-45, which is "
-                       "octal: no digit 8 or 9; a catalog name; the name of one of its stars; or AUTO)");
-        return false;
-    };
     std::vector<std::string> stars{"AUTO"};
     if (const json* list = array(plan, p, "stars")) {
         stars.clear();

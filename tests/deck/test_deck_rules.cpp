@@ -73,7 +73,8 @@ std::string deck_text(const Inputs& in) {
         }
         if (b.limits) d += "LIMITS " + std::to_string(b.limits->first) + numbers({b.limits->second}) + "\n";
         const std::string optics = b.method == "1" ? "" : " 122.5 345.2 12.3 7.8";
-        for (const auto& t : b.times) d += "OBS " + t + " 15 N 31.25 1" + optics + "\n";
+        for (const auto& t : b.times)
+            d.append("OBS ").append(t).append(" 15 N 31.25 1").append(optics).append("\n");
     }
     return d + "END\n";
 }
