@@ -18,6 +18,7 @@ add_library(starhorizon_lib
   deck/deck_header_cards.cpp
   deck/deck_batch_cards.cpp
   deck/deck_batch_checks.cpp
+  deck/deck_checks.cpp
   deck/deck_writer.cpp
   deck/scenario_reader.cpp
   # the estimator: generic, and the star-horizon model
@@ -45,6 +46,7 @@ add_library(starhorizon_lib
   output/analysis_output.cpp
   output/simulation_output.cpp
   output/table_output.cpp
+  output/data_check_output.cpp
 )
 add_library(starhorizon::starhorizon ALIAS starhorizon_lib)
 set_target_properties(starhorizon_lib PROPERTIES

@@ -44,9 +44,10 @@ starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
 target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
 starhorizon_add_test(test_star_catalog astro/test_star_catalog.cpp)
 target_link_libraries(test_star_catalog PRIVATE ERFA::erfa)
-starhorizon_add_test(test_ephemeris astro/test_ephemeris.cpp astro/test_spk_reader.cpp)
+starhorizon_add_test(test_ephemeris astro/test_ephemeris.cpp astro/test_spk_reader.cpp
+  astro/test_spk_header_checks.cpp)
 target_link_libraries(test_ephemeris PRIVATE ERFA::erfa)
-starhorizon_add_test(test_deck deck/test_deck_reader.cpp deck/test_deck_writer.cpp)
+starhorizon_add_test(test_deck deck/test_deck_reader.cpp deck/test_deck_writer.cpp deck/test_deck_rules.cpp)
 target_link_libraries(test_deck PRIVATE GeographicLib::GeographicLib)
 # The deck corpus (tests/decks/): each bad deck must fail with its .expected message.
 starhorizon_add_test(test_deck_corpus deck/test_deck_corpus.cpp)
@@ -271,7 +272,7 @@ starhorizon_cli_test(simulate.bad_scenario 2 ARGS simulate ${bad_scenarios}/wron
   STDERR "batches\\[0\\].sigma_mrad")
 foreach(command simulate montecarlo plan)
   starhorizon_cli_test(${command}.same_times 2 ARGS ${command} ${bad_scenarios}/same_times.json
-    STDERR "batches\\[0\\]: sightings 1 and 2 are both at 004:00:00.000")
+    STDERR "batches\\[0\\].sightings\\[1\\].time: 004:00:00.000 is also the time of a mark before it")
   starhorizon_cli_test(${command}.number_overflow 2 ARGS ${command} ${bad_scenarios}/number_overflow.json
     STDERR "^number_overflow.json: line 4, column [0-9]+: number overflow parsing '1e400'")
   starhorizon_cli_test(${command}.coercion 2 ARGS ${command} ${bad_scenarios}/coercion.json
@@ -280,6 +281,49 @@ foreach(command simulate montecarlo plan)
     STDERR "stars: expected an array, got 5")
   starhorizon_cli_test(${command}.vector_inside_the_earth 2 ARGS ${command} ${bad_scenarios}/vector_inside_the_earth.json
     STDERR "vector: the position puts the CSM inside the Earth")
+endforeach()
+# The campaign's findings on f23eb49 (tests/scenarios/bad/): bad input naming its key path,
+# exit 2, from every command that reads a scenario (the readers' own tests: tests/deck/).
+foreach(command simulate montecarlo plan)
+  starhorizon_cli_test(${command}.nested_too_deep 2 ARGS ${command} ${bad_scenarios}/nested_too_deep.json
+    STDERR "^nested_too_deep.json: line 1, column 44: arrays and objects nested more than 32 deep")
+  starhorizon_cli_test(${command}.duplicate_keys 2 ARGS ${command} ${bad_scenarios}/duplicate_keys.json
+    STDERR "batches\\[0\\].sigma_mrad: the key is given twice in its object")
+  # (plan takes a file that does not begin with '{' for a deck: the deck reader says the same)
+  starhorizon_cli_test(${command}.byte_order_mark 2 ARGS ${command} ${bad_scenarios}/byte_order_mark.json
+    STDERR "^byte_order_mark.json: (line|card) 1, column 1: the file begins with a UTF-8 byte-order mark")
+  starhorizon_cli_test(${command}.empty_sightings 2 ARGS ${command} ${bad_scenarios}/empty_sightings.json
+    STDERR "batches\\[0\\].sightings: batch 'B' has no marks")
+  starhorizon_cli_test(${command}.beyond_the_ephemeris 2 ARGS ${command} ${bad_scenarios}/beyond_the_ephemeris.json
+    STDERR "vector.time: the epoch .* is outside the bundled ephemeris.*batches\\[0\\].sightings\\[0\\].time")
+  starhorizon_cli_test(${command}.position_beyond_any_trajectory 2 ARGS ${command}
+    ${bad_scenarios}/position_beyond_any_trajectory.json STDERR "vector: the position puts the CSM 1e\\+308 km")
+  starhorizon_cli_test(${command}.true_vector_inside_the_earth 2 ARGS ${command}
+    ${bad_scenarios}/true_vector_inside_the_earth.json STDERR "true_vector_offset: the true position")
+endforeach()
+# Nested 60,000 deep (it overflowed the stack: exit 139), and a scenario of endless blanks or NUL
+# bytes (read to the 10 MB limit, no further).
+string(REPEAT "[" 60000 open_brackets)
+string(REPEAT "]" 60000 close_brackets)
+file(WRITE ${cli_out}/nested-60000.json "${open_brackets}${close_brackets}\n")
+foreach(command simulate montecarlo)
+  starhorizon_cli_test(${command}.nested_60000 2 ARGS ${command} ${cli_out}/nested-60000.json
+    STDERR "^nested-60000.json: line 1, column 33: arrays and objects nested more than 32 deep")
+endforeach()
+# (plan reads a file that does not begin with '{' as a deck)
+starhorizon_cli_test(plan.nested_60000 2 ARGS plan ${cli_out}/nested-60000.json
+  STDERR "^nested-60000.json: this is JSON, not a deck of cards \\(its first card begins with '\\['\\)")
+# (in 256 MB of address space where the sanitizers, which reserve terabytes, are not on)
+set(bounded "")
+if(NOT STARHORIZON_SANITIZE)
+  set(bounded "'${PRLIMIT}' --as=268435456 ")
+endif()
+foreach(command simulate montecarlo)
+  add_test(NAME cli.${command}.endless_blanks COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=sh@@-c@@tr '[:cntrl:]' ' ' </dev/zero | timeout 60 ${bounded}'$<TARGET_FILE:starhorizon_cli>' ${command} /dev/stdin"
+    -DEXPECT_EXIT=2 "-DEXPECT_STDERR=^stdin: more than 10 MB: no scenario is that large"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
+  starhorizon_cli_test(${command}.dev_zero 2 ARGS ${command} /dev/zero STDERR "^zero: more than 10 MB")
 endforeach()
 starhorizon_cli_test(plan.count_too_large 2 ARGS plan ${bad_scenarios}/plan_count_too_large.json
   STDERR "plan.count: '100000000' makes more sightings than the batch's limit of 60")

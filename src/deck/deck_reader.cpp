@@ -64,9 +64,6 @@ const std::map<std::string, DeckReader::CardKind>& DeckReader::card_kinds() {
 // ---------------------------------------------------------------------------------------------
 // Lines and cards
 
-// ---------------------------------------------------------------------------------------------
-// Lines and cards
-
 void LineSplitter::bytes(std::string_view chunk) {
     for (const char c : chunk) {
         if (reader_.stopped()) return;
@@ -126,6 +123,7 @@ Deck DeckReader::finish() {
         if (!header_done_) finish_header();
         if (in_batch()) finish_batch();
         finish_deck();
+        check_meaning();
     }
     if (!problems_.empty()) throw Error(ErrorCode::bad_input, problems_.message());
     return std::move(deck_);
@@ -153,13 +151,18 @@ void DeckReader::line(std::string_view kept, std::size_t length, std::size_t nul
 }
 
 void DeckReader::read_line(int number, std::string_view line, std::size_t length) {
+    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) {
+        problems_.line(number, 1, byte_order_mark_problem() + "; reading stopped");
+        stop();
+        return;
+    }
     const std::string_view trimmed = text::trim(line);
     const bool blank = trimmed.empty();
     const bool comment = !trimmed.empty() && trimmed.front() == '*';
-    if (!any_card_ && !comment && !trimmed.empty() && trimmed.front() == '{') {
-        problems_.deck(
-            "this is JSON, not a deck of cards (its first card begins with '{'): a scenario is read by "
-            "'starhorizon simulate', 'montecarlo' and 'plan'");
+    if (!any_card_ && !comment && !trimmed.empty() && (trimmed.front() == '{' || trimmed.front() == '[')) {
+        problems_.deck("this is JSON, not a deck of cards (its first card begins with '" +
+                       std::string(1, trimmed.front()) +
+                       "'): a scenario is read by 'starhorizon simulate', 'montecarlo' and 'plan'");
         stop();
         return;
     }
@@ -292,11 +295,6 @@ void DeckReader::finish_deck() {
     }
     if (any_readable_ && !present("END")) {
         problems_.deck("no END card: the deck may be truncated (every deck ends with an END card)");
-    }
-    if (times_card_ > 0 && times_ok_ && deck_.times == TimeBase::get && !present("LIFTOFF")) {
-        problems_.field(
-            times_card_, 1, "time base",
-            "'" + field_text(times_card_, 1) + "' needs a LIFTOFF card: GET counts from the liftoff GMT");
     }
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// @file data_check.hpp
 /// Checks of the data the processor reads (`starhorizon check-ephemeris`): every Chebyshev
-/// record of an SPK file, and a bundled file against its provenance (size and SHA-256).
+/// record of an SPK file, and a bundled file against its provenance (size and SHA-256). The
+/// check's report and JSON are output/data_check_output.hpp's.
 
 #include <cstdint>
 #include <optional>
@@ -52,13 +53,13 @@ struct EphemerisCheck {
     }
 };
 
-/// Checks an SPK file. A corrupted record throws Error(bad_input) naming the file, the segment
-/// and the record (astro::SpkFile); a size or checksum that differs from the provenance's is
-/// reported in the result (provenance_matches()).
+/// Checks an SPK file: first as the processor opens a file an EPHEMERIS card names
+/// (astro::SolarSystemEphemeris: the Sun, Earth-Moon barycentre, Earth and Moon segments, type 2,
+/// frame J2000), then every record of every type-2 segment. A file the processor refuses throws
+/// its Error(bad_input), word for word; a corrupted record throws Error(bad_input) naming the
+/// file, the segment and the record (astro::SpkFile); a size or checksum that differs from the
+/// provenance's is reported in the result (provenance_matches()).
+/// @throws Error(io) when the file cannot be read.
 EphemerisCheck check_ephemeris(const std::string& path);
-
-/// The check as the CLI prints it, and as JSON (docs/json-schema.md).
-std::string format_ephemeris_check(const EphemerisCheck& check);
-std::string ephemeris_check_json(const EphemerisCheck& check);
 
 }  // namespace starhorizon
