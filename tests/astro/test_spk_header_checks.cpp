@@ -68,7 +68,7 @@ sh::deck::Deck deck_naming(const std::string& spk, const TempDir& folder) {
 // What process says of the deck's file: "" when it opens it.
 std::string process_says(const sh::deck::Deck& deck) {
     try {
-        (void)sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog(), deck));
+        (void)sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog(), deck));
     } catch (const sh::Error& e) {
         EXPECT_EQ(e.code(), sh::ErrorCode::bad_input);
         return e.what();
@@ -144,8 +144,8 @@ TEST(SpkHeader, NamesWithBytesThatAreNotPrintableAsciiComeOutAsText) {
 
     // process: the report's and the JSON's ephemeris description.
     const sh::deck::Deck deck = deck_naming("names.bsp", dir);
-    const sh::ProcessResult result =
-        sh::process_deck(deck, sh::deck::catalog_with_user_stars(catalog(), deck));
+    const sh::processing::ProcessResult result =
+        sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog(), deck));
     EXPECT_NE(result.ephemeris_description.find("'NIO\\xE9SPK'"), std::string::npos)
         << result.ephemeris_description;
     std::ostringstream out;
