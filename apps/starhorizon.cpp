@@ -1,25 +1,19 @@
 // starhorizon: the command-line front end of the star-horizon observation processor.
 // A thin composition: parse the arguments, call the library, write its formatted output.
 //
-// Exit status: 0 done; 1 bad command line (an output that would overwrite an input, ...); 2 bad
-// input (deck, scenario, data files, option values: every error is listed on stderr) or a file
-// that cannot be written; 3 a batch could not be solved (the report says why); 4 internal error;
-// 5 solved, but a solution is suspect (the report says why).
+// The rules every front end shares are the library's (starhorizon/frontend/): the exit statuses
+// and the line a failure prints, telling a scenario from a deck, the option numbers, and the
+// outputs, written whole or not at all and never over an input.
 
-#include <algorithm>
-#include <charconv>
 #include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <fstream>
+#include <cstdint>
+#include <exception>
 #include <iostream>
 #include <optional>
-#include <sstream>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-#include "cli_outputs.hpp"
 #include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
 #include "starhorizon/analysis/simulator.hpp"
@@ -30,6 +24,10 @@
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/values.hpp"
+#include "starhorizon/frontend/exit_status.hpp"
+#include "starhorizon/frontend/inputs.hpp"
+#include "starhorizon/frontend/numbers.hpp"
+#include "starhorizon/frontend/outputs.hpp"
 #include "starhorizon/output/analysis_output.hpp"
 #include "starhorizon/output/report.hpp"
 #include "starhorizon/output/simulation_output.hpp"
@@ -38,44 +36,19 @@
 #include "starhorizon/starhorizon.hpp"
 
 namespace sh = starhorizon;
-using sh::cli::Outputs;
+namespace fe = starhorizon::frontend;
+using fe::ExitStatus;
+using fe::Outputs;
 
 namespace {
 
-enum Exit { ok = 0, usage = 1, bad_input = 2, not_solved = 3, internal = 4, suspect = 5 };
-
-/// The most threads a Monte Carlo takes (--threads): far beyond the machines it runs on, and
-/// within what a process may start.
-constexpr int max_threads = 64;
-
-// The bundled data files every command may read: no output may overwrite them.
-void bundled_inputs(Outputs& outputs) {
-    for (const char* name : {"stars/apollo-navigation-stars.tsv", "ephemeris/de440-1960-2040.bsp"}) {
-        try {
-            outputs.input("the bundled data file", sh::data_file(name));
-        } catch (const sh::Error&) {
-            // not found: reading it will say so
-        }
-    }
+int status(ExitStatus s) {
+    return static_cast<int>(s);
 }
 
-// The inputs of a deck: its file and the SPK file its EPHEMERIS card names.
-void deck_inputs(Outputs& outputs, const std::string& path, const sh::deck::Deck& deck) {
-    outputs.input("the deck", path);
-    if (deck.ephemeris_path) outputs.input("the deck's EPHEMERIS file", *deck.ephemeris_path);
-    bundled_inputs(outputs);
-}
-
-// A seed: decimal digits, 0 to 2^64 - 1 (no sign, no wrapping, no rounding).
+// A seed: a whole number from 0 to 2^64 - 1 (no sign, no wrapping, no rounding).
 std::uint64_t parse_seed(const std::string& text) {
-    std::uint64_t seed = 0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
-    const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
-    if (!digits || ec != std::errc() || end != text.data() + text.size()) {
-        throw sh::cli::UsageError("--seed '" + text +
-                                  "' is not a whole number from 0 to 18446744073709551615");
-    }
-    return seed;
+    return fe::parse_whole_number("--seed", text, 0, fe::max_seed);
 }
 
 struct ProcessArgs {
@@ -86,7 +59,7 @@ int run_process(const ProcessArgs& a) {
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     const sh::deck::Deck deck = sh::deck::read_deck_file(a.deck, bundled);
     Outputs outputs;
-    deck_inputs(outputs, a.deck, deck);
+    fe::add_deck_inputs(outputs, a.deck, deck);
     sh::ProcessResult result;
     outputs.primary("--report", a.report,
                     [&](std::ostream& os) { sh::report::write_report(os, deck, result); });
@@ -95,16 +68,10 @@ int run_process(const ProcessArgs& a) {
     outputs.check();
     result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     outputs.write_all();
-    if (!result.ok()) {
-        std::cerr << "starhorizon: a batch could not be solved (see the report)\n";
-        return not_solved;
-    }
-    if (result.suspect()) {
-        std::cerr << "starhorizon: solved, but a solution or an ONBOARD replay is suspect (see the report's "
-                     "quality checks)\n";
-        return suspect;
-    }
-    return ok;
+    const ExitStatus verdict = fe::exit_status_for(result);
+    if (const auto line = fe::verdict_line(verdict); !line.empty())
+        std::cerr << "starhorizon: " << line << "\n";
+    return status(verdict);
 }
 
 struct EphemArgs {
@@ -116,7 +83,7 @@ int run_ephem(const EphemArgs& a) {
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     const sh::deck::Deck deck = sh::deck::read_deck_file(a.deck, bundled);
     Outputs outputs;
-    deck_inputs(outputs, a.deck, deck);
+    fe::add_deck_inputs(outputs, a.deck, deck);
     sh::ProcessResult result;
     outputs.primary("--report", a.report,
                     [&](std::ostream& os) { os << sh::report::format_mark_states(deck, result); });
@@ -125,13 +92,11 @@ int run_ephem(const EphemArgs& a) {
     outputs.check();
     result = sh::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     outputs.write_all();
-    const bool predicted = std::none_of(result.batches.begin(), result.batches.end(),
-                                        [](const sh::BatchRun& run) { return run.error.has_value(); });
-    return predicted ? ok : not_solved;
+    return status(fe::exit_status_for_prediction(result));
 }
 
 struct StarsArgs {
-    std::optional<double> brcs_year;
+    std::optional<std::string> brcs;
     std::string date, report, json;
 };
 
@@ -139,7 +104,7 @@ struct StarsArgs {
 int run_stars(const StarsArgs& a) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
     Outputs outputs;
-    bundled_inputs(outputs);
+    fe::add_bundled_inputs(outputs);
     sh::report::MeanPlaces places;
     outputs.primary("--report", a.report,
                     [&](std::ostream& os) { os << sh::report::format_mean_places(places); });
@@ -158,17 +123,17 @@ int run_stars(const StarsArgs& a) {
                             "--date '" + a.date + "' cannot be converted to TT: " + e.what());
         }
     }
-    if (a.brcs_year) {
-        const std::string why = std::isfinite(*a.brcs_year) ? sh::deck::values::brcs_year(*a.brcs_year)
-                                                            : std::string("is not a finite number");
-        if (!why.empty()) {
-            throw sh::Error(sh::ErrorCode::bad_input, "--brcs '" + std::to_string(*a.brcs_year) + "' " + why);
+    std::optional<double> brcs_year;
+    if (a.brcs) {
+        brcs_year = fe::parse_real("--brcs", *a.brcs);
+        if (const std::string why = sh::deck::values::brcs_year(*brcs_year); !why.empty()) {
+            throw sh::Error(sh::ErrorCode::bad_input, "--brcs '" + *a.brcs + "' " + why);
         }
     }
-    const double year = a.brcs_year ? *a.brcs_year
-                        : date_tt   ? sh::astro::nearest_besselian_year(*date_tt)
-                                    : 1970.0;
-    if (const std::string why = sh::deck::values::brcs_year(year); !a.brcs_year && !why.empty()) {
+    const double year = brcs_year ? *brcs_year
+                        : date_tt ? sh::astro::nearest_besselian_year(*date_tt)
+                                  : 1970.0;
+    if (const std::string why = sh::deck::values::brcs_year(year); !brcs_year && !why.empty()) {
         throw sh::Error(sh::ErrorCode::bad_input, "--date '" + a.date + "': the BRCS of its Besselian year " +
                                                       std::to_string(static_cast<int>(year)) + " " + why +
                                                       " (as a BRCS card): give --brcs");
@@ -176,7 +141,7 @@ int run_stars(const StarsArgs& a) {
     const double tt = date_tt ? *date_tt : sh::astro::tt_from_besselian_epoch(year);
     places = sh::report::mean_places(catalog, year, tt);
     outputs.write_all();
-    return ok;
+    return status(ExitStatus::done);
 }
 
 struct SimulateArgs {
@@ -193,7 +158,7 @@ int run_simulate(const SimulateArgs& a) {
     }
     Outputs outputs;
     outputs.input("the scenario", a.scenario);
-    bundled_inputs(outputs);
+    fe::add_bundled_inputs(outputs);
     std::string text;
     sh::Simulation sim;
     std::string truth_path = a.truth;
@@ -204,29 +169,29 @@ int run_simulate(const SimulateArgs& a) {
     sim = sh::simulate(scenario, seed, bundled);
     text = sh::write_simulated_deck(sim);  // the truth's marks carry the deck's cards
     outputs.write_all();
-    return ok;
+    return status(ExitStatus::done);
 }
 
 struct MonteCarloArgs {
-    std::string scenario, report, json, seed = "1";
-    int runs = 1000;
-    int threads = 0;
+    std::string scenario, report, json, seed = "1", runs = "1000", threads = "0";
 };
 
 int run_montecarlo(const MonteCarloArgs& a) {
+    const auto runs = static_cast<int>(fe::parse_whole_number("--runs", a.runs, fe::min_runs, fe::max_runs));
+    const auto threads = static_cast<int>(fe::parse_whole_number("--threads", a.threads, 0, fe::max_threads));
     const std::uint64_t seed = parse_seed(a.seed);
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     const sh::Scenario scenario = sh::read_scenario_file(a.scenario, bundled);
     Outputs outputs;
     outputs.input("the scenario", a.scenario);
-    bundled_inputs(outputs);
+    fe::add_bundled_inputs(outputs);
     sh::MonteCarloResult result;
     outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_monte_carlo(result); });
     outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::monte_carlo_json(result); });
     outputs.check();
     sh::MonteCarloSettings settings;
-    settings.runs = a.runs;
-    settings.threads = a.threads;
+    settings.runs = runs;
+    settings.threads = threads;
     settings.seed = seed;
     // A progress line on standard error, only for runs that take more than two seconds.
     bool shown = false;
@@ -239,7 +204,7 @@ int run_montecarlo(const MonteCarloArgs& a) {
     result = sh::monte_carlo(scenario, settings, bundled);
     if (shown) std::cerr << "\n";
     outputs.write_all();
-    return ok;
+    return status(ExitStatus::done);
 }
 
 struct PlanArgs {
@@ -249,21 +214,16 @@ struct PlanArgs {
 // A plan of a scenario (JSON) or of a deck (card images, whose measured angles are not used).
 int run_plan(const PlanArgs& a) {
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
-    std::ifstream in(a.input, std::ios::binary);
-    if (!in) throw sh::Error(sh::ErrorCode::io, "cannot read '" + a.input + "'");
-    char first = ' ';
-    while (in.get(first) && std::isspace(static_cast<unsigned char>(first))) {
-    }
+    const bool scenario = fe::input_kind(a.input) == fe::InputKind::scenario;
     Outputs outputs;
     sh::PlanResult plan;
-    const bool scenario = first == '{';
     std::optional<sh::deck::Deck> deck;
     if (!scenario) {
         deck = sh::deck::read_deck_file(a.input, bundled);
-        deck_inputs(outputs, a.input, *deck);
+        fe::add_deck_inputs(outputs, a.input, *deck);
     } else {
         outputs.input("the scenario", a.input);
-        bundled_inputs(outputs);
+        fe::add_bundled_inputs(outputs);
     }
     outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_plan(plan); });
     outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::plan_json(plan); });
@@ -271,10 +231,7 @@ int run_plan(const PlanArgs& a) {
     plan = scenario ? sh::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled)
                     : sh::plan_deck(*deck, bundled);
     outputs.write_all();
-    for (const auto& s : plan.solutions) {
-        if (s.failure) return not_solved;
-    }
-    return ok;
+    return status(fe::exit_status_for(plan));
 }
 
 struct CheckEphemerisArgs {
@@ -285,8 +242,8 @@ struct CheckEphemerisArgs {
 int run_check_ephemeris(const CheckEphemerisArgs& a) {
     const std::string path = a.file.empty() ? sh::data_file("ephemeris/de440-1960-2040.bsp") : a.file;
     Outputs outputs;
-    outputs.input("the SPK file", path);
-    bundled_inputs(outputs);
+    fe::add_spk_inputs(outputs, "the SPK file", path);
+    fe::add_bundled_inputs(outputs);
     sh::EphemerisCheck check;
     outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_ephemeris_check(check); });
     outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::ephemeris_check_json(check); });
@@ -296,24 +253,27 @@ int run_check_ephemeris(const CheckEphemerisArgs& a) {
     if (!check.provenance_matches()) {
         std::cerr << "starhorizon: '" << path << "' is not the file its provenance ("
                   << check.provenance->path << ") describes: size or SHA-256 differs\n";
-        return bad_input;
+        return status(ExitStatus::bad_input);
     }
-    return ok;
+    return status(ExitStatus::done);
 }
 
 // Help and version text go to standard output too: a failed write is an error there as well.
-int flushed(int status) {
+int flushed(ExitStatus done) {
     std::cout.flush();
     if (!std::cout) {
         std::cerr << "starhorizon: cannot write standard output\n";
-        return bad_input;
+        return status(ExitStatus::bad_input);
     }
-    return status;
+    return status(done);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) try {
+    // An exception that escapes a noexcept function (out of memory while a destructor frees a
+    // large tree) still leaves no temporary file, and exits 4 with a message.
+    fe::install_terminate_handler();
     CLI::App app{
         "starhorizon " + sh::version() +
         ": estimates the sighted horizon altitude and the sextant trunnion bias from spacecraft\n"
@@ -343,8 +303,8 @@ int main(int argc, char** argv) try {
 
     StarsArgs stars;
     CLI::App* s = app.add_subcommand("stars", "list the star catalog with each star's BRCS unit vector");
-    s->add_option("--brcs", stars.brcs_year,
-                  "Besselian year of the BRCS (default: nearest --date, else 1970)");
+    s->add_option("--brcs", stars.brcs, "Besselian year of the BRCS (default: nearest --date, else 1970)")
+        ->type_name("YEAR");
     s->add_option("--date", stars.date, "UTC date YYYY-MM-DD of the mean places (default: the BRCS epoch)");
     s->add_option("--report", stars.report, report_help);
     s->add_option("--json", stars.json, "also write the list as JSON (docs/json-schema.md)");
@@ -353,7 +313,7 @@ int main(int argc, char** argv) try {
     CLI::App* m = app.add_subcommand(
         "simulate", "write the deck a scenario's sightings would give (docs/scenario-format.md)");
     m->add_option("scenario", simulate.scenario, "the scenario (JSON)")->required();
-    m->add_option("--seed", simulate.seed, "noise seed, 0 to 2^64 - 1 (default 1)");
+    m->add_option("--seed", simulate.seed, "noise seed, 0 to 2^64 - 1 (default 1)")->type_name("N");
     m->add_option("--deck", simulate.deck, "write the deck to FILE (default: standard output)");
     m->add_option("--truth", simulate.truth,
                   "write the truth JSON to FILE (default: DECK.truth.json with --deck FILE)");
@@ -363,11 +323,12 @@ int main(int argc, char** argv) try {
                                      "estimate many simulated decks of a scenario: consistency statistics");
     c->add_option("scenario", mc.scenario, "the scenario (JSON; docs/scenario-format.md, \"dispersions\")")
         ->required();
-    c->add_option("--runs", mc.runs, "number of runs (default 1000)")->check(CLI::Range(2, 100000000));
-    c->add_option("--threads", mc.threads, "threads, at most 64 (default: all the machine's)")
-        ->check(CLI::Range(0, max_threads));
+    c->add_option("--runs", mc.runs, "number of runs, 2 to 100000000 (default 1000)")->type_name("N");
+    c->add_option("--threads", mc.threads, "threads, at most 64 (default 0: all the machine's)")
+        ->type_name("T");
     c->add_option("--seed", mc.seed,
-                  "seed, 0 to 2^64 - 1 (default 1); the result does not depend on --threads");
+                  "seed, 0 to 2^64 - 1 (default 1); the result does not depend on --threads")
+        ->type_name("S");
     c->add_option("--report", mc.report, report_help);
     c->add_option("--json", mc.json, "also write the statistics as JSON");
 
@@ -390,7 +351,7 @@ int main(int argc, char** argv) try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& err) {
         const int code = app.exit(err);
-        return flushed(code == 0 ? ok : usage);
+        return flushed(code == 0 ? ExitStatus::done : ExitStatus::usage);
     }
     if (p->parsed()) return run_process(process);
     if (e->parsed()) return run_ephem(ephem);
@@ -399,14 +360,9 @@ int main(int argc, char** argv) try {
     if (c->parsed()) return run_montecarlo(mc);
     if (n->parsed()) return run_plan(plan);
     if (k->parsed()) return run_check_ephemeris(check);
-    return usage;
-} catch (const sh::cli::UsageError& e) {
-    std::cerr << "starhorizon: " << e.what() << "\n";
-    return usage;
-} catch (const sh::Error& e) {
-    std::cerr << e.what() << "\n";
-    return e.code() == sh::ErrorCode::bad_input || e.code() == sh::ErrorCode::io ? bad_input : internal;
-} catch (const std::exception& e) {
-    std::cerr << "starhorizon: internal error: " << e.what() << "\n";
-    return internal;
+    return status(ExitStatus::usage);
+} catch (...) {
+    const fe::Failure failure = fe::failure_of(std::current_exception());
+    std::cerr << failure.message << "\n";
+    return status(failure.status);
 }

@@ -41,6 +41,11 @@ add_library(starhorizon_lib
   output/analysis_output.cpp
   output/simulation_output.cpp
   output/table_output.cpp
+  # the front ends' shared rules: exit statuses, inputs, option numbers, safe outputs (apps/, python/)
+  frontend/exit_status.cpp
+  frontend/inputs.cpp
+  frontend/numbers.cpp
+  frontend/outputs.cpp
 )
 add_library(starhorizon::starhorizon ALIAS starhorizon_lib)
 set_target_properties(starhorizon_lib PROPERTIES

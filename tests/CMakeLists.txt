@@ -41,6 +41,8 @@ starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_
   deck/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
+# The front ends' shared rules (starhorizon/frontend/): exit statuses, numbers, inputs, outputs.
+starhorizon_add_test(test_frontend frontend/test_frontend.cpp)
 target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
 starhorizon_add_test(test_star_catalog astro/test_star_catalog.cpp)
 target_link_libraries(test_star_catalog PRIVATE ERFA::erfa)
@@ -153,7 +155,7 @@ starhorizon_cli_test(input.missing_ephemeris_plan 2 ARGS plan ${cli_decks}/missi
   STDERR "card 9 \\(EPHEMERIS\\)")
 # Threads beyond the documented limit are a bad command line (not an abort).
 starhorizon_cli_test(montecarlo.too_many_threads 1 ARGS montecarlo ${scenarios}/apollo8-translunar.json --runs 10
-  --threads 300 STDERR "--threads: Value 300 not in range 0 to 64")
+  --threads 300 STDERR "--threads '300' is not a whole number from 0 to 64")
 # /dev/zero is no deck: one message at its first byte, in bounded memory (the address space is
 # capped at 256 MB where the sanitizers, which reserve terabytes, are not on).
 if(STARHORIZON_SANITIZE)
@@ -168,13 +170,26 @@ else()
   find_program(TIMEOUT timeout REQUIRED)
   string(REPLACE ";" "@@" runs_command
     "${TIMEOUT};4;${PRLIMIT};--as=268435456;$<TARGET_FILE:starhorizon_cli>;montecarlo;${scenarios}/apollo8-translunar.json;--runs;100000000;--threads;2")
+  # Out of memory: exit status 4 and a message, never an abort, and no temporary file left (the
+  # plan of a 10,000-mark deck, its JSON written where the address space is 70 MB).
+  file(READ ${PROJECT_SOURCE_DIR}/bench/scenarios/hundred-thousand-marks.json hundred_thousand)
+  string(REPLACE "\"count\": 100000" "\"count\": 10000" ten_thousand "${hundred_thousand}")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/ten-thousand-marks.json "${ten_thousand}")
+  add_test(NAME cli.ten_thousand_mark_deck COMMAND starhorizon_cli simulate ${CMAKE_CURRENT_BINARY_DIR}/ten-thousand-marks.json
+    --deck ${CMAKE_CURRENT_BINARY_DIR}/ten-thousand-marks.deck --truth /dev/null)
+  set_tests_properties(cli.ten_thousand_mark_deck PROPERTIES FIXTURES_SETUP ten_thousand_mark_deck)
+  string(REPLACE ";" "@@" oom_command "${PRLIMIT};--as=70000000;$<TARGET_FILE:starhorizon_cli>;plan;big.deck;--json;out.json")
+  add_test(NAME cli.outputs.plan_json_out_of_memory COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${oom_command}" -DEXPECT_EXIT=4
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/outputs/out_of_memory "-DCOPY=${CMAKE_CURRENT_BINARY_DIR}/ten-thousand-marks.deck>big.deck"
+    -DABSENT=out.json "-DEXPECT_STDERR=^starhorizon: out of memory\n$" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_outputs.cmake)
+  set_tests_properties(cli.outputs.plan_json_out_of_memory PROPERTIES FIXTURES_REQUIRED ten_thousand_mark_deck)
   add_test(NAME cli.montecarlo.hundred_million_runs_bounded COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${runs_command}"
     -DEXPECT_EXIT=124 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
 endif()
 # Outputs are never inputs, written whole or not at all, and a failed write is an error
 # (tests/cli/run_outputs.cmake runs each case in a scratch folder of its own).
 function(starhorizon_output_test name exit_status)
-  cmake_parse_arguments(T "" "STDOUT;STDERR;STDOUT_FILE" "ARGS;PREPARE;COPY;LINK;UNCHANGED;ABSENT;PRESENT" ${ARGN})
+  cmake_parse_arguments(T "" "STDOUT;STDERR;STDOUT_FILE" "ARGS;PREPARE;COPY;LINK;UNCHANGED;ABSENT;PRESENT;ENV" ${ARGN})
   set(defs -DEXPECT_EXIT=${exit_status} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/outputs/${name})
   foreach(v STDOUT STDERR)
     if(T_${v})
@@ -184,7 +199,7 @@ function(starhorizon_output_test name exit_status)
   if(T_STDOUT_FILE)
     list(APPEND defs "-DSTDOUT_FILE=${T_STDOUT_FILE}")
   endif()
-  foreach(v PREPARE COPY LINK UNCHANGED ABSENT PRESENT)
+  foreach(v PREPARE COPY LINK UNCHANGED ABSENT PRESENT ENV)
     string(REPLACE ";" "@@" joined "${T_${v}}")
     list(APPEND defs "-D${v}=${joined}")
   endforeach()
@@ -237,6 +252,50 @@ foreach(case "process;x.deck" "ephem;x.deck" "stars" "simulate;s.json" "montecar
   starhorizon_output_test(${first}_to_dev_full 2 ARGS ${case} STDOUT_FILE /dev/full
     COPY ${deck}>x.deck ${scenario}>s.json STDERR "cannot write")
 endforeach()
+# Every file a command reads is an input, the bundled data included (here a copy of it, named by
+# STARHORIZON_DATA_DIR, so that a failure cannot write over data/): the star catalog, the SPK
+# excerpt, its provenance; and a checked SPK file's provenance.
+set(bundled_stars ${PROJECT_SOURCE_DIR}/data/stars/apollo-navigation-stars.tsv)
+set(bundled_provenance ${PROJECT_SOURCE_DIR}/data/ephemeris/de440-1960-2040.provenance)
+set(data_copy data/stars/apollo-navigation-stars.tsv data/ephemeris/de440-1960-2040.provenance)
+set(copy_data ${bundled_stars}>data/stars/apollo-navigation-stars.tsv
+  ${bundled_provenance}>data/ephemeris/de440-1960-2040.provenance
+  ${PROJECT_SOURCE_DIR}/data/ephemeris/de440-1960-2040.bsp>data/ephemeris/de440-1960-2040.bsp)
+starhorizon_output_test(check_ephemeris_json_over_the_bundled_provenance 1
+  ARGS check-ephemeris --json @WORK@/data/ephemeris/de440-1960-2040.provenance ENV STARHORIZON_DATA_DIR=@WORK@/data
+  COPY ${copy_data} UNCHANGED ${data_copy}
+  STDERR "--json '.*/data/ephemeris/de440-1960-2040.provenance' is (its provenance file|the bundled data file) '")
+starhorizon_output_test(check_ephemeris_json_over_its_provenance 1 ARGS check-ephemeris x.bsp --report x.provenance
+  COPY ${PROJECT_SOURCE_DIR}/data/ephemeris/de440-1960-2040.bsp>x.bsp ${bundled_provenance}>x.provenance
+  UNCHANGED x.provenance STDERR "--report 'x.provenance' is its provenance file 'x.provenance', an input")
+starhorizon_output_test(process_csv_over_the_bundled_star_catalog 1
+  ARGS process x.deck --csv @WORK@/data/stars/apollo-navigation-stars.tsv ENV STARHORIZON_DATA_DIR=@WORK@/data
+  COPY ${deck}>x.deck ${copy_data} UNCHANGED ${data_copy} STDERR "is the bundled data file")
+starhorizon_output_test(simulate_truth_over_the_bundled_provenance 1
+  ARGS simulate s.json --deck d.deck --truth @WORK@/data/ephemeris/de440-1960-2040.provenance
+  ENV STARHORIZON_DATA_DIR=@WORK@/data COPY ${scenario}>s.json ${copy_data} UNCHANGED ${data_copy} ABSENT d.deck
+  STDERR "--truth '.*de440-1960-2040.provenance' is the bundled data file")
+add_test(NAME cli.outputs.check_ephemeris_stdout_appended_to_the_bundled_provenance COMMAND ${CMAKE_COMMAND}
+  "-DCOMMAND=sh@@-c@@'$<TARGET_FILE:starhorizon_cli>' check-ephemeris >> data/ephemeris/de440-1960-2040.provenance"
+  -DEXPECT_EXIT=1 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/outputs/stdout_appended_to_provenance "-DENV=STARHORIZON_DATA_DIR=@WORK@/data"
+  "-DCOPY=${bundled_stars}>data/stars/apollo-navigation-stars.tsv@@${bundled_provenance}>data/ephemeris/de440-1960-2040.provenance@@${PROJECT_SOURCE_DIR}/data/ephemeris/de440-1960-2040.bsp>data/ephemeris/de440-1960-2040.bsp"
+  -DUNCHANGED=data/ephemeris/de440-1960-2040.provenance
+  "-DEXPECT_STDERR=--report - \\(standard output\\) is" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_outputs.cmake)
+# A signal while the outputs are written (the report's temporary file written, the --json FIFO
+# waiting for a reader) removes the temporary file, and the command ends by the signal; SIGPIPE
+# from a reader that went away, the same (tests/cli/signal_during_write.sh).
+foreach(signal TERM INT HUP PIPE)
+  add_test(NAME cli.outputs.sig${signal}_during_the_write_leaves_nothing
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/signal_during_write.sh $<TARGET_FILE:starhorizon_cli> ${deck}
+      ${CMAKE_CURRENT_BINARY_DIR}/outputs/sig${signal} ${signal})
+  set_tests_properties(cli.outputs.sig${signal}_during_the_write_leaves_nothing PROPERTIES TIMEOUT 60)
+endforeach()
+# Two commands that write the same files at once publish one's outputs or the other's, never a
+# mix: 40 pairs of `simulate --deck same.deck` with seeds 1 and 2 (tests/cli/concurrent_simulate.sh).
+add_test(NAME cli.outputs.concurrent_simulations_publish_whole_sets
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/concurrent_simulate.sh $<TARGET_FILE:starhorizon_cli> ${scenario}
+    ${CMAKE_CURRENT_BINARY_DIR}/outputs/concurrent 40)
+set_tests_properties(cli.outputs.concurrent_simulations_publish_whole_sets PROPERTIES TIMEOUT 300)
 # Corrupted ephemeris files: a copy of the bundled excerpt with one byte of a Moon coefficient
 # flipped (mid-1969, the Apollo 10 deck's days) is bad input naming the segment and the record,
 # for the processor (EPHEMERIS card) and for check-ephemeris; the bundled file passes.
@@ -283,6 +342,30 @@ foreach(command simulate montecarlo plan)
 endforeach()
 starhorizon_cli_test(plan.count_too_large 2 ARGS plan ${bad_scenarios}/plan_count_too_large.json
   STDERR "plan.count: '100000000' makes more sightings than the batch's limit of 60")
+# One number rule for every option (starhorizon/frontend/numbers.hpp): a whole number is decimal
+# digits only (a bad one is a bad command line), a real number the deck's grammar (--brcs, a deck
+# value: bad input as its card would be).
+set(translunar_scenario ${scenarios}/apollo8-translunar.json)
+foreach(case "runs_hex;--runs;0x10" "runs_plus;--runs;+4" "runs_space;--runs; 4" "runs_exponent;--runs;1e3"
+    "threads_hex;--threads;0x2" "threads_plus;--threads;+1" "seed_hex;--seed;0x10" "seed_space;--seed; 1")
+  list(GET case 0 name)
+  list(GET case 1 option)
+  list(GET case 2 value)
+  string(REPLACE "+" "\\+" pattern "${value}")
+  starhorizon_cli_test(montecarlo.${name} 1 ARGS montecarlo ${translunar_scenario} ${option} ${value}
+    STDERR "^starhorizon: ${option} '${pattern}' is not a whole number from [0-9]+ to [0-9]+\n$")
+endforeach()
+starhorizon_cli_test(simulate.seed_plus 1 ARGS simulate ${translunar_scenario} --seed +1
+  STDERR "--seed '\\+1' is not a whole number from 0 to 18446744073709551615")
+starhorizon_cli_test(stars.brcs_hex 2 ARGS stars --brcs 0x7B2 STDERR "^--brcs '0x7B2' is not a number\n$")
+starhorizon_cli_test(stars.brcs_space 2 ARGS stars --brcs " 1970" STDERR "^--brcs ' 1970' is not a number\n$")
+starhorizon_cli_test(stars.brcs_plus 0 ARGS stars --brcs +1969 STDOUT "B1969")
+# Telling a deck from a scenario stops after 1,000,000 bytes of white space, and says so.
+add_test(NAME cli.input.plan_endless_white_space COMMAND ${CMAKE_COMMAND}
+  "-DCOMMAND=sh@@-c@@tr '\\000' ' ' </dev/zero | '$<TARGET_FILE:starhorizon_cli>' plan /dev/stdin" -DEXPECT_EXIT=2
+  "-DEXPECT_STDERR=^stdin: the first 1000000 bytes are white space: neither a deck nor a scenario\n$"
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
+set_tests_properties(cli.input.plan_endless_white_space PROPERTIES TIMEOUT 60)
 starhorizon_cli_test(simulate.seed_negative 1 ARGS simulate ${scenarios}/apollo8-translunar.json --seed -1
   STDERR "--seed '-1' is not a whole number from 0 to 18446744073709551615")
 starhorizon_cli_test(simulate.seed_too_large 1 ARGS simulate ${scenarios}/apollo8-translunar.json --seed 18446744073709551616

@@ -7,7 +7,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <mutex>
+#include <new>
 #include <system_error>
 #include <thread>
 
@@ -494,13 +496,18 @@ MonteCarloChunk MonteCarlo::run(int begin, int end) const {
                                               std::vector<RunOutcome>(m.slots));
     std::atomic<int> next{begin};
     std::atomic<int> done{0};
-    std::atomic<bool> failed{false};
+    std::atomic<bool> failed{false}, cancelled{false};
     std::mutex error_mutex;
     std::string error;
+    std::exception_ptr out_of_memory;
     auto last_progress = std::chrono::steady_clock::now();
     const auto work = [&](bool caller) {
         try {
             for (int r = next++; r < end && !failed; r = next++) {
+                if (caller && settings.cancelled && settings.cancelled()) {
+                    cancelled = failed = true;
+                    break;
+                }
                 m.run_one(r, rows[static_cast<std::size_t>(r - begin)]);
                 ++done;
                 // The calling thread works too, and says how far it has come.
@@ -510,6 +517,10 @@ MonteCarloChunk MonteCarlo::run(int begin, int end) const {
                     last_progress = std::chrono::steady_clock::now();
                 }
             }
+        } catch (const std::bad_alloc&) {
+            const std::lock_guard<std::mutex> lock(error_mutex);
+            if (!out_of_memory) out_of_memory = std::current_exception();  // not the scenario's fault
+            failed = true;
         } catch (const std::exception& e) {
             const std::lock_guard<std::mutex> lock(error_mutex);
             if (error.empty()) error = e.what();
@@ -526,6 +537,8 @@ MonteCarloChunk MonteCarlo::run(int begin, int end) const {
     }
     work(true);
     for (auto& th : pool) th.join();
+    if (cancelled) throw MonteCarloCancelled();
+    if (out_of_memory) std::rethrow_exception(out_of_memory);
     if (!error.empty()) throw Error(ErrorCode::bad_input, "Monte Carlo run failed: " + error);
 
     MonteCarloChunk chunk;

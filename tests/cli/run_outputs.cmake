@@ -2,7 +2,9 @@
 # input it was asked to overwrite is unchanged, that a failed command left no output behind, no
 # temporary file either.
 #   cmake -DWORK=dir -DCOMMAND="exe@@arg@@..." -DEXPECT_EXIT=N
-#         [-DCOPY="src>name@@..."]        files copied into WORK before the run (fresh each time)
+#         [-DCOPY="src>name@@..."]        files copied into WORK before the run (fresh each time;
+#                                          name may be in a folder of WORK, made as needed)
+#         [-DENV="VAR=value@@..."]         the environment of the command (@WORK@ allowed)
 #         [-DLINK="target>name@@..."]     symbolic links made in WORK
 #         [-DPREPARE="exe@@arg@@..."]     a command run in WORK first (it must succeed)
 #         [-DSTDOUT_FILE=/dev/full]       standard output to this file
@@ -12,9 +14,14 @@
 #         [-DPRESENT="name@@..."]         files of WORK that must exist afterwards
 #         -P run_outputs.cmake
 # Arguments of COMMAND may name files of WORK as @WORK@/name.
-foreach(v COMMAND PREPARE COPY LINK UNCHANGED ABSENT PRESENT)
+cmake_minimum_required(VERSION 3.20)  # policies: "@WORK@" is text, not a variable reference
+foreach(v COMMAND PREPARE COPY LINK UNCHANGED ABSENT PRESENT ENV)
   string(REPLACE "@@" ";" ${v} "${${v}}")
 endforeach()
+string(REPLACE "@WORK@" "${WORK}" ENV "${ENV}")
+if(ENV)
+  set(COMMAND ${CMAKE_COMMAND} -E env ${ENV} ${COMMAND})
+endif()
 string(REPLACE "@WORK@" "${WORK}" COMMAND "${COMMAND}")
 string(REPLACE "@WORK@" "${WORK}" PREPARE "${PREPARE}")
 file(REMOVE_RECURSE "${WORK}")
@@ -23,8 +30,9 @@ foreach(pair IN LISTS COPY)
   string(REPLACE ">" ";" pair "${pair}")
   list(GET pair 0 src)
   list(GET pair 1 name)
+  get_filename_component(folder "${name}" DIRECTORY)
+  file(MAKE_DIRECTORY "${WORK}/${folder}" "${WORK}/.originals/${folder}")
   file(COPY_FILE "${src}" "${WORK}/${name}")
-  file(MAKE_DIRECTORY "${WORK}/.originals")
   file(COPY_FILE "${src}" "${WORK}/.originals/${name}")
 endforeach()
 foreach(pair IN LISTS LINK)
@@ -74,11 +82,12 @@ foreach(name IN LISTS PRESENT)
     message(FATAL_ERROR "${name} was not written")
   endif()
 endforeach()
-# No temporary file (".NAME.XXXXXX") is left, whatever happened.
-file(GLOB hidden RELATIVE "${WORK}" "${WORK}/.*")
+# No temporary file (".NAME.XXXXXX") is left, whatever happened, in WORK or a folder of it.
+file(GLOB_RECURSE hidden RELATIVE "${WORK}" "${WORK}/.*" "${WORK}/*/.*")
 set(leftovers "")
 foreach(name IN LISTS hidden)
-  if(name MATCHES "^\\..+\\.[A-Za-z0-9][A-Za-z0-9][A-Za-z0-9][A-Za-z0-9][A-Za-z0-9][A-Za-z0-9]$")
+  get_filename_component(base "${name}" NAME)
+  if(base MATCHES "^\\..+\\.[A-Za-z0-9][A-Za-z0-9][A-Za-z0-9][A-Za-z0-9][A-Za-z0-9][A-Za-z0-9]$")
     list(APPEND leftovers "${name}")
   endif()
 endforeach()

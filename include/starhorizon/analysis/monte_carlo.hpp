@@ -16,6 +16,7 @@
 
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/scenario.hpp"
+#include "starhorizon/error.hpp"
 #include "starhorizon/processing/estimate.hpp"
 #include "starhorizon/processing/process.hpp"
 
@@ -30,6 +31,15 @@ struct MonteCarloSettings {
     std::optional<geometry::Ellipsoid> estimator_reference;
     /// Called from the calling thread about twice a second with (runs done, runs in all).
     std::function<void(int, int)> progress;
+    /// Called from the calling thread before each of its runs: true stops the runs (each other
+    /// thread ends the run it is making), and MonteCarlo::run throws MonteCarloCancelled.
+    std::function<bool()> cancelled;
+};
+
+/// What MonteCarlo::run throws when MonteCarloSettings::cancelled said to stop.
+class MonteCarloCancelled : public Error {
+public:
+    MonteCarloCancelled() : Error(ErrorCode::invalid_argument, "the Monte Carlo was cancelled") {}
 };
 
 /// The statistics of one batch and method over the runs. Errors are estimate - truth, (h km,
