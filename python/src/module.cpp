@@ -6,10 +6,18 @@
 // arrays: the vectorised geometry core and the Monte Carlo's per-run outcomes (whose doubles must
 // travel exactly, so that runs made on a cluster fold to the CLI's statistics bit for bit).
 //
-// A starhorizon::Error becomes starhorizon.StarhorizonError(message, code) (python/starhorizon/
-// _errors.py), the message the CLI prints and the code's name ("bad_input", "io", ...).
+// The rules the package shares with the CLI are the library's (starhorizon/frontend/): every C++
+// exception becomes a starhorizon.StarhorizonError (python/starhorizon/_errors.py) with the line
+// the CLI prints, its code ("bad_input", "io", ..., "usage", "internal") and so its exit status
+// (frontend::failure_of); std::bad_alloc a StarhorizonMemoryError, also a MemoryError; an output
+// the command refuses an OutputIsInputError. The HTML page is written by frontend::Outputs, and
+// a Monte Carlo honours Ctrl-C between runs (MonteCarloSettings::cancelled).
 
+#include <sys/stat.h>
+
+#include <chrono>
 #include <cstdint>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -21,6 +29,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
@@ -33,7 +42,12 @@
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/scenario.hpp"
+#include "starhorizon/deck/values.hpp"
 #include "starhorizon/error.hpp"
+#include "starhorizon/frontend/exit_status.hpp"
+#include "starhorizon/frontend/inputs.hpp"
+#include "starhorizon/frontend/numbers.hpp"
+#include "starhorizon/frontend/outputs.hpp"
 #include "starhorizon/geometry/observation.hpp"
 #include "starhorizon/output/analysis_output.hpp"
 #include "starhorizon/output/report.hpp"
@@ -43,6 +57,7 @@
 
 namespace nb = nanobind;
 namespace sh = starhorizon;
+namespace fe = starhorizon::frontend;
 
 namespace {
 
@@ -63,12 +78,64 @@ struct PyScenario {
     sh::Scenario scenario;
 };
 
-// The CLI's exit status of a processed deck: 0 done, 3 a batch not solved, 5 suspect.
-int process_status(const sh::ProcessResult& result) {
-    if (!result.ok()) return 3;
-    if (result.suspect()) return 5;
-    return 0;
+// A scenario file read by the library's reader (its size limit, its messages), and its JSON text,
+// which travels to a Dask cluster's workers: the file read again, no more than its size, and the
+// scenario made from that text, so that here and there it is the same scenario.
+std::pair<PyScenario, std::string> read_scenario_file(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+        throw sh::Error(sh::ErrorCode::io,
+                        "cannot read scenario file '" + path +
+                            "': not a regular file (a Scenario keeps its text, read twice)");
+    }
+    (void)sh::read_scenario_file(path, bundled_catalog());
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    const std::streamoff size = in ? static_cast<std::streamoff>(in.tellg()) : -1;
+    if (size < 0) throw sh::Error(sh::ErrorCode::io, "cannot read scenario file '" + path + "' again");
+    std::string text(static_cast<std::size_t>(size), '\0');
+    in.seekg(0);
+    in.read(text.data(), size);
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    const std::size_t slash = path.find_last_of('/');
+    const std::string source = slash == std::string::npos ? path : path.substr(slash + 1);
+    return {PyScenario{sh::read_scenario(text, source, bundled_catalog())}, text};
 }
+
+// frontend::Outputs, its writers Python callables that return the output's text (str, UTF-8) or
+// bytes; write_all runs them with the GIL held.
+class PyOutputs {
+public:
+    void input(const std::string& what, const std::string& path) { outputs_.input(what, path); }
+    void deck(const std::string& path, const PyDeck& d) { fe::add_deck_inputs(outputs_, path, d.deck); }
+    void bundled() { fe::add_bundled_inputs(outputs_); }
+    void output(const std::string& option, const std::string& path, const nb::callable& writer) {
+        outputs_.output(option, path, make_writer(writer));
+    }
+    void primary(const std::string& option, const std::string& path, const nb::callable& writer) {
+        outputs_.primary(option, path, make_writer(writer));
+    }
+    void check() const { outputs_.check(); }
+    void write_all() { outputs_.write_all(); }
+
+private:
+    static fe::Outputs::Writer make_writer(const nb::callable& writer) {
+        return [writer](std::ostream& os) {
+            const nb::object text = writer();
+            if (nb::isinstance<nb::bytes>(text)) {
+                const auto b = nb::cast<nb::bytes>(text);
+                os.write(b.c_str(), static_cast<std::streamsize>(b.size()));
+            } else if (nb::isinstance<nb::str>(text)) {
+                Py_ssize_t size = 0;
+                const char* utf8 = PyUnicode_AsUTF8AndSize(text.ptr(), &size);
+                if (utf8 == nullptr) throw nb::python_error();
+                os.write(utf8, static_cast<std::streamsize>(size));
+            } else {
+                throw nb::type_error("an output's writer must return str or bytes");
+            }
+        };
+    }
+    fe::Outputs outputs_;
+};
 
 // An (n, k) C-contiguous float64 array owned by Python.
 using Matrix = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
@@ -126,6 +193,19 @@ nb::dict observations(const InMatrix& r_vehicle_km, const InMatrix& v_vehicle_km
         if (!u_landmark) throw sh::Error(sh::ErrorCode::invalid_argument, "method 2 needs u_landmark");
         require_rows(*u_landmark, n, "u_landmark");
     }
+    // The star and landmark lines are unit vectors, as a STARVEC card's (deck/values.hpp).
+    const auto require_units = [n](const InMatrix& a, const char* name) {
+        for (std::size_t i = 0; i < n; ++i) {
+            const Eigen::Vector3d u = row3(a, i);
+            if (!u.allFinite()) continue;  // the sighting's own error (non_finite_input), below
+            if (const std::string why = sh::deck::values::star_unit_vector(u); !why.empty()) {
+                throw sh::Error(sh::ErrorCode::bad_input,
+                                "sighting " + std::to_string(i) + ": " + name + " " + why);
+            }
+        }
+    };
+    require_units(u_star, "u_star");
+    if (method == 2) require_units(*u_landmark, "u_landmark");
     const sh::geometry::Ellipsoid reference(a_km, b_km, c_km);
     double *m = nullptr, *dm_dh = nullptr, *rs = nullptr, *dr = nullptr, *dv = nullptr, *du = nullptr,
            *dul = nullptr;
@@ -202,9 +282,11 @@ public:
 
     nb::tuple run(int begin, int end) const {
         sh::MonteCarloChunk chunk;
-        {
+        try {
             const nb::gil_scoped_release release;
             chunk = mc_.run(begin, end);
+        } catch (const sh::MonteCarloCancelled&) {
+            throw nb::python_error();  // the KeyboardInterrupt (or other exception) of a signal handler
         }
         nb::list slots;
         const std::size_t n = chunk.outcomes.size();
@@ -277,6 +359,16 @@ private:
         s.runs = runs;
         s.seed = seed;
         s.threads = threads;
+        // Python's signal handlers (Ctrl-C: KeyboardInterrupt) run between runs, ten times a
+        // second at most (each check takes the GIL); an exception they raise stops the runs.
+        auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+        s.cancelled = [last] {
+            const auto now = std::chrono::steady_clock::now();
+            if (now - *last < std::chrono::milliseconds(100)) return false;
+            *last = now;
+            const nb::gil_scoped_acquire acquire;
+            return PyErr_CheckSignals() != 0;
+        };
         return s;
     }
     sh::MonteCarlo mc_;
@@ -288,16 +380,69 @@ private:
 NB_MODULE(_core, m) {
     m.doc() = "starhorizon's C++ library (the package's private layer: use the starhorizon module)";
 
-    // starhorizon::Error -> starhorizon.StarhorizonError(message, code).
-    static nb::object error_type = nb::module_::import_("starhorizon._errors").attr("StarhorizonError");
+    // Every C++ exception -> starhorizon.StarhorizonError(message, code) or its subclasses, as
+    // frontend::failure_of words it; nanobind's own exceptions (a Python error passing through,
+    // a TypeError of an argument) go on as they are.
+    // (handles kept for the interpreter's life: no reference is dropped after it has ended)
+    const nb::object errors = nb::module_::import_("starhorizon._errors");
+    static const nb::handle error_type = nb::object(errors.attr("StarhorizonError")).release();
+    static const nb::handle memory_error_type = nb::object(errors.attr("StarhorizonMemoryError")).release();
+    static const nb::handle usage_error_type = nb::object(errors.attr("OutputIsInputError")).release();
     nb::register_exception_translator([](const std::exception_ptr& p, void*) {
         try {
             std::rethrow_exception(p);
-        } catch (const sh::Error& e) {
-            const nb::object err = error_type(std::string(e.what()), std::string(sh::to_string(e.code())));
-            PyErr_SetObject(error_type.ptr(), err.ptr());
+        } catch (const nb::python_error&) {
+            throw;
+        } catch (const nb::builtin_exception&) {
+            throw;
+        } catch (const std::exception&) {
+            const fe::Failure f = fe::failure_of(p);
+            const nb::handle type = f.out_of_memory                     ? memory_error_type
+                                    : f.status == fe::ExitStatus::usage ? usage_error_type
+                                                                        : error_type;
+            // (a message may quote the input's bytes, which need not be UTF-8)
+            const nb::object message = nb::steal(PyUnicode_DecodeUTF8(
+                f.message.data(), static_cast<Py_ssize_t>(f.message.size()), "backslashreplace"));
+            if (!message) throw nb::python_error();
+            const nb::object err = type(message, f.code);
+            PyErr_SetObject(type.ptr(), err.ptr());
         }
     });
+
+    nb::enum_<fe::ExitStatus>(m, "ExitStatus", nb::is_arithmetic())
+        .value("done", fe::ExitStatus::done)
+        .value("usage", fe::ExitStatus::usage)
+        .value("bad_input", fe::ExitStatus::bad_input)
+        .value("not_solved", fe::ExitStatus::not_solved)
+        .value("internal", fe::ExitStatus::internal)
+        .value("suspect", fe::ExitStatus::suspect);
+    m.def(
+        "exit_status_for_code",
+        [](const std::string& code) { return static_cast<int>(fe::exit_status_for_code(code)); },
+        nb::arg("code"));
+    m.def(
+        "verdict_line", [](fe::ExitStatus status) { return std::string(fe::verdict_line(status)); },
+        nb::arg("status"));
+    m.attr("MIN_RUNS") = fe::min_runs;
+    m.attr("MAX_RUNS") = fe::max_runs;
+    m.attr("MAX_THREADS") = fe::max_threads;
+    m.attr("MAX_CHUNK_RUNS") = fe::max_chunk_runs;
+    m.def(
+        "input_kind",
+        [](const std::string& path) {
+            return std::string(fe::input_kind(path) == fe::InputKind::scenario ? "scenario" : "deck");
+        },
+        nb::arg("path"), nb::call_guard<nb::gil_scoped_release>());
+
+    nb::class_<PyOutputs>(m, "Outputs")
+        .def(nb::init<>())
+        .def("input", &PyOutputs::input, nb::arg("what"), nb::arg("path"))
+        .def("deck", &PyOutputs::deck, nb::arg("path"), nb::arg("deck"))
+        .def("bundled", &PyOutputs::bundled)
+        .def("output", &PyOutputs::output, nb::arg("option"), nb::arg("path"), nb::arg("writer"))
+        .def("primary", &PyOutputs::primary, nb::arg("option"), nb::arg("path"), nb::arg("writer"))
+        .def("check", &PyOutputs::check)
+        .def("write_all", &PyOutputs::write_all);
 
     m.def("version", &sh::version);
     m.def("data_folders", &sh::data_folders);
@@ -318,7 +463,7 @@ NB_MODULE(_core, m) {
     m.def(
         "read_deck_file",
         [](const std::string& path) { return PyDeck{sh::deck::read_deck_file(path, bundled_catalog())}; },
-        nb::arg("path"));
+        nb::arg("path"), nb::call_guard<nb::gil_scoped_release>());
     m.def(
         "read_deck_text",
         [](const std::string& text, const std::string& source, const std::string& folder) {
@@ -337,17 +482,17 @@ NB_MODULE(_core, m) {
                     sh::process_deck(d.deck, sh::deck::catalog_with_user_stars(bundled_catalog(), d.deck));
             }
             return nb::make_tuple(sh::report::format_json(d.deck, result),
-                                  sh::report::format_report(d.deck, result), process_status(result));
+                                  sh::report::format_report(d.deck, result),
+                                  static_cast<int>(fe::exit_status_for(result)));
         },
         nb::arg("deck"));
 
     nb::class_<PyScenario>(m, "Scenario").def_prop_ro("source", [](const PyScenario& s) {
         return s.scenario.source;
     });
-    m.def(
-        "read_scenario_file",
-        [](const std::string& path) { return PyScenario{sh::read_scenario_file(path, bundled_catalog())}; },
-        nb::arg("path"));
+    // (the files are read without the GIL: a FIFO's writer may be a Python thread)
+    m.def("read_scenario_file", &read_scenario_file, nb::arg("path"),
+          nb::call_guard<nb::gil_scoped_release>());
     m.def(
         "read_scenario_text",
         [](const std::string& text, const std::string& source) {

@@ -21,7 +21,9 @@ Functions: :func:`read_deck`, :func:`read_scenario`, :func:`process`, :func:`sim
 :func:`plan`, :func:`monte_carlo`; :mod:`starhorizon.geometry` (the geometry core vectorised over
 NumPy arrays), :mod:`starhorizon.plot` (matplotlib figures), :mod:`starhorizon.html_report` (the
 self-contained HTML page; ``python -m starhorizon report DECK --html FILE``). Every error is a
-:class:`StarhorizonError` with the CLI's message, code and exit status.
+:class:`StarhorizonError` with the CLI's message, code and exit status (:class:`ExitStatus`): the
+rules (exit statuses, telling a scenario from a deck, the scenario reader's size limit, the safe
+writer of outputs) are the C++ library's, the CLI's own.
 """
 
 from __future__ import annotations
@@ -30,14 +32,17 @@ import json
 import os
 from typing import Optional, Union
 
-from ._errors import StarhorizonError, whole_number
+from ._errors import OutputIsInputError, StarhorizonError, StarhorizonMemoryError, whole_number
 from . import _core
+from ._core import ExitStatus
 from ._records import Record, ResidualTable, Solution
 from ._montecarlo import MonteCarloResult, monte_carlo
 
 __all__ = [
     "Deck",
+    "ExitStatus",
     "MonteCarloResult",
+    "OutputIsInputError",
     "Plan",
     "ProcessResult",
     "Record",
@@ -46,6 +51,7 @@ __all__ = [
     "Simulation",
     "Solution",
     "StarhorizonError",
+    "StarhorizonMemoryError",
     "data_dir",
     "monte_carlo",
     "plan",
@@ -124,6 +130,12 @@ class Scenario:
         self._source = source
         self._core = _core.read_scenario_text(text, source)
 
+    @classmethod
+    def _from_core(cls, core: "_core.Scenario", text: str) -> "Scenario":
+        scenario = cls.__new__(cls)
+        scenario._text, scenario._source, scenario._core = text, core.source, core
+        return scenario
+
     @property
     def source(self) -> str:
         return self._source
@@ -146,7 +158,8 @@ class ProcessResult(Record):
     ``result.batches[b].solutions[k]`` is a :class:`Solution` (``h_km``, ``sigma_h_km``,
     ``bias_mrad``, ``sigma_bias_mrad``, ``status``, ``suspect``, ``suspect_reasons``,
     ``iterations``, ``residuals`` ...). Beyond the JSON: ``report`` (the 132-column report the CLI
-    prints) and ``exit_status`` (the CLI's: 0 done, 3 a batch not solved, 5 a solution suspect).
+    prints) and ``exit_status`` (the CLI's, an int: 0 done, 3 a batch not solved, 5 a solution
+    suspect; :class:`ExitStatus`).
     """
 
     __slots__ = ("report", "exit_status")
@@ -159,7 +172,7 @@ class ProcessResult(Record):
     @property
     def suspect(self) -> bool:
         """Solved, but a solution is suspect (the report's quality checks say why)."""
-        return self.exit_status == 5
+        return self.exit_status == ExitStatus.suspect
 
 
 class Plan(Record):
@@ -199,44 +212,17 @@ def read_deck(path: PathLike) -> Deck:
 
 
 def read_scenario(path: PathLike) -> Scenario:
-    """Reads and checks a scenario file (JSON, docs/scenario-format.md).
+    """Reads and checks a scenario file (JSON, docs/scenario-format.md), as the CLI reads it (the
+    library's reader: its size limit, its messages). The file must be a regular file: it is read
+    again for the scenario's ``text``, which travels to a Dask cluster's workers.
 
     Raises
     ------
     StarhorizonError
         ``bad_input`` naming every bad key, ``io`` when the file cannot be read.
     """
-    path = os.fspath(path)
-    source = os.path.basename(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read(_MAX_SCENARIO_BYTES + 1)  # as the CLI: no more than a scenario can be
-    except OSError as e:
-        raise StarhorizonError(f"cannot read '{path}': {e.strerror}", "io") from None
-    if len(data) > _MAX_SCENARIO_BYTES:
-        raise StarhorizonError(f"{source}: more than 10 MB: no scenario is that large", "bad_input")
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise StarhorizonError(
-            f"{source}: not valid JSON: byte {e.start + 1} is not UTF-8 (a scenario is UTF-8 JSON text)",
-            "bad_input") from None
-    return Scenario(text, source)
-
-
-# A scenario is a few kilobytes; one of more than 10 MB is no scenario (the C++ reader's limit).
-_MAX_SCENARIO_BYTES = 10_000_000
-
-
-def _first_non_space(f) -> bytes:
-    """The first byte of a binary file that is not white space (b"" if none), read in blocks."""
-    while True:
-        block = f.read(65536)
-        if not block:
-            return b""
-        stripped = block.lstrip()
-        if stripped:
-            return stripped[:1]
+    core, text = _core.read_scenario_file(os.fspath(path))
+    return Scenario._from_core(core, text)
 
 
 def _deck(deck: Union[PathLike, Deck]) -> Deck:
@@ -273,20 +259,16 @@ def simulate(
 
 def plan(source: Union[PathLike, Deck, Scenario]) -> Plan:
     """The covariance a set of planned marks would give, and each mark's share of the
-    information (``starhorizon plan``): of a scenario (a :class:`Scenario` or a ``.json`` path)
-    or of a deck (a :class:`Deck` or a path; its measured angles are not used)."""
+    information (``starhorizon plan``): of a scenario (a :class:`Scenario`, or a path whose first
+    byte that is not white space is ``{``) or of a deck (a :class:`Deck` or a path; its measured
+    angles are not used)."""
     if isinstance(source, Scenario):
         text, report = _core.plan_scenario(source._core)
     elif isinstance(source, Deck):
         text, report = _core.plan_deck(source._core)
     else:
         path = os.fspath(source)
-        try:
-            with open(path, "rb") as f:
-                head = _first_non_space(f)  # as the CLI: the first character that is not a space
-        except OSError as e:
-            raise StarhorizonError(f"cannot read '{path}': {e.strerror}", "io") from None
-        if head.startswith(b"{"):
+        if _core.input_kind(path) == "scenario":  # as the CLI tells them apart
             text, report = _core.plan_scenario(read_scenario(path)._core)
         else:
             text, report = _core.plan_deck(read_deck(path)._core)

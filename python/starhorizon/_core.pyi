@@ -2,11 +2,57 @@
 starhorizon's C++ library (the package's private layer: use the starhorizon module)
 """
 
+from collections.abc import Callable
+import enum
 from typing import Annotated
 
 import numpy
 from numpy.typing import NDArray
 
+
+class ExitStatus(enum.IntEnum):
+    done = 0
+
+    usage = 1
+
+    bad_input = 2
+
+    not_solved = 3
+
+    internal = 4
+
+    suspect = 5
+
+def exit_status_for_code(code: str) -> int: ...
+
+def verdict_line(status: ExitStatus) -> str: ...
+
+MIN_RUNS: int = 2
+
+MAX_RUNS: int = 100000000
+
+MAX_THREADS: int = 64
+
+MAX_CHUNK_RUNS: int = 4096
+
+def input_kind(path: str) -> str: ...
+
+class Outputs:
+    def __init__(self) -> None: ...
+
+    def input(self, what: str, path: str) -> None: ...
+
+    def deck(self, path: str, deck: Deck) -> None: ...
+
+    def bundled(self) -> None: ...
+
+    def output(self, option: str, path: str, writer: Callable) -> None: ...
+
+    def primary(self, option: str, path: str, writer: Callable) -> None: ...
+
+    def check(self) -> None: ...
+
+    def write_all(self) -> None: ...
 
 def version() -> str: ...
 
@@ -39,7 +85,7 @@ class Scenario:
     @property
     def source(self) -> str: ...
 
-def read_scenario_file(path: str) -> Scenario: ...
+def read_scenario_file(path: str) -> tuple[Scenario, str]: ...
 
 def read_scenario_text(text: str, source: str) -> Scenario: ...
 

@@ -1,12 +1,15 @@
-"""The package's one exception type (the C++ library's ``starhorizon::Error``)."""
+"""The package's exceptions: every error of the C++ library, with the CLI's message, code and exit
+status (the rules are the library's, ``starhorizon/frontend/``: the bindings raise these)."""
 
 from __future__ import annotations
 
 import operator
 
-# The CLI's exit status for each error code (apps/starhorizon.cpp): bad input and unreadable or
-# unwritable files are 2, anything else the library raises is an internal error, 4.
-_EXIT_STATUS = {"bad_input": 2, "io": 2}
+
+def _exit_status(code: str) -> int:
+    from . import _core  # not at import time: _core imports this module as it starts
+
+    return _core.exit_status_for_code(code)
 
 
 class StarhorizonError(Exception):
@@ -21,24 +24,38 @@ class StarhorizonError(Exception):
         The error code's name: ``"bad_input"``, ``"io"``, ``"invalid_argument"``,
         ``"non_finite_input"``, ``"vehicle_inside_body"``, ``"star_along_radius"``,
         ``"star_occulted"``, ``"degenerate_geometry"``, ``"trunnion_out_of_range"``,
-        ``"gimbal_lock"``, ``"not_converged"`` or ``"singular_matrix"``.
+        ``"gimbal_lock"``, ``"not_converged"`` or ``"singular_matrix"``; ``"usage"`` for an
+        output the command refuses (:class:`OutputIsInputError`); ``"internal"`` for any other
+        failure of the library (out of memory: :class:`StarhorizonMemoryError`).
     exit_status : int
-        The CLI's exit status for it: 2 for ``bad_input`` and ``io``, 4 otherwise.
+        The CLI's exit status for it: 1 for ``usage``, 2 for ``bad_input`` and ``io``, 4
+        otherwise.
     """
 
     def __init__(self, message: str, code: str) -> None:
         super().__init__(message)
         self.message = message
         self.code = code
-        self.exit_status = _EXIT_STATUS.get(code, 4)
+        self.exit_status = _exit_status(code)
 
     def __reduce__(self):  # picklable: errors cross Dask workers
         return (type(self), (self.message, self.code))
 
 
+class StarhorizonMemoryError(StarhorizonError, MemoryError):
+    """The library ran out of memory (a C++ ``std::bad_alloc``): code ``"internal"``, exit status
+    4, as the CLI's ``starhorizon: out of memory``; also a :class:`MemoryError`."""
+
+
+class OutputIsInputError(StarhorizonError, ValueError):
+    """An output the command refuses to write, before anything is computed (the CLI's exit
+    status 1, code ``"usage"``): one of its inputs (the deck, its EPHEMERIS file, the bundled
+    data, ...), another of its outputs, or a second output on standard output."""
+
+
 def whole_number(name: str, value, low: int, high: int) -> int:
     """`value` as a Python int from `low` to `high`: a whole number (Python's or NumPy's, not a
-    bool or a float), else StarhorizonError ``bad_input`` naming the argument."""
+    bool, a float or a string), else StarhorizonError ``bad_input`` naming the argument."""
     if not isinstance(value, bool):
         try:
             number = operator.index(value)

@@ -16,9 +16,11 @@ from ._records import Record
 if TYPE_CHECKING:  # pragma: no cover
     from . import Scenario
 
-# The CLI's bounds (apps/starhorizon.cpp): --runs 2 to 100,000,000, --threads at most 64.
-_MAX_RUNS = 100_000_000
-_MAX_THREADS = 64
+# The CLI's bounds (the library's, starhorizon/frontend/numbers.hpp): runs 2 to 100,000,000,
+# threads at most 64, a chunk 1 to 4096 runs.
+_MIN_RUNS, _MAX_RUNS = _core.MIN_RUNS, _core.MAX_RUNS
+_MAX_THREADS = _core.MAX_THREADS
+_MAX_CHUNK_RUNS = _core.MAX_CHUNK_RUNS
 
 
 class MonteCarloResult(Record):
@@ -45,7 +47,7 @@ class MonteCarloResult(Record):
 def _check(runs: Any, seed: Any, threads: Any) -> tuple[int, int, Optional[int]]:
     """The arguments as Python ints (NumPy integers accepted), each checked."""
     return (
-        whole_number("runs", runs, 2, _MAX_RUNS),
+        whole_number("runs", runs, _MIN_RUNS, _MAX_RUNS),
         whole_number("seed", seed, 0, 2**64 - 1),
         None if threads is None else whole_number("threads", threads, 1, _MAX_THREADS),
     )
@@ -125,24 +127,26 @@ def monte_carlo(
     ------
     StarhorizonError
         ``bad_input`` for a scenario that cannot be simulated or an argument out of range.
+    KeyboardInterrupt
+        Ctrl-C stops the runs within a tenth of a second (between runs, on local threads).
     """
     from . import Scenario, read_scenario
 
     runs, seed, threads = _check(runs, seed, threads)
     sc = scenario if isinstance(scenario, Scenario) else read_scenario(scenario)
     if chunk_runs is not None:
-        chunk_runs = whole_number("chunk_runs", chunk_runs, 1, _MAX_RUNS)
+        chunk_runs = whole_number("chunk_runs", chunk_runs, 1, _MAX_CHUNK_RUNS)
 
     if client is None:
         mc = _core.MonteCarlo(sc._core, runs, seed, threads or 0)
-        step = chunk_runs or 4096
+        step = chunk_runs or _MAX_CHUNK_RUNS
         chunks = (mc.run(b, min(runs, b + step)) for b in range(0, runs, step))
     else:
         task_threads = threads or 1
         mc = _core.MonteCarlo(sc._core, runs, seed, task_threads)
         cluster_threads = max(1, sum(client.nthreads().values()))
         if chunk_runs is None:
-            chunk_runs = min(4096, max(1, -(-runs // (4 * cluster_threads))))
+            chunk_runs = min(_MAX_CHUNK_RUNS, max(1, -(-runs // (4 * cluster_threads))))
         # A generator: with chunk_runs=1 and 1e8 runs a list of the bounds alone is gigabytes.
         bounds = ((b, min(runs, b + chunk_runs)) for b in range(0, runs, chunk_runs))
         # At most two tasks a cluster thread in flight, each released once folded: the memory

@@ -10,6 +10,7 @@ ellipsoid raised by h, aberrated by V. The loop over sightings runs in C++ with 
 
 from __future__ import annotations
 
+import numbers
 import operator
 from typing import Optional, Union
 
@@ -32,11 +33,27 @@ def _bad(message: str) -> StarhorizonError:
     return StarhorizonError(message, "bad_input")
 
 
-def _rows(name: str, a, n: Optional[int]) -> np.ndarray:
+def _real_array(name: str, a) -> np.ndarray:
+    """`a` as a float64 array, if it holds real numbers: integers or floats, not bools, strings or
+    complex numbers (whose imaginary parts a conversion would drop)."""
     try:
-        arr = np.ascontiguousarray(a, dtype=np.float64)
+        arr = np.asarray(a)
     except (TypeError, ValueError) as e:
         raise _bad(f"{name}: not an array of numbers ({e})") from None
+    if arr.dtype.kind not in "iuf":
+        raise _bad(f"{name}: not an array of real numbers (its elements are {arr.dtype})")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def _real(name: str, value) -> float:
+    """A real number: an int or a float (Python's or NumPy's), not a bool, a string or a complex."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise _bad(f"{name} must be a real number, got {value!r}")
+    return float(value)
+
+
+def _rows(name: str, a, n: Optional[int]) -> np.ndarray:
+    arr = _real_array(name, a)
     if arr.ndim == 1 and arr.shape == (3,):
         arr = arr.reshape(1, 3) if n is None else np.ascontiguousarray(np.broadcast_to(arr, (n, 3)))
     if arr.ndim != 2 or arr.shape[1] != 3:
@@ -68,24 +85,26 @@ def observations(
         V, the CSM velocity relative to the body (km/s), same axes (for the horizon line's
         aberration).
     u_star : (N, 3) or (3,) array_like
-        U, the apparent star direction (unit vectors), same axes.
+        U, the apparent star direction, same axes: unit vectors, | |U| - 1 | at most 1e-6 (a
+        STARVEC card's tolerance; another vector is bad input, not normalised).
     near : bool or (N,) array_like of bool
         Near horizon (True) or far (False), a sighting or all.
     h_km : float
-        Horizon altitude above the ellipsoid (km).
+        Horizon altitude above the ellipsoid (km): a real number (an int or a float, not a string).
     bias_mrad : float
-        Trunnion bias bT (mrad).
+        Trunnion bias bT (mrad), the same.
     ellipsoid_km : (3,) array_like
         The body's semi-axes a, b, c (km): default the Fischer 1960 Earth.
     method : {1, 2}
         1: the trunnion-angle model; 2: the sextant's landmark line ``u_landmark`` fixes the
         sighting plane.
     u_landmark : (N, 3) array_like, optional
-        Method 2's landmark line of sight (unit vectors).
+        Method 2's landmark line of sight (unit vectors, as ``u_star``).
     errors : {"raise", "nan"}
         A sighting the model cannot compute (vehicle inside the body, star occulted, ...):
         raise :class:`starhorizon.StarhorizonError` naming its index, or give NaN in its row,
-        ``ok`` False and its message in ``errors``.
+        ``ok`` False and its message in ``errors``. Bad arguments (arrays of other than real
+        numbers, wrong shapes, a line that is not a unit vector) raise in both cases.
 
     Returns
     -------
@@ -115,8 +134,8 @@ def observations(
         raise _bad(f"near must be True, False or an ({n},) array of bool, got {near!r}")
     near_arr = np.ascontiguousarray(np.broadcast_to(near_in, (n,)))
     try:
-        axes = np.asarray(ellipsoid_km, dtype=float)
-    except (TypeError, ValueError):
+        axes = _real_array("ellipsoid_km", ellipsoid_km)
+    except StarhorizonError:
         axes = np.zeros(0)
     if axes.shape != (3,) or not (np.all(np.isfinite(axes)) and np.all(axes > 0.0)):
         raise _bad(f"ellipsoid_km must be three finite semi-axes > 0 (km), got {ellipsoid_km!r}")
@@ -126,10 +145,7 @@ def observations(
     if fast.size:
         k = int(fast[0])
         raise _bad(f"sighting {k}: the CSM velocity {speed[k]:.6g} km/s is not slower than light")
-    try:
-        h, bias = float(h_km), float(bias_mrad)
-    except (TypeError, ValueError):
-        raise _bad(f"h_km and bias_mrad must be numbers, got {h_km!r} and {bias_mrad!r}") from None
+    h, bias = _real("h_km", h_km), _real("bias_mrad", bias_mrad)
     return _core.observations(
         r, v, u, near_arr, h, bias, float(axes[0]), float(axes[1]), float(axes[2]), method_number, ul,
         errors == "raise",

@@ -7,7 +7,8 @@ summary, the summary of solutions, and for each batch and method the verdict, th
 every iteration, the quality checks, the final residual table and the plots; then the deck's
 cards as read. Every value comes from the JSON keys of docs/json-schema.md.
 
-``write_html(path, text, inputs)`` writes the page whole or not at all, and never over an input.
+``write_html(path, text, inputs)`` writes the page whole or not at all, and never over an input:
+through the C++ library's writer, the CLI's (``starhorizon/frontend/outputs.hpp``).
 """
 
 from collections.abc import Mapping
@@ -16,19 +17,14 @@ import io
 import math
 import os
 import re
-import stat
-import tempfile
 
 import matplotlib
 import numpy as np
 
-from . import plot
+from . import _core, plot
+from ._errors import OutputIsInputError
 
 __all__ = ["render", "write_html", "check_not_input", "OutputIsInputError", "figure_svg"]
-
-
-class OutputIsInputError(ValueError):
-    """The output file is one of the command's inputs (the CLI's exit status 1)."""
 
 
 # --- formatting -----------------------------------------------------------------------------
@@ -647,33 +643,35 @@ def render(result, deck_cards=None):
 
 # --- writing --------------------------------------------------------------------------------
 
+def _outputs(path, inputs, writer):
+    """The library's outputs of one page: ``path`` (``-``: standard output) as ``--html``, never
+    over one of ``inputs`` or the bundled data."""
+    outputs = _core.Outputs()
+    for source in inputs:
+        outputs.input("the file", os.fspath(source))
+    outputs.bundled()
+    outputs.output("--html", os.fspath(path), writer)
+    return outputs
+
+
 def check_not_input(path, inputs):
     """Refuse an output that is one of the inputs.
 
     Parameters
     ----------
     path : str or os.PathLike
-        The output file.
+        The output file (``-``: standard output, whatever it is: a shell's ``>> deck`` too).
     inputs : iterable of str or os.PathLike
-        The command's input files.
+        The command's input files; the bundled data (the package's star catalog, SPK file and
+        its provenance) always are.
 
     Raises
     ------
     OutputIsInputError
-        ``path`` is one of ``inputs``: the same file (``os.path.samefile``, so a symbolic link
-        or another spelling of the path is caught) when both exist, else the same absolute
-        path once symbolic links are resolved.
+        ``path`` is one of ``inputs``: the same file (device and inode, so a symbolic link or
+        another spelling of the path is caught) when both exist, else the same absolute path.
     """
-    for source in inputs:
-        if os.path.exists(path) and os.path.exists(source):
-            same = os.path.samefile(path, source)
-        else:
-            same = os.path.realpath(path) == os.path.realpath(source)
-        if same:
-            raise OutputIsInputError(
-                f"refusing to write the HTML report '{os.fspath(path)}' over an input of the "
-                f"command, '{os.fspath(source)}'"
-            )
+    _outputs(path, inputs, lambda: "").check()
 
 
 def write_html(path, text, inputs=()):
@@ -682,59 +680,36 @@ def write_html(path, text, inputs=()):
     Parameters
     ----------
     path : str or os.PathLike
-        The file to write. An existing regular file is replaced (through a symbolic link, the
-        file it points to); a device or a pipe (``/dev/null``) is written as it is.
+        The file to write, or ``-`` for standard output. An existing regular file is replaced
+        (through a symbolic link, the file it points to); a device or a pipe (``/dev/null``) is
+        written as it is.
     text : str or callable
-        The page, or a function of no argument that returns it (called before anything is
-        written: when it raises, nothing is).
+        The page, or a function of no argument that returns it (called after the check, before
+        anything is written: when it raises, nothing is).
     inputs : iterable of str or os.PathLike
-        Files the page must not overwrite (the deck, ...).
+        Files the page must not overwrite (the deck, ...), besides the bundled data.
 
     Raises
     ------
     OutputIsInputError
-        ``path`` is one of ``inputs`` (checked before ``text`` is rendered).
-    OSError
-        The file could not be written; a temporary file it left is removed, and an existing
-        file at ``path`` is as it was.
+        ``path`` is one of ``inputs`` or of the bundled data (checked before ``text`` is
+        rendered).
+    StarhorizonError
+        ``io``: the file could not be written (``cannot write --html 'x.html': No space left on
+        device``); a temporary file it left is removed, and an existing file at ``path`` is as
+        it was.
 
     Notes
     -----
-    The page goes to a temporary file in the destination's folder, is flushed to the disk
-    (fsync) and renamed over the destination (``os.replace``, atomic on one file system). The
-    new file gets the mode a new file would (0666 less the umask), or keeps the old file's.
+    The C++ library's writer, the CLI's: the page goes to a temporary file in the destination's
+    folder, flushed to the disk (fsync) and renamed over the destination (atomic on one file
+    system), with the folder locked; a termination signal that has its default action (SIGTERM)
+    removes the temporary file. The new file gets the mode a new file would (0666 less the
+    umask), or keeps the old file's.
     """
-    check_not_input(path, inputs)
-    if callable(text):
-        text = text()
-    data = text.encode("utf-8")
-    try:
-        st = os.stat(path)
-    except FileNotFoundError:
-        st = None
-    if st is not None and not stat.S_ISREG(st.st_mode):
-        with open(path, "wb") as f:
-            f.write(data)
-        return
-    destination = os.path.realpath(path)
-    folder, name = os.path.split(destination)
-    if st is not None:
-        mode = stat.S_IMODE(st.st_mode)
-    else:
-        umask = os.umask(0)
-        os.umask(umask)
-        mode = 0o666 & ~umask
-    fd, temporary = tempfile.mkstemp(prefix=f".{name}.", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            os.fchmod(f.fileno(), mode)
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(temporary, destination)
-    except BaseException:
-        try:
-            os.unlink(temporary)
-        except FileNotFoundError:
-            pass
-        raise
+    render_page = text if callable(text) else (lambda: text)
+    if path == "-":
+        import sys
+
+        sys.stdout.flush()  # the page goes to the descriptor itself, after what Python wrote
+    _outputs(path, inputs, render_page).write_all()

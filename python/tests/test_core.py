@@ -168,7 +168,8 @@ def test_a_scenario_file_is_read_as_the_cli_reads_it(tmp_path):
     latin.write_bytes(text)
     with pytest.raises(starhorizon.StarhorizonError) as info:
         starhorizon.read_scenario(latin)
-    assert info.value.code == "bad_input" and "not UTF-8" in str(info.value)
+    assert info.value.code == "bad_input" and "ill-formed UTF-8 byte" in str(info.value)
+    assert "\\xe9" in str(info.value)  # the byte quoted, as Python writes it
     assert run_cli("plan", str(latin)).returncode == 2
     # A scenario after white space is still told from a deck.
     spaced = tmp_path / "spaced.json"
@@ -289,7 +290,7 @@ def test_geometry_errors_name_the_sighting():
         ((r, v, u), {"method": 1.7}, "method must be 1 or 2"),
         ((r, v, u), {"method": 3}, "method must be 1 or 2"),
         ((r, [[0.0, 3e5, 0.0], [1.0, 0.0, 0.0]], u), {"ellipsoid_km": axes}, "sighting 0: the CSM velocity"),
-        ((r, "fast", u), {}, "v_vehicle_km_s: not an array of numbers"),
+        ((r, "fast", u), {}, "v_vehicle_km_s: not an array of real numbers"),
     ]:
         with pytest.raises(starhorizon.StarhorizonError, match=match) as info:
             geometry.observations(*args, **kwargs)

@@ -15,6 +15,7 @@ import sys
 import numpy as np
 import pytest
 
+import starhorizon
 from starhorizon import html_report
 
 CHROMIUM = "/usr/bin/chromium"
@@ -295,8 +296,9 @@ def test_write_html_refuses_to_overwrite_an_input(tmp_path):
     link.symlink_to(deck)
     (tmp_path / "sub").mkdir()
     for path in (deck, link, tmp_path / "sub" / ".." / "x.deck", str(deck)):
-        with pytest.raises(html_report.OutputIsInputError, match="over an input"):
+        with pytest.raises(html_report.OutputIsInputError, match="an input: refusing to overwrite it") as info:
             html_report.write_html(path, "<p>no</p>", inputs=[deck])
+        assert info.value.exit_status == 1 and info.value.code == "usage"
     assert deck.read_text() == "TITLE KEEP\n"
     assert leftovers(tmp_path, "x.deck") == []
 
@@ -314,16 +316,16 @@ def test_write_html_writes_nothing_when_rendering_fails(tmp_path, process_json):
     assert out.read_text() == "old page" and os.listdir(tmp_path) == ["page.html"]
 
 
-def test_write_html_leaves_the_old_file_when_the_write_fails(tmp_path, monkeypatch):
+def test_write_html_that_fails_is_an_io_error_and_leaves_nothing(tmp_path):
+    """A write that fails (the library's writer: the CLI's message and code); the old file of
+    another name stays as it was."""
     out = tmp_path / "page.html"
     out.write_text("old page")
-
-    def no_space(*args):
-        raise OSError(28, "No space left on device")
-
-    monkeypatch.setattr(os, "fsync", no_space)
-    with pytest.raises(OSError, match="No space left"):
-        html_report.write_html(out, "<p>new</p>")
+    link = tmp_path / "full.html"
+    link.symlink_to("/dev/full")
+    with pytest.raises(starhorizon.StarhorizonError, match="No space left on device") as info:
+        html_report.write_html(link, "<p>new</p>" * 10000)
+    assert info.value.code == "io"
     assert out.read_text() == "old page"
     assert leftovers(tmp_path, "page.html") == []
 
@@ -381,7 +383,8 @@ def test_report_to_a_full_standard_output_exits_2():
                               str(DECKS / "apollo8-translunar.deck"), "--html", "-"],
                              stdout=full, stderr=subprocess.PIPE, text=True, env=env, check=False)
     assert run.returncode == 2, run.stderr
-    assert "cannot write --html '-'" in run.stderr and "internal error" not in run.stderr
+    assert "cannot write --html - (standard output): No space left on device" in run.stderr
+    assert "internal error" not in run.stderr
 
 
 def test_report_over_its_deck_exits_1(run_report, tmp_path):
@@ -389,7 +392,7 @@ def test_report_over_its_deck_exits_1(run_report, tmp_path):
     shutil.copy(DECKS / "apollo8-translunar.deck", deck)
     before = deck.read_bytes()
     run = run_report("report", deck, "--html", deck)
-    assert run.returncode == 1 and "over an input" in run.stderr
+    assert run.returncode == 1 and "is the deck" in run.stderr and "refusing to overwrite it" in run.stderr
     assert deck.read_bytes() == before
     assert run_report("report", deck).returncode == 1  # no --html: a bad command line
 
