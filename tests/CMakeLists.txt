@@ -291,10 +291,16 @@ foreach(signal TERM INT HUP PIPE)
   set_tests_properties(cli.outputs.sig${signal}_during_the_write_leaves_nothing PROPERTIES TIMEOUT 60)
 endforeach()
 # Two commands that write the same files at once publish one's outputs or the other's, never a
-# mix: 40 pairs of `simulate --deck same.deck` with seeds 1 and 2 (tests/cli/concurrent_simulate.sh).
+# mix: 40 pairs of `simulate --deck same.deck` with seeds 1 and 2 (tests/cli/concurrent_simulate.sh;
+# 10 under the sanitizers, whose Debug build is far slower; f23eb49 mixed 5 to 9 of 30).
+if(STARHORIZON_SANITIZE)
+  set(concurrent_tries 10)
+else()
+  set(concurrent_tries 40)
+endif()
 add_test(NAME cli.outputs.concurrent_simulations_publish_whole_sets
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/concurrent_simulate.sh $<TARGET_FILE:starhorizon_cli> ${scenario}
-    ${CMAKE_CURRENT_BINARY_DIR}/outputs/concurrent 40)
+    ${CMAKE_CURRENT_BINARY_DIR}/outputs/concurrent ${concurrent_tries})
 set_tests_properties(cli.outputs.concurrent_simulations_publish_whole_sets PROPERTIES TIMEOUT 300)
 # Corrupted ephemeris files: a copy of the bundled excerpt with one byte of a Moon coefficient
 # flipped (mid-1969, the Apollo 10 deck's days) is bad input naming the segment and the record,
