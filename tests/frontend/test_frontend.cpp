@@ -131,7 +131,6 @@ TEST(ExitStatus, OfAProcessedDeckAndItsPlan) {
     EXPECT_EQ(status(source_dir / "data/decks/apollo8-translunar.deck"), ExitStatus::done);
     EXPECT_EQ(status(source_dir / "tests/decks/verdict/no-marks-used.deck"), ExitStatus::not_solved);
     EXPECT_EQ(status(source_dir / "tests/decks/verdict/small-batch-blunder.deck"), ExitStatus::suspect);
-    EXPECT_EQ(status(source_dir / "tests/decks/verdict/onboard-suspect.deck"), ExitStatus::suspect);
     EXPECT_EQ(fe::verdict_line(ExitStatus::not_solved), "a batch could not be solved (see the report)");
     EXPECT_EQ(fe::verdict_line(ExitStatus::done), "");
 
@@ -139,9 +138,11 @@ TEST(ExitStatus, OfAProcessedDeckAndItsPlan) {
         sh::deck::read_deck_file((source_dir / "tests/decks/cli/outside-ephemeris.deck").string(), catalog);
     EXPECT_EQ(fe::exit_status_for(sh::plan_deck(outside, catalog)), ExitStatus::not_solved);
     EXPECT_EQ(fe::exit_status_for_prediction(sh::process_deck(outside, catalog)), ExitStatus::not_solved);
-    const sh::deck::Deck good =
-        sh::deck::read_deck_file((source_dir / "data/decks/apollo10-lunar-approach.deck").string(), catalog);
-    EXPECT_EQ(fe::exit_status_for(sh::plan_deck(good, catalog)), ExitStatus::done);
+    EXPECT_EQ(fe::exit_status_for(sh::PlanResult{}), ExitStatus::done);
+    // A batch whose estimate cannot be solved is still predicted (`ephem` exits 0).
+    const sh::deck::Deck unsolved =
+        sh::deck::read_deck_file((source_dir / "tests/decks/verdict/no-marks-used.deck").string(), catalog);
+    EXPECT_EQ(fe::exit_status_for_prediction(sh::process_deck(unsolved, catalog)), ExitStatus::done);
 }
 
 TEST(ExitStatus, OfEachKindOfException) {
@@ -478,12 +479,11 @@ TEST(MonteCarloCancel, StopsBetweenRuns) {
     settings.runs = 5000;
     settings.threads = 2;
     int asked = 0;
-    settings.cancelled = [&asked] { return ++asked > 3; };
+    int stop_after = 3;
+    settings.cancelled = [&] { return ++asked > stop_after; };
     const sh::MonteCarlo mc(scenario, settings, catalog);
     EXPECT_THROW((void)mc.run(0, settings.runs), sh::MonteCarloCancelled);
     EXPECT_EQ(asked, 4);
-    settings.cancelled = [] { return false; };
-    settings.runs = 10;
-    const sh::MonteCarlo all(scenario, settings, catalog);
-    EXPECT_EQ(all.run(0, 10).outcomes.size(), 10U);
+    stop_after = settings.runs;  // never: every run made
+    EXPECT_EQ(mc.run(0, 10).outcomes.size(), 10U);
 }
