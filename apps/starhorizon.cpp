@@ -63,9 +63,9 @@ int run_process(const ProcessArgs& a) {
     fe::add_deck_inputs(outputs, a.deck, deck);
     sh::processing::ProcessResult result;
     outputs.primary("--report", a.report,
-                    [&](std::ostream& os) { sh::report::write_report(os, deck, result); });
-    outputs.output("--json", a.json, [&](std::ostream& os) { sh::report::write_json(os, deck, result); });
-    outputs.output("--csv", a.csv, [&](std::ostream& os) { os << sh::report::format_csv(deck, result); });
+                    [&](std::ostream& os) { sh::output::write_report(os, deck, result); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { sh::output::write_json(os, deck, result); });
+    outputs.output("--csv", a.csv, [&](std::ostream& os) { os << sh::output::format_csv(deck, result); });
     outputs.check();
     result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     outputs.write_all();
@@ -87,9 +87,9 @@ int run_ephem(const EphemArgs& a) {
     fe::add_deck_inputs(outputs, a.deck, deck);
     sh::processing::ProcessResult result;
     outputs.primary("--report", a.report,
-                    [&](std::ostream& os) { sh::report::write_mark_states(os, deck, result); });
+                    [&](std::ostream& os) { sh::output::write_mark_states(os, deck, result); });
     outputs.output("--json", a.json,
-                   [&](std::ostream& os) { sh::report::write_mark_states_json(os, deck, result); });
+                   [&](std::ostream& os) { sh::output::write_mark_states_json(os, deck, result); });
     outputs.check();
     result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
     outputs.write_all();
@@ -106,10 +106,10 @@ int run_stars(const StarsArgs& a) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
     Outputs outputs;
     fe::add_bundled_inputs(outputs);
-    sh::report::MeanPlaces places;
+    sh::output::MeanPlaces places;
     outputs.primary("--report", a.report,
-                    [&](std::ostream& os) { os << sh::report::format_mean_places(places); });
-    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::report::mean_places_json(places); });
+                    [&](std::ostream& os) { os << sh::output::format_mean_places(places); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::output::mean_places_json(places); });
     outputs.check();
     // The option values are checked as the DATE and BRCS cards are.
     std::optional<double> date_tt;
@@ -140,7 +140,7 @@ int run_stars(const StarsArgs& a) {
                                                       " (as a BRCS card): give --brcs");
     }
     const double tt = date_tt ? *date_tt : sh::astro::tt_from_besselian_epoch(year);
-    places = sh::report::mean_places(catalog, year, tt);
+    places = sh::output::mean_places(catalog, year, tt);
     outputs.write_all();
     return status(ExitStatus::done);
 }
@@ -152,7 +152,7 @@ struct SimulateArgs {
 int run_simulate(const SimulateArgs& a) {
     const std::uint64_t seed = parse_seed(a.seed);
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
-    sh::Scenario scenario = sh::read_scenario_file(a.scenario, bundled);
+    sh::deck::Scenario scenario = sh::deck::read_scenario_file(a.scenario, bundled);
     if (!a.deck.empty() && a.deck != "-") {
         const std::size_t slash = a.deck.find_last_of('/');
         scenario.deck.source = slash == std::string::npos ? a.deck : a.deck.substr(slash + 1);
@@ -165,7 +165,7 @@ int run_simulate(const SimulateArgs& a) {
     std::string truth_path = a.truth;
     if (truth_path.empty() && !a.deck.empty() && a.deck != "-") truth_path = a.deck + ".truth.json";
     outputs.primary("--deck", a.deck, [&](std::ostream& os) { os << text; });
-    outputs.output("--truth", truth_path, [&](std::ostream& os) { os << sh::truth_json(sim, seed); });
+    outputs.output("--truth", truth_path, [&](std::ostream& os) { os << sh::output::truth_json(sim, seed); });
     outputs.check();
     sim = sh::analysis::simulate(scenario, seed, bundled);
     text = sh::analysis::write_simulated_deck(sim);  // the truth's marks carry the deck's cards
@@ -182,13 +182,14 @@ int run_montecarlo(const MonteCarloArgs& a) {
     const auto threads = static_cast<int>(fe::parse_whole_number("--threads", a.threads, 0, fe::max_threads));
     const std::uint64_t seed = parse_seed(a.seed);
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
-    const sh::Scenario scenario = sh::read_scenario_file(a.scenario, bundled);
+    const sh::deck::Scenario scenario = sh::deck::read_scenario_file(a.scenario, bundled);
     Outputs outputs;
     outputs.input("the scenario", a.scenario);
     fe::add_bundled_inputs(outputs);
     sh::analysis::MonteCarloResult result;
-    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_monte_carlo(result); });
-    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::monte_carlo_json(result); });
+    outputs.primary("--report", a.report,
+                    [&](std::ostream& os) { os << sh::output::format_monte_carlo(result); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::output::monte_carlo_json(result); });
     outputs.check();
     sh::analysis::MonteCarloSettings settings;
     settings.runs = runs;
@@ -226,10 +227,10 @@ int run_plan(const PlanArgs& a) {
         outputs.input("the scenario", a.input);
         fe::add_bundled_inputs(outputs);
     }
-    outputs.primary("--report", a.report, [&](std::ostream& os) { sh::write_plan(os, plan); });
-    outputs.output("--json", a.json, [&](std::ostream& os) { sh::write_plan_json(os, plan); });
+    outputs.primary("--report", a.report, [&](std::ostream& os) { sh::output::write_plan(os, plan); });
+    outputs.output("--json", a.json, [&](std::ostream& os) { sh::output::write_plan_json(os, plan); });
     outputs.check();
-    plan = scenario ? sh::analysis::plan_scenario(sh::read_scenario_file(a.input, bundled), bundled)
+    plan = scenario ? sh::analysis::plan_scenario(sh::deck::read_scenario_file(a.input, bundled), bundled)
                     : sh::analysis::plan_deck(*deck, bundled);
     outputs.write_all();
     return status(fe::exit_status_for(plan));
@@ -241,15 +242,17 @@ struct CheckEphemerisArgs {
 
 // Every record of an SPK file (default: the bundled excerpt), and its provenance when it has one.
 int run_check_ephemeris(const CheckEphemerisArgs& a) {
-    const std::string path = a.file.empty() ? sh::data_file("ephemeris/de440-1960-2040.bsp") : a.file;
+    const std::string path = a.file.empty() ? sh::astro::data_file("ephemeris/de440-1960-2040.bsp") : a.file;
     Outputs outputs;
     fe::add_spk_inputs(outputs, "the SPK file", path);
     fe::add_bundled_inputs(outputs);
-    sh::EphemerisCheck check;
-    outputs.primary("--report", a.report, [&](std::ostream& os) { os << sh::format_ephemeris_check(check); });
-    outputs.output("--json", a.json, [&](std::ostream& os) { os << sh::ephemeris_check_json(check); });
+    sh::astro::EphemerisCheck check;
+    outputs.primary("--report", a.report,
+                    [&](std::ostream& os) { os << sh::output::format_ephemeris_check(check); });
+    outputs.output("--json", a.json,
+                   [&](std::ostream& os) { os << sh::output::ephemeris_check_json(check); });
     outputs.check();
-    check = sh::check_ephemeris(path);
+    check = sh::astro::check_ephemeris(path);
     outputs.write_all();
     if (!check.provenance_matches()) {
         std::cerr << "starhorizon: '" << path << "' is not the file its provenance ("

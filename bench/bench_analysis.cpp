@@ -13,8 +13,8 @@ namespace {
 
 void BM_MonteCarloSolutionsPerSecond(benchmark::State& state) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
-    sh::Scenario s = sh::bench::sixty_mark_scenario(catalog, 5, sh::deck::MethodSelection::trunnion);
-    s.dispersions.truth = sh::ScenarioDispersions::Truth::apriori;
+    sh::deck::Scenario s = sh::bench::sixty_mark_scenario(catalog, 5, sh::deck::MethodSelection::trunnion);
+    s.dispersions.truth = sh::deck::ScenarioDispersions::Truth::apriori;
     sh::analysis::MonteCarloSettings settings;
     settings.runs = static_cast<int>(state.range(0));
     settings.threads = static_cast<int>(state.range(1));
@@ -35,7 +35,7 @@ BENCHMARK(BM_MonteCarloSolutionsPerSecond)
 // every iterate). Goal: 100 runs a second on 2 threads.
 void BM_NavigationMonteCarloRunsPerSecond(benchmark::State& state) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
-    const sh::Scenario s = sh::bench::sixty_mark_navigation_scenario(catalog, 5);
+    const sh::deck::Scenario s = sh::bench::sixty_mark_navigation_scenario(catalog, 5);
     sh::analysis::MonteCarloSettings settings;
     settings.runs = static_cast<int>(state.range(0));
     settings.threads = static_cast<int>(state.range(1));

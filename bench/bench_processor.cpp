@@ -18,7 +18,7 @@ namespace {
 
 // The 60-mark batch with 10 iterations of both methods, written as a deck.
 std::string sixty_mark_deck(const sh::astro::StarCatalog& catalog) {
-    const sh::Scenario s = sh::bench::sixty_mark_scenario(catalog, 10, sh::deck::MethodSelection::both);
+    const sh::deck::Scenario s = sh::bench::sixty_mark_scenario(catalog, 10, sh::deck::MethodSelection::both);
     return sh::deck::write_deck(sh::analysis::simulate(s, 1, catalog).deck);
 }
 
@@ -29,7 +29,7 @@ void BM_ProcessSixtyMarkDeck(benchmark::State& state) {
         const sh::deck::Deck deck = sh::deck::read_deck(text, "bench.deck", catalog);
         const sh::processing::ProcessResult result =
             sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
-        benchmark::DoNotOptimize(sh::report::format_report(deck, result));
+        benchmark::DoNotOptimize(sh::output::format_report(deck, result));
         state.counters["marks"] = static_cast<double>(deck.batches.at(0).marks.size());
     }
 }
@@ -46,7 +46,7 @@ void BM_ProcessSixtyMarkNavigationDeck(benchmark::State& state) {
         const sh::processing::ProcessResult result =
             sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
         if (!result.ok()) state.SkipWithError("the navigation deck did not solve");
-        benchmark::DoNotOptimize(sh::report::format_report(deck, result));
+        benchmark::DoNotOptimize(sh::output::format_report(deck, result));
         state.counters["marks"] = static_cast<double>(deck.batches.at(0).marks.size());
     }
 }
@@ -63,8 +63,8 @@ void BM_ProcessTranslunarDeckReportAndJson(benchmark::State& state) {
         const sh::deck::Deck deck = sh::deck::read_deck(text, "apollo8-translunar.deck", catalog);
         const sh::processing::ProcessResult result =
             sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
-        benchmark::DoNotOptimize(sh::report::format_report(deck, result));
-        benchmark::DoNotOptimize(sh::report::format_json(deck, result));
+        benchmark::DoNotOptimize(sh::output::format_report(deck, result));
+        benchmark::DoNotOptimize(sh::output::format_json(deck, result));
     }
 }
 BENCHMARK(BM_ProcessTranslunarDeckReportAndJson)->Unit(benchmark::kMillisecond);

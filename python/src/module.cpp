@@ -75,7 +75,7 @@ struct PyDeck {
 
 // A scenario as read (python/starhorizon/__init__.py keeps its JSON text, for Dask's workers).
 struct PyScenario {
-    sh::Scenario scenario;
+    sh::deck::Scenario scenario;
 };
 
 // A scenario file read by the library's reader (its size limit, its messages), and its JSON text,
@@ -88,7 +88,7 @@ std::pair<PyScenario, std::string> read_scenario_file(const std::string& path) {
                         "cannot read scenario file '" + path +
                             "': not a regular file (a Scenario keeps its text, read twice)");
     }
-    (void)sh::read_scenario_file(path, bundled_catalog());
+    (void)sh::deck::read_scenario_file(path, bundled_catalog());
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     const std::streamoff size = in ? static_cast<std::streamoff>(in.tellg()) : -1;
     if (size < 0) throw sh::Error(sh::ErrorCode::io, "cannot read scenario file '" + path + "' again");
@@ -98,7 +98,7 @@ std::pair<PyScenario, std::string> read_scenario_file(const std::string& path) {
     text.resize(static_cast<std::size_t>(in.gcount()));
     const std::size_t slash = path.find_last_of('/');
     const std::string source = slash == std::string::npos ? path : path.substr(slash + 1);
-    return {PyScenario{sh::read_scenario(text, source, bundled_catalog())}, text};
+    return {PyScenario{sh::deck::read_scenario(text, source, bundled_catalog())}, text};
 }
 
 // frontend::Outputs, its writers Python callables that return the output's text (str, UTF-8) or
@@ -351,7 +351,7 @@ public:
 
     [[nodiscard]] nb::tuple result() const {
         const sh::analysis::MonteCarloResult r = mc_.result();
-        return nb::make_tuple(sh::monte_carlo_json(r), sh::format_monte_carlo(r));
+        return nb::make_tuple(sh::output::monte_carlo_json(r), sh::output::format_monte_carlo(r));
     }
 
 private:
@@ -446,8 +446,8 @@ NB_MODULE(_core, m) {
         .def("write_all", &PyOutputs::write_all);
 
     m.def("version", &sh::version);
-    m.def("data_folders", &sh::data_folders);
-    m.def("data_file", &sh::data_file, nb::arg("name"));
+    m.def("data_folders", &sh::astro::data_folders);
+    m.def("data_file", &sh::astro::data_file, nb::arg("name"));
 
     nb::class_<PyDeck>(m, "Deck")
         .def_prop_ro("source", [](const PyDeck& d) { return d.deck.source; })
@@ -482,8 +482,8 @@ NB_MODULE(_core, m) {
                 result = sh::processing::process_deck(
                     d.deck, sh::deck::catalog_with_user_stars(bundled_catalog(), d.deck));
             }
-            return nb::make_tuple(sh::report::format_json(d.deck, result),
-                                  sh::report::format_report(d.deck, result),
+            return nb::make_tuple(sh::output::format_json(d.deck, result),
+                                  sh::output::format_report(d.deck, result),
                                   static_cast<int>(fe::exit_status_for(result)));
         },
         nb::arg("deck"));
@@ -497,7 +497,7 @@ NB_MODULE(_core, m) {
     m.def(
         "read_scenario_text",
         [](const std::string& text, const std::string& source) {
-            return PyScenario{sh::read_scenario(text, source, bundled_catalog())};
+            return PyScenario{sh::deck::read_scenario(text, source, bundled_catalog())};
         },
         nb::arg("text"), nb::arg("source"));
 
@@ -505,11 +505,11 @@ NB_MODULE(_core, m) {
     m.def(
         "simulate",
         [](const PyScenario& s, std::uint64_t seed, const std::string& deck_name) {
-            sh::Scenario scenario = s.scenario;
+            sh::deck::Scenario scenario = s.scenario;
             if (!deck_name.empty()) scenario.deck.source = deck_name;
             sh::analysis::Simulation sim = sh::analysis::simulate(scenario, seed, bundled_catalog());
             const std::string text = sh::analysis::write_simulated_deck(sim);
-            return nb::make_tuple(text, sh::truth_json(sim, seed), sim.deck.source);
+            return nb::make_tuple(text, sh::output::truth_json(sim, seed), sim.deck.source);
         },
         nb::arg("scenario"), nb::arg("seed"), nb::arg("deck_name") = "");
 
@@ -518,14 +518,14 @@ NB_MODULE(_core, m) {
         "plan_deck",
         [](const PyDeck& d) {
             const sh::analysis::PlanResult p = sh::analysis::plan_deck(d.deck, bundled_catalog());
-            return nb::make_tuple(sh::plan_json(p), sh::format_plan(p));
+            return nb::make_tuple(sh::output::plan_json(p), sh::output::format_plan(p));
         },
         nb::arg("deck"));
     m.def(
         "plan_scenario",
         [](const PyScenario& s) {
             const sh::analysis::PlanResult p = sh::analysis::plan_scenario(s.scenario, bundled_catalog());
-            return nb::make_tuple(sh::plan_json(p), sh::format_plan(p));
+            return nb::make_tuple(sh::output::plan_json(p), sh::output::format_plan(p));
         },
         nb::arg("scenario"));
 

@@ -16,7 +16,7 @@
 #include "starhorizon/astro/ephemeris.hpp"
 #include "starhorizon/error.hpp"
 
-namespace starhorizon {
+namespace starhorizon::astro {
 
 std::string sha256_of_file(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -95,4 +95,4 @@ EphemerisCheck check_ephemeris(const std::string& path) {
     return check;
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::astro

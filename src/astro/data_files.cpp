@@ -12,7 +12,7 @@
 
 #include "starhorizon/error.hpp"
 
-namespace starhorizon {
+namespace starhorizon::astro {
 
 namespace fs = std::filesystem;
 
@@ -74,4 +74,4 @@ std::string data_file(const std::string& name) {
                                    " (set STARHORIZON_DATA_DIR to the folder that holds it)");
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::astro

@@ -26,13 +26,12 @@
 #include "starhorizon/error.hpp"
 #include "util/text.hpp"
 
-namespace starhorizon {
+namespace starhorizon::deck {
 
 namespace {
 
+using detail::Item;
 using nlohmann::json;
-namespace values = deck::values;
-using deck::detail::Item;
 
 // ---------------------------------------------------------------------------------------------
 // Text for messages
@@ -251,8 +250,8 @@ constexpr std::string_view byte_order_mark = "\xEF\xBB\xBF";
 
 // What the reader could read of a batch besides its Batch and ScenarioBatch.
 struct BatchRead {
-    deck::detail::BatchFacts facts;  // facts.marks: one a planned sighting, in ScenarioBatch order
-    std::size_t listed = 0;          // sightings from the "sightings" list (those of "plan" follow)
+    detail::BatchFacts facts;  // facts.marks: one a planned sighting, in ScenarioBatch order
+    std::size_t listed = 0;    // sightings from the "sightings" list (those of "plan" follow)
     bool sightings_key = false;
     bool plan_key = false;
 };
@@ -390,7 +389,7 @@ private:
         const auto s = text(j, path);
         if (!s) return std::nullopt;
         std::string why;
-        const auto reading = deck::detail::parse_clock(*s, why);
+        const auto reading = detail::parse_clock(*s, why);
         if (!reading) {
             fail(path, "'" + shown(*s) + "' " + why);
             return std::nullopt;
@@ -410,23 +409,23 @@ private:
     void read_stars(const json& root);
     void read_batches(const json& root);
     void read_batch(const json& j, const std::string& path);
-    std::optional<deck::EllipsoidSpec> read_ellipsoid(const json& e, const std::string& path);
-    bool read_apriori(const json& j, const std::string& path, deck::AprioriCard& a);
-    void read_solve(const json& list, const std::string& sp, deck::Batch& batch, BatchRead& br);
-    void read_onboard(const json& onboard, const std::string& op, deck::Batch& batch);
+    std::optional<EllipsoidSpec> read_ellipsoid(const json& e, const std::string& path);
+    bool read_apriori(const json& j, const std::string& path, AprioriCard& a);
+    void read_solve(const json& list, const std::string& sp, Batch& batch, BatchRead& br);
+    void read_onboard(const json& onboard, const std::string& op, Batch& batch);
     bool known_star(const std::string& star, const std::string& path);
     void read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb, BatchRead& br);
     void read_plan(const json& plan, const std::string& path, ScenarioBatch& sb, BatchRead& br);
     void read_dispersions(const json& root);
     void read_true_vector_offset(const json& root);
 
-    deck::Deck planned_deck();
-    [[nodiscard]] deck::detail::DeckFacts facts() const;
+    Deck planned_deck();
+    [[nodiscard]] detail::DeckFacts facts() const;
     void check_meaning();
-    void check_ephemeris_span(const deck::Deck& planned, const deck::detail::DeckFacts& facts);
-    void check_true_vector(const deck::Deck& planned, const deck::detail::DeckFacts& facts);
+    void check_ephemeris_span(const Deck& planned, const detail::DeckFacts& facts);
+    void check_true_vector(const Deck& planned, const detail::DeckFacts& facts);
 
-    deck::detail::Problems problems_;
+    detail::Problems problems_;
     std::string source_;
     const astro::StarCatalog& catalog_;
     astro::StarCatalog lookup_;  // the catalog and the scenario's user stars
@@ -440,15 +439,15 @@ private:
 };
 
 // Each site of check_deck at its key path.
-class ScenarioReader::KeySites : public deck::detail::Sites {
+class ScenarioReader::KeySites : public detail::Sites {
 public:
     explicit KeySites(ScenarioReader& reader) : reader_(reader) {}
 
-    void report(const deck::detail::Site& site, const std::string& what) override {
+    void report(const detail::Site& site, const std::string& what) override {
         reader_.fail(path(site), what);
     }
 
-    [[nodiscard]] std::string path(const deck::detail::Site& site) const {
+    [[nodiscard]] std::string path(const detail::Site& site) const {
         switch (site.item) {
             case Item::position:
             case Item::velocity:
@@ -497,7 +496,7 @@ json ScenarioReader::parse(const std::string& json_text) {
     }
     if (json_text.rfind(byte_order_mark, 0) == 0) {
         throw Error(ErrorCode::bad_input,
-                    source_ + ": line 1, column 1: " + deck::detail::byte_order_mark_problem());
+                    source_ + ": line 1, column 1: " + detail::byte_order_mark_problem());
     }
     json root;
     StrictSax sax(root);
@@ -558,7 +557,7 @@ Scenario ScenarioReader::read(const std::string& json_text) {
 }
 
 void ScenarioReader::read_header(const json& root) {
-    deck::Deck& d = sc_.deck;
+    Deck& d = sc_.deck;
     if (const auto title = text(root, "", "title", false)) {
         check("title", root.at("title"), values::title(*title));
         d.title = *title;
@@ -579,8 +578,7 @@ void ScenarioReader::read_header(const json& root) {
     if (const json* liftoff = member(root, "", "liftoff", false)) {
         if (const auto clock = this->clock(*liftoff, "liftoff", false); clock && date_ok_) {
             try {
-                d.liftoff = deck::CardTime{*clock, deck::TimeBase::gmt,
-                                           astro::tt_from_gmt_clock(d.date_zero, *clock)};
+                d.liftoff = CardTime{*clock, TimeBase::gmt, astro::tt_from_gmt_clock(d.date_zero, *clock)};
             } catch (const Error& e) {
                 fail("liftoff", "cannot be converted to TT: " + std::string(e.what()));
             }
@@ -589,13 +587,13 @@ void ScenarioReader::read_header(const json& root) {
     if (const json* times = member(root, "", "times", false)) {
         times_ok_ = false;
         if (const auto t = word(*times, "times", {"GMT", "GET"})) {
-            d.times = *t == "GET" ? deck::TimeBase::get : deck::TimeBase::gmt;
+            d.times = *t == "GET" ? TimeBase::get : TimeBase::gmt;
             times_ok_ = true;
             time_base_given_ = true;
         }
     }
     // GET without a liftoff is a check of meaning (check_meaning); its times cannot be converted.
-    if (d.times == deck::TimeBase::get && !d.liftoff) times_ok_ = false;
+    if (d.times == TimeBase::get && !d.liftoff) times_ok_ = false;
     if (const auto year = number(root, "", "brcs_year", false);
         year && check("brcs_year", root.at("brcs_year"), values::brcs_year(*year))) {
         d.brcs_year = *year;
@@ -627,17 +625,17 @@ void ScenarioReader::read_header(const json& root) {
 }
 
 void ScenarioReader::read_vector(const json& root) {
-    deck::Deck& d = sc_.deck;
+    Deck& d = sc_.deck;
     const json* v = member(root, "", "vector");
     if (!v || !object(*v, "vector", {"time", "body", "r_er", "v_er_per_hr", "r_km", "v_km_s"})) return;
-    const bool get = d.times == deck::TimeBase::get;
+    const bool get = d.times == TimeBase::get;
     if (const json* t = member(*v, "vector", "time")) {
         if (const auto clock = this->clock(*t, "vector.time", get)) {
             d.vector.epoch.clock_s = *clock;
             d.vector.epoch.base = d.times;
             if (date_ok_ && times_ok_) {
                 try {
-                    d.vector.epoch.tt_s = deck::tt_of_clock(d, *clock);
+                    d.vector.epoch.tt_s = tt_of_clock(d, *clock);
                     epoch_tt_ok_ = true;
                 } catch (const Error& e) {
                     fail("vector.time", "cannot be converted to TT: " + std::string(e.what()));
@@ -710,7 +708,7 @@ void ScenarioReader::read_true_vector_offset(const json& root) {
 }
 
 void ScenarioReader::read_vector_uncertainty(const json& root) {
-    deck::Deck& d = sc_.deck;
+    Deck& d = sc_.deck;
     vector_covariance_given_ = root.contains("vector_sigma") || root.contains("vector_covariance");
     if (root.contains("vector_sigma") && root.contains("vector_covariance")) {
         fail("vector_covariance", "give vector_sigma or vector_covariance, not both");
@@ -808,7 +806,7 @@ void ScenarioReader::read_stars(const json& root) {
                      "parallax_mas"})) {
             continue;
         }
-        deck::StarCard card;
+        StarCard card;
         bool ok = true;
         if (const auto name = text(s, p, "name")) {
             card.star.name = *name;
@@ -879,9 +877,9 @@ void ScenarioReader::read_stars(const json& root) {
 }
 
 // The ELLIPSOID card's key, as given (whether a MOON batch may have it is a check of meaning).
-std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& e, const std::string& p) {
+std::optional<EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& e, const std::string& p) {
     if (e.is_string()) {
-        auto named = deck::named_ellipsoid(e.get<std::string>());
+        auto named = named_ellipsoid(e.get<std::string>());
         if (!named) {
             fail(p, "'" + raw(e) + "' is not FISCHER, WGS84, {\"sphere_km\": r} or [a, b, c]");
             return std::nullopt;
@@ -893,7 +891,7 @@ std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& e,
         const auto r = number(e, p, "sphere_km");
         if (!r || !check(key_path(p, "sphere_km"), e.at("sphere_km"), values::semi_axis_km(*r)))
             return std::nullopt;
-        return deck::EllipsoidSpec{"SPHERE", *r, *r, *r};
+        return EllipsoidSpec{"SPHERE", *r, *r, *r};
     }
     const auto abc = vector3(e, p);
     if (!abc) return std::nullopt;
@@ -901,11 +899,11 @@ std::optional<deck::EllipsoidSpec> ScenarioReader::read_ellipsoid(const json& e,
     for (std::size_t i = 0; i < 3; ++i)
         ok = check(index_path(p, i), e[i], values::semi_axis_km((*abc)[static_cast<long>(i)])) && ok;
     if (!ok) return std::nullopt;
-    return deck::EllipsoidSpec{"CUSTOM", abc->x(), abc->y(), abc->z()};
+    return EllipsoidSpec{"CUSTOM", abc->x(), abc->y(), abc->z()};
 }
 
 // The APRIORI card's key (whether a PREVIOUS may be is a check of meaning).
-bool ScenarioReader::read_apriori(const json& j, const std::string& path, deck::AprioriCard& a) {
+bool ScenarioReader::read_apriori(const json& j, const std::string& path, AprioriCard& a) {
     if (j.is_string()) {
         if (j.get<std::string>() != "PREVIOUS") {
             fail(path, "'" + raw(j) + "' is not \"PREVIOUS\" (or an object)");
@@ -976,7 +974,7 @@ void ScenarioReader::read_batch(const json& j, const std::string& p) {
                  "plan", "solve", "onboard"})) {
         return;
     }
-    deck::Batch& batch = sb.batch;
+    Batch& batch = sb.batch;
     if (const auto name = text(j, p, "name")) {
         br.facts.name_ok = check(key_path(p, "name"), j.at("name"), values::name(*name));
         batch.name = *name;
@@ -993,7 +991,7 @@ void ScenarioReader::read_batch(const json& j, const std::string& p) {
             br.facts.ellipsoid_given = true;
         }
     } else {
-        batch.ellipsoid = deck::default_ellipsoid(batch.body);
+        batch.ellipsoid = default_ellipsoid(batch.body);
     }
     if (const json* a = member(j, p, "apriori"))
         (void)read_apriori(*a, key_path(p, "apriori"), batch.apriori);
@@ -1010,9 +1008,9 @@ void ScenarioReader::read_batch(const json& j, const std::string& p) {
         // "1", "2", "BOTH", or the numbers 1 and 2 (not 1.9).
         const std::string keyed = m->is_number() ? m->dump() : m->is_string() ? m->get<std::string>() : "";
         if (keyed == "1" || keyed == "2" || keyed == "BOTH") {
-            batch.methods = keyed == "1"   ? deck::MethodSelection::trunnion
-                            : keyed == "2" ? deck::MethodSelection::line_of_sight
-                                           : deck::MethodSelection::both;
+            batch.methods = keyed == "1"   ? MethodSelection::trunnion
+                            : keyed == "2" ? MethodSelection::line_of_sight
+                                           : MethodSelection::both;
             br.facts.method_ok = true;
         } else {
             fail(key_path(p, "method"), "'" + raw(*m) + "' is not 1, 2 or BOTH");
@@ -1092,8 +1090,8 @@ void ScenarioReader::read_batch(const json& j, const std::string& p) {
 
 // "solve": what the batch's SOLVE card says, ["H", "BIAS", "VECTOR"] in any order (whether the
 // vector's covariance allows VECTOR is a check of meaning).
-void ScenarioReader::read_solve(const json& list, const std::string& sp, deck::Batch& batch, BatchRead& br) {
-    deck::SolveSet set{false, false, false};
+void ScenarioReader::read_solve(const json& list, const std::string& sp, Batch& batch, BatchRead& br) {
+    SolveSet set{false, false, false};
     bool solve_ok = !list.empty();
     if (list.empty()) fail(sp, "must name at least one of H, BIAS, VECTOR");
     for (std::size_t k = 0; k < list.size(); ++k) {
@@ -1115,9 +1113,9 @@ void ScenarioReader::read_solve(const json& list, const std::string& sp, deck::B
 }
 
 // "onboard": the ONBOARD card, {"h_km", "w_position_m", "w_velocity_m_s"}.
-void ScenarioReader::read_onboard(const json& onboard, const std::string& op, deck::Batch& batch) {
+void ScenarioReader::read_onboard(const json& onboard, const std::string& op, Batch& batch) {
     if (!object(onboard, op, {"h_km", "w_position_m", "w_velocity_m_s"})) return;
-    deck::OnboardCard o;
+    OnboardCard o;
     const auto h = number(onboard, op, "h_km");
     bool o_ok = h && check(key_path(op, "h_km"), onboard.at("h_km"), values::onboard_altitude_km(*h));
     if (h) o.h_km = *h;
@@ -1143,7 +1141,7 @@ void ScenarioReader::read_onboard(const json& onboard, const std::string& op, de
 // names it by its index.
 void ScenarioReader::read_sightings(const json& batch, const std::string& path, ScenarioBatch& sb,
                                     BatchRead& br) {
-    const bool negative_allowed = sc_.deck.times == deck::TimeBase::get;
+    const bool negative_allowed = sc_.deck.times == TimeBase::get;
     br.sightings_key = batch.contains("sightings");
     br.plan_key = batch.contains("plan");
     br.facts.marks_known = br.sightings_key || br.plan_key;
@@ -1154,7 +1152,7 @@ void ScenarioReader::read_sightings(const json& batch, const std::string& path, 
             const std::string p = index_path(key_path(path, "sightings"), k);
             const json& s = (*list)[k];
             PlannedSighting& planned = sb.sightings.emplace_back();
-            deck::detail::MarkFacts& facts = br.facts.marks.emplace_back();
+            detail::MarkFacts& facts = br.facts.marks.emplace_back();
             if (!object(s, p, {"time", "star", "horizon", "weight"})) continue;
             const json* t = member(s, p, "time");
             if (const auto clock =
@@ -1181,7 +1179,7 @@ void ScenarioReader::read_sightings(const json& batch, const std::string& path, 
         read_plan(*plan, key_path(path, "plan"), sb, br);
     if (!br.sightings_key && !br.plan_key) fail(path, "a batch needs 'sightings' or a 'plan'");
     for (std::size_t k = 0; k < sb.sightings.size(); ++k) {
-        if (br.facts.marks[k].clock_ok && !(std::fabs(sb.sightings[k].clock_s) < deck::detail::max_clock_s)) {
+        if (br.facts.marks[k].clock_ok && !(std::fabs(sb.sightings[k].clock_s) < detail::max_clock_s)) {
             fail(path,
                  "a sighting falls 1000000 hours or more from time zero, beyond what a card time holds");
             break;
@@ -1201,7 +1199,7 @@ bool ScenarioReader::known_star(const std::string& star, const std::string& path
 
 // "plan": a regular plan, {"start", "interval_s", "count", "stars", "horizons"}.
 void ScenarioReader::read_plan(const json& plan, const std::string& p, ScenarioBatch& sb, BatchRead& br) {
-    const bool negative_allowed = sc_.deck.times == deck::TimeBase::get;
+    const bool negative_allowed = sc_.deck.times == TimeBase::get;
     const auto limit = static_cast<std::size_t>(sb.batch.max_observations);
     br.facts.marks_known = false;  // until the plan is read
     if (!object(plan, p, {"start", "interval_s", "count", "stars", "horizons"})) return;
@@ -1298,24 +1296,24 @@ void ScenarioReader::read_dispersions(const json& root) {
 
 // The scenario's deck with its batches, each with a mark at each planned sighting (no reading
 // yet: the simulator makes those), its times converted to TT where they can be.
-deck::Deck ScenarioReader::planned_deck() {
-    deck::Deck d = sc_.deck;
+Deck ScenarioReader::planned_deck() {
+    Deck d = sc_.deck;
     const bool convertible = date_ok_ && times_ok_;
     for (std::size_t i = 0; i < sc_.batches.size(); ++i) {
-        deck::Batch& b = d.batches.emplace_back(sc_.batches[i].batch);
+        Batch& b = d.batches.emplace_back(sc_.batches[i].batch);
         BatchRead& br = batch_reads_[i];
         const auto& sightings = sc_.batches[i].sightings;
         for (std::size_t k = 0; k < sightings.size(); ++k) {
-            deck::Mark& m = b.marks.emplace_back();
-            deck::detail::MarkFacts& facts = br.facts.marks[k];
+            Mark& m = b.marks.emplace_back();
+            detail::MarkFacts& facts = br.facts.marks[k];
             m.time.clock_s = sightings[k].clock_s;
             m.time.base = d.times;
             m.star = sightings[k].star;
             m.horizon = sightings[k].horizon;
             m.weight = sightings[k].weight;
-            if (convertible && facts.clock_ok && std::fabs(m.time.clock_s) < deck::detail::max_clock_s) {
+            if (convertible && facts.clock_ok && std::fabs(m.time.clock_s) < detail::max_clock_s) {
                 try {
-                    m.time.tt_s = deck::tt_of_clock(d, m.time.clock_s);
+                    m.time.tt_s = tt_of_clock(d, m.time.clock_s);
                     facts.tt_ok = true;
                 } catch (const Error&) {
                     // outside ERFA's calendar: checked as keyed
@@ -1326,8 +1324,8 @@ deck::Deck ScenarioReader::planned_deck() {
     return d;
 }
 
-deck::detail::DeckFacts ScenarioReader::facts() const {
-    deck::detail::DeckFacts f;
+detail::DeckFacts ScenarioReader::facts() const {
+    detail::DeckFacts f;
     f.position_ok = position_read_ && vector_body_ok_;
     f.velocity_ok = velocity_read_;
     f.time_base_given = time_base_given_;
@@ -1339,10 +1337,10 @@ deck::detail::DeckFacts ScenarioReader::facts() const {
 }
 
 void ScenarioReader::check_meaning() {
-    const deck::Deck planned = planned_deck();
-    const deck::detail::DeckFacts f = facts();
+    const Deck planned = planned_deck();
+    const detail::DeckFacts f = facts();
     KeySites sites(*this);
-    deck::detail::check_deck(planned, f, sites);
+    detail::check_deck(planned, f, sites);
     check_ephemeris_span(planned, f);
     check_true_vector(planned, f);
 }
@@ -1350,7 +1348,7 @@ void ScenarioReader::check_meaning() {
 // The simulator predicts every time of a scenario with the bundled ephemeris: a scenario whose
 // vector epoch or sightings fall outside it is bad input (a deck may name its own ephemeris,
 // which the processor checks when it opens it).
-void ScenarioReader::check_ephemeris_span(const deck::Deck& planned, const deck::detail::DeckFacts& facts) {
+void ScenarioReader::check_ephemeris_span(const Deck& planned, const detail::DeckFacts& facts) {
     const auto [start, end] = bundled_coverage();
     const auto outside = [&, start = start, end = end](double clock_s, double tt_s) -> std::string {
         if (tt_s >= start && tt_s <= end) return "";
@@ -1360,7 +1358,7 @@ void ScenarioReader::check_ephemeris_span(const deck::Deck& planned, const deck:
         } catch (const Error&) {
             // beyond ERFA's calendar: the clock alone
         }
-        return deck::format_clock(clock_s) + utc + " is outside the bundled ephemeris, " +
+        return format_clock(clock_s) + utc + " is outside the bundled ephemeris, " +
                astro::format_utc(start) + " to " + astro::format_utc(end) +
                ": the simulator predicts every time of a scenario with it";
     };
@@ -1383,9 +1381,9 @@ void ScenarioReader::check_ephemeris_span(const deck::Deck& planned, const deck:
 
 // The marks are made along the vector plus true_vector_offset: that vector too outside the body
 // and slower than light.
-void ScenarioReader::check_true_vector(const deck::Deck& planned, const deck::detail::DeckFacts& facts) {
+void ScenarioReader::check_true_vector(const Deck& planned, const detail::DeckFacts& facts) {
     if (!sc_.true_vector_offset) return;
-    const deck::VectorCards& v = planned.vector;
+    const VectorCards& v = planned.vector;
     const double er = planned.earth_radius_unit_km;
     const Eigen::Vector3d r_km = v.r_er * er;
     const Eigen::Vector3d v_km_s = v.v_er_per_hr * (er / 3600.0);
@@ -1426,4 +1424,4 @@ Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& c
     return read_scenario(text, source, catalog);
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::deck

@@ -60,7 +60,7 @@ InputKind input_kind(const std::string& path) {
 }
 
 void add_bundled_inputs(Outputs& outputs) {
-    for (const std::string& folder : data_folders()) {
+    for (const std::string& folder : astro::data_folders()) {
         for (const char* sub : bundled_subfolders) {
             std::error_code ec;
             fs::directory_iterator it(fs::path(folder) / sub, ec), end;

@@ -13,7 +13,7 @@
 #include "starhorizon/starhorizon.hpp"
 #include "util/json_stream.hpp"
 
-namespace starhorizon {
+namespace starhorizon::output {
 
 using analysis::MonteCarloResult;
 using analysis::MonteCarloSolution;
@@ -329,4 +329,4 @@ std::string plan_json(const PlanResult& plan) {
     return out.str();
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::output

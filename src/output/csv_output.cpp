@@ -7,7 +7,7 @@
 #include "starhorizon/constants.hpp"
 #include "starhorizon/output/report.hpp"
 
-namespace starhorizon::report {
+namespace starhorizon::output {
 
 namespace {
 using processing::BatchRun;
@@ -63,4 +63,4 @@ std::string format_csv(const deck::Deck& deck, const processing::ProcessResult& 
     return out.str();
 }
 
-}  // namespace starhorizon::report
+}  // namespace starhorizon::output

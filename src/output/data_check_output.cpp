@@ -9,9 +9,9 @@
 
 #include "starhorizon/starhorizon.hpp"
 
-namespace starhorizon {
+namespace starhorizon::output {
 
-std::string format_ephemeris_check(const EphemerisCheck& c) {
+std::string format_ephemeris_check(const astro::EphemerisCheck& c) {
     std::ostringstream out;
     out << "STARHORIZON " << version() << "   CHECK OF THE SPK FILE " << c.path << "\n";
     out << fmt::format(
@@ -20,7 +20,7 @@ std::string format_ephemeris_check(const EphemerisCheck& c) {
         c.size_bytes, c.segments.size(), astro::spk_join_tolerance_km * 1e3,
         astro::spk_join_tolerance_km_s * 1e6);
     // (A segment's name is printable ASCII: the SPK reader writes other bytes as \xNN.)
-    for (const SegmentCheck& s : c.segments) {
+    for (const astro::SegmentCheck& s : c.segments) {
         out << fmt::format(
             "  {:3}/{:<3} {:<28} {:6} RECORDS OF {:>5.1f} DAYS, DEGREE {:2}; JOINS WITHIN {:.2g} MM AND "
             "{:.2g} MM/S  "
@@ -33,7 +33,7 @@ std::string format_ephemeris_check(const EphemerisCheck& c) {
                            ("'" + s.name + "'").c_str(), s.data_type);
     }
     if (c.provenance) {
-        const Provenance& p = *c.provenance;
+        const astro::Provenance& p = *c.provenance;
         out << "  PROVENANCE " << p.path << "\n";
         out << fmt::format("    SIZE     {} BYTES, THE PROVENANCE SAYS {}  {}\n", c.size_bytes, p.size_bytes,
                            c.size_bytes == p.size_bytes ? "OK" : "DIFFERS");
@@ -47,10 +47,10 @@ std::string format_ephemeris_check(const EphemerisCheck& c) {
     return out.str();
 }
 
-std::string ephemeris_check_json(const EphemerisCheck& c) {
+std::string ephemeris_check_json(const astro::EphemerisCheck& c) {
     using nlohmann::json;
     json segments = json::array();
-    for (const SegmentCheck& s : c.segments) {
+    for (const astro::SegmentCheck& s : c.segments) {
         segments.push_back({{"name", s.summary.name},
                             {"target", s.summary.target_id},
                             {"center", s.summary.center_id},
@@ -85,4 +85,4 @@ std::string ephemeris_check_json(const EphemerisCheck& c) {
            "\n";
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::output

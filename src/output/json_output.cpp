@@ -14,7 +14,7 @@
 #include "starhorizon/starhorizon.hpp"
 #include "util/json_stream.hpp"
 
-namespace starhorizon::report {
+namespace starhorizon::output {
 
 namespace {
 
@@ -404,4 +404,4 @@ std::string format_json(const deck::Deck& deck, const processing::ProcessResult&
     return out.str();
 }
 
-}  // namespace starhorizon::report
+}  // namespace starhorizon::output

@@ -15,7 +15,7 @@
 #include "starhorizon/processing/quality.hpp"
 #include "starhorizon/starhorizon.hpp"
 
-namespace starhorizon::report {
+namespace starhorizon::output {
 
 namespace {
 
@@ -744,4 +744,4 @@ void write_report(std::ostream& out, const deck::Deck& deck, const processing::P
     print_legend(p, options);
 }
 
-}  // namespace starhorizon::report
+}  // namespace starhorizon::output

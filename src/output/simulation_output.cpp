@@ -7,7 +7,7 @@
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 
-namespace starhorizon {
+namespace starhorizon::output {
 
 using nlohmann::json;
 
@@ -47,4 +47,4 @@ std::string truth_json(const analysis::Simulation& simulation, std::uint64_t see
     return root.dump(1) + "\n";
 }
 
-}  // namespace starhorizon
+}  // namespace starhorizon::output

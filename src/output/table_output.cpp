@@ -12,7 +12,7 @@
 #include "starhorizon/starhorizon.hpp"
 #include "util/json_stream.hpp"
 
-namespace starhorizon::report {
+namespace starhorizon::output {
 
 void write_mark_states(std::ostream& text, const deck::Deck& deck, const processing::ProcessResult& result) {
     text << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
@@ -132,4 +132,4 @@ std::string mean_places_json(const MeanPlaces& places) {
            "\n";
 }
 
-}  // namespace starhorizon::report
+}  // namespace starhorizon::output

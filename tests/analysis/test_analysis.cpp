@@ -13,20 +13,21 @@
 #include "support.hpp"
 
 namespace sh = starhorizon;
-using Truth = sh::ScenarioDispersions::Truth;
+using Truth = sh::deck::ScenarioDispersions::Truth;
 
 namespace {
 
 const auto& catalog = sh::test::bundled_catalog;
 
-sh::Scenario scenario(const std::string& name, Truth truth = Truth::apriori) {
-    sh::Scenario s =
-        sh::read_scenario_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/" + name, catalog());
+sh::deck::Scenario scenario(const std::string& name, Truth truth = Truth::apriori) {
+    sh::deck::Scenario s = sh::deck::read_scenario_file(
+        std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/" + name, catalog());
     s.dispersions.truth = truth;
     return s;
 }
 
-sh::analysis::MonteCarloResult run(const sh::Scenario& s, int runs, int threads = 2, std::uint64_t seed = 7) {
+sh::analysis::MonteCarloResult run(const sh::deck::Scenario& s, int runs, int threads = 2,
+                                   std::uint64_t seed = 7) {
     sh::analysis::MonteCarloSettings settings;
     settings.runs = runs;
     settings.threads = threads;
@@ -73,7 +74,7 @@ TEST(MonteCarlo, BundledScenariosAreConsistent) {
 }
 
 TEST(MonteCarlo, TheSameWhateverTheThreadCount) {
-    const sh::Scenario s = scenario("apollo8-translunar.json");
+    const sh::deck::Scenario s = scenario("apollo8-translunar.json");
     const sh::analysis::MonteCarloResult one = run(s, 40, 1, 11), three = run(s, 40, 3, 11);
     ASSERT_EQ(one.solutions.size(), three.solutions.size());
     for (std::size_t k = 0; k < one.solutions.size(); ++k) {
@@ -95,12 +96,13 @@ TEST(MonteCarlo, ChunksFoldToTheSameStatistics) {
          {std::tuple<const char*, int, Chunks>{"apollo8-sequential.json", 13, {{0, 1}, {1, 6}, {6, 13}}},
           std::tuple<const char*, int, Chunks>{"apollo8-onboard.json", 3, {{0, 1}, {1, 3}}}}) {
         SCOPED_TRACE(name);
-        const sh::Scenario s = scenario(name);
+        const sh::deck::Scenario s = scenario(name);
         sh::analysis::MonteCarloSettings settings;
         settings.runs = runs;
         settings.threads = 1;
         settings.seed = 5;
-        const std::string whole = sh::monte_carlo_json(sh::analysis::monte_carlo(s, settings, catalog()));
+        const std::string whole =
+            sh::output::monte_carlo_json(sh::analysis::monte_carlo(s, settings, catalog()));
         sh::analysis::MonteCarlo folded(s, settings, catalog());
         for (const auto& [begin, end] : chunks) {
             const sh::analysis::MonteCarlo worker(s, settings, catalog());
@@ -109,12 +111,12 @@ TEST(MonteCarlo, ChunksFoldToTheSameStatistics) {
             ASSERT_EQ(chunk.outcomes.front().size(), folded.slots());
             folded.add(chunk);
         }
-        EXPECT_EQ(sh::monte_carlo_json(folded.result()), whole);
+        EXPECT_EQ(sh::output::monte_carlo_json(folded.result()), whole);
     }
 }
 
 TEST(MonteCarlo, ChunksOutOfOrderOrIncompleteAreRefused) {
-    const sh::Scenario s = scenario("apollo8-translunar.json");
+    const sh::deck::Scenario s = scenario("apollo8-translunar.json");
     sh::analysis::MonteCarloSettings settings;
     settings.runs = 4;
     settings.threads = 1;
@@ -137,7 +139,7 @@ TEST(MonteCarlo, ChunksOutOfOrderOrIncompleteAreRefused) {
 // with the carried (h, bT)'s correlation with that vector, is the sample covariance (without the
 // cross terms the h sigma was 0.70 km against a sample 0.83 km, NEES 2.45 over [1.81, 2.20]).
 TEST(MonteCarlo, DefaultBatchAfterASolvedVectorIsConsistent) {
-    sh::Scenario s = scenario("apollo8-navigation.json");
+    sh::deck::Scenario s = scenario("apollo8-navigation.json");
     s.batches[1].batch.solve = sh::deck::SolveSet{};
     const sh::analysis::MonteCarloResult r = run(s, 300);
     ASSERT_EQ(r.solutions.size(), 2U);
@@ -157,10 +159,10 @@ TEST(MonteCarlo, DefaultBatchAfterASolvedVectorIsConsistent) {
 // true_vector_offset, as `simulate` makes them: the mean error of the runs is the error of the
 // noise-free deck's estimate (the a priori's pull toward the deck's vector), not zero.
 TEST(MonteCarlo, FixedTruthUsesTheTrueVectorOffset) {
-    sh::Scenario s = scenario("apollo8-navigation.json", Truth::fixed);
+    sh::deck::Scenario s = scenario("apollo8-navigation.json", Truth::fixed);
     s.dispersions.vector = false;
     s.true_vector_offset = (Eigen::Matrix<double, 6, 1>() << 6.0, -5.0, 4.0, 0.005, -0.004, 0.003).finished();
-    sh::Scenario noise_free = s;
+    sh::deck::Scenario noise_free = s;
     for (auto& b : noise_free.batches) b.noise_mrad = 0.0;
     const sh::analysis::Simulation sim = sh::analysis::simulate(noise_free, 1, catalog());
     ASSERT_TRUE(sim.true_vector);
@@ -202,7 +204,7 @@ TEST(MonteCarlo, InjectedModelErrorIsDetected) {
 }
 
 TEST(Plan, MatchesTheMonteCarloSampleCovariance) {
-    const sh::Scenario s = scenario("apollo8-translunar.json");
+    const sh::deck::Scenario s = scenario("apollo8-translunar.json");
     const sh::analysis::PlanResult plan = sh::analysis::plan_scenario(s, catalog());
     const sh::analysis::MonteCarloResult mc = run(s, 400);
     ASSERT_EQ(plan.solutions.size(), mc.solutions.size());
@@ -223,7 +225,7 @@ TEST(Plan, MatchesTheMonteCarloSampleCovariance) {
 TEST(Plan, MarksOfAScenarioCarryTheCardsOfItsDeck) {
     // The planned marks are numbered as the deck simulate writes numbers them, and the star's
     // code and name are apart, as in process's JSON.
-    const sh::Scenario s = scenario("apollo8-translunar.json");
+    const sh::deck::Scenario s = scenario("apollo8-translunar.json");
     const sh::analysis::PlanResult plan = sh::analysis::plan_scenario(s, catalog());
     const sh::deck::Deck deck = sh::deck::read_deck(
         sh::deck::write_deck(sh::analysis::simulate(s, 1, catalog()).deck), "d", catalog());
@@ -241,7 +243,7 @@ TEST(Plan, MarksOfAScenarioCarryTheCardsOfItsDeck) {
 TEST(Plan, InformationFractionsByHand) {
     // Without a priori, sum_j w_j a_j' P a_j = trace(P N) = 2; and leaving the mark with the most
     // information out multiplies det P by 1 / (1 - f_j).
-    sh::Scenario s = scenario("apollo8-translunar.json");
+    sh::deck::Scenario s = scenario("apollo8-translunar.json");
     s.batches[0].batch.apriori = {false, 0, 24.0, 0.0, 0.0, 0.0, 0.0};
     s.batches[0].batch.methods = sh::deck::MethodSelection::trunnion;
     const sh::analysis::PlanResult plan = sh::analysis::plan_scenario(s, catalog());
@@ -254,7 +256,7 @@ TEST(Plan, InformationFractionsByHand) {
         if (p.marks[j].information_fraction > p.marks[best].information_fraction) best = j;
     }
     EXPECT_NEAR(sum, 2.0, sh::test::tol::normal_matrix_inverse);
-    sh::Scenario fewer = s;
+    sh::deck::Scenario fewer = s;
     fewer.batches[0].sightings.erase(fewer.batches[0].sightings.begin() + static_cast<long>(best));
     // The AUTO stars must stay the same: name them.
     const sh::analysis::Simulation sim = sh::analysis::simulate(s, 1, catalog());
@@ -314,8 +316,8 @@ TEST(Plan, DeckAndSingularCase) {
         std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/apollo8-translunar.deck", catalog());
     const sh::analysis::PlanResult plan = sh::analysis::plan_deck(deck, catalog());
     ASSERT_EQ(plan.solutions.size(), 2U);
-    const std::string text = sh::format_plan(plan);
-    const nlohmann::json json = nlohmann::json::parse(sh::plan_json(plan));
+    const std::string text = sh::output::format_plan(plan);
+    const nlohmann::json json = nlohmann::json::parse(sh::output::plan_json(plan));
     for (std::size_t k = 0; k < plan.solutions.size(); ++k) {
         const sh::analysis::PlannedSolution& s = plan.solutions[k];
         SCOPED_TRACE("method " + std::to_string(static_cast<int>(s.method)));
@@ -374,7 +376,7 @@ TEST(Plan, DeckAndSingularCase) {
     const sh::analysis::PlanResult singular = sh::analysis::plan_deck(one_mark, catalog());
     ASSERT_TRUE(singular.solutions[0].failure);
     EXPECT_NE(singular.solutions[0].failure->find("not separable"), std::string::npos);
-    EXPECT_NE(sh::format_plan(singular).find("  NO PLAN: " + *singular.solutions[0].failure),
+    EXPECT_NE(sh::output::format_plan(singular).find("  NO PLAN: " + *singular.solutions[0].failure),
               std::string::npos);
 }
 
@@ -397,7 +399,7 @@ TEST(Consider, EqualsTheNoiseCovarianceWithoutVectorUncertainty) {
 TEST(Consider, MatchesAMonteCarloWithDispersedVectors) {
     // Position 2 km and velocity 1 m/s (1-sigma, each axis) at the epoch: the estimates' scatter
     // follows the consider covariance, not the noise-only one.
-    sh::Scenario s = scenario("apollo8-translunar.json");
+    sh::deck::Scenario s = scenario("apollo8-translunar.json");
     Eigen::Matrix<double, 6, 6> px = Eigen::Matrix<double, 6, 6>::Zero();
     px.diagonal() << 4.0, 4.0, 4.0, 1e-6, 1e-6, 1e-6;
     s.deck.vector_covariance = px;

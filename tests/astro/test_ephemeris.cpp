@@ -346,5 +346,5 @@ TEST(Ephemeris, SegmentsWithoutCommonTimeAreRejected) {
 
 TEST(Ephemeris, MissingBundledFileIsAnIoError) {
     // data_file() lists the folders it searched.
-    expect_error([] { (void)sh::data_file("ephemeris/de999.bsp"); }, ErrorCode::io, "not found in");
+    expect_error([] { (void)sh::astro::data_file("ephemeris/de999.bsp"); }, ErrorCode::io, "not found in");
 }

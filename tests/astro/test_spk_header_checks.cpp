@@ -32,7 +32,7 @@ namespace {
 const auto& catalog = sh::test::bundled_catalog;
 
 std::vector<unsigned char> bundled_bytes() {
-    std::ifstream in(sh::data_file("ephemeris/de440-1960-2040.bsp"), std::ios::binary);
+    std::ifstream in(sh::astro::data_file("ephemeris/de440-1960-2040.bsp"), std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
@@ -79,7 +79,7 @@ std::string process_says(const sh::deck::Deck& deck) {
 // What check-ephemeris says of a file: "" when it passes.
 std::string check_says(const std::string& spk) {
     try {
-        (void)sh::check_ephemeris(spk);
+        (void)sh::astro::check_ephemeris(spk);
     } catch (const sh::Error& e) {
         EXPECT_EQ(e.code(), sh::ErrorCode::bad_input);
         return e.what();
@@ -136,11 +136,11 @@ TEST(SpkHeader, NamesWithBytesThatAreNotPrintableAsciiComeOutAsText) {
     EXPECT_EQ(file.summaries().at(1).name, "DE-\\xFF440LE-0440");
 
     // check-ephemeris: its report and its JSON (nlohmann's dump refuses invalid UTF-8).
-    const sh::EphemerisCheck check = sh::check_ephemeris(spk);
+    const sh::astro::EphemerisCheck check = sh::astro::check_ephemeris(spk);
     std::string json;
-    ASSERT_NO_THROW(json = sh::ephemeris_check_json(check));
+    ASSERT_NO_THROW(json = sh::output::ephemeris_check_json(check));
     EXPECT_NE(json.find("DE-\\\\xFF440LE-0440"), std::string::npos);
-    EXPECT_NE(sh::format_ephemeris_check(check).find("'DE-\\x01440LE-0440'"), std::string::npos);
+    EXPECT_NE(sh::output::format_ephemeris_check(check).find("'DE-\\x01440LE-0440'"), std::string::npos);
 
     // process: the report's and the JSON's ephemeris description.
     const sh::deck::Deck deck = deck_naming("names.bsp", dir);
@@ -149,7 +149,7 @@ TEST(SpkHeader, NamesWithBytesThatAreNotPrintableAsciiComeOutAsText) {
     EXPECT_NE(result.ephemeris_description.find("'NIO\\xE9SPK'"), std::string::npos)
         << result.ephemeris_description;
     std::ostringstream out;
-    ASSERT_NO_THROW(sh::report::write_json(out, deck, result));
+    ASSERT_NO_THROW(sh::output::write_json(out, deck, result));
     for (const char c : out.str())
         ASSERT_LT(static_cast<unsigned char>(c), 0x80U) << "a raw byte in the JSON";
 }

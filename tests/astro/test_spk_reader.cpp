@@ -320,7 +320,7 @@ TEST(SpkReader, AnyFlippedByteThatMovesTheMoonIsCaught) {
     // reader rejects it, naming the segment and the record, or the Moon moves by less than the
     // join tolerance anywhere in that record. Every byte of three coefficients of a record in
     // 1969 (c0, c3 and c12 of x).
-    const std::string bundled = sh::data_file("ephemeris/de440-1960-2040.bsp");
+    const std::string bundled = sh::astro::data_file("ephemeris/de440-1960-2040.bsp");
     std::ifstream in(bundled, std::ios::binary);
     const std::vector<unsigned char> original((std::istreambuf_iterator<char>(in)),
                                               std::istreambuf_iterator<char>());
@@ -368,9 +368,11 @@ TEST(EphemerisCheck, Sha256AndTheBundledFilesProvenance) {
     // FIPS 180-2, appendix B.1: SHA-256("abc").
     const TempDir dir;
     const std::string abc = dir.write("abc.txt", {'a', 'b', 'c'});
-    EXPECT_EQ(sh::sha256_of_file(abc), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-    EXPECT_FALSE(sh::provenance_of(abc));
-    const sh::EphemerisCheck c = sh::check_ephemeris(sh::data_file("ephemeris/de440-1960-2040.bsp"));
+    EXPECT_EQ(sh::astro::sha256_of_file(abc),
+              "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    EXPECT_FALSE(sh::astro::provenance_of(abc));
+    const sh::astro::EphemerisCheck c =
+        sh::astro::check_ephemeris(sh::astro::data_file("ephemeris/de440-1960-2040.bsp"));
     ASSERT_EQ(c.segments.size(), 4U);
     std::size_t records = 0;
     for (const auto& s : c.segments) {

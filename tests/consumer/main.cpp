@@ -19,7 +19,7 @@ int main() {
     const double expected = starhorizon::constants::pi / 4.0 - std::asin(1738.09 / 10000.0);
     std::cout << "starhorizon " << starhorizon::version() << " (" << STARHORIZON_VERSION
               << "): m = " << obs.m_rad << " rad, closed form " << expected << " rad\n";
-    std::cout << "ephemeris: " << starhorizon::data_file("ephemeris/de440-1960-2040.bsp") << "\n";
+    std::cout << "ephemeris: " << starhorizon::astro::data_file("ephemeris/de440-1960-2040.bsp") << "\n";
     // Rounding of an angle of 0.6 rad: the tests' tol::closed_form.
     constexpr double closed_form_rad = 1e-12;
     return std::fabs(obs.m_rad - expected) < closed_form_rad ? 0 : 1;

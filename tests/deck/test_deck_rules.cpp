@@ -134,7 +134,7 @@ std::vector<std::string> deck_problems(const Inputs& in) {
     return problems([&] { (void)sh::deck::read_deck(deck_text(in), "rules.deck", catalog()); });
 }
 std::vector<std::string> scenario_problems(const Inputs& in) {
-    return problems([&] { (void)sh::read_scenario(scenario_text(in), "rules.json", catalog()); });
+    return problems([&] { (void)sh::deck::read_scenario(scenario_text(in), "rules.json", catalog()); });
 }
 
 struct Rule {

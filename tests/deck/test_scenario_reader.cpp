@@ -28,7 +28,7 @@ class BadScenario : public ::testing::TestWithParam<std::string> {};
 // Whether a scenario text reads.
 bool scenario_reads(const json& scenario) {
     try {
-        (void)sh::read_scenario(scenario.dump(), "parity.json", catalog());
+        (void)sh::deck::read_scenario(scenario.dump(), "parity.json", catalog());
         return true;
     } catch (const sh::Error& e) {
         EXPECT_EQ(e.code(), sh::ErrorCode::bad_input) << e.what();
@@ -70,7 +70,7 @@ TEST_P(BadScenario, FailsWithTheExpectedMessage) {
     std::string expected = slurp(scenarios_dir / (GetParam() + ".expected"));
     if (!expected.empty() && expected.back() == '\n') expected.pop_back();
     try {
-        (void)sh::read_scenario_file(path.string(), catalog());
+        (void)sh::deck::read_scenario_file(path.string(), catalog());
         FAIL() << path.filename() << " was read without an error";
     } catch (const sh::Error& e) {
         EXPECT_EQ(e.code(), sh::ErrorCode::bad_input);
@@ -88,7 +88,8 @@ TEST(BadScenarioCorpus, EveryScenarioHasItsMessage) {
 
 TEST(ScenarioReader, ReadsTheBundledScenarios) {
     for (const auto& name : stems(bundled_dir, ".json")) {
-        EXPECT_NO_THROW((void)sh::read_scenario_file((bundled_dir / (name + ".json")).string(), catalog()))
+        EXPECT_NO_THROW(
+            (void)sh::deck::read_scenario_file((bundled_dir / (name + ".json")).string(), catalog()))
             << name;
     }
 }
@@ -97,7 +98,7 @@ TEST(ScenarioReader, AcceptsExactlyWhatTheDeckReaderAccepts) {
     // The bundled translunar scenario and the deck it makes, one value changed in both: a
     // scenario key and its card agree on every value, inside and outside the ranges.
     const json base = json::parse(slurp(bundled_dir / "apollo8-translunar.json"));
-    const sh::Scenario scenario = sh::read_scenario(base.dump(), "base.json", catalog());
+    const sh::deck::Scenario scenario = sh::deck::read_scenario(base.dump(), "base.json", catalog());
     const std::string deck = sh::deck::write_deck(sh::analysis::simulate(scenario, 1, catalog()).deck);
     ASSERT_TRUE(deck_reads(deck));
     struct Case {
@@ -157,7 +158,7 @@ namespace {
 // The message of a scenario text that must fail.
 std::string failure(const std::string& text) {
     try {
-        (void)sh::read_scenario(text, "x.json", catalog());
+        (void)sh::deck::read_scenario(text, "x.json", catalog());
     } catch (const sh::Error& e) {
         EXPECT_EQ(e.code(), sh::ErrorCode::bad_input) << e.what();
         return e.what();
@@ -173,7 +174,7 @@ TEST(ScenarioReader, RefusesNestingBeyondTheLimitWhereItStarts) {
     const std::size_t deep = 60000;
     const std::string arrays = std::string(deep, '[') + std::string(deep, ']');
     const std::string message = failure(arrays);
-    EXPECT_EQ(message, "x.json: line 1, column " + std::to_string(sh::max_scenario_nesting + 1) +
+    EXPECT_EQ(message, "x.json: line 1, column " + std::to_string(sh::deck::max_scenario_nesting + 1) +
                            ": arrays and objects nested more than 32 deep: no scenario nests that deep (a "
                            "batch's sightings are 5 deep)");
     std::string objects;
@@ -184,17 +185,17 @@ TEST(ScenarioReader, RefusesNestingBeyondTheLimitWhereItStarts) {
     // Just within the limit reads as far as its keys (the nesting is in an ignored comment).
     json base = json::parse(slurp(bundled_dir / "apollo8-translunar.json"));
     json comment = 0;
-    for (std::size_t i = 0; i + 1 < sh::max_scenario_nesting; ++i) comment = json::array({comment});
+    for (std::size_t i = 0; i + 1 < sh::deck::max_scenario_nesting; ++i) comment = json::array({comment});
     base["comment"] = comment;
-    EXPECT_NO_THROW((void)sh::read_scenario(base.dump(), "x.json", catalog()));
+    EXPECT_NO_THROW((void)sh::deck::read_scenario(base.dump(), "x.json", catalog()));
 }
 
 TEST(ScenarioReader, StopsAtTheSizeLimit) {
-    EXPECT_EQ(failure(std::string(sh::max_scenario_bytes + 1, ' ')),
+    EXPECT_EQ(failure(std::string(sh::deck::max_scenario_bytes + 1, ' ')),
               "x.json: more than 10 MB: no scenario is that large");
     // A file is read no further than the limit and a byte: /dev/zero ends.
     try {
-        (void)sh::read_scenario_file("/dev/zero", catalog());
+        (void)sh::deck::read_scenario_file("/dev/zero", catalog());
         ADD_FAILURE() << "/dev/zero read";
     } catch (const sh::Error& e) {
         EXPECT_EQ(std::string(e.what()), "zero: more than 10 MB: no scenario is that large");
@@ -220,8 +221,8 @@ TEST(ScenarioReader, CutsLongValuesAndEscapesControlsInMessages) {
 
 TEST(ScenarioReader, KeepsTheScenarioShapeTheSimulatorReads) {
     // The deck is the header alone; each batch its Batch, without marks, and its planned sightings.
-    const sh::Scenario s =
-        sh::read_scenario_file((bundled_dir / "apollo8-navigation.json").string(), catalog());
+    const sh::deck::Scenario s =
+        sh::deck::read_scenario_file((bundled_dir / "apollo8-navigation.json").string(), catalog());
     EXPECT_TRUE(s.deck.batches.empty());
     ASSERT_EQ(s.batches.size(), 2U);
     for (const auto& b : s.batches) {

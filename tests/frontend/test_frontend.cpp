@@ -126,7 +126,8 @@ TEST(ExitStatus, OfAProcessedDeckAndItsPlan) {
     const auto catalog = sh::astro::StarCatalog::bundled();
     const auto status = [&](const fs::path& path) {
         const sh::deck::Deck deck = sh::deck::read_deck_file(path.string(), catalog);
-        return fe::exit_status_for(sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck)));
+        return fe::exit_status_for(
+            sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck)));
     };
     EXPECT_EQ(status(source_dir / "data/decks/apollo8-translunar.deck"), ExitStatus::done);
     EXPECT_EQ(status(source_dir / "tests/decks/verdict/no-marks-used.deck"), ExitStatus::not_solved);
@@ -137,12 +138,14 @@ TEST(ExitStatus, OfAProcessedDeckAndItsPlan) {
     const sh::deck::Deck outside =
         sh::deck::read_deck_file((source_dir / "tests/decks/cli/outside-ephemeris.deck").string(), catalog);
     EXPECT_EQ(fe::exit_status_for(sh::analysis::plan_deck(outside, catalog)), ExitStatus::not_solved);
-    EXPECT_EQ(fe::exit_status_for_prediction(sh::processing::process_deck(outside, catalog)), ExitStatus::not_solved);
+    EXPECT_EQ(fe::exit_status_for_prediction(sh::processing::process_deck(outside, catalog)),
+              ExitStatus::not_solved);
     EXPECT_EQ(fe::exit_status_for(sh::analysis::PlanResult{}), ExitStatus::done);
     // A batch whose estimate cannot be solved is still predicted (`ephem` exits 0).
     const sh::deck::Deck unsolved =
         sh::deck::read_deck_file((source_dir / "tests/decks/verdict/no-marks-used.deck").string(), catalog);
-    EXPECT_EQ(fe::exit_status_for_prediction(sh::processing::process_deck(unsolved, catalog)), ExitStatus::done);
+    EXPECT_EQ(fe::exit_status_for_prediction(sh::processing::process_deck(unsolved, catalog)),
+              ExitStatus::done);
 }
 
 TEST(ExitStatus, OfEachKindOfException) {
@@ -473,8 +476,8 @@ TEST(Outputs, TerminateLeavesNoTemporaryFileAndExits4) {
 
 TEST(MonteCarloCancel, StopsBetweenRuns) {
     const auto catalog = sh::astro::StarCatalog::bundled();
-    const sh::Scenario scenario =
-        sh::read_scenario_file((source_dir / "data/scenarios/apollo8-translunar.json").string(), catalog);
+    const sh::deck::Scenario scenario = sh::deck::read_scenario_file(
+        (source_dir / "data/scenarios/apollo8-translunar.json").string(), catalog);
     sh::analysis::MonteCarloSettings settings;
     settings.runs = 5000;
     settings.threads = 2;

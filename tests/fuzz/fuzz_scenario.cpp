@@ -27,18 +27,18 @@ namespace {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     static const starhorizon::astro::StarCatalog catalog = starhorizon::astro::StarCatalog::bundled();
     const std::string text(reinterpret_cast<const char*>(data), size);
-    starhorizon::Scenario scenario;
+    starhorizon::deck::Scenario scenario;
     try {
-        scenario = starhorizon::read_scenario(text, "fuzz.json", catalog);
+        scenario = starhorizon::deck::read_scenario(text, "fuzz.json", catalog);
     } catch (const starhorizon::Error& e) {
         if (e.code() != starhorizon::ErrorCode::bad_input)
             finding("an error that is not bad_input", e.what());
         return 0;
     }
     starhorizon::deck::Deck deck = scenario.deck;
-    for (const starhorizon::ScenarioBatch& sb : scenario.batches) {
+    for (const starhorizon::deck::ScenarioBatch& sb : scenario.batches) {
         starhorizon::deck::Batch batch = sb.batch;
-        for (const starhorizon::PlannedSighting& p : sb.sightings) {
+        for (const starhorizon::deck::PlannedSighting& p : sb.sightings) {
             starhorizon::deck::Mark m;
             m.time = {p.clock_s, deck.times, 0.0};
             m.star = p.star == "AUTO" ? "01" : p.star;

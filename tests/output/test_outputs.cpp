@@ -41,7 +41,7 @@ using sh::test::lines_of;
 }  // namespace
 
 TEST(Outputs, ReportFitsTheLinePrinter) {
-    const std::string report = sh::report::format_report(bundled_deck().deck, bundled_deck().result);
+    const std::string report = sh::output::format_report(bundled_deck().deck, bundled_deck().result);
     const auto lines = lines_of(report);
     const std::string heading = "STARHORIZON " + sh::version();
     int pages = 0;
@@ -72,7 +72,7 @@ TEST(Outputs, ReportFitsTheLinePrinter) {
 }
 
 TEST(Outputs, JsonHasTheDocumentedKeys) {
-    const json j = json::parse(sh::report::format_json(bundled_deck().deck, bundled_deck().result));
+    const json j = json::parse(sh::output::format_json(bundled_deck().deck, bundled_deck().result));
     EXPECT_EQ(j.at("version"), sh::version());
     EXPECT_TRUE(j.at("ok").get<bool>());
     EXPECT_TRUE(j.at("ephemeris").is_string());
@@ -176,9 +176,9 @@ TEST(Outputs, ASuspectSolutionIsNotOk) {
         deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), deck));
     EXPECT_TRUE(result.ok());
     EXPECT_TRUE(result.suspect());
-    const json j = json::parse(sh::report::format_json(deck, result));
+    const json j = json::parse(sh::output::format_json(deck, result));
     EXPECT_FALSE(j.at("ok").get<bool>());
-    const std::string report = sh::report::format_report(deck, result);
+    const std::string report = sh::output::format_report(deck, result);
     for (const json& s : j.at("batches")[0].at("solutions")) {
         EXPECT_TRUE(s.at("suspect").get<bool>());
         EXPECT_EQ(s.at("status"), "SUSPECT");
@@ -192,7 +192,7 @@ TEST(Outputs, ASuspectSolutionIsNotOk) {
 }
 
 TEST(Outputs, CsvHasOneRowAnObservationAndMethod) {
-    const std::string csv = sh::report::format_csv(bundled_deck().deck, bundled_deck().result);
+    const std::string csv = sh::output::format_csv(bundled_deck().deck, bundled_deck().result);
     const auto lines = lines_of(csv);
     ASSERT_EQ(lines.size(), 1U + 2 * 30);
     EXPECT_EQ(lines[0].rfind("batch,method,card,time", 0), 0U);
@@ -205,11 +205,11 @@ TEST(Outputs, CsvHasOneRowAnObservationAndMethod) {
 }
 
 TEST(Outputs, ClockFormatting) {
-    EXPECT_EQ(sh::report::format_clock(0.0), "000:00:00.000");
-    EXPECT_EQ(sh::report::format_clock(3 * 3600 + 25 * 60 + 7.5), "003:25:07.500");
-    EXPECT_EQ(sh::report::format_clock(59.9996), "000:01:00.000");
-    EXPECT_EQ(sh::report::format_clock(-90.0), "-000:01:30.000");
-    EXPECT_EQ(sh::report::format_clock(123 * 3600.0), "123:00:00.000");
+    EXPECT_EQ(sh::output::format_clock(0.0), "000:00:00.000");
+    EXPECT_EQ(sh::output::format_clock(3 * 3600 + 25 * 60 + 7.5), "003:25:07.500");
+    EXPECT_EQ(sh::output::format_clock(59.9996), "000:01:00.000");
+    EXPECT_EQ(sh::output::format_clock(-90.0), "-000:01:30.000");
+    EXPECT_EQ(sh::output::format_clock(123 * 3600.0), "123:00:00.000");
 }
 
 TEST(Outputs, StreamedJsonIsWhatOneTreeWouldDump) {
@@ -221,7 +221,7 @@ TEST(Outputs, StreamedJsonIsWhatOneTreeWouldDump) {
             std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck", catalog);
         const sh::processing::ProcessResult result =
             sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
-        const std::string text = sh::report::format_json(deck, result);
+        const std::string text = sh::output::format_json(deck, result);
         EXPECT_EQ(json::parse(text).dump(1) + "\n", text) << name;
     }
 }

@@ -87,9 +87,9 @@ TEST(Regression, BundledDecksReportsAndJson) {
             sh::deck::read_deck_file(source_dir + "/data/decks/" + name + ".deck", catalog);
         const sh::processing::ProcessResult result =
             sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(catalog, deck));
-        const std::string report = sh::report::format_report(deck, result);
+        const std::string report = sh::output::format_report(deck, result);
         expect_golden(name + ".report", report, false);
-        expect_golden(name + ".json", sh::report::format_json(deck, result), true);
+        expect_golden(name + ".json", sh::output::format_json(deck, result), true);
         // No computed number prints as a negative zero ("-0.000000"); the echoed cards are the
         // deck's own text and are left as they are.
         const std::regex negative_zero(R"((^|[ (])-0(\.0+)?($|[ ,)]))");
@@ -106,33 +106,36 @@ TEST(Regression, BundledDecksReportsAndJson) {
 
 TEST(Regression, MonteCarloAndPlans) {
     const auto& catalog = sh::test::bundled_catalog();
-    const sh::Scenario scenario =
-        sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-uncertain-vector.json", catalog);
+    const sh::deck::Scenario scenario =
+        sh::deck::read_scenario_file(source_dir + "/data/scenarios/apollo8-uncertain-vector.json", catalog);
     sh::analysis::MonteCarloSettings settings;
     settings.runs = 64;
     settings.threads = 2;
     settings.seed = 7;
     expect_golden("montecarlo-apollo8-uncertain-vector.json",
-                  sh::monte_carlo_json(sh::analysis::monte_carlo(scenario, settings, catalog)), true);
+                  sh::output::monte_carlo_json(sh::analysis::monte_carlo(scenario, settings, catalog)), true);
     settings.runs = 6;
-    expect_golden("montecarlo-apollo8-navigation.json",
-                  sh::monte_carlo_json(sh::analysis::monte_carlo(
-                      sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-navigation.json", catalog),
-                      settings, catalog)),
-                  true);
-    expect_golden("plan-apollo8-navigation.json",
-                  sh::plan_json(sh::analysis::plan_scenario(
-                      sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-navigation.json", catalog),
-                      catalog)),
-                  true);
-    expect_golden("plan-apollo8-sequential.json",
-                  sh::plan_json(sh::analysis::plan_scenario(
-                      sh::read_scenario_file(source_dir + "/data/scenarios/apollo8-sequential.json", catalog),
-                      catalog)),
-                  true);
+    expect_golden(
+        "montecarlo-apollo8-navigation.json",
+        sh::output::monte_carlo_json(sh::analysis::monte_carlo(
+            sh::deck::read_scenario_file(source_dir + "/data/scenarios/apollo8-navigation.json", catalog),
+            settings, catalog)),
+        true);
+    expect_golden(
+        "plan-apollo8-navigation.json",
+        sh::output::plan_json(sh::analysis::plan_scenario(
+            sh::deck::read_scenario_file(source_dir + "/data/scenarios/apollo8-navigation.json", catalog),
+            catalog)),
+        true);
+    expect_golden(
+        "plan-apollo8-sequential.json",
+        sh::output::plan_json(sh::analysis::plan_scenario(
+            sh::deck::read_scenario_file(source_dir + "/data/scenarios/apollo8-sequential.json", catalog),
+            catalog)),
+        true);
     expect_golden(
         "plan-apollo10-lunar-approach.json",
-        sh::plan_json(sh::analysis::plan_deck(
+        sh::output::plan_json(sh::analysis::plan_deck(
             sh::deck::read_deck_file(source_dir + "/data/decks/apollo10-lunar-approach.deck", catalog),
             catalog)),
         true);

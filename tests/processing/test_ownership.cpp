@@ -85,8 +85,8 @@ TEST(Ownership, EstimatorsCopiedMovedAndDestroyedInAnyOrder) {
     const sp::Solution want = original->run(apriori);
     sp::StarHorizonEstimator copy = *original;
     sp::StarHorizonEstimator assigned(sp::batch_reference(d.batches.front()),
-                                      std::vector<sh::estimation::MarkInput>{}, sh::estimation::Method::trunnion,
-                                      settings);
+                                      std::vector<sh::estimation::MarkInput>{},
+                                      sh::estimation::Method::trunnion, settings);
     assigned = *original;
     sp::StarHorizonEstimator moved = std::move(*original);
     original.reset();  // the copies must not read the original's model
@@ -141,7 +141,7 @@ TEST(Ownership, BatchProblemsCopiedMovedAndDestroyedInAnyOrder) {
 // A Monte Carlo moved before it runs, and its chunks folded by a second one (as another process
 // would), the first destroyed in between.
 TEST(Ownership, MonteCarloMovedAndDestroyed) {
-    const sh::deck::Scenario scenario = sh::read_scenario_file(
+    const sh::deck::Scenario scenario = sh::deck::read_scenario_file(
         std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/apollo8-translunar.json",
         sh::test::bundled_catalog());
     sh::analysis::MonteCarloSettings settings;

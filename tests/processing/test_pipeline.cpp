@@ -43,7 +43,7 @@ struct Processed {
     sh::processing::ProcessResult result;
 };
 
-Processed simulate_and_process(const sh::Scenario& scenario, std::uint64_t seed = 1) {
+Processed simulate_and_process(const sh::deck::Scenario& scenario, std::uint64_t seed = 1) {
     Processed run;
     run.sim = sh::analysis::simulate(scenario, seed, catalog());
     const std::string text = sh::deck::write_deck(run.sim.deck);
@@ -53,8 +53,8 @@ Processed simulate_and_process(const sh::Scenario& scenario, std::uint64_t seed 
     return run;
 }
 
-sh::Scenario translunar(double noise_mrad, bool apriori_at_truth) {
-    sh::Scenario s = sh::read_scenario_file(scenario_path("apollo8-translunar.json"), catalog());
+sh::deck::Scenario translunar(double noise_mrad, bool apriori_at_truth) {
+    sh::deck::Scenario s = sh::deck::read_scenario_file(scenario_path("apollo8-translunar.json"), catalog());
     s.batches[0].noise_mrad = noise_mrad;
     if (apriori_at_truth) {
         s.batches[0].batch.apriori = {false, 0,  s.batches[0].true_h_km, s.batches[0].true_bias_mrad, 10.0,
@@ -101,7 +101,7 @@ TEST(Pipeline, NoisyDeckRecoversTheTruthWithinThreeSigma) {
 }
 
 TEST(Pipeline, NearOnlyDeckShowsTheStrongCorrelation) {
-    sh::Scenario s = translunar(0.05, false);
+    sh::deck::Scenario s = translunar(0.05, false);
     for (auto& p : s.batches[0].sightings) p.horizon = sh::geometry::Horizon::near;
     const Processed near_only = simulate_and_process(s);
     const Processed mixed = simulate_and_process(translunar(0.05, false));
@@ -113,8 +113,8 @@ TEST(Pipeline, NearOnlyDeckShowsTheStrongCorrelation) {
 }
 
 TEST(Pipeline, SequentialBatchTakesThePreviousSolution) {
-    const Processed run =
-        simulate_and_process(sh::read_scenario_file(scenario_path("apollo8-sequential.json"), catalog()));
+    const Processed run = simulate_and_process(
+        sh::deck::read_scenario_file(scenario_path("apollo8-sequential.json"), catalog()));
     ASSERT_TRUE(run.result.ok());
     const sh::processing::State& first = run.result.batches[0].solutions[0].state();
     const sh::processing::State& second = run.result.batches[1].solutions[0].apriori();
@@ -129,7 +129,7 @@ TEST(Pipeline, SequentialBatchTakesThePreviousSolution) {
 TEST(Pipeline, MachineMarksAndMoonHorizon) {
     for (const char* name : {"apollo8-machine-marks.json", "apollo10-lunar-approach.json"}) {
         SCOPED_TRACE(name);
-        const sh::Scenario s = sh::read_scenario_file(scenario_path(name), catalog());
+        const sh::deck::Scenario s = sh::deck::read_scenario_file(scenario_path(name), catalog());
         const Processed run = simulate_and_process(s);
         ASSERT_TRUE(run.result.ok());
         for (const auto& est : run.result.batches[0].solutions) {
@@ -145,7 +145,8 @@ TEST(Pipeline, BundledDecksAreWhatTheirScenariosMake) {
     for (const char* name : {"apollo8-translunar", "apollo8-sequential", "apollo10-lunar-approach",
                              "apollo8-machine-marks", "apollo8-uncertain-vector"}) {
         SCOPED_TRACE(name);
-        sh::Scenario s = sh::read_scenario_file(scenario_path(std::string(name) + ".json"), catalog());
+        sh::deck::Scenario s =
+            sh::deck::read_scenario_file(scenario_path(std::string(name) + ".json"), catalog());
         s.deck.source = std::string(name) + ".deck";
         const std::string made = sh::deck::write_deck(sh::analysis::simulate(s, 1, catalog()).deck);
         EXPECT_EQ(made, read_text(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name + ".deck"))
@@ -155,7 +156,7 @@ TEST(Pipeline, BundledDecksAreWhatTheirScenariosMake) {
 }
 
 TEST(Pipeline, EditCardRemovesABlunderAsIfTheMarkWereNotThere) {
-    sh::Scenario s = translunar(0.05, false);
+    sh::deck::Scenario s = translunar(0.05, false);
     s.batches[0].batch.edit_k = 4.0;
     sh::analysis::Simulation sim = sh::analysis::simulate(s, 3, catalog());
     sh::deck::Batch& batch = sim.deck.batches[0];

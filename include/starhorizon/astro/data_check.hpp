@@ -11,7 +11,7 @@
 
 #include "starhorizon/astro/spk.hpp"
 
-namespace starhorizon {
+namespace starhorizon::astro {
 
 /// The SHA-256 of a file's bytes, 64 lower-case hexadecimal digits (GNU Nettle's sha256).
 /// @throws Error(io) when the file cannot be read.
@@ -62,4 +62,4 @@ struct EphemerisCheck {
 /// @throws Error(io) when the file cannot be read.
 EphemerisCheck check_ephemeris(const std::string& path);
 
-}  // namespace starhorizon
+}  // namespace starhorizon::astro

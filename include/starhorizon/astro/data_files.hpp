@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace starhorizon {
+namespace starhorizon::astro {
 
 /// Full path of a bundled data file `name` (e.g. "stars/apollo-navigation-stars.tsv"), from the
 /// first of these folders that holds it:
@@ -22,4 +22,4 @@ std::string data_file(const std::string& name);
 /// The folders data_file() searches, in order.
 std::vector<std::string> data_folders();
 
-}  // namespace starhorizon
+}  // namespace starhorizon::astro

@@ -13,7 +13,7 @@
 #include "starhorizon/astro/star_catalog.hpp"
 #include "starhorizon/deck/deck.hpp"
 
-namespace starhorizon {
+namespace starhorizon::deck {
 
 /// A scenario is a few kilobytes: one of more than this many bytes is no scenario, and is refused
 /// before it is parsed (read_scenario_file reads no more of a file than this and a byte).
@@ -32,7 +32,7 @@ struct PlannedSighting {
 
 /// One batch of a scenario.
 struct ScenarioBatch {
-    deck::Batch batch;  ///< name, body, ellipsoid, a priori, SC, iterations, methods, limits (no marks)
+    Batch batch;  ///< name, body, ellipsoid, a priori, SC, iterations, methods, limits (no marks)
     double true_h_km = 0.0;
     double true_bias_mrad = 0.0;
     double noise_mrad = 0.0;          ///< 1-sigma Gaussian noise on each trunnion reading
@@ -60,7 +60,7 @@ struct ScenarioDispersions {
 /// makes, and the simulation's own keys.
 struct Scenario {
     std::string source;
-    deck::Deck deck;                     ///< deck-level fields only; batches are made by the simulator
+    Deck deck;                           ///< deck-level fields only; batches are made by the simulator
     std::vector<ScenarioBatch> batches;  ///< each with its Batch (no marks) and planned sightings
     ScenarioDispersions dispersions;     ///< used by monte_carlo only
     /// The true vector's offset from the deck's (km, km/s): the marks are made along vector +
@@ -85,11 +85,4 @@ Scenario read_scenario(const std::string& json_text, const std::string& source,
 /// the folder is the source. @throws Error(io) when it cannot be read; otherwise as read_scenario.
 Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog);
 
-namespace deck {
-using starhorizon::PlannedSighting;
-using starhorizon::Scenario;
-using starhorizon::ScenarioBatch;
-using starhorizon::ScenarioDispersions;
-}  // namespace deck
-
-}  // namespace starhorizon
+}  // namespace starhorizon::deck

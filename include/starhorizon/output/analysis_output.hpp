@@ -9,7 +9,7 @@
 #include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
 
-namespace starhorizon {
+namespace starhorizon::output {
 
 std::string format_monte_carlo(const analysis::MonteCarloResult& result);
 std::string monte_carlo_json(const analysis::MonteCarloResult& result);
@@ -21,4 +21,4 @@ void write_plan_json(std::ostream& out, const analysis::PlanResult& plan);
 std::string format_plan(const analysis::PlanResult& plan);
 std::string plan_json(const analysis::PlanResult& plan);
 
-}  // namespace starhorizon
+}  // namespace starhorizon::output

@@ -7,13 +7,13 @@
 
 #include "starhorizon/astro/data_check.hpp"
 
-namespace starhorizon {
+namespace starhorizon::output {
 
 /// The check as a report: the file, each segment with its records and largest joins, the
 /// segments not read, and the provenance's size and SHA-256 against the file's.
-std::string format_ephemeris_check(const EphemerisCheck& check);
+std::string format_ephemeris_check(const astro::EphemerisCheck& check);
 
 /// The check as JSON text (docs/json-schema.md, `check-ephemeris`).
-std::string ephemeris_check_json(const EphemerisCheck& check);
+std::string ephemeris_check_json(const astro::EphemerisCheck& check);
 
-}  // namespace starhorizon
+}  // namespace starhorizon::output

@@ -10,7 +10,7 @@
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/processing/process.hpp"
 
-namespace starhorizon::report {
+namespace starhorizon::output {
 
 struct ReportOptions {
     int page_lines = 60;         ///< lines a page, header line included
@@ -40,4 +40,4 @@ std::string format_csv(const deck::Deck& deck, const processing::ProcessResult& 
 using deck::format_card_time;
 using deck::format_clock;
 
-}  // namespace starhorizon::report
+}  // namespace starhorizon::output

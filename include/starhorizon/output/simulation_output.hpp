@@ -7,9 +7,9 @@
 
 #include "starhorizon/analysis/simulator.hpp"
 
-namespace starhorizon {
+namespace starhorizon::output {
 
 /// The truth as JSON text: the seed, the deck, and every batch's truth and marks.
 std::string truth_json(const analysis::Simulation& simulation, std::uint64_t seed);
 
-}  // namespace starhorizon
+}  // namespace starhorizon::output

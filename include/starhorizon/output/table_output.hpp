@@ -13,7 +13,7 @@
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/processing/process.hpp"
 
-namespace starhorizon::report {
+namespace starhorizon::output {
 
 /// Every mark's predicted CSM state relative to its batch's horizon body, BRCS (km, km/s):
 /// card, card time, UTC, position and velocity; a batch that could not be processed says why.
@@ -43,4 +43,4 @@ MeanPlaces mean_places(const astro::StarCatalog& catalog, double brcs_year, doub
 std::string format_mean_places(const MeanPlaces& places);
 std::string mean_places_json(const MeanPlaces& places);
 
-}  // namespace starhorizon::report
+}  // namespace starhorizon::output
