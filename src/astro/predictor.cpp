@@ -5,6 +5,9 @@
 #include <cmath>
 #include <string>
 
+// Before odeint: its dense output then takes the binomial coefficients from the table.
+#include "astro/binomial_table.hpp"
+
 #include <boost/numeric/odeint.hpp>
 
 #include "starhorizon/astro/chebyshev.hpp"

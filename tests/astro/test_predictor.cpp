@@ -1,6 +1,9 @@
 // The predictor against independent references: the Kepler solution, the J2 secular nodal rate,
 // conserved energy, time reversal, a tighter tolerance, and a committed fixture from an
 // independent propagation (scipy DOP853 + jplephem, tools/make_predictor_fixture.py).
+#include <stdexcept>
+
+#include "astro/binomial_table.hpp"
 #include "starhorizon/astro/chebyshev.hpp"
 #include "starhorizon/astro/predictor.hpp"
 #include "starhorizon/astro/time.hpp"
@@ -101,6 +104,24 @@ TEST(Chebyshev, InterpolatorIsFitToTheBitAndExactForPolynomials) {
     }
     EXPECT_NEAR(cheb::value(by_fit, 1, n, 0.3), 2.0 - 0.9 + 0.5 * (4 * 0.027 - 0.9),
                 8 * sh::test::tol::closed_form);
+}
+
+TEST(Predictor, BinomialTableIsBoostsCoefficientsToTheBit) {
+    // The dense output's coefficients from the table (astro/binomial_table.hpp) against Boost's
+    // own computation (the quotient of factorials, rounded), for every row of the table; beyond
+    // it, and for k > n, the specialization is Boost's.
+    namespace bm = boost::math;
+    for (unsigned n = 0; n < a::detail::binomial_table_rows; ++n) {
+        for (unsigned k = 0; k <= n; ++k) {
+            EXPECT_EQ(bm::binomial_coefficient<double>(n, k),
+                      bm::binomial_coefficient<double>(n, k, bm::policies::policy<>()))
+                << "C(" << n << ", " << k << ")";
+        }
+    }
+    EXPECT_EQ(bm::binomial_coefficient<double>(17, 8), 24310.0);
+    EXPECT_EQ(bm::binomial_coefficient<double>(60, 30),
+              bm::binomial_coefficient<double>(60, 30, bm::policies::policy<>()));
+    EXPECT_THROW((void)bm::binomial_coefficient<double>(3, 4), std::domain_error);
 }
 
 TEST(Predictor, TwoBodyMatchesKeplerOver30Hours) {
