@@ -55,6 +55,15 @@ target_link_libraries(starhorizon_lib
     # header-only, used only inside the library: not part of its link interface
     $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:starhorizon_warnings>)
 target_compile_features(starhorizon_lib PUBLIC cxx_std_17)
+# The library's calls to its own functions go direct, not through the PLT (its functions are not
+# meant to be interposed): the compiler may inline across them, and the dynamic loader has fewer
+# symbols to resolve at start-up.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(starhorizon_lib PRIVATE -fno-semantic-interposition)
+  if(BUILD_SHARED_LIBS)
+    target_link_options(starhorizon_lib PRIVATE -Wl,-Bsymbolic-functions)
+  endif()
+endif()
 # The library's internal headers (util/, deck/card_fields.hpp, ...), by their path under src/.
 target_include_directories(starhorizon_lib PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The data folder relative to the library's and the executables' folders (data_files.cpp): the
