@@ -472,8 +472,15 @@ void SpkType2Segment::broken_join(std::size_t i, Gap gap) const {
 void SpkType2Segment::check_record(std::size_t i) const {
     verify_record(i);
     const Record r = record(i);
+    // MID and RADIUS, then the coefficients interleaved by degree, x_k y_k z_k: the evaluations
+    // read the three axes' k-th coefficients together.
     auto words = std::make_unique<double[]>(record_size_);
-    std::copy(r.words(), r.words() + record_size_, words.get());
+    const auto n = static_cast<std::size_t>(coefficients_per_axis_);
+    words[0] = r.words()[0];
+    words[1] = r.words()[1];
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+        for (std::size_t k = 0; k < n; ++k) words[2 + 3 * k + axis] = r.words()[2 + axis * n + k];
+    }
     (void)decoded_.publish(i, std::move(words));
 }
 
@@ -573,20 +580,30 @@ Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
     const double s = (tdb_s - words[0]) / words[1];
     const double two_s = 2.0 * s;
     const std::ptrdiff_t n = coefficients_per_axis_;
-    const double* cx = words + 2;
-    const double* cy = cx + n;
-    const double* cz = cy + n;
-    // Clenshaw: b_k = c_k + 2 s b_(k+1) - b_(k+2), sum = c_0 + s b_1 - b_2.
-    double bx1 = 0.0, bx2 = 0.0, by1 = 0.0, by2 = 0.0, bz1 = 0.0, bz2 = 0.0;
-    for (std::ptrdiff_t k = n - 1; k >= 1; --k) {
-        const double bx = cx[k] + two_s * bx1 - bx2;
-        const double by = cy[k] + two_s * by1 - by2;
-        const double bz = cz[k] + two_s * bz1 - bz2;
+    const double* c = words + 2;  // c[3 k + axis]
+    // Clenshaw: b_k = c_k + 2 s b_(k+1) - b_(k+2), sum = c_0 + s b_1 - b_2. Two steps a turn, the
+    // pair (b1, b2) trading roles (b_k overwrites b_(k+2)), so that no value is moved between
+    // steps; the same operations in the same order as one step a turn.
+    double bx1 = 0.0, bx2 = 0.0, by1 = 0.0, by2 = 0.0, bz1 = 0.0, bz2 = 0.0;  // b_(k+1), b_(k+2)
+    std::ptrdiff_t k = n - 1;
+    for (; k >= 2; k -= 2) {
+        const double* ck = c + 3 * k;
+        bx2 = ck[0] + two_s * bx1 - bx2;  // b_k
+        by2 = ck[1] + two_s * by1 - by2;
+        bz2 = ck[2] + two_s * bz1 - bz2;
+        bx1 = ck[-3] + two_s * bx2 - bx1;  // b_(k-1)
+        by1 = ck[-2] + two_s * by2 - by1;
+        bz1 = ck[-1] + two_s * bz2 - bz1;
+    }
+    if (k == 1) {  // an odd number of steps: b_1
+        const double bx = c[3] + two_s * bx1 - bx2;
+        const double by = c[4] + two_s * by1 - by2;
+        const double bz = c[5] + two_s * bz1 - bz2;
         bx2 = bx1, bx1 = bx;
         by2 = by1, by1 = by;
         bz2 = bz1, bz1 = bz;
     }
-    return {cx[0] + s * bx1 - bx2, cy[0] + s * by1 - by2, cz[0] + s * bz1 - bz2};
+    return {c[0] + s * bx1 - bx2, c[1] + s * by1 - by2, c[2] + s * bz1 - bz2};
 }
 
 StateVector SpkType2Segment::state(double tdb_s) const {
@@ -594,10 +611,10 @@ StateVector SpkType2Segment::state(double tdb_s) const {
     const double radius_s = words[1];
     const double s = (tdb_s - words[0]) / radius_s;
     const std::ptrdiff_t n = coefficients_per_axis_;
-    const double* c[3] = {words + 2, words + 2 + n, words + 2 + 2 * n};
+    const double* c = words + 2;  // c[3 k + axis]
     // T_0 = 1, T_1 = s, T_(k+1) = 2 s T_k - T_(k-1); T'_(k+1) = 2 T_k + 2 s T'_k - T'_(k-1).
     double t_prev = 1.0, t_k = s, dt_prev = 0.0, dt_k = 1.0;
-    Eigen::Vector3d p(c[0][0], c[1][0], c[2][0]);
+    Eigen::Vector3d p(c[0], c[1], c[2]);
     Eigen::Vector3d dp_ds = Eigen::Vector3d::Zero();
     for (std::ptrdiff_t k = 1; k < n; ++k) {
         if (k > 1) {
@@ -607,8 +624,8 @@ StateVector SpkType2Segment::state(double tdb_s) const {
             dt_prev = dt_k, dt_k = dt_next;
         }
         for (int axis = 0; axis < 3; ++axis) {
-            p[axis] += c[axis][k] * t_k;
-            dp_ds[axis] += c[axis][k] * dt_k;
+            p[axis] += c[3 * k + axis] * t_k;
+            dp_ds[axis] += c[3 * k + axis] * dt_k;
         }
     }
     StateVector out;

@@ -185,7 +185,8 @@ private:
     std::size_t record_size_ = 0;  // words
     std::size_t record_count_ = 0;
     int coefficients_per_axis_ = 0;
-    // decoded_[i]: record i's words in host order once it has passed its checks (null before;
+    // decoded_[i]: record i's words in host order once it has passed its checks, MID, RADIUS and
+    // then the coefficients interleaved by degree, x_k y_k z_k (null before;
     // published once, by whichever thread decodes it first; freed with the segment).
     class DecodedRecords {
     public:
