@@ -1,6 +1,7 @@
 #include "starhorizon/astro/ephemeris.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -153,6 +154,27 @@ Eigen::Vector3d SolarSystemEphemeris::position(SolarBody target, SolarBody cente
     return relative(t, c, Eigen::Vector3d::Zero().eval(), [&](int node) -> Eigen::Vector3d {
         return links_[static_cast<std::size_t>(node)]->position_km(tt_s);
     });
+}
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> SolarSystemEphemeris::positions(SolarBody first, SolarBody second,
+                                                                            SolarBody center,
+                                                                            double tt_s) const {
+    const int t1 = index_of(first), t2 = index_of(second), c = index_of(center);
+    require_covered(tt_s);
+    std::array<Eigen::Vector3d, node_count> at;
+    std::array<bool, node_count> evaluated{};
+    const auto link = [&](int node) -> Eigen::Vector3d {
+        const auto i = static_cast<std::size_t>(node);
+        if (!evaluated[i]) {
+            at[i] = links_[i]->position_km(tt_s);
+            evaluated[i] = true;
+        }
+        return at[i];
+    };
+    // relative() sums each target's links in the order position() does.
+    Eigen::Vector3d p1 = relative(t1, c, Eigen::Vector3d::Zero().eval(), link);
+    Eigen::Vector3d p2 = relative(t2, c, Eigen::Vector3d::Zero().eval(), link);
+    return {p1, p2};
 }
 
 std::string SolarSystemEphemeris::describe() const {

@@ -116,12 +116,21 @@ Eigen::Matrix3d point_mass_gradient(double gm, const Eigen::Vector3d& x) {
 ForceModel::ThirdBodies ForceModel::third_bodies(double tt_s) const {
     ThirdBodies bodies;
     const SolarBody centre = solar_body(central_);
+    const bool earth = central_ == Body::earth;
+    if (options_.sun && options_.other_body) {
+        // Both at once: the segments they share (the central body's) evaluated once.
+        const auto [sun, other] =
+            ephemeris_->positions(SolarBody::sun, earth ? SolarBody::moon : SolarBody::earth, centre, tt_s);
+        bodies.push({constants::gm_sun_km3_s2, brcs_from_gcrs_ * sun});
+        bodies.push(
+            {earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2, brcs_from_gcrs_ * other});
+        return bodies;
+    }
     if (options_.sun) {
         bodies.push(
             {constants::gm_sun_km3_s2, brcs_from_gcrs_ * ephemeris_->position(SolarBody::sun, centre, tt_s)});
     }
     if (options_.other_body) {
-        const bool earth = central_ == Body::earth;
         bodies.push({earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2,
                      brcs_from_gcrs_ *
                          ephemeris_->position(earth ? SolarBody::moon : SolarBody::earth, centre, tt_s)});
@@ -157,7 +166,11 @@ Eigen::Matrix3d ForceModel::gravity_gradient(double tt_s, const Eigen::Vector3d&
 
 std::pair<Eigen::Vector3d, Eigen::Matrix3d> ForceModel::acceleration_and_gradient(
     double tt_s, const Eigen::Vector3d& r_brcs_km) const {
-    const ThirdBodies bodies = third_bodies(tt_s);
+    return acceleration_and_gradient(third_bodies(tt_s), r_brcs_km);
+}
+
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> ForceModel::acceleration_and_gradient(
+    const ThirdBodies& bodies, const Eigen::Vector3d& r_brcs_km) const {
     return {acceleration(bodies, r_brcs_km), gravity_gradient(bodies, r_brcs_km)};
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 // Before odeint: its dense output then takes the binomial coefficients from the table.
@@ -30,6 +32,38 @@ void require_finite(const CsmVector& v) {
         throw Error(ErrorCode::non_finite_input, "CSM state vector must be finite");
     }
 }
+
+// The force model's third bodies at the instants the stepper evaluates, kept for the instants it
+// evaluates again: the midpoint sequences of a Bulirsch-Stoer step meet at many of the same
+// times (a quarter of a translunar arc's evaluations), and the ephemeris look-up is most of the
+// force model. A time is found by its bits (the same double, the same bodies to the bit), in a
+// small table indexed by a hash of them; a miss overwrites its slot.
+class ThirdBodyMemo {
+public:
+    explicit ThirdBodyMemo(const ForceModel& forces) : forces_(forces) {}
+
+    const ForceModel::ThirdBodies& at(double tt_s) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &tt_s, sizeof bits);
+        Slot& slot = slots_[(bits * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits)];
+        if (!(slot.filled && slot.tt_bits == bits)) {
+            slot.bodies = forces_.third_bodies(tt_s);
+            slot.tt_bits = bits;
+            slot.filled = true;
+        }
+        return slot.bodies;
+    }
+
+private:
+    static constexpr int slot_bits = 6;
+    struct Slot {
+        std::uint64_t tt_bits = 0;
+        bool filled = false;
+        ForceModel::ThirdBodies bodies;
+    };
+    const ForceModel& forces_;
+    std::array<Slot, std::size_t{1} << slot_bits> slots_{};
+};
 
 }  // namespace
 
@@ -93,21 +127,23 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
     // The stepper always runs forward, in tau = direction * t: odeint's Bulirsch-Stoer step-size
     // control compares signed steps after a rejection, and so crawls when run backward in time.
     const double direction = to_s > 0.0 ? 1.0 : -1.0;
+    ThirdBodyMemo third_bodies(forces);
     const auto rhs = [&](const State& x, State& dxdtau, double tau) {
         ++evaluations_;
         const double tt_s = epoch + direction * tau;
         const Eigen::Vector3d r(x[0], x[1], x[2]);
+        const ForceModel::ThirdBodies& bodies = third_bodies.at(tt_s);
         Eigen::Vector3d a;
         if constexpr (D == 42) {
             // Phi' = [[0, I], [G, 0]] Phi, the third bodies looked up once for a and G.
-            const auto [acceleration, g] = forces.acceleration_and_gradient(tt_s, r);
+            const auto [acceleration, g] = forces.acceleration_and_gradient(bodies, r);
             a = acceleration;
             const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> phi(x.data() + 6);
             Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> dphi(dxdtau.data() + 6);
             dphi.topRows<3>() = direction * phi.bottomRows<3>();
             dphi.bottomRows<3>() = direction * (g * phi.topRows<3>());
         } else {
-            a = forces.acceleration(tt_s, r);
+            a = forces.acceleration(bodies, r);
         }
         dxdtau[0] = direction * x[3];
         dxdtau[1] = direction * x[4];

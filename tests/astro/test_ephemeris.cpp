@@ -105,6 +105,33 @@ TEST(Ephemeris, PositionEqualsStatePositionAndVelocityIsItsDerivative) {
               << " mm; velocity vs central difference: " << worst_v * 1e6 << " mm/s\n";
 }
 
+TEST(Ephemeris, PositionsOfTwoTargetsArePositionToTheBit) {
+    // positions() evaluates the segments two targets share once; each target is position()'s.
+    sh::test::Random rng(301);
+    constexpr SolarBody bodies[] = {SolarBody::solar_system_barycenter, SolarBody::sun,
+                                    SolarBody::earth_moon_barycenter, SolarBody::earth, SolarBody::moon};
+    for (int i = 0; i < 200; ++i) {
+        const double t = rng.uniform(de440().start_tt_s(), de440().end_tt_s());
+        for (const SolarBody first : bodies) {
+            for (const SolarBody second : bodies) {
+                for (const SolarBody center : bodies) {
+                    const auto [p1, p2] = de440().positions(first, second, center, t);
+                    const Eigen::Vector3d q1 = de440().position(first, center, t);
+                    const Eigen::Vector3d q2 = de440().position(second, center, t);
+                    for (int k = 0; k < 3; ++k) {
+                        ASSERT_EQ(p1[k], q1[k])
+                            << static_cast<int>(first) << " from " << static_cast<int>(center);
+                        ASSERT_EQ(p2[k], q2[k])
+                            << static_cast<int>(second) << " from " << static_cast<int>(center);
+                    }
+                }
+            }
+        }
+    }
+    expect_error([&] { (void)de440().positions(SolarBody::sun, SolarBody::moon, SolarBody::earth, 1e300); },
+                 ErrorCode::bad_input, "outside its coverage");
+}
+
 // ---------------------------------------------------------------------------------------------
 // (b) ERFA's analytical series, within their documented accuracy
 

@@ -382,6 +382,35 @@ TEST(Predictor, FiniteDifferenceStateTransitionMatrix) {
     EXPECT_LE((half.state_transition(t) - p).norm(), fd_state_transition * p.norm());
 }
 
+TEST(Predictor, ForceModelFromItsThirdBodiesIsTheSameToTheBit) {
+    // What the predictor keeps of a time (third_bodies) gives the acceleration and the gradient
+    // that the time itself gives, for each combination of third bodies, Earth- and Moon-centred.
+    const auto& env = sh::test::bundled_environment();
+    const double t = epoch_1968 + 7 * hour;
+    for (const a::Body body : {a::Body::earth, a::Body::moon}) {
+        for (const bool sun : {false, true}) {
+            for (const bool other : {false, true}) {
+                a::ForceModelOptions options;
+                options.sun = sun;
+                options.other_body = other;
+                const a::ForceModel forces(body, options, a::body_pole_brcs(body, env.brcs_from_gcrs, t),
+                                           env.ephemeris, env.brcs_from_gcrs);
+                const a::ForceModel::ThirdBodies bodies = forces.third_bodies(t);
+                EXPECT_EQ(bodies.size, static_cast<std::size_t>(sun) + static_cast<std::size_t>(other));
+                const Eigen::Vector3d r = Eigen::Vector3d(0.6, -0.48, 0.64) * 20000.0;
+                const Eigen::Vector3d a_t = forces.acceleration(t, r), a_b = forces.acceleration(bodies, r);
+                const auto [a2_t, g_t] = forces.acceleration_and_gradient(t, r);
+                const auto [a2_b, g_b] = forces.acceleration_and_gradient(bodies, r);
+                for (int i = 0; i < 3; ++i) {
+                    EXPECT_EQ(a_t[i], a_b[i]);
+                    EXPECT_EQ(a2_t[i], a2_b[i]);
+                    for (int j = 0; j < 3; ++j) EXPECT_EQ(g_t(i, j), g_b(i, j));
+                }
+            }
+        }
+    }
+}
+
 TEST(Predictor, GravityGradientAgainstCentralDifferences) {
     // G = d(acceleration)/dr of the full force model (point mass, zonals, Sun and Moon or Earth)
     // against central differences of the acceleration, Earth and Moon, low orbit to cislunar.

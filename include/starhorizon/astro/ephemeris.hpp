@@ -9,6 +9,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -62,6 +63,12 @@ public:
 
     /// Position only (km, ICRF): the force model's hot path.
     [[nodiscard]] Eigen::Vector3d position(SolarBody target, SolarBody center, double tt_s) const;
+
+    /// position(first, center, tt_s) and position(second, center, tt_s), each the same to the bit,
+    /// the segments they share evaluated once (the Sun and the Moon from the Earth share the
+    /// Earth's: four Chebyshev series instead of five). @throws as position.
+    [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Vector3d> positions(SolarBody first, SolarBody second,
+                                                                        SolarBody center, double tt_s) const;
 
     /// Checks now every record of the four segments that covers any of [start_tt_s, end_tt_s]
     /// (the SPK reader otherwise checks a record on its first use), so that a corrupted record

@@ -81,12 +81,11 @@ public:
     [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Matrix3d> acceleration_and_gradient(
         double tt_s, const Eigen::Vector3d& r_brcs_km) const;
 
-    [[nodiscard]] Body central_body() const { return central_; }
-    [[nodiscard]] const ZonalField& field() const { return field_; }
-
-private:
-    /// The third bodies included (the Sun, the other of Earth and Moon) at tt_s: GM and position
-    /// relative to the central body, BRCS (km), in that order.
+    /// The third bodies included (the Sun, the other of Earth and Moon) at a time: GM and position
+    /// relative to the central body, BRCS (km), in that order. All that the acceleration and the
+    /// gradient read of the time: an integrator that evaluates them again at the same instant
+    /// (the Bulirsch-Stoer midpoint sequences meet at many) may keep these (third_bodies) and pass
+    /// them, with the same results to the bit.
     struct ThirdBody {
         double gm_km3_s2;
         Eigen::Vector3d r_brcs_km;
@@ -98,9 +97,18 @@ private:
         [[nodiscard]] const ThirdBody* begin() const { return body.data(); }
         [[nodiscard]] const ThirdBody* end() const { return body.data() + size; }
     };
+    /// @param[in] tt_s  TT seconds since J2000.0 @throws as the ephemeris' position.
     [[nodiscard]] ThirdBodies third_bodies(double tt_s) const;
+    /// acceleration(tt_s, r) and acceleration_and_gradient(tt_s, r) from third_bodies(tt_s).
     [[nodiscard]] Eigen::Vector3d acceleration(const ThirdBodies& bodies,
                                                const Eigen::Vector3d& r_brcs_km) const;
+    [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Matrix3d> acceleration_and_gradient(
+        const ThirdBodies& bodies, const Eigen::Vector3d& r_brcs_km) const;
+
+    [[nodiscard]] Body central_body() const { return central_; }
+    [[nodiscard]] const ZonalField& field() const { return field_; }
+
+private:
     [[nodiscard]] Eigen::Matrix3d gravity_gradient(const ThirdBodies& bodies,
                                                    const Eigen::Vector3d& r_brcs_km) const;
 
