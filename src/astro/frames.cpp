@@ -1,6 +1,9 @@
 #include "starhorizon/astro/frames.hpp"
 
+#include <array>
 #include <cmath>
+#include <mutex>
+#include <vector>
 
 #include <erfa.h>
 
@@ -53,21 +56,70 @@ Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s) {
     return to_eigen(npb);
 }
 
-EarthOrientation::EarthOrientation(double dut1_s) : dut1_s_(dut1_s) {}
+namespace {
 
-EarthOrientation::Nutation EarthOrientation::node(long index) const {
-    {
-        const std::lock_guard<std::mutex> lock(mutex_);
-        const auto it = nodes_.find(index);
-        if (it != nodes_.end()) return it->second;
+struct Nutation {
+    double dpsi_rad = 0.0;
+    double deps_rad = 0.0;
+};
+
+// The IAU 2000A nutation (eraNut06a) at the nodes k * nutation_node_spacing_s of TT, for the
+// whole process (frames.hpp): a direct-mapped table, node k in slot k mod 8,192, computed when
+// first asked for. A node is computed outside the lock (two threads may both compute one, to the
+// same doubles).
+class NutationNodes {
+public:
+    static NutationNodes& shared() {
+        static NutationNodes nodes;
+        return nodes;
     }
-    const JulianDate tt = tt_julian_date(static_cast<double>(index) * nutation_node_spacing_s);
-    Nutation n{};
-    eraNut06a(tt.jd1, tt.jd2, &n.dpsi_rad, &n.deps_rad);
-    const std::lock_guard<std::mutex> lock(mutex_);
-    nodes_.emplace(index, n);
-    return n;
-}
+
+    // Nodes first .. first + 3.
+    std::array<Nutation, 4> four_from(long first) {
+        std::array<Nutation, 4> out;
+        std::array<bool, 4> found{};
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            for (std::size_t j = 0; j < 4; ++j) {
+                const Slot& slot = slot_of(first + static_cast<long>(j));
+                if (slot.filled && slot.index == first + static_cast<long>(j)) {
+                    out[j] = slot.nutation;
+                    found[j] = true;
+                }
+            }
+        }
+        for (std::size_t j = 0; j < 4; ++j) {
+            if (found[j]) continue;
+            const long index = first + static_cast<long>(j);
+            const JulianDate tt =
+                tt_julian_date(static_cast<double>(index) * EarthOrientation::nutation_node_spacing_s);
+            eraNut06a(tt.jd1, tt.jd2, &out[j].dpsi_rad, &out[j].deps_rad);
+            const std::lock_guard<std::mutex> lock(mutex_);
+            slot_of(index) = {index, true, out[j]};
+        }
+        return out;
+    }
+
+private:
+    static constexpr std::size_t slot_count = 8192;
+    struct Slot {
+        long index = 0;
+        bool filled = false;
+        Nutation nutation;
+    };
+    Slot& slot_of(long index) {
+        // The remainder of a negative index is negative: brought into 0 .. slot_count - 1.
+        const long n = static_cast<long>(slot_count);
+        return slots_[static_cast<std::size_t>(((index % n) + n) % n)];
+    }
+
+    std::mutex mutex_;
+    std::vector<Slot> slots_ = std::vector<Slot>(slot_count);
+};
+
+}  // namespace
+
+EarthOrientation::EarthOrientation(double dut1_s) : dut1_s_(dut1_s) {}
 
 std::pair<double, double> EarthOrientation::nutation_rad(double tt_s) const {
     require_finite_time(tt_s);
@@ -79,11 +131,11 @@ std::pair<double, double> EarthOrientation::nutation_rad(double tt_s) const {
     // Lagrange weights of the nodes i - 1, i, i + 1, i + 2 at i + u.
     const double w[4] = {-u * (u - 1.0) * (u - 2.0) / 6.0, (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0,
                          -(u + 1.0) * u * (u - 2.0) / 2.0, (u + 1.0) * u * (u - 1.0) / 6.0};
+    const std::array<Nutation, 4> nodes = NutationNodes::shared().four_from(i - 1);
     double dpsi = 0.0, deps = 0.0;
-    for (int j = 0; j < 4; ++j) {
-        const Nutation n = node(i - 1 + j);
-        dpsi += w[j] * n.dpsi_rad;
-        deps += w[j] * n.deps_rad;
+    for (std::size_t j = 0; j < 4; ++j) {
+        dpsi += w[j] * nodes[j].dpsi_rad;
+        deps += w[j] * nodes[j].deps_rad;
     }
     return {dpsi, deps};
 }

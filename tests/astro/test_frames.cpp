@@ -215,3 +215,29 @@ TEST(Frames, InterpolatedEarthOrientationIsTheExactOneToRounding) {
     for (auto& th : threads) th.join();
     EXPECT_LE(std::max(errors[0], errors[1]), rotation_rounding);
 }
+
+TEST(Frames, NutationNodesAreSharedByEveryEarthOrientation) {
+    // A node depends on its time alone: two orientations of different UT1 - UTC read the same
+    // nodes (the process-wide table), and the same nutation to the bit, whether a node was just
+    // computed, read back, or computed again after the node 8,192 hours away took its slot. On a
+    // node the interpolation is that node, eraNut06a's own doubles.
+    const double node_tt = -979214400.0;  // 1968-12-21 0h TT, a whole hour
+    const double later_tt = node_tt + 8192 * a::EarthOrientation::nutation_node_spacing_s;
+    const a::JulianDate jd = a::tt_julian_date(node_tt);
+    double dpsi = 0.0, deps = 0.0;
+    eraNut06a(jd.jd1, jd.jd2, &dpsi, &deps);
+    const a::EarthOrientation first(0.2), second(-0.4);
+    const auto at_node = first.nutation_rad(node_tt);
+    EXPECT_EQ(at_node.first, dpsi);
+    EXPECT_EQ(at_node.second, deps);
+    const double between_tt = node_tt + 1234.5;
+    const auto by_first = first.nutation_rad(between_tt);
+    const auto by_second = second.nutation_rad(between_tt);
+    EXPECT_EQ(by_first.first, by_second.first);
+    EXPECT_EQ(by_first.second, by_second.second);
+    (void)second.nutation_rad(later_tt + 1234.5);  // the same slots, 8,192 nodes on
+    const auto again = first.nutation_rad(between_tt);
+    EXPECT_EQ(again.first, by_first.first);
+    EXPECT_EQ(again.second, by_first.second);
+    EXPECT_NE(second.nutation_rad(later_tt + 1234.5).first, by_first.first);
+}

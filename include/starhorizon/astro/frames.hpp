@@ -5,8 +5,6 @@
 ///
 /// GCRS/ICRS axes are those of the JPL ephemeris and the Hipparcos catalog.
 
-#include <mutex>
-#include <unordered_map>
 #include <utility>
 
 #include <Eigen/Core>
@@ -42,8 +40,11 @@ Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s);
 /// derivative is dominated by its fortnightly terms (13.66 d, 0.23"; 9.13 d, 0.03") and stays
 /// under 1.2e-7 rad/day^4, so with h = 1 h the angles are within 1e-14 rad of eraNut06a's (the
 /// test finds 1e-15 over 1960-2040): the rotation is eraPnm06a's and eraGst06a's to rounding.
-/// Nodes are computed when first needed and kept (a few per hour of the span used); an object
-/// may be shared between threads (the table is guarded by a mutex).
+/// A node depends on its time alone, so the nodes are kept in one table for the whole process,
+/// computed when first needed by any EarthOrientation: the predictions of a Monte Carlo, of a
+/// navigation solve's iterates or of a deck's batches compute each node once. The table holds
+/// 8,192 nodes (341 days; a node replaces the one 8,192 hours from it) and is guarded by a mutex:
+/// objects may be shared between threads.
 class EarthOrientation {
 public:
     static constexpr double nutation_node_spacing_s = 3600.0;
@@ -59,15 +60,7 @@ public:
     [[nodiscard]] std::pair<double, double> nutation_rad(double tt_s) const;
 
 private:
-    struct Nutation {
-        double dpsi_rad;
-        double deps_rad;
-    };
-    Nutation node(long index) const;
-
     double dut1_s_;
-    mutable std::mutex mutex_;
-    mutable std::unordered_map<long, Nutation> nodes_;  // by index k: TT k * nutation_node_spacing_s
 };
 
 /// Lunar orientation angles of the IAU/WGCCRE 2009 model (Archinal et al. 2011, Table 2, with the
