@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <mutex>
 #include <vector>
 
@@ -118,6 +120,52 @@ private:
 };
 
 }  // namespace
+
+namespace {
+
+// earth_pole_gcrs of the last instants asked for, by the bits of the time (frames.hpp).
+class EarthPoles {
+public:
+    static EarthPoles& shared() {
+        static EarthPoles poles;
+        return poles;
+    }
+    Eigen::Vector3d at(double tt_s) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &tt_s, sizeof bits);
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            for (const Kept& k : kept_) {
+                if (k.filled && k.tt_bits == bits) return k.pole;
+            }
+        }
+        const JulianDate tt = tt_julian_date(tt_s);
+        double npb[3][3];
+        eraPnm06a(tt.jd1, tt.jd2, npb);
+        const Eigen::Vector3d pole(npb[2][0], npb[2][1], npb[2][2]);
+        const std::lock_guard<std::mutex> lock(mutex_);
+        kept_[next_] = {bits, true, pole};
+        next_ = (next_ + 1) % kept_.size();
+        return pole;
+    }
+
+private:
+    struct Kept {
+        std::uint64_t tt_bits = 0;
+        bool filled = false;
+        Eigen::Vector3d pole = Eigen::Vector3d::Zero();
+    };
+    std::mutex mutex_;
+    std::array<Kept, 16> kept_{};
+    std::size_t next_ = 0;
+};
+
+}  // namespace
+
+Eigen::Vector3d earth_pole_gcrs(double tt_s) {
+    require_finite_time(tt_s);
+    return EarthPoles::shared().at(tt_s);
+}
 
 EarthOrientation::EarthOrientation(double dut1_s) : dut1_s_(dut1_s) {}
 

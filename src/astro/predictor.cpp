@@ -68,10 +68,9 @@ private:
 }  // namespace
 
 Eigen::Vector3d body_pole_brcs(Body body, const Eigen::Matrix3d& brcs_from_gcrs, double tt_s) {
-    const Eigen::Matrix3d fixed_from_gcrs =
-        body == Body::earth ? earth_fixed_from_gcrs(tt_s, 0.0) : moon_fixed_from_gcrs(tt_s);
+    if (body == Body::earth) return brcs_from_gcrs * earth_pole_gcrs(tt_s);
     // The body's z axis in GCRS is the third row of fixed_from_gcrs.
-    return brcs_from_gcrs * fixed_from_gcrs.row(2).transpose();
+    return brcs_from_gcrs * moon_fixed_from_gcrs(tt_s).row(2).transpose();
 }
 
 CsmEphemeris::CsmEphemeris(const CsmVector& vector, double start_tt_s, double end_tt_s,

@@ -241,3 +241,21 @@ TEST(Frames, NutationNodesAreSharedByEveryEarthOrientation) {
     EXPECT_EQ(again.second, by_first.second);
     EXPECT_NE(second.nutation_rad(later_tt + 1234.5).first, by_first.first);
 }
+
+TEST(Frames, EarthPoleIsTheThirdRowOfTheEarthFixedRotationToTheBit) {
+    // earth_pole_gcrs skips the sidereal time, which turns the axes about the pole: the row is
+    // earth_fixed_from_gcrs's whatever UT1 - UTC, computed or kept (20 instants, more than the 16
+    // kept, then the first again).
+    std::vector<double> times;
+    for (int i = 0; i < 20; ++i) times.push_back(-979214400.0 + 3721.3 * i);
+    for (int pass = 0; pass < 2; ++pass) {
+        for (const double tt : times) {
+            const Eigen::Vector3d pole = a::earth_pole_gcrs(tt);
+            for (const double dut1 : {0.0, 0.4}) {
+                const Eigen::Matrix3d m = a::earth_fixed_from_gcrs(tt, dut1);
+                for (int k = 0; k < 3; ++k) EXPECT_EQ(pole[k], m(2, k)) << tt;
+            }
+        }
+    }
+    EXPECT_THROW((void)a::earth_pole_gcrs(std::nan("")), sh::Error);
+}

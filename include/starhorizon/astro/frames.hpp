@@ -30,6 +30,15 @@ Eigen::Matrix3d brcs_from_gcrs(double besselian_year);
 /// @param[in] tt_s  TT seconds since J2000.0; @param[in] dut1_s  UT1 - UTC (s)
 Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s);
 
+/// The Earth's true pole of date (the celestial intermediate pole) in GCRS, unit: the third row
+/// of earth_fixed_from_gcrs(tt_s, dut1_s) for any dut1_s, as the sidereal rotation about the pole
+/// leaves that row alone, so eraPnm06a's row to the bit, without the sidereal time. The last 16
+/// instants asked for are kept for the process (behind a mutex): the predictions of a navigation
+/// solve's iterates, or of a Monte Carlo's runs, take the pole at the same midpoint of their span.
+/// @param[in] tt_s  TT seconds since J2000.0
+/// @throws Error(non_finite_input) for a non-finite time.
+Eigen::Vector3d earth_pole_gcrs(double tt_s);
+
 /// earth_fixed_from_gcrs for the many instants of a run, with the IAU 2000A nutation angles
 /// (eraNut06a: dpsi, deps, 1,365 terms, nearly all of the rotation's cost) tabulated every
 /// nutation_node_spacing_s on the hour grid of TT and interpolated by the cubic through the four
