@@ -185,9 +185,7 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
             stepper.calc_state(direction * (mid + half * interpolator.node_at(k)), x);
             std::copy(x.begin(), x.end(), samples.begin() + static_cast<long>(D * k));
         }
-        for (std::size_t c = 0; c < D; ++c) {
-            interpolator.fit(samples.data() + c, D, seg.coeffs.data() + c, D);
-        }
+        interpolator.fit_interleaved<D>(samples.data(), seg.coeffs.data());
         if (!std::all_of(seg.coeffs.begin(), seg.coeffs.end(), [](double v) { return std::isfinite(v); })) {
             throw Error(ErrorCode::not_converged,
                         "predictor state became non-finite at " + format_utc(epoch + t_new));

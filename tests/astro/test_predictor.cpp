@@ -106,6 +106,24 @@ TEST(Chebyshev, InterpolatorIsFitToTheBitAndExactForPolynomials) {
                 8 * sh::test::tol::closed_form);
 }
 
+TEST(Chebyshev, InterleavedFitIsTheFitOfEachSeriesToTheBit) {
+    // Three series interleaved (as the predictor stores r, v and Phi), fitted side by side, against
+    // fit() of each with its stride.
+    namespace cheb = starhorizon::astro::chebyshev;
+    constexpr std::size_t n = 16, m = 3;
+    const cheb::Interpolator interpolator(n);
+    double f[n * m], together[n * m], alone[n * m];
+    for (std::size_t k = 0; k < n; ++k) {
+        const double x = cheb::node(k, n);
+        f[k * m] = std::exp(x);
+        f[k * m + 1] = 1e5 * std::sin(3.0 * x) - 7.0;
+        f[k * m + 2] = 1.0 / (2.0 + x);
+    }
+    interpolator.fit_interleaved<m>(f, together);
+    for (std::size_t i = 0; i < m; ++i) interpolator.fit(f + i, m, alone + i, m);
+    for (std::size_t j = 0; j < n * m; ++j) EXPECT_EQ(together[j], alone[j]) << j;
+}
+
 TEST(Predictor, BinomialTableIsBoostsCoefficientsToTheBit) {
     // The dense output's coefficients from the table (astro/binomial_table.hpp) against Boost's
     // own computation (the quotient of factorials, rounded), for every row of the table; beyond

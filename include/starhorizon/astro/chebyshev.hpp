@@ -3,6 +3,7 @@
 /// Chebyshev series on [-1, 1]: interpolation at the Chebyshev points of the first kind and
 /// Clenshaw evaluation. Used to store the predictor's dense output.
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <vector>
@@ -53,6 +54,26 @@ public:
             double sum = 0.0;
             for (std::size_t k = 0; k < n_; ++k) sum += f[k * f_stride] * cos_jk[k];
             c[j * c_stride] = (j == 0 ? 1.0 : 2.0) * sum / static_cast<double>(n_);
+        }
+    }
+
+    /// fit() of `Components` interleaved series at once: f[k * Components + i] is series i's value
+    /// at node k, c[j * Components + i] receives its coefficient j. Each coefficient is the same
+    /// double as fit(f + i, Components, c + i, Components) gives (the same products summed in the
+    /// same order); the series are summed side by side, so that the loop vectorises.
+    template <std::size_t Components>
+    void fit_interleaved(const double* f, double* c) const {
+        for (std::size_t j = 0; j < n_; ++j) {
+            const double* cos_jk = cosines_.data() + j * n_;
+            std::array<double, Components> sum{};
+            for (std::size_t k = 0; k < n_; ++k) {
+                const double* f_k = f + k * Components;
+                for (std::size_t i = 0; i < Components; ++i) sum[i] += f_k[i] * cos_jk[k];
+            }
+            const double scale = j == 0 ? 1.0 : 2.0;
+            for (std::size_t i = 0; i < Components; ++i) {
+                c[j * Components + i] = scale * sum[i] / static_cast<double>(n_);
+            }
         }
     }
 
