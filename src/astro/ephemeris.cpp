@@ -30,13 +30,15 @@ constexpr Node nodes[] = {
 };
 constexpr int node_count = sizeof nodes / sizeof nodes[0];
 
-int index_of(SolarBody body) {
+[[noreturn]] void not_a_body(int i) {
+    throw Error(ErrorCode::invalid_argument,
+                "solar-system body " + std::to_string(i) + " is not one of the five");
+}
+
+std::size_t index_of(SolarBody body) {
     const int i = static_cast<int>(body);
-    if (i < 0 || i >= node_count) {
-        throw Error(ErrorCode::invalid_argument,
-                    "solar-system body " + std::to_string(i) + " is not one of the five");
-    }
-    return i;
+    if (i < 0 || i >= node_count) not_a_body(i);
+    return static_cast<std::size_t>(i);
 }
 
 std::vector<SpkBodyPair> needed_pairs() {
@@ -59,18 +61,15 @@ std::string utc_or_seconds(double tt_s) {
     }
 }
 
-// Walks target and center up the tree to their common ancestor, adding the target's links and
-// subtracting the center's: Moon - Earth is (Moon - EMB) - (Earth - EMB), never a difference of
-// barycentric vectors.
+// Sums a chain's links from zero, in its order: + the target's, - the center's.
 template <typename Value, typename Link>
-Value relative(int target, int center, Value sum, const Link& link) {
-    while (target != center) {
-        if (nodes[target].depth >= nodes[center].depth) {
-            sum += link(target);
-            target = nodes[target].parent;
+Value sum_of(const SolarSystemEphemeris::Chain& chain, Value sum, const Link& link) {
+    for (std::size_t k = 0; k < chain.size; ++k) {
+        const SolarSystemEphemeris::ChainLink& l = chain.links[k];
+        if (l.add) {
+            sum += link(l.node);
         } else {
-            sum -= link(center);
-            center = nodes[center].parent;
+            sum -= link(l.node);
         }
     }
     return sum;
@@ -91,6 +90,23 @@ struct StateSum {
 
 }  // namespace
 
+// Walks target and center up the tree to their common ancestor, adding the target's links and
+// subtracting the center's: Moon - Earth is (Moon - EMB) - (Earth - EMB), never a difference of
+// barycentric vectors.
+SolarSystemEphemeris::Chain SolarSystemEphemeris::chain_of(int target, int center) {
+    Chain chain;
+    while (target != center) {
+        if (nodes[target].depth >= nodes[center].depth) {
+            chain.links[chain.size++] = {static_cast<std::size_t>(target), true};
+            target = nodes[target].parent;
+        } else {
+            chain.links[chain.size++] = {static_cast<std::size_t>(center), false};
+            center = nodes[center].parent;
+        }
+    }
+    return chain;
+}
+
 SolarSystemEphemeris::SolarSystemEphemeris(const std::string& spk_path)
     : spk_(std::make_shared<const SpkFile>(spk_path, needed_pairs())), path_(spk_path) {
     start_tt_s_ = -HUGE_VAL;
@@ -106,6 +122,11 @@ SolarSystemEphemeris::SolarSystemEphemeris(const std::string& spk_path)
         throw Error(
             ErrorCode::bad_input,
             "SPK file '" + spk_path + "': the Sun, EMB, Earth and Moon segments have no time in common");
+    }
+    for (int t = 0; t < node_count; ++t) {
+        for (int c = 0; c < node_count; ++c) {
+            chains_[static_cast<std::size_t>(t)][static_cast<std::size_t>(c)] = chain_of(t, c);
+        }
     }
 }
 
@@ -129,19 +150,26 @@ void SolarSystemEphemeris::check_records(double start_tt_s, double end_tt_s) con
     }
 }
 
+const SolarSystemEphemeris::Chain& SolarSystemEphemeris::chain_between(SolarBody target,
+                                                                       SolarBody center) const {
+    return chains_[index_of(target)][index_of(center)];
+}
+
 void SolarSystemEphemeris::require_covered(double tt_s) const {
-    if (!(tt_s >= start_tt_s_ && tt_s <= end_tt_s_)) {
-        throw Error(ErrorCode::bad_input, "ephemeris '" + path_ + "': time " + utc_or_seconds(tt_s) +
-                                              " is outside its coverage " + utc_or_seconds(start_tt_s_) +
-                                              " to " + utc_or_seconds(end_tt_s_));
-    }
+    if (!(tt_s >= start_tt_s_ && tt_s <= end_tt_s_)) not_covered(tt_s);
+}
+
+void SolarSystemEphemeris::not_covered(double tt_s) const {
+    throw Error(ErrorCode::bad_input, "ephemeris '" + path_ + "': time " + utc_or_seconds(tt_s) +
+                                          " is outside its coverage " + utc_or_seconds(start_tt_s_) + " to " +
+                                          utc_or_seconds(end_tt_s_));
 }
 
 StateVector SolarSystemEphemeris::state(SolarBody target, SolarBody center, double tt_s) const {
-    const int t = index_of(target), c = index_of(center);
+    const Chain& chain = chain_between(target, center);
     require_covered(tt_s);
-    const StateSum sum = relative(
-        t, c, StateSum{}, [&](int node) { return links_[static_cast<std::size_t>(node)]->state(tt_s); });
+    const StateSum sum =
+        sum_of(chain, StateSum{}, [&](std::size_t node) { return links_[node]->state(tt_s); });
     StateVector out;
     out.r_km = sum.r_km;
     out.v_km_s = sum.v_km_s;
@@ -149,31 +177,30 @@ StateVector SolarSystemEphemeris::state(SolarBody target, SolarBody center, doub
 }
 
 Eigen::Vector3d SolarSystemEphemeris::position(SolarBody target, SolarBody center, double tt_s) const {
-    const int t = index_of(target), c = index_of(center);
+    const Chain& chain = chain_between(target, center);
     require_covered(tt_s);
-    return relative(t, c, Eigen::Vector3d::Zero().eval(), [&](int node) -> Eigen::Vector3d {
-        return links_[static_cast<std::size_t>(node)]->position_km(tt_s);
-    });
+    return sum_of(chain, Eigen::Vector3d::Zero().eval(),
+                  [&](std::size_t node) -> Eigen::Vector3d { return links_[node]->position_km(tt_s); });
 }
 
 std::pair<Eigen::Vector3d, Eigen::Vector3d> SolarSystemEphemeris::positions(SolarBody first, SolarBody second,
                                                                             SolarBody center,
                                                                             double tt_s) const {
-    const int t1 = index_of(first), t2 = index_of(second), c = index_of(center);
+    const Chain& a = chain_between(first, center);
+    const Chain& b = chain_between(second, center);
     require_covered(tt_s);
     std::array<Eigen::Vector3d, node_count> at;
-    std::array<bool, node_count> evaluated{};
-    const auto link = [&](int node) -> Eigen::Vector3d {
-        const auto i = static_cast<std::size_t>(node);
-        if (!evaluated[i]) {
+    unsigned evaluated = 0;  // bit i: at[i] holds link i
+    const auto link = [&](std::size_t i) -> const Eigen::Vector3d& {
+        if ((evaluated & (1U << i)) == 0) {
             at[i] = links_[i]->position_km(tt_s);
-            evaluated[i] = true;
+            evaluated |= 1U << i;
         }
         return at[i];
     };
-    // relative() sums each target's links in the order position() does.
-    Eigen::Vector3d p1 = relative(t1, c, Eigen::Vector3d::Zero().eval(), link);
-    Eigen::Vector3d p2 = relative(t2, c, Eigen::Vector3d::Zero().eval(), link);
+    // Each target's links summed in the order position() sums them.
+    Eigen::Vector3d p1 = sum_of(a, Eigen::Vector3d::Zero().eval(), link);
+    Eigen::Vector3d p2 = sum_of(b, Eigen::Vector3d::Zero().eval(), link);
     return {p1, p2};
 }
 

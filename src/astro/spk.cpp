@@ -657,13 +657,14 @@ SpkTrajectory::SpkTrajectory(std::vector<SpkType2Segment> segments, const std::s
     }
 }
 
+void SpkTrajectory::not_covered(double tdb_s) const {
+    throw Error(ErrorCode::bad_input, file_prefix(file_path_) + pair_name(target_id(), center_id()) +
+                                          ": time " + describe_time(tdb_s) + " is outside the coverage " +
+                                          describe_time(start_tdb_s_) + " to " + describe_time(end_tdb_s_));
+}
+
 const SpkType2Segment& SpkTrajectory::segment_at(double tdb_s) const {
-    if (!(tdb_s >= start_tdb_s_ && tdb_s <= end_tdb_s_)) {
-        throw Error(ErrorCode::bad_input, file_prefix(file_path_) + pair_name(target_id(), center_id()) +
-                                              ": time " + describe_time(tdb_s) + " is outside the coverage " +
-                                              describe_time(start_tdb_s_) + " to " +
-                                              describe_time(end_tdb_s_));
-    }
+    if (!(tdb_s >= start_tdb_s_ && tdb_s <= end_tdb_s_)) not_covered(tdb_s);
     // The last segment in the file that covers the time wins; the union has no gaps, so one does.
     for (auto it = segments_.rbegin(); it != segments_.rend(); ++it) {
         if (it->covers(tdb_s)) return *it;

@@ -80,18 +80,36 @@ public:
     [[nodiscard]] const std::string& path() const;
     [[nodiscard]] std::string describe() const;
 
+    /// The links (SPK segments) that make one body relative to another, in the order they are
+    /// summed: each a node of the tree (a SolarBody's index, its segment to its parent), added
+    /// (the target's side) or subtracted (the center's). At most three for the five bodies.
+    struct ChainLink {
+        std::size_t node = 0;
+        bool add = true;
+    };
+    struct Chain {
+        std::array<ChainLink, 4> links{};
+        std::size_t size = 0;
+    };
+
 private:
     static constexpr const char* bundled_file_name = "ephemeris/de440-1960-2040.bsp";
+    static constexpr std::size_t body_count = 5;
 
     /// @throws Error(bad_input) unless start_tt_s() <= tt_s <= end_tt_s() (NaN included).
     void require_covered(double tt_s) const;
+    [[noreturn]] void not_covered(double tt_s) const;
+    static Chain chain_of(int target, int center);
+    /// @throws Error(invalid_argument) for a value that is not a SolarBody.
+    [[nodiscard]] const Chain& chain_between(SolarBody target, SolarBody center) const;
 
     std::shared_ptr<const SpkFile> spk_;
     std::string path_;
     // Each body's segment chain to its parent in the tree SSB <- {Sun, EMB}, EMB <- {Earth, Moon},
     // indexed by SolarBody (nullptr for the SSB); they point into *spk_, which is shared and
     // immutable, so copies of this object stay valid.
-    std::array<const SpkTrajectory*, 5> links_{};
+    std::array<const SpkTrajectory*, body_count> links_{};
+    std::array<std::array<Chain, body_count>, body_count> chains_{};  // [target][center]
     double start_tt_s_ = 0.0;
     double end_tt_s_ = 0.0;
 };

@@ -235,6 +235,7 @@ public:
 
 private:
     const SpkType2Segment& segment_at(double tdb_s) const;
+    [[noreturn]] void not_covered(double tdb_s) const;
 
     std::vector<SpkType2Segment> segments_;
     std::string file_path_;
