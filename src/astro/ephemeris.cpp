@@ -189,16 +189,30 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> SolarSystemEphemeris::positions(Sola
     const Chain& a = chain_between(first, center);
     const Chain& b = chain_between(second, center);
     require_covered(tt_s);
-    std::array<Eigen::Vector3d, node_count> at;
-    unsigned evaluated = 0;  // bit i: at[i] holds link i
-    const auto link = [&](std::size_t i) -> const Eigen::Vector3d& {
-        if ((evaluated & (1U << i)) == 0) {
-            at[i] = links_[i]->position_km(tt_s);
-            evaluated |= 1U << i;
+    // The links either chain needs, each once, evaluated two at a time (spk_positions).
+    std::array<std::size_t, node_count> needed{};
+    std::size_t count = 0;
+    unsigned in_needed = 0;  // bit i: link i is in needed
+    for (const Chain* chain : {&a, &b}) {
+        for (std::size_t k = 0; k < chain->size; ++k) {
+            const std::size_t node = chain->links[k].node;
+            if ((in_needed & (1U << node)) == 0) {
+                in_needed |= 1U << node;
+                needed[count++] = node;
+            }
         }
-        return at[i];
-    };
+    }
+    std::array<Eigen::Vector3d, node_count> at;
+    std::size_t k = 0;
+    for (; k + 1 < count; k += 2) {
+        const auto [p, q] =
+            spk_positions(links_[needed[k]]->series(tt_s), links_[needed[k + 1]]->series(tt_s));
+        at[needed[k]] = p;
+        at[needed[k + 1]] = q;
+    }
+    if (k < count) at[needed[k]] = spk_position(links_[needed[k]]->series(tt_s));
     // Each target's links summed in the order position() sums them.
+    const auto link = [&](std::size_t i) -> const Eigen::Vector3d& { return at[i]; };
     Eigen::Vector3d p1 = sum_of(a, Eigen::Vector3d::Zero().eval(), link);
     Eigen::Vector3d p2 = sum_of(b, Eigen::Vector3d::Zero().eval(), link);
     return {p1, p2};

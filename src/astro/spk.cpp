@@ -575,18 +575,36 @@ std::size_t SpkType2Segment::record_index(double tdb_s) const {
     return i;
 }
 
-Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
+SpkSeries SpkType2Segment::series(double tdb_s) const {
     const double* words = decoded_record(record_index(tdb_s));
-    const double s = (tdb_s - words[0]) / words[1];
-    const double two_s = 2.0 * s;
-    const std::ptrdiff_t n = coefficients_per_axis_;
-    const double* c = words + 2;  // c[3 k + axis]
-    // Clenshaw: b_k = c_k + 2 s b_(k+1) - b_(k+2), sum = c_0 + s b_1 - b_2. Two steps a turn, the
-    // pair (b1, b2) trading roles (b_k overwrites b_(k+2)), so that no value is moved between
-    // steps; the same operations in the same order as one step a turn.
+    return {words + 2, coefficients_per_axis_, (tdb_s - words[0]) / words[1]};
+}
+
+Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
+    return spk_position(series(tdb_s));
+}
+
+namespace {
+
+// Clenshaw's recurrence for the three axes: b_k = c_k + 2 s b_(k+1) - b_(k+2) from k = n - 1 down
+// to 1, then the sum c_0 + s b_1 - b_2.
+struct Clenshaw {
+    const double* c;  // c[3 k + axis]
+    double s, two_s;
     double bx1 = 0.0, bx2 = 0.0, by1 = 0.0, by2 = 0.0, bz1 = 0.0, bz2 = 0.0;  // b_(k+1), b_(k+2)
-    std::ptrdiff_t k = n - 1;
-    for (; k >= 2; k -= 2) {
+    explicit Clenshaw(const SpkSeries& series) : c(series.coefficients), s(series.s), two_s(2.0 * series.s) {}
+    void step(std::ptrdiff_t k) {
+        const double* ck = c + 3 * k;
+        const double bx = ck[0] + two_s * bx1 - bx2;
+        const double by = ck[1] + two_s * by1 - by2;
+        const double bz = ck[2] + two_s * bz1 - bz2;
+        bx2 = bx1, bx1 = bx;
+        by2 = by1, by1 = by;
+        bz2 = bz1, bz1 = bz;
+    }
+    // Two steps, k and k - 1, the pair (b1, b2) trading roles (b_k overwrites b_(k+2)), so that
+    // no value is moved: the same operations in the same order as step(k), step(k - 1).
+    void two_steps(std::ptrdiff_t k) {
         const double* ck = c + 3 * k;
         bx2 = ck[0] + two_s * bx1 - bx2;  // b_k
         by2 = ck[1] + two_s * by1 - by2;
@@ -595,15 +613,36 @@ Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
         by1 = ck[-2] + two_s * by2 - by1;
         bz1 = ck[-1] + two_s * bz2 - bz1;
     }
-    if (k == 1) {  // an odd number of steps: b_1
-        const double bx = c[3] + two_s * bx1 - bx2;
-        const double by = c[4] + two_s * by1 - by2;
-        const double bz = c[5] + two_s * bz1 - bz2;
-        bx2 = bx1, bx1 = bx;
-        by2 = by1, by1 = by;
-        bz2 = bz1, bz1 = bz;
+    [[nodiscard]] Eigen::Vector3d sum() const {
+        return {c[0] + s * bx1 - bx2, c[1] + s * by1 - by2, c[2] + s * bz1 - bz2};
     }
-    return {c[0] + s * bx1 - bx2, c[1] + s * by1 - by2, c[2] + s * bz1 - bz2};
+};
+
+}  // namespace
+
+Eigen::Vector3d spk_position(const SpkSeries& series) {
+    Clenshaw r(series);
+    std::ptrdiff_t k = series.count - 1;
+    for (; k >= 2; k -= 2) r.two_steps(k);
+    if (k == 1) r.step(1);
+    return r.sum();
+}
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> spk_positions(const SpkSeries& a, const SpkSeries& b) {
+    Clenshaw ra(a), rb(b);
+    // The longer series' first steps alone, then both side by side, k for k, down to b_1.
+    std::ptrdiff_t k = std::max(a.count, b.count) - 1;
+    for (; k >= a.count; --k) rb.step(k);
+    for (; k >= b.count; --k) ra.step(k);
+    for (; k >= 2; k -= 2) {
+        ra.two_steps(k);
+        rb.two_steps(k);
+    }
+    if (k == 1) {
+        ra.step(1);
+        rb.step(1);
+    }
+    return {ra.sum(), rb.sum()};
 }
 
 StateVector SpkType2Segment::state(double tdb_s) const {
@@ -683,6 +722,10 @@ void SpkTrajectory::check_records(double start_tdb_s, double end_tdb_s) const {
 
 Eigen::Vector3d SpkTrajectory::position_km(double tdb_s) const {
     return segment_at(tdb_s).position_km(tdb_s);
+}
+
+SpkSeries SpkTrajectory::series(double tdb_s) const {
+    return segment_at(tdb_s).series(tdb_s);
 }
 
 StateVector SpkTrajectory::state(double tdb_s) const {

@@ -9,6 +9,7 @@
 #include "astro/synthetic_spk.hpp"
 #include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/astro/ephemeris.hpp"
+#include "starhorizon/astro/spk.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "support.hpp"
 
@@ -103,6 +104,26 @@ TEST(Ephemeris, PositionEqualsStatePositionAndVelocityIsItsDerivative) {
     EXPECT_LE(worst_v, tol::ephemeris_central_difference_km_s);
     std::cout << "Clenshaw vs forward recurrence: " << worst_r * 1e6
               << " mm; velocity vs central difference: " << worst_v * 1e6 << " mm/s\n";
+}
+
+TEST(Ephemeris, ChebyshevSeriesSideBySideAreEachAloneToTheBit) {
+    // spk_positions interleaves two Clenshaw recurrences; each is spk_position's, whichever is
+    // longer, for even and odd lengths.
+    sh::test::Random rng(10);
+    for (const auto& [na, nb] : {std::pair{13, 13}, std::pair{13, 11}, std::pair{8, 14}, std::pair{1, 4},
+                                 std::pair{2, 1}, std::pair{5, 5}}) {
+        std::vector<double> ca(3 * static_cast<std::size_t>(na)), cb(3 * static_cast<std::size_t>(nb));
+        for (double& c : ca) c = rng.uniform(-1e5, 1e5);
+        for (double& c : cb) c = rng.uniform(-1e3, 1e3);
+        const astro::SpkSeries a{ca.data(), na, rng.uniform(-1.0, 1.0)},
+            b{cb.data(), nb, rng.uniform(-1.0, 1.0)};
+        const auto [pa, pb] = astro::spk_positions(a, b);
+        const Eigen::Vector3d qa = astro::spk_position(a), qb = astro::spk_position(b);
+        for (int k = 0; k < 3; ++k) {
+            EXPECT_EQ(pa[k], qa[k]) << na << " " << nb;
+            EXPECT_EQ(pb[k], qb[k]) << na << " " << nb;
+        }
+    }
 }
 
 TEST(Ephemeris, PositionsOfTwoTargetsArePositionToTheBit) {

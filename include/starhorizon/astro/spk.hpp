@@ -59,6 +59,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -122,6 +123,23 @@ struct SpkJoins {
     double largest_km_s = 0.0;
 };
 
+/// One record of a type-2 segment ready to be evaluated at one instant: its coefficients, decoded
+/// and interleaved by degree (x_k y_k z_k, k = 0 .. count - 1), and the Chebyshev argument s of the
+/// instant in the record, (t - MID) / RADIUS. It points into its segment's decoded records.
+struct SpkSeries {
+    const double* coefficients = nullptr;
+    std::ptrdiff_t count = 0;  ///< coefficients an axis (degree + 1)
+    double s = 0.0;
+};
+
+/// sum_k c_k T_k(s) for each axis (km), by Clenshaw's recurrence.
+Eigen::Vector3d spk_position(const SpkSeries& series);
+
+/// spk_position of two series, each the same to the bit as alone, evaluated side by side: the
+/// two recurrences interleave (a recurrence is a chain of dependent operations, so one alone
+/// leaves the processor waiting).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> spk_positions(const SpkSeries& a, const SpkSeries& b);
+
 /// One type-2 segment of a mapped file: N Chebyshev records of equal span.
 class SpkType2Segment {
 public:
@@ -156,6 +174,10 @@ public:
     ///     record is extrapolated.
     /// @throws Error(bad_input) when the record fails its checks (on its first use).
     [[nodiscard]] Eigen::Vector3d position_km(double tdb_s) const;
+
+    /// The record that holds tdb_s, ready to evaluate there: position_km(t) is
+    /// spk_position(series(t)). Same precondition and errors as position_km.
+    [[nodiscard]] SpkSeries series(double tdb_s) const;
 
     /// Position (km) and velocity (km/s) at tdb_s; velocity from the derivative of the
     /// Chebyshev series divided by RADIUS. Same precondition and errors as position_km.
@@ -229,6 +251,10 @@ public:
     /// Position (km, J2000/ICRF axes) of the target relative to the center at tdb_s.
     /// @throws Error(bad_input) when tdb_s is outside the coverage (the message gives both).
     [[nodiscard]] Eigen::Vector3d position_km(double tdb_s) const;
+
+    /// The record of the segment that holds tdb_s, ready to evaluate (SpkType2Segment::series):
+    /// position_km(t) is spk_position(series(t)). @throws as position_km.
+    [[nodiscard]] SpkSeries series(double tdb_s) const;
 
     /// Position (km) and velocity (km/s), J2000/ICRF axes. @throws as position_km.
     [[nodiscard]] StateVector state(double tdb_s) const;
