@@ -1,5 +1,7 @@
 // Monte Carlo throughput: batch solutions a second on 2 threads for a 60-mark method-1 batch with
 // 5 iterations. Goal: 10,000 a second.  Run: make bench (or build/bin/bench_analysis)
+#include <string>
+
 #include <benchmark/benchmark.h>
 
 #include "sixty_marks.hpp"
@@ -49,6 +51,29 @@ void BM_NavigationMonteCarloRunsPerSecond(benchmark::State& state) {
 BENCHMARK(BM_NavigationMonteCarloRunsPerSecond)
     ->Args({200, 1})
     ->Args({200, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The bundled navigation scenario's Monte Carlo (data/scenarios/apollo8-navigation.json: two
+// translunar SOLVE H BIAS VECTOR batches, the second APRIORI PREVIOUS), as `starhorizon montecarlo`
+// runs it. Goal: 150 runs a second on 2 threads.
+void BM_NavigationScenarioMonteCarloRunsPerSecond(benchmark::State& state) {
+    const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
+    const sh::Scenario s = sh::read_scenario_file(
+        std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/apollo8-navigation.json", catalog);
+    sh::MonteCarloSettings settings;
+    settings.runs = static_cast<int>(state.range(0));
+    settings.threads = static_cast<int>(state.range(1));
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(sh::monte_carlo(s, settings, catalog));
+    }
+    state.counters["runs_per_second"] =
+        benchmark::Counter(static_cast<double>(settings.runs) * static_cast<double>(state.iterations()),
+                           benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_NavigationScenarioMonteCarloRunsPerSecond)
+    ->Args({100, 1})
+    ->Args({100, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
