@@ -183,38 +183,48 @@ Eigen::Vector3d SolarSystemEphemeris::position(SolarBody target, SolarBody cente
                   [&](std::size_t node) -> Eigen::Vector3d { return links_[node]->position_km(tt_s); });
 }
 
-std::pair<Eigen::Vector3d, Eigen::Vector3d> SolarSystemEphemeris::positions(SolarBody first, SolarBody second,
-                                                                            SolarBody center,
-                                                                            double tt_s) const {
-    const Chain& a = chain_between(first, center);
-    const Chain& b = chain_between(second, center);
-    require_covered(tt_s);
-    // The links either chain needs, each once, evaluated two at a time (spk_positions).
-    std::array<std::size_t, node_count> needed{};
-    std::size_t count = 0;
-    unsigned in_needed = 0;  // bit i: link i is in needed
-    for (const Chain* chain : {&a, &b}) {
+SolarSystemEphemeris::TwoTargets SolarSystemEphemeris::two_targets(SolarBody first, SolarBody second,
+                                                                   SolarBody center) const {
+    TwoTargets q;
+    q.first = chain_between(first, center);
+    q.second = chain_between(second, center);
+    // The links either chain needs, each once.
+    unsigned listed = 0;  // bit i: link i is in q.needed
+    for (const Chain* chain : {&q.first, &q.second}) {
         for (std::size_t k = 0; k < chain->size; ++k) {
             const std::size_t node = chain->links[k].node;
-            if ((in_needed & (1U << node)) == 0) {
-                in_needed |= 1U << node;
-                needed[count++] = node;
+            if ((listed & (1U << node)) == 0) {
+                listed |= 1U << node;
+                q.needed[q.count++] = node;
             }
         }
     }
+    return q;
+}
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> SolarSystemEphemeris::positions(SolarBody first, SolarBody second,
+                                                                            SolarBody center,
+                                                                            double tt_s) const {
+    return positions(two_targets(first, second, center), tt_s);
+}
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> SolarSystemEphemeris::positions(const TwoTargets& q,
+                                                                            double tt_s) const {
+    require_covered(tt_s);
+    // The links the two need, evaluated two at a time (spk_positions).
     std::array<Eigen::Vector3d, node_count> at;
     std::size_t k = 0;
-    for (; k + 1 < count; k += 2) {
-        const auto [p, q] =
-            spk_positions(links_[needed[k]]->series(tt_s), links_[needed[k + 1]]->series(tt_s));
-        at[needed[k]] = p;
-        at[needed[k + 1]] = q;
+    for (; k + 1 < q.count; k += 2) {
+        const auto [p, r] =
+            spk_positions(links_[q.needed[k]]->series(tt_s), links_[q.needed[k + 1]]->series(tt_s));
+        at[q.needed[k]] = p;
+        at[q.needed[k + 1]] = r;
     }
-    if (k < count) at[needed[k]] = spk_position(links_[needed[k]]->series(tt_s));
+    if (k < q.count) at[q.needed[k]] = spk_position(links_[q.needed[k]]->series(tt_s));
     // Each target's links summed in the order position() sums them.
     const auto link = [&](std::size_t i) -> const Eigen::Vector3d& { return at[i]; };
-    Eigen::Vector3d p1 = sum_of(a, Eigen::Vector3d::Zero().eval(), link);
-    Eigen::Vector3d p2 = sum_of(b, Eigen::Vector3d::Zero().eval(), link);
+    Eigen::Vector3d p1 = sum_of(q.first, Eigen::Vector3d::Zero().eval(), link);
+    Eigen::Vector3d p2 = sum_of(q.second, Eigen::Vector3d::Zero().eval(), link);
     return {p1, p2};
 }
 

@@ -89,6 +89,10 @@ ForceModel::ForceModel(Body central, const ForceModelOptions& options, const Eig
     if (!pole_brcs.allFinite() || !(pole_brcs.norm() > 0.0)) {
         throw Error(ErrorCode::invalid_argument, "central-body pole must be a finite, non-zero vector");
     }
+    if (options.sun && options.other_body) {
+        sun_and_other_ = ephemeris_->two_targets(
+            SolarBody::sun, central == Body::earth ? SolarBody::moon : SolarBody::earth, solar_body(central));
+    }
 }
 
 namespace {
@@ -119,8 +123,7 @@ ForceModel::ThirdBodies ForceModel::third_bodies(double tt_s) const {
     const bool earth = central_ == Body::earth;
     if (options_.sun && options_.other_body) {
         // Both at once: the segments they share (the central body's) evaluated once.
-        const auto [sun, other] =
-            ephemeris_->positions(SolarBody::sun, earth ? SolarBody::moon : SolarBody::earth, centre, tt_s);
+        const auto [sun, other] = ephemeris_->positions(sun_and_other_, tt_s);
         bodies.push({constants::gm_sun_km3_s2, brcs_from_gcrs_ * sun});
         bodies.push(
             {earth ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2, brcs_from_gcrs_ * other});

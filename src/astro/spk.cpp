@@ -390,6 +390,7 @@ SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<cons
     }
     init_s_ = init;
     intlen_s_ = intlen;
+    inverse_intlen_per_s_ = 1.0 / intlen;
     record_size_ = static_cast<std::size_t>(rsize);
     record_count_ = static_cast<std::size_t>(n);
     coefficients_per_axis_ = static_cast<int>((record_size_ - 2) / 3);
@@ -568,7 +569,7 @@ void SpkType2Segment::check_records(double start_tdb_s, double end_tdb_s) const 
 }
 
 std::size_t SpkType2Segment::record_index(double tdb_s) const {
-    const double k = std::floor((tdb_s - init_s_) / intlen_s_);
+    const double k = detail::spk_record_floor(tdb_s - init_s_, intlen_s_, inverse_intlen_per_s_);
     const auto last = static_cast<double>(record_count_ - 1);
     // NaN-safe clamp: a time just past the end (or rounding at it) uses the last record.
     const std::size_t i = !(k > 0.0) ? 0 : (k >= last ? record_count_ - 1 : static_cast<std::size_t>(k));

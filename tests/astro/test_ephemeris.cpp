@@ -106,6 +106,26 @@ TEST(Ephemeris, PositionEqualsStatePositionAndVelocityIsItsDerivative) {
               << " mm; velocity vs central difference: " << worst_v * 1e6 << " mm/s\n";
 }
 
+TEST(Ephemeris, RecordFloorIsTheDivisionsToTheBit) {
+    // The record a time falls in, by a multiplication first: floor(x / INTLEN) for the DE440
+    // spans (4, 8, 16, 32 days), at and one or two units in the last place around every record
+    // boundary of 80 years, and at random times; NaN stays NaN.
+    sh::test::Random rng(3);
+    for (const double days : {4.0, 8.0, 16.0, 32.0}) {
+        const double intlen = days * day_s, inverse = 1.0 / intlen;
+        for (int k = 0; k <= static_cast<int>(80 * 366 / days); ++k) {
+            double x = k * intlen;
+            for (int step = 0; step < 2; ++step) x = std::nextafter(x, -HUGE_VAL);
+            for (int step = 0; step < 5; ++step, x = std::nextafter(x, HUGE_VAL)) {
+                ASSERT_EQ(astro::detail::spk_record_floor(x, intlen, inverse), std::floor(x / intlen)) << x;
+            }
+            const double y = rng.uniform(0.0, 80 * 366 * day_s);
+            ASSERT_EQ(astro::detail::spk_record_floor(y, intlen, inverse), std::floor(y / intlen)) << y;
+        }
+    }
+    EXPECT_TRUE(std::isnan(astro::detail::spk_record_floor(std::nan(""), 4 * day_s, 1.0 / (4 * day_s))));
+}
+
 TEST(Ephemeris, ChebyshevSeriesSideBySideAreEachAloneToTheBit) {
     // spk_positions interleaves two Clenshaw recurrences; each is spk_position's, whichever is
     // longer, for even and odd lengths.

@@ -70,6 +70,15 @@ public:
     [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Vector3d> positions(SolarBody first, SolarBody second,
                                                                         SolarBody center, double tt_s) const;
 
+    /// positions(first, second, center, ·) prepared once: which segments to evaluate and how to
+    /// sum them (two_targets), for a caller that asks for the same three bodies at many times
+    /// (the force model).
+    class TwoTargets;
+    [[nodiscard]] TwoTargets two_targets(SolarBody first, SolarBody second, SolarBody center) const;
+    /// positions(first, second, center, tt_s) of the bodies q was prepared for, to the bit.
+    [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Vector3d> positions(const TwoTargets& q,
+                                                                        double tt_s) const;
+
     /// Checks now every record of the four segments that covers any of [start_tt_s, end_tt_s]
     /// (the SPK reader otherwise checks a record on its first use), so that a corrupted record
     /// a run will need is found before the run starts.
@@ -90,6 +99,17 @@ public:
     struct Chain {
         std::array<ChainLink, 4> links{};
         std::size_t size = 0;
+    };
+
+    class TwoTargets {
+    public:
+        TwoTargets() = default;
+
+    private:
+        friend class SolarSystemEphemeris;
+        Chain first, second;
+        std::array<std::size_t, 4> needed{};  // the links the two chains hold, each once
+        std::size_t count = 0;
     };
 
 private:

@@ -118,6 +118,7 @@ private:
     int zonal_degree_;
     Eigen::Vector3d pole_brcs_;
     std::shared_ptr<const SolarSystemEphemeris> ephemeris_;
+    SolarSystemEphemeris::TwoTargets sun_and_other_;  // with both third bodies
     Eigen::Matrix3d brcs_from_gcrs_;
 };
 

@@ -56,6 +56,7 @@
 /// mapping would then fault, as with any mapped file).
 
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -122,6 +123,20 @@ struct SpkJoins {
     double largest_km = 0.0;
     double largest_km_s = 0.0;
 };
+
+namespace detail {
+/// floor(x / intlen) (x = t - INIT, s; intlen = INTLEN, s), the record a time falls in, found
+/// first by a multiplication with inverse_intlen = 1 / intlen: that quotient is within a few
+/// units in the last place of the division's, so their floors can differ only next to a whole
+/// number, and there the division decides. The same double as std::floor(x / intlen) always
+/// (NaN for NaN), the division spared nearly always (the record's evaluation waits for it).
+inline double spk_record_floor(double x, double intlen, double inverse_intlen) {
+    const double q = x * inverse_intlen;
+    const double k = std::floor(q);
+    if (q - k > 1e-6 && q - k < 1.0 - 1e-6) return k;
+    return std::floor(x / intlen);
+}
+}  // namespace detail
 
 /// One record of a type-2 segment ready to be evaluated at one instant: its coefficients, decoded
 /// and interleaved by degree (x_k y_k z_k, k = 0 .. count - 1), and the Chebyshev argument s of the
@@ -201,9 +216,10 @@ private:
 
     SpkSegmentSummary summary_;
     std::shared_ptr<const SpkBytes> bytes_;
-    std::string bad_;              // "SPK file '...': segment '...' (...): ", for messages
-    double init_s_ = 0.0;          // TDB s since J2000.0 at the start of record 0
-    double intlen_s_ = 0.0;        // span of a record (s)
+    std::string bad_;        // "SPK file '...': segment '...' (...): ", for messages
+    double init_s_ = 0.0;    // TDB s since J2000.0 at the start of record 0
+    double intlen_s_ = 0.0;  // span of a record (s)
+    double inverse_intlen_per_s_ = 0.0;
     std::size_t record_size_ = 0;  // words
     std::size_t record_count_ = 0;
     int coefficients_per_axis_ = 0;
