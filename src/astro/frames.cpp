@@ -1,6 +1,11 @@
 #include "starhorizon/astro/frames.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <mutex>
+#include <vector>
 
 #include <erfa.h>
 
@@ -53,21 +58,116 @@ Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s) {
     return to_eigen(npb);
 }
 
-EarthOrientation::EarthOrientation(double dut1_s) : dut1_s_(dut1_s) {}
+namespace {
 
-EarthOrientation::Nutation EarthOrientation::node(long index) const {
-    {
-        const std::lock_guard<std::mutex> lock(mutex_);
-        const auto it = nodes_.find(index);
-        if (it != nodes_.end()) return it->second;
+struct Nutation {
+    double dpsi_rad = 0.0;
+    double deps_rad = 0.0;
+};
+
+// The IAU 2000A nutation (eraNut06a) at the nodes k * nutation_node_spacing_s of TT, for the
+// whole process (frames.hpp): a direct-mapped table, node k in slot k mod 8,192, computed when
+// first asked for. A node is computed outside the lock (two threads may both compute one, to the
+// same doubles).
+class NutationNodes {
+public:
+    static NutationNodes& shared() {
+        static NutationNodes nodes;
+        return nodes;
     }
-    const JulianDate tt = tt_julian_date(static_cast<double>(index) * nutation_node_spacing_s);
-    Nutation n{};
-    eraNut06a(tt.jd1, tt.jd2, &n.dpsi_rad, &n.deps_rad);
-    const std::lock_guard<std::mutex> lock(mutex_);
-    nodes_.emplace(index, n);
-    return n;
+
+    // Nodes first .. first + 3.
+    std::array<Nutation, 4> four_from(long first) {
+        std::array<Nutation, 4> out;
+        std::array<bool, 4> found{};
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            for (std::size_t j = 0; j < 4; ++j) {
+                const Slot& slot = slot_of(first + static_cast<long>(j));
+                if (slot.filled && slot.index == first + static_cast<long>(j)) {
+                    out[j] = slot.nutation;
+                    found[j] = true;
+                }
+            }
+        }
+        for (std::size_t j = 0; j < 4; ++j) {
+            if (found[j]) continue;
+            const long index = first + static_cast<long>(j);
+            const JulianDate tt =
+                tt_julian_date(static_cast<double>(index) * EarthOrientation::nutation_node_spacing_s);
+            eraNut06a(tt.jd1, tt.jd2, &out[j].dpsi_rad, &out[j].deps_rad);
+            const std::lock_guard<std::mutex> lock(mutex_);
+            slot_of(index) = {index, true, out[j]};
+        }
+        return out;
+    }
+
+private:
+    static constexpr std::size_t slot_count = 8192;
+    struct Slot {
+        long index = 0;
+        bool filled = false;
+        Nutation nutation;
+    };
+    Slot& slot_of(long index) {
+        // The remainder of a negative index is negative: brought into 0 .. slot_count - 1.
+        const long n = static_cast<long>(slot_count);
+        return slots_[static_cast<std::size_t>(((index % n) + n) % n)];
+    }
+
+    std::mutex mutex_;
+    std::vector<Slot> slots_ = std::vector<Slot>(slot_count);
+};
+
+}  // namespace
+
+namespace {
+
+// earth_pole_gcrs of the last instants asked for, by the bits of the time (frames.hpp).
+class EarthPoles {
+public:
+    static EarthPoles& shared() {
+        static EarthPoles poles;
+        return poles;
+    }
+    Eigen::Vector3d at(double tt_s) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &tt_s, sizeof bits);
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            for (const Kept& k : kept_) {
+                if (k.filled && k.tt_bits == bits) return k.pole;
+            }
+        }
+        const JulianDate tt = tt_julian_date(tt_s);
+        double npb[3][3];
+        eraPnm06a(tt.jd1, tt.jd2, npb);
+        const Eigen::Vector3d pole(npb[2][0], npb[2][1], npb[2][2]);
+        const std::lock_guard<std::mutex> lock(mutex_);
+        kept_[next_] = {bits, true, pole};
+        next_ = (next_ + 1) % kept_.size();
+        return pole;
+    }
+
+private:
+    struct Kept {
+        std::uint64_t tt_bits = 0;
+        bool filled = false;
+        Eigen::Vector3d pole = Eigen::Vector3d::Zero();
+    };
+    std::mutex mutex_;
+    std::array<Kept, 16> kept_{};
+    std::size_t next_ = 0;
+};
+
+}  // namespace
+
+Eigen::Vector3d earth_pole_gcrs(double tt_s) {
+    require_finite_time(tt_s);
+    return EarthPoles::shared().at(tt_s);
 }
+
+EarthOrientation::EarthOrientation(double dut1_s) : dut1_s_(dut1_s) {}
 
 std::pair<double, double> EarthOrientation::nutation_rad(double tt_s) const {
     require_finite_time(tt_s);
@@ -79,11 +179,11 @@ std::pair<double, double> EarthOrientation::nutation_rad(double tt_s) const {
     // Lagrange weights of the nodes i - 1, i, i + 1, i + 2 at i + u.
     const double w[4] = {-u * (u - 1.0) * (u - 2.0) / 6.0, (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0,
                          -(u + 1.0) * u * (u - 2.0) / 2.0, (u + 1.0) * u * (u - 1.0) / 6.0};
+    const std::array<Nutation, 4> nodes = NutationNodes::shared().four_from(i - 1);
     double dpsi = 0.0, deps = 0.0;
-    for (int j = 0; j < 4; ++j) {
-        const Nutation n = node(i - 1 + j);
-        dpsi += w[j] * n.dpsi_rad;
-        deps += w[j] * n.deps_rad;
+    for (std::size_t j = 0; j < 4; ++j) {
+        dpsi += w[j] * nodes[j].dpsi_rad;
+        deps += w[j] * nodes[j].deps_rad;
     }
     return {dpsi, deps};
 }

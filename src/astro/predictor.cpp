@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
+
+// Before odeint: its dense output then takes the binomial coefficients from the table.
+#include "astro/binomial_table.hpp"
 
 #include <boost/numeric/odeint.hpp>
 
@@ -28,13 +33,44 @@ void require_finite(const CsmVector& v) {
     }
 }
 
+// The force model's third bodies at the instants the stepper evaluates, kept for the instants it
+// evaluates again: the midpoint sequences of a Bulirsch-Stoer step meet at many of the same
+// times (a quarter of a translunar arc's evaluations), and the ephemeris look-up is most of the
+// force model. A time is found by its bits (the same double, the same bodies to the bit), in a
+// small table indexed by a hash of them; a miss overwrites its slot.
+class ThirdBodyMemo {
+public:
+    explicit ThirdBodyMemo(const ForceModel& forces) : forces_(forces) {}
+
+    const ForceModel::ThirdBodies& at(double tt_s) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &tt_s, sizeof bits);
+        Slot& slot = slots_[(bits * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits)];
+        if (!(slot.filled && slot.tt_bits == bits)) {
+            slot.bodies = forces_.third_bodies(tt_s);
+            slot.tt_bits = bits;
+            slot.filled = true;
+        }
+        return slot.bodies;
+    }
+
+private:
+    static constexpr int slot_bits = 6;
+    struct Slot {
+        std::uint64_t tt_bits = 0;
+        bool filled = false;
+        ForceModel::ThirdBodies bodies;
+    };
+    const ForceModel& forces_;
+    std::array<Slot, std::size_t{1} << slot_bits> slots_{};
+};
+
 }  // namespace
 
 Eigen::Vector3d body_pole_brcs(Body body, const Eigen::Matrix3d& brcs_from_gcrs, double tt_s) {
-    const Eigen::Matrix3d fixed_from_gcrs =
-        body == Body::earth ? earth_fixed_from_gcrs(tt_s, 0.0) : moon_fixed_from_gcrs(tt_s);
+    if (body == Body::earth) return brcs_from_gcrs * earth_pole_gcrs(tt_s);
     // The body's z axis in GCRS is the third row of fixed_from_gcrs.
-    return brcs_from_gcrs * fixed_from_gcrs.row(2).transpose();
+    return brcs_from_gcrs * moon_fixed_from_gcrs(tt_s).row(2).transpose();
 }
 
 CsmEphemeris::CsmEphemeris(const CsmVector& vector, double start_tt_s, double end_tt_s,
@@ -90,21 +126,23 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
     // The stepper always runs forward, in tau = direction * t: odeint's Bulirsch-Stoer step-size
     // control compares signed steps after a rejection, and so crawls when run backward in time.
     const double direction = to_s > 0.0 ? 1.0 : -1.0;
+    ThirdBodyMemo third_bodies(forces);
     const auto rhs = [&](const State& x, State& dxdtau, double tau) {
         ++evaluations_;
         const double tt_s = epoch + direction * tau;
         const Eigen::Vector3d r(x[0], x[1], x[2]);
+        const ForceModel::ThirdBodies& bodies = third_bodies.at(tt_s);
         Eigen::Vector3d a;
         if constexpr (D == 42) {
             // Phi' = [[0, I], [G, 0]] Phi, the third bodies looked up once for a and G.
-            const auto [acceleration, g] = forces.acceleration_and_gradient(tt_s, r);
+            const auto [acceleration, g] = forces.acceleration_and_gradient(bodies, r);
             a = acceleration;
             const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> phi(x.data() + 6);
             Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> dphi(dxdtau.data() + 6);
             dphi.topRows<3>() = direction * phi.bottomRows<3>();
             dphi.bottomRows<3>() = direction * (g * phi.topRows<3>());
         } else {
-            a = forces.acceleration(tt_s, r);
+            a = forces.acceleration(bodies, r);
         }
         dxdtau[0] = direction * x[3];
         dxdtau[1] = direction * x[4];
@@ -147,9 +185,7 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
             stepper.calc_state(direction * (mid + half * interpolator.node_at(k)), x);
             std::copy(x.begin(), x.end(), samples.begin() + static_cast<long>(D * k));
         }
-        for (std::size_t c = 0; c < D; ++c) {
-            interpolator.fit(samples.data() + c, D, seg.coeffs.data() + c, D);
-        }
+        interpolator.fit_interleaved<D>(samples.data(), seg.coeffs.data());
         if (!std::all_of(seg.coeffs.begin(), seg.coeffs.end(), [](double v) { return std::isfinite(v); })) {
             throw Error(ErrorCode::not_converged,
                         "predictor state became non-finite at " + format_utc(epoch + t_new));

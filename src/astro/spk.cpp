@@ -397,6 +397,7 @@ SpkType2Segment::SpkType2Segment(SpkSegmentSummary summary, std::shared_ptr<cons
     }
     init_s_ = init;
     intlen_s_ = intlen;
+    inverse_intlen_per_s_ = 1.0 / intlen;
     record_size_ = static_cast<std::size_t>(rsize);
     record_count_ = static_cast<std::size_t>(n);
     coefficients_per_axis_ = static_cast<int>((record_size_ - 2) / 3);
@@ -479,8 +480,15 @@ void SpkType2Segment::broken_join(std::size_t i, Gap gap) const {
 void SpkType2Segment::check_record(std::size_t i) const {
     verify_record(i);
     const Record r = record(i);
+    // MID and RADIUS, then the coefficients interleaved by degree, x_k y_k z_k: the evaluations
+    // read the three axes' k-th coefficients together.
     auto words = std::make_unique<double[]>(record_size_);
-    std::copy(r.words(), r.words() + record_size_, words.get());
+    const auto n = static_cast<std::size_t>(coefficients_per_axis_);
+    words[0] = r.words()[0];
+    words[1] = r.words()[1];
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+        for (std::size_t k = 0; k < n; ++k) words[2 + 3 * k + axis] = r.words()[2 + axis * n + k];
+    }
     (void)decoded_.publish(i, std::move(words));
 }
 
@@ -568,32 +576,81 @@ void SpkType2Segment::check_records(double start_tdb_s, double end_tdb_s) const 
 }
 
 std::size_t SpkType2Segment::record_index(double tdb_s) const {
-    const double k = std::floor((tdb_s - init_s_) / intlen_s_);
+    const double k = detail::spk_record_floor(tdb_s - init_s_, intlen_s_, inverse_intlen_per_s_);
     const auto last = static_cast<double>(record_count_ - 1);
     // NaN-safe clamp: a time just past the end (or rounding at it) uses the last record.
     const std::size_t i = !(k > 0.0) ? 0 : (k >= last ? record_count_ - 1 : static_cast<std::size_t>(k));
     return i;
 }
 
-Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
+SpkSeries SpkType2Segment::series(double tdb_s) const {
     const double* words = decoded_record(record_index(tdb_s));
-    const double s = (tdb_s - words[0]) / words[1];
-    const double two_s = 2.0 * s;
-    const std::ptrdiff_t n = coefficients_per_axis_;
-    const double* cx = words + 2;
-    const double* cy = cx + n;
-    const double* cz = cy + n;
-    // Clenshaw: b_k = c_k + 2 s b_(k+1) - b_(k+2), sum = c_0 + s b_1 - b_2.
-    double bx1 = 0.0, bx2 = 0.0, by1 = 0.0, by2 = 0.0, bz1 = 0.0, bz2 = 0.0;
-    for (std::ptrdiff_t k = n - 1; k >= 1; --k) {
-        const double bx = cx[k] + two_s * bx1 - bx2;
-        const double by = cy[k] + two_s * by1 - by2;
-        const double bz = cz[k] + two_s * bz1 - bz2;
+    return {words + 2, coefficients_per_axis_, (tdb_s - words[0]) / words[1]};
+}
+
+Eigen::Vector3d SpkType2Segment::position_km(double tdb_s) const {
+    return spk_position(series(tdb_s));
+}
+
+namespace {
+
+// Clenshaw's recurrence for the three axes: b_k = c_k + 2 s b_(k+1) - b_(k+2) from k = n - 1 down
+// to 1, then the sum c_0 + s b_1 - b_2.
+struct Clenshaw {
+    const double* c;  // c[3 k + axis]
+    double s, two_s;
+    double bx1 = 0.0, bx2 = 0.0, by1 = 0.0, by2 = 0.0, bz1 = 0.0, bz2 = 0.0;  // b_(k+1), b_(k+2)
+    explicit Clenshaw(const SpkSeries& series) : c(series.coefficients), s(series.s), two_s(2.0 * series.s) {}
+    void step(std::ptrdiff_t k) {
+        const double* ck = c + 3 * k;
+        const double bx = ck[0] + two_s * bx1 - bx2;
+        const double by = ck[1] + two_s * by1 - by2;
+        const double bz = ck[2] + two_s * bz1 - bz2;
         bx2 = bx1, bx1 = bx;
         by2 = by1, by1 = by;
         bz2 = bz1, bz1 = bz;
     }
-    return {cx[0] + s * bx1 - bx2, cy[0] + s * by1 - by2, cz[0] + s * bz1 - bz2};
+    // Two steps, k and k - 1, the pair (b1, b2) trading roles (b_k overwrites b_(k+2)), so that
+    // no value is moved: the same operations in the same order as step(k), step(k - 1).
+    void two_steps(std::ptrdiff_t k) {
+        const double* ck = c + 3 * k;
+        bx2 = ck[0] + two_s * bx1 - bx2;  // b_k
+        by2 = ck[1] + two_s * by1 - by2;
+        bz2 = ck[2] + two_s * bz1 - bz2;
+        bx1 = ck[-3] + two_s * bx2 - bx1;  // b_(k-1)
+        by1 = ck[-2] + two_s * by2 - by1;
+        bz1 = ck[-1] + two_s * bz2 - bz1;
+    }
+    [[nodiscard]] Eigen::Vector3d sum() const {
+        return {c[0] + s * bx1 - bx2, c[1] + s * by1 - by2, c[2] + s * bz1 - bz2};
+    }
+};
+
+}  // namespace
+
+Eigen::Vector3d spk_position(const SpkSeries& series) {
+    Clenshaw r(series);
+    std::ptrdiff_t k = series.count - 1;
+    for (; k >= 2; k -= 2) r.two_steps(k);
+    if (k == 1) r.step(1);
+    return r.sum();
+}
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> spk_positions(const SpkSeries& a, const SpkSeries& b) {
+    Clenshaw ra(a), rb(b);
+    // The longer series' first steps alone, then both side by side, k for k, down to b_1.
+    std::ptrdiff_t k = std::max(a.count, b.count) - 1;
+    for (; k >= a.count; --k) rb.step(k);
+    for (; k >= b.count; --k) ra.step(k);
+    for (; k >= 2; k -= 2) {
+        ra.two_steps(k);
+        rb.two_steps(k);
+    }
+    if (k == 1) {
+        ra.step(1);
+        rb.step(1);
+    }
+    return {ra.sum(), rb.sum()};
 }
 
 StateVector SpkType2Segment::state(double tdb_s) const {
@@ -601,10 +658,10 @@ StateVector SpkType2Segment::state(double tdb_s) const {
     const double radius_s = words[1];
     const double s = (tdb_s - words[0]) / radius_s;
     const std::ptrdiff_t n = coefficients_per_axis_;
-    const double* c[3] = {words + 2, words + 2 + n, words + 2 + 2 * n};
+    const double* c = words + 2;  // c[3 k + axis]
     // T_0 = 1, T_1 = s, T_(k+1) = 2 s T_k - T_(k-1); T'_(k+1) = 2 T_k + 2 s T'_k - T'_(k-1).
     double t_prev = 1.0, t_k = s, dt_prev = 0.0, dt_k = 1.0;
-    Eigen::Vector3d p(c[0][0], c[1][0], c[2][0]);
+    Eigen::Vector3d p(c[0], c[1], c[2]);
     Eigen::Vector3d dp_ds = Eigen::Vector3d::Zero();
     for (std::ptrdiff_t k = 1; k < n; ++k) {
         if (k > 1) {
@@ -614,8 +671,8 @@ StateVector SpkType2Segment::state(double tdb_s) const {
             dt_prev = dt_k, dt_k = dt_next;
         }
         for (int axis = 0; axis < 3; ++axis) {
-            p[axis] += c[axis][k] * t_k;
-            dp_ds[axis] += c[axis][k] * dt_k;
+            p[axis] += c[3 * k + axis] * t_k;
+            dp_ds[axis] += c[3 * k + axis] * dt_k;
         }
     }
     StateVector out;
@@ -647,13 +704,14 @@ SpkTrajectory::SpkTrajectory(std::vector<SpkType2Segment> segments, const std::s
     }
 }
 
+void SpkTrajectory::not_covered(double tdb_s) const {
+    throw Error(ErrorCode::bad_input, file_prefix(file_path_) + pair_name(target_id(), center_id()) +
+                                          ": time " + describe_time(tdb_s) + " is outside the coverage " +
+                                          describe_time(start_tdb_s_) + " to " + describe_time(end_tdb_s_));
+}
+
 const SpkType2Segment& SpkTrajectory::segment_at(double tdb_s) const {
-    if (!(tdb_s >= start_tdb_s_ && tdb_s <= end_tdb_s_)) {
-        throw Error(ErrorCode::bad_input, file_prefix(file_path_) + pair_name(target_id(), center_id()) +
-                                              ": time " + describe_time(tdb_s) + " is outside the coverage " +
-                                              describe_time(start_tdb_s_) + " to " +
-                                              describe_time(end_tdb_s_));
-    }
+    if (!(tdb_s >= start_tdb_s_ && tdb_s <= end_tdb_s_)) not_covered(tdb_s);
     // The last segment in the file that covers the time wins; the union has no gaps, so one does.
     for (auto it = segments_.rbegin(); it != segments_.rend(); ++it) {
         if (it->covers(tdb_s)) return *it;
@@ -672,6 +730,10 @@ void SpkTrajectory::check_records(double start_tdb_s, double end_tdb_s) const {
 
 Eigen::Vector3d SpkTrajectory::position_km(double tdb_s) const {
     return segment_at(tdb_s).position_km(tdb_s);
+}
+
+SpkSeries SpkTrajectory::series(double tdb_s) const {
+    return segment_at(tdb_s).series(tdb_s);
 }
 
 StateVector SpkTrajectory::state(double tdb_s) const {

@@ -9,6 +9,7 @@
 #include "astro/synthetic_spk.hpp"
 #include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/astro/ephemeris.hpp"
+#include "starhorizon/astro/spk.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "support.hpp"
 
@@ -103,6 +104,73 @@ TEST(Ephemeris, PositionEqualsStatePositionAndVelocityIsItsDerivative) {
     EXPECT_LE(worst_v, tol::ephemeris_central_difference_km_s);
     std::cout << "Clenshaw vs forward recurrence: " << worst_r * 1e6
               << " mm; velocity vs central difference: " << worst_v * 1e6 << " mm/s\n";
+}
+
+TEST(Ephemeris, RecordFloorIsTheDivisionsToTheBit) {
+    // The record a time falls in, by a multiplication first: floor(x / INTLEN) for the DE440
+    // spans (4, 8, 16, 32 days), at and one or two units in the last place around every record
+    // boundary of 80 years, and at random times; NaN stays NaN.
+    sh::test::Random rng(3);
+    for (const double days : {4.0, 8.0, 16.0, 32.0}) {
+        const double intlen = days * day_s, inverse = 1.0 / intlen;
+        for (int k = 0; k <= static_cast<int>(80 * 366 / days); ++k) {
+            double x = k * intlen;
+            for (int step = 0; step < 2; ++step) x = std::nextafter(x, -HUGE_VAL);
+            for (int step = 0; step < 5; ++step, x = std::nextafter(x, HUGE_VAL)) {
+                ASSERT_EQ(astro::detail::spk_record_floor(x, intlen, inverse), std::floor(x / intlen)) << x;
+            }
+            const double y = rng.uniform(0.0, 80 * 366 * day_s);
+            ASSERT_EQ(astro::detail::spk_record_floor(y, intlen, inverse), std::floor(y / intlen)) << y;
+        }
+    }
+    EXPECT_TRUE(std::isnan(astro::detail::spk_record_floor(std::nan(""), 4 * day_s, 1.0 / (4 * day_s))));
+}
+
+TEST(Ephemeris, ChebyshevSeriesSideBySideAreEachAloneToTheBit) {
+    // spk_positions interleaves two Clenshaw recurrences; each is spk_position's, whichever is
+    // longer, for even and odd lengths.
+    sh::test::Random rng(10);
+    for (const auto& [na, nb] : {std::pair{13, 13}, std::pair{13, 11}, std::pair{8, 14}, std::pair{1, 4},
+                                 std::pair{2, 1}, std::pair{5, 5}}) {
+        std::vector<double> ca(3 * static_cast<std::size_t>(na)), cb(3 * static_cast<std::size_t>(nb));
+        for (double& c : ca) c = rng.uniform(-1e5, 1e5);
+        for (double& c : cb) c = rng.uniform(-1e3, 1e3);
+        const astro::SpkSeries a{ca.data(), na, rng.uniform(-1.0, 1.0)},
+            b{cb.data(), nb, rng.uniform(-1.0, 1.0)};
+        const auto [pa, pb] = astro::spk_positions(a, b);
+        const Eigen::Vector3d qa = astro::spk_position(a), qb = astro::spk_position(b);
+        for (int k = 0; k < 3; ++k) {
+            EXPECT_EQ(pa[k], qa[k]) << na << " " << nb;
+            EXPECT_EQ(pb[k], qb[k]) << na << " " << nb;
+        }
+    }
+}
+
+TEST(Ephemeris, PositionsOfTwoTargetsArePositionToTheBit) {
+    // positions() evaluates the segments two targets share once; each target is position()'s.
+    sh::test::Random rng(301);
+    constexpr SolarBody bodies[] = {SolarBody::solar_system_barycenter, SolarBody::sun,
+                                    SolarBody::earth_moon_barycenter, SolarBody::earth, SolarBody::moon};
+    for (int i = 0; i < 200; ++i) {
+        const double t = rng.uniform(de440().start_tt_s(), de440().end_tt_s());
+        for (const SolarBody first : bodies) {
+            for (const SolarBody second : bodies) {
+                for (const SolarBody center : bodies) {
+                    const auto [p1, p2] = de440().positions(first, second, center, t);
+                    const Eigen::Vector3d q1 = de440().position(first, center, t);
+                    const Eigen::Vector3d q2 = de440().position(second, center, t);
+                    for (int k = 0; k < 3; ++k) {
+                        ASSERT_EQ(p1[k], q1[k])
+                            << static_cast<int>(first) << " from " << static_cast<int>(center);
+                        ASSERT_EQ(p2[k], q2[k])
+                            << static_cast<int>(second) << " from " << static_cast<int>(center);
+                    }
+                }
+            }
+        }
+    }
+    expect_error([&] { (void)de440().positions(SolarBody::sun, SolarBody::moon, SolarBody::earth, 1e300); },
+                 ErrorCode::bad_input, "outside its coverage");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -215,3 +215,47 @@ TEST(Frames, InterpolatedEarthOrientationIsTheExactOneToRounding) {
     for (auto& th : threads) th.join();
     EXPECT_LE(std::max(errors[0], errors[1]), rotation_rounding);
 }
+
+TEST(Frames, NutationNodesAreSharedByEveryEarthOrientation) {
+    // A node depends on its time alone: two orientations of different UT1 - UTC read the same
+    // nodes (the process-wide table), and the same nutation to the bit, whether a node was just
+    // computed, read back, or computed again after the node 8,192 hours away took its slot. On a
+    // node the interpolation is that node, eraNut06a's own doubles.
+    const double node_tt = -979214400.0;  // 1968-12-21 0h TT, a whole hour
+    const double later_tt = node_tt + 8192 * a::EarthOrientation::nutation_node_spacing_s;
+    const a::JulianDate jd = a::tt_julian_date(node_tt);
+    double dpsi = 0.0, deps = 0.0;
+    eraNut06a(jd.jd1, jd.jd2, &dpsi, &deps);
+    const a::EarthOrientation first(0.2), second(-0.4);
+    const auto at_node = first.nutation_rad(node_tt);
+    EXPECT_EQ(at_node.first, dpsi);
+    EXPECT_EQ(at_node.second, deps);
+    const double between_tt = node_tt + 1234.5;
+    const auto by_first = first.nutation_rad(between_tt);
+    const auto by_second = second.nutation_rad(between_tt);
+    EXPECT_EQ(by_first.first, by_second.first);
+    EXPECT_EQ(by_first.second, by_second.second);
+    (void)second.nutation_rad(later_tt + 1234.5);  // the same slots, 8,192 nodes on
+    const auto again = first.nutation_rad(between_tt);
+    EXPECT_EQ(again.first, by_first.first);
+    EXPECT_EQ(again.second, by_first.second);
+    EXPECT_NE(second.nutation_rad(later_tt + 1234.5).first, by_first.first);
+}
+
+TEST(Frames, EarthPoleIsTheThirdRowOfTheEarthFixedRotationToTheBit) {
+    // earth_pole_gcrs skips the sidereal time, which turns the axes about the pole: the row is
+    // earth_fixed_from_gcrs's whatever UT1 - UTC, computed or kept (20 instants, more than the 16
+    // kept, then the first again).
+    std::vector<double> times;
+    for (int i = 0; i < 20; ++i) times.push_back(-979214400.0 + 3721.3 * i);
+    for (int pass = 0; pass < 2; ++pass) {
+        for (const double tt : times) {
+            const Eigen::Vector3d pole = a::earth_pole_gcrs(tt);
+            for (const double dut1 : {0.0, 0.4}) {
+                const Eigen::Matrix3d m = a::earth_fixed_from_gcrs(tt, dut1);
+                for (int k = 0; k < 3; ++k) EXPECT_EQ(pole[k], m(2, k)) << tt;
+            }
+        }
+    }
+    EXPECT_THROW((void)a::earth_pole_gcrs(std::nan("")), sh::Error);
+}

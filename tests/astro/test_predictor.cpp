@@ -1,6 +1,9 @@
 // The predictor against independent references: the Kepler solution, the J2 secular nodal rate,
 // conserved energy, time reversal, a tighter tolerance, and a committed fixture from an
 // independent propagation (scipy DOP853 + jplephem, tools/make_predictor_fixture.py).
+#include <stdexcept>
+
+#include "astro/binomial_table.hpp"
 #include "starhorizon/astro/chebyshev.hpp"
 #include "starhorizon/astro/predictor.hpp"
 #include "starhorizon/astro/time.hpp"
@@ -101,6 +104,42 @@ TEST(Chebyshev, InterpolatorIsFitToTheBitAndExactForPolynomials) {
     }
     EXPECT_NEAR(cheb::value(by_fit, 1, n, 0.3), 2.0 - 0.9 + 0.5 * (4 * 0.027 - 0.9),
                 8 * sh::test::tol::closed_form);
+}
+
+TEST(Chebyshev, InterleavedFitIsTheFitOfEachSeriesToTheBit) {
+    // Three series interleaved (as the predictor stores r, v and Phi), fitted side by side, against
+    // fit() of each with its stride.
+    namespace cheb = starhorizon::astro::chebyshev;
+    constexpr std::size_t n = 16, m = 3;
+    const cheb::Interpolator interpolator(n);
+    double f[n * m], together[n * m], alone[n * m];
+    for (std::size_t k = 0; k < n; ++k) {
+        const double x = cheb::node(k, n);
+        f[k * m] = std::exp(x);
+        f[k * m + 1] = 1e5 * std::sin(3.0 * x) - 7.0;
+        f[k * m + 2] = 1.0 / (2.0 + x);
+    }
+    interpolator.fit_interleaved<m>(f, together);
+    for (std::size_t i = 0; i < m; ++i) interpolator.fit(f + i, m, alone + i, m);
+    for (std::size_t j = 0; j < n * m; ++j) EXPECT_EQ(together[j], alone[j]) << j;
+}
+
+TEST(Predictor, BinomialTableIsBoostsCoefficientsToTheBit) {
+    // The dense output's coefficients from the table (astro/binomial_table.hpp) against Boost's
+    // own computation (the quotient of factorials, rounded), for every row of the table; beyond
+    // it, and for k > n, the specialization is Boost's.
+    namespace bm = boost::math;
+    for (unsigned n = 0; n < a::detail::binomial_table_rows; ++n) {
+        for (unsigned k = 0; k <= n; ++k) {
+            EXPECT_EQ(bm::binomial_coefficient<double>(n, k),
+                      bm::binomial_coefficient<double>(n, k, bm::policies::policy<>()))
+                << "C(" << n << ", " << k << ")";
+        }
+    }
+    EXPECT_EQ(bm::binomial_coefficient<double>(17, 8), 24310.0);
+    EXPECT_EQ(bm::binomial_coefficient<double>(60, 30),
+              bm::binomial_coefficient<double>(60, 30, bm::policies::policy<>()));
+    EXPECT_THROW((void)bm::binomial_coefficient<double>(3, 4), std::domain_error);
 }
 
 TEST(Predictor, TwoBodyMatchesKeplerOver30Hours) {
@@ -359,6 +398,35 @@ TEST(Predictor, FiniteDifferenceStateTransitionMatrix) {
     // Halving the steps changes Phi by the O(step^2) truncation only.
     const a::PerturbedEphemerides half(v, v.epoch_tt_s, t, sh::test::bundled_environment(), {}, 5e-3, 5e-6);
     EXPECT_LE((half.state_transition(t) - p).norm(), fd_state_transition * p.norm());
+}
+
+TEST(Predictor, ForceModelFromItsThirdBodiesIsTheSameToTheBit) {
+    // What the predictor keeps of a time (third_bodies) gives the acceleration and the gradient
+    // that the time itself gives, for each combination of third bodies, Earth- and Moon-centred.
+    const auto& env = sh::test::bundled_environment();
+    const double t = epoch_1968 + 7 * hour;
+    for (const a::Body body : {a::Body::earth, a::Body::moon}) {
+        for (const bool sun : {false, true}) {
+            for (const bool other : {false, true}) {
+                a::ForceModelOptions options;
+                options.sun = sun;
+                options.other_body = other;
+                const a::ForceModel forces(body, options, a::body_pole_brcs(body, env.brcs_from_gcrs, t),
+                                           env.ephemeris, env.brcs_from_gcrs);
+                const a::ForceModel::ThirdBodies bodies = forces.third_bodies(t);
+                EXPECT_EQ(bodies.size, static_cast<std::size_t>(sun) + static_cast<std::size_t>(other));
+                const Eigen::Vector3d r = Eigen::Vector3d(0.6, -0.48, 0.64) * 20000.0;
+                const Eigen::Vector3d a_t = forces.acceleration(t, r), a_b = forces.acceleration(bodies, r);
+                const auto [a2_t, g_t] = forces.acceleration_and_gradient(t, r);
+                const auto [a2_b, g_b] = forces.acceleration_and_gradient(bodies, r);
+                for (int i = 0; i < 3; ++i) {
+                    EXPECT_EQ(a_t[i], a_b[i]);
+                    EXPECT_EQ(a2_t[i], a2_b[i]);
+                    for (int j = 0; j < 3; ++j) EXPECT_EQ(g_t(i, j), g_b(i, j));
+                }
+            }
+        }
+    }
 }
 
 TEST(Predictor, GravityGradientAgainstCentralDifferences) {

@@ -9,6 +9,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -73,6 +74,21 @@ public:
     /// Position only (km, ICRF): the force model's hot path.
     [[nodiscard]] Eigen::Vector3d position(SolarBody target, SolarBody center, double tt_s) const;
 
+    /// position(first, center, tt_s) and position(second, center, tt_s), each the same to the bit,
+    /// the segments they share evaluated once (the Sun and the Moon from the Earth share the
+    /// Earth's: four Chebyshev series instead of five). @throws as position.
+    [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Vector3d> positions(SolarBody first, SolarBody second,
+                                                                        SolarBody center, double tt_s) const;
+
+    /// positions(first, second, center, ·) prepared once: which segments to evaluate and how to
+    /// sum them (two_targets), for a caller that asks for the same three bodies at many times
+    /// (the force model).
+    class TwoTargets;
+    [[nodiscard]] TwoTargets two_targets(SolarBody first, SolarBody second, SolarBody center) const;
+    /// positions(first, second, center, tt_s) of the bodies q was prepared for, to the bit.
+    [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Vector3d> positions(const TwoTargets& q,
+                                                                        double tt_s) const;
+
     /// Checks now every record of the four segments that covers any of [start_tt_s, end_tt_s]
     /// (the SPK reader otherwise checks a record on its first use), so that a corrupted record
     /// a run will need is found before the run starts.
@@ -83,18 +99,47 @@ public:
     [[nodiscard]] const std::string& path() const;
     [[nodiscard]] std::string describe() const;
 
+    /// The links (SPK segments) that make one body relative to another, in the order they are
+    /// summed: each a node of the tree (a SolarBody's index, its segment to its parent), added
+    /// (the target's side) or subtracted (the center's). At most three for the five bodies.
+    struct ChainLink {
+        std::size_t node = 0;
+        bool add = true;
+    };
+    struct Chain {
+        std::array<ChainLink, 4> links{};
+        std::size_t size = 0;
+    };
+
+    class TwoTargets {
+    public:
+        TwoTargets() = default;
+
+    private:
+        friend class SolarSystemEphemeris;
+        Chain first, second;
+        std::array<std::size_t, 4> needed{};  // the links the two chains hold, each once
+        std::size_t count = 0;
+    };
+
 private:
     static constexpr const char* bundled_file_name = "ephemeris/de440-1960-2040.bsp";
+    static constexpr std::size_t body_count = 5;
 
     /// @throws Error(bad_input) unless start_tt_s() <= tt_s <= end_tt_s() (NaN included).
     void require_covered(double tt_s) const;
+    [[noreturn]] void not_covered(double tt_s) const;
+    static Chain chain_of(int target, int center);
+    /// @throws Error(invalid_argument) for a value that is not a SolarBody.
+    [[nodiscard]] const Chain& chain_between(SolarBody target, SolarBody center) const;
 
     std::shared_ptr<const SpkFile> spk_;
     std::string path_;
     // Each body's segment chain to its parent in the tree SSB <- {Sun, EMB}, EMB <- {Earth, Moon},
     // indexed by SolarBody (nullptr for the SSB); they point into *spk_, which is shared and
     // immutable, so copies of this object stay valid.
-    std::array<const SpkTrajectory*, 5> links_{};
+    std::array<const SpkTrajectory*, body_count> links_{};
+    std::array<std::array<Chain, body_count>, body_count> chains_{};  // [target][center]
     double start_tt_s_ = 0.0;
     double end_tt_s_ = 0.0;
 };

@@ -56,9 +56,11 @@
 /// mapping would then fault, as with any mapped file).
 
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -124,6 +126,37 @@ struct SpkJoins {
     double largest_km_s = 0.0;
 };
 
+namespace detail {
+/// floor(x / intlen) (x = t - INIT, s; intlen = INTLEN, s), the record a time falls in, found
+/// first by a multiplication with inverse_intlen = 1 / intlen: that quotient is within a few
+/// units in the last place of the division's, so their floors can differ only next to a whole
+/// number, and there the division decides. The same double as std::floor(x / intlen) always
+/// (NaN for NaN), the division spared nearly always (the record's evaluation waits for it).
+inline double spk_record_floor(double x, double intlen, double inverse_intlen) {
+    const double q = x * inverse_intlen;
+    const double k = std::floor(q);
+    if (q - k > 1e-6 && q - k < 1.0 - 1e-6) return k;
+    return std::floor(x / intlen);
+}
+}  // namespace detail
+
+/// One record of a type-2 segment ready to be evaluated at one instant: its coefficients, decoded
+/// and interleaved by degree (x_k y_k z_k, k = 0 .. count - 1), and the Chebyshev argument s of the
+/// instant in the record, (t - MID) / RADIUS. It points into its segment's decoded records.
+struct SpkSeries {
+    const double* coefficients = nullptr;
+    std::ptrdiff_t count = 0;  ///< coefficients an axis (degree + 1)
+    double s = 0.0;
+};
+
+/// sum_k c_k T_k(s) for each axis (km), by Clenshaw's recurrence.
+Eigen::Vector3d spk_position(const SpkSeries& series);
+
+/// spk_position of two series, each the same to the bit as alone, evaluated side by side: the
+/// two recurrences interleave (a recurrence is a chain of dependent operations, so one alone
+/// leaves the processor waiting).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> spk_positions(const SpkSeries& a, const SpkSeries& b);
+
 /// One type-2 segment of a mapped file: N Chebyshev records of equal span.
 class SpkType2Segment {
 public:
@@ -159,6 +192,10 @@ public:
     /// @throws Error(bad_input) when the record fails its checks (on its first use).
     [[nodiscard]] Eigen::Vector3d position_km(double tdb_s) const;
 
+    /// The record that holds tdb_s, ready to evaluate there: position_km(t) is
+    /// spk_position(series(t)). Same precondition and errors as position_km.
+    [[nodiscard]] SpkSeries series(double tdb_s) const;
+
     /// Position (km) and velocity (km/s) at tdb_s; velocity from the derivative of the
     /// Chebyshev series divided by RADIUS. Same precondition and errors as position_km.
     [[nodiscard]] StateVector state(double tdb_s) const;
@@ -181,13 +218,15 @@ private:
 
     SpkSegmentSummary summary_;
     std::shared_ptr<const SpkBytes> bytes_;
-    std::string bad_;              // "SPK file '...': segment '...' (...): ", for messages
-    double init_s_ = 0.0;          // TDB s since J2000.0 at the start of record 0
-    double intlen_s_ = 0.0;        // span of a record (s)
+    std::string bad_;        // "SPK file '...': segment '...' (...): ", for messages
+    double init_s_ = 0.0;    // TDB s since J2000.0 at the start of record 0
+    double intlen_s_ = 0.0;  // span of a record (s)
+    double inverse_intlen_per_s_ = 0.0;
     std::size_t record_size_ = 0;  // words
     std::size_t record_count_ = 0;
     int coefficients_per_axis_ = 0;
-    // decoded_[i]: record i's words in host order once it has passed its checks (null before;
+    // decoded_[i]: record i's words in host order once it has passed its checks, MID, RADIUS and
+    // then the coefficients interleaved by degree, x_k y_k z_k (null before;
     // published once, by whichever thread decodes it first; freed with the segment).
     class DecodedRecords {
     public:
@@ -231,11 +270,16 @@ public:
     /// @throws Error(bad_input) when tdb_s is outside the coverage (the message gives both).
     [[nodiscard]] Eigen::Vector3d position_km(double tdb_s) const;
 
+    /// The record of the segment that holds tdb_s, ready to evaluate (SpkType2Segment::series):
+    /// position_km(t) is spk_position(series(t)). @throws as position_km.
+    [[nodiscard]] SpkSeries series(double tdb_s) const;
+
     /// Position (km) and velocity (km/s), J2000/ICRF axes. @throws as position_km.
     [[nodiscard]] StateVector state(double tdb_s) const;
 
 private:
     const SpkType2Segment& segment_at(double tdb_s) const;
+    [[noreturn]] void not_covered(double tdb_s) const;
 
     std::vector<SpkType2Segment> segments_;
     std::string file_path_;
