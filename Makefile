@@ -32,16 +32,20 @@ test: build
 
 # The Python package (README, "Python"): a virtual environment of the project's own in
 # BUILD_DIR/venv, the package built into it by `pip install .` (the CMake build kept in
-# BUILD_DIR/python, so a second run only rebuilds what changed), then its pytest suite with the
+# BUILD_DIR/python, so a second run only rebuilds what changed; the module linked with the
+# library's objects from the Release build, python/CMakeLists.txt), then its pytest suite with the
 # C++ build's CLI to compare against and headless Chromium for the HTML page.
 PYTHON ?= python3
 VENV := $(abspath $(BUILD_DIR))/venv
-python: deps
+python: configure
 	@tools/install-deps.sh --python
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target starhorizon_python_archive >$(BUILD_DIR)/python-archive.log 2>&1 || \
+		{ tail -n 40 $(BUILD_DIR)/python-archive.log; echo "make python: the library's build failed (all of it: $(BUILD_DIR)/python-archive.log)"; exit 1; }
 	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
 	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check --upgrade pip
 	@CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(VENV)/bin/python -m pip install -q --disable-pip-version-check \
-		-Cbuild-dir=$(abspath $(BUILD_DIR))/python ".[test]" >$(abspath $(BUILD_DIR))/python-build.log 2>&1 || \
+		-Cbuild-dir=$(abspath $(BUILD_DIR))/python \
+		-Ccmake.define.STARHORIZON_PREBUILT_ARCHIVE=$(abspath $(BUILD_DIR))/lib/libstarhorizon_python_archive.a ".[test]" >$(abspath $(BUILD_DIR))/python-build.log 2>&1 || \
 		{ tail -n 40 $(abspath $(BUILD_DIR))/python-build.log; echo "make python: pip install failed (all of it: $(BUILD_DIR)/python-build.log)"; exit 1; }
 
 python-test: build python

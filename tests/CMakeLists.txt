@@ -53,6 +53,15 @@ starhorizon_add_test(test_deck deck/test_deck_reader.cpp deck/test_deck_writer.c
 target_link_libraries(test_deck PRIVATE GeographicLib::GeographicLib)
 # The deck corpus (tests/decks/): each bad deck must fail with its .expected message.
 starhorizon_add_test(test_deck_corpus deck/test_deck_corpus.cpp)
+
+# The layers enforced (src/CMakeLists.txt): from each layer's include folder, every lower layer's
+# headers are found and no higher layer's.
+get_target_property(eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+list(GET eigen_include 0 eigen_include)
+add_test(NAME layers.upward_includes_do_not_build COMMAND ${CMAKE_COMMAND}
+  -DLAYERS_DIR=${PROJECT_BINARY_DIR}/src/layers -DSOURCE_ROOT=${PROJECT_SOURCE_DIR}
+  -DCOMPILER=${CMAKE_CXX_COMPILER} -DEIGEN_INCLUDE=${eigen_include}
+  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/layers -P ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.cmake)
 foreach(t test_deck test_deck_corpus)
   target_compile_definitions(${t} PRIVATE STARHORIZON_TEST_DECKS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/decks")
 endforeach()
