@@ -52,6 +52,47 @@ std::uint64_t parse_seed(const std::string& text) {
     return fe::parse_whole_number("--seed", text, 0, fe::max_seed);
 }
 
+// A progress line on standard error for work that takes more than two seconds, rewritten at most
+// twice a second, and ended when the work is.
+class ProgressLine {
+public:
+    template <typename Text>
+    void show(const Text& text) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - start_ < std::chrono::seconds(2) || now - last_ < std::chrono::milliseconds(500)) return;
+        last_ = now;
+        const std::string line = text();
+        std::cerr << "\r" << line << std::string(line.size() < width_ ? width_ - line.size() : 0, ' ')
+                  << std::flush;
+        width_ = line.size();
+    }
+    ~ProgressLine() {
+        if (width_ > 0) std::cerr << "\n";
+    }
+    ProgressLine() = default;
+    ProgressLine(const ProgressLine&) = delete;
+    ProgressLine& operator=(const ProgressLine&) = delete;
+
+private:
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
+    std::size_t width_ = 0;
+};
+
+// process's progress: the batch, the method, the fit (editing refits) and the iteration.
+sh::processing::ProcessOptions process_options(const sh::deck::Deck& deck, ProgressLine& line) {
+    sh::processing::ProcessOptions options;
+    options.progress = [&deck, &line](const sh::processing::ProcessProgress& p) {
+        line.show([&] {
+            return "process: batch " + deck.batches[p.batch].name + " (" + std::to_string(p.batch + 1) +
+                   " of " + std::to_string(p.batches) + "), method " +
+                   std::to_string(static_cast<int>(p.method)) + ", fit " + std::to_string(p.iteration.fit) +
+                   ", iteration " + std::to_string(p.iteration.iteration) + " of " +
+                   std::to_string(p.iteration.iterations);
+        });
+    };
+    return options;
+}
+
 struct ProcessArgs {
     std::string deck, report, json, csv;
 };
@@ -67,7 +108,11 @@ int run_process(const ProcessArgs& a) {
     outputs.output("--json", a.json, [&](std::ostream& os) { sh::output::write_json(os, deck, result); });
     outputs.output("--csv", a.csv, [&](std::ostream& os) { os << sh::output::format_csv(deck, result); });
     outputs.check();
-    result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
+    {
+        ProgressLine line;
+        result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck),
+                                              process_options(deck, line));
+    }
     outputs.write_all();
     const ExitStatus verdict = fe::exit_status_for(result);
     if (const auto line = fe::verdict_line(verdict); !line.empty())
@@ -195,16 +240,15 @@ int run_montecarlo(const MonteCarloArgs& a) {
     settings.runs = runs;
     settings.threads = threads;
     settings.seed = seed;
-    // A progress line on standard error, only for runs that take more than two seconds.
-    bool shown = false;
-    const auto start = std::chrono::steady_clock::now();
-    settings.progress = [&shown, start](int done, int total) {
-        if (std::chrono::steady_clock::now() - start < std::chrono::seconds(2)) return;
-        std::cerr << "\rmontecarlo: " << done << "/" << total << " runs" << std::flush;
-        shown = true;
-    };
-    result = sh::analysis::monte_carlo(scenario, settings, bundled);
-    if (shown) std::cerr << "\n";
+    {
+        ProgressLine line;
+        settings.progress = [&line](int done, int total) {
+            line.show([&] {
+                return "montecarlo: " + std::to_string(done) + "/" + std::to_string(total) + " runs";
+            });
+        };
+        result = sh::analysis::monte_carlo(scenario, settings, bundled);
+    }
     outputs.write_all();
     return status(ExitStatus::done);
 }

@@ -194,6 +194,12 @@ else()
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/outputs/out_of_memory "-DCOPY=${CMAKE_CURRENT_BINARY_DIR}/thirty-thousand-marks.deck>big.deck"
     -DABSENT=out.json "-DEXPECT_STDERR=^starhorizon: out of memory\n$" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_outputs.cmake)
   set_tests_properties(cli.outputs.plan_json_out_of_memory PROPERTIES FIXTURES_REQUIRED thirty_thousand_mark_deck)
+  # Long work shows progress: that deck solving for the vector over 40 iterations (5 s in Release)
+  # prints process's progress line on standard error, the batch, method, fit and iteration.
+  add_test(NAME cli.process.progress_line COMMAND sh -c
+    "sed -e 's/^ITERATIONS 6/ITERATIONS 40\\nSOLVE H BIAS VECTOR/' -e 's/^METHOD BOTH/METHOD 1/' -e 's/^BATCH TLC1/VECSIGMA 2 2 2 0.002 0.002 0.002\\nBATCH TLC1/' '${CMAKE_CURRENT_BINARY_DIR}/thirty-thousand-marks.deck' >'${CMAKE_CURRENT_BINARY_DIR}/progress.deck' && '$<TARGET_FILE:starhorizon_cli>' process '${CMAKE_CURRENT_BINARY_DIR}/progress.deck' --report /dev/null")
+  set_tests_properties(cli.process.progress_line PROPERTIES FIXTURES_REQUIRED thirty_thousand_mark_deck
+    PASS_REGULAR_EXPRESSION "\rprocess: batch TLC1 \\(1 of 1\\), method 1, fit 1, iteration [0-9]+ of 40")
   add_test(NAME cli.montecarlo.hundred_million_runs_bounded COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${runs_command}"
     -DEXPECT_EXIT=124 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_cli.cmake)
 endif()

@@ -256,6 +256,10 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
         p.settings_.evaluate_final_residuals = options.final_residuals;
         // km and km/s: the condition of the information, not of the units.
         p.settings_.scale_normal = !default_solve;
+        if (options.on_iteration) {
+            p.settings_.on_iteration = [report = options.on_iteration, method = p.method_](
+                                           const estimation::IterationProgress& it) { report(method, it); };
+        }
         if (start_.covariance && !batch.solve.vector && options.consider_covariance)
             p.considered_ = ConsideredVector{*start_.covariance};
         const bool shared = options.shared && !start_.carried;

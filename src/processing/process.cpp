@@ -109,8 +109,9 @@ OnboardComparison onboard_comparison(const deck::Batch& batch, const BatchRun& r
 
 BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCarry& previous,
                        const astro::StarCatalog& catalog, const astro::PredictorEnvironment& env,
-                       const astro::PredictorSettings& predictor) {
+                       const ProcessOptions& options) {
     const deck::Batch& batch = deck.batches.at(index);
+    const astro::PredictorSettings& predictor = options.predictor;
     BatchRun run;
     run.batch_index = index;
     try {
@@ -119,7 +120,14 @@ BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCar
         auto geometry = std::make_shared<const BatchGeometry>(
             make_batch_geometry(deck, index, start.vector, catalog, env, predictor));
         run.geometry = geometry->marks;
-        const BatchProblem problem(std::move(geometry), previous);
+        ProblemOptions problem_options;
+        if (options.progress) {
+            problem_options.on_iteration = [&options, index, batches = deck.batches.size()](
+                                               Method method, const estimation::IterationProgress& it) {
+                options.progress({index, batches, method, it});
+            };
+        }
+        const BatchProblem problem(std::move(geometry), previous, problem_options);
         for (const MethodProblem& method : problem.methods()) run.solutions.push_back(method.solve());
         judge_solutions(run, batch);
         if (batch.onboard) run.onboard = onboard_comparison(batch, run, start.vector, env, predictor);
@@ -137,7 +145,7 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
     const double brcs_year = deck_brcs_year(deck);
     BatchCarry carry;
     for (std::size_t b = 0; b < deck.batches.size(); ++b) {
-        BatchRun run = process_batch(deck, b, carry, catalog, env, options.predictor);
+        BatchRun run = process_batch(deck, b, carry, catalog, env, options);
         run.brcs_year = brcs_year;
         carry = run.ok() ? BatchCarry::of(run.solutions) : BatchCarry{};
         result.batches.push_back(std::move(run));

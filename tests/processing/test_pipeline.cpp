@@ -179,3 +179,41 @@ TEST(Pipeline, EditCardRemovesABlunderAsIfTheMarkWereNotThere) {
         EXPECT_REL_NEAR(edited.state().bias_mrad(), clean.state().bias_mrad(), tol::closed_form);
     }
 }
+
+// process_deck's progress (ProcessOptions::progress, the CLI's progress line): one call after each
+// iteration of each method's estimate, in the order they run; within a fit the iterations count
+// 1, 2, ... and the last fit's are the solution's (an editing deck refits: its fits count up).
+TEST(Pipeline, ProgressFollowsEveryIteration) {
+    for (const char* name : {"apollo8-translunar.deck", "apollo8-sequential.deck",
+                             "apollo8-uncertain-vector.deck", "apollo8-navigation.deck"}) {
+        SCOPED_TRACE(name);
+        const sh::deck::Deck deck =
+            sh::deck::read_deck_file(std::string(STARHORIZON_SOURCE_DIR) + "/data/decks/" + name, catalog());
+        std::vector<sh::processing::ProcessProgress> calls;
+        sh::processing::ProcessOptions options;
+        options.progress = [&calls](const sh::processing::ProcessProgress& p) { calls.push_back(p); };
+        const sh::processing::ProcessResult r = sh::processing::process_deck(deck, catalog(), options);
+        std::size_t at = 0;
+        for (std::size_t b = 0; b < r.batches.size(); ++b) {
+            for (const sh::processing::Solution& s : r.batches[b].solutions) {
+                int fit = 0, last_fit_iterations = 0;
+                while (at < calls.size() && calls[at].batch == b && calls[at].method == s.method) {
+                    const sh::processing::ProcessProgress& p = calls[at++];
+                    EXPECT_EQ(p.batches, deck.batches.size());
+                    EXPECT_EQ(p.iteration.iterations, deck.batches[b].iterations);
+                    if (p.iteration.fit != fit) {
+                        EXPECT_EQ(p.iteration.fit, fit + 1);
+                        EXPECT_EQ(p.iteration.iteration, 1);
+                        fit = p.iteration.fit;
+                    } else {
+                        EXPECT_EQ(p.iteration.iteration, last_fit_iterations + 1);
+                    }
+                    last_fit_iterations = p.iteration.iteration;
+                }
+                EXPECT_GE(fit, 1);
+                EXPECT_EQ(static_cast<std::size_t>(last_fit_iterations) + 1, s.iterations.size());
+            }
+        }
+        EXPECT_EQ(at, calls.size());
+    }
+}

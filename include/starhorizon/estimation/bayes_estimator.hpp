@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -142,6 +143,13 @@ enum class FailureKind {
     non_finite,     ///< a correction, covariance or cost that is not finite
 };
 
+/// Where a running estimate is, for a progress line (EstimatorSettings::on_iteration).
+struct IterationProgress {
+    int fit = 1;         ///< the fit of the marks: 1, then one more each editing pass refits
+    int iteration = 1;   ///< the iteration of this fit just done, 1..iterations
+    int iterations = 1;  ///< the iterations of a fit (EstimatorSettings::iterations)
+};
+
 struct EstimatorSettings {
     int iterations = 5;  ///< >= 1
     /// sigma: the measurements' noise at K = 1 (the measurements' unit; the star-horizon SC), > 0.
@@ -160,6 +168,8 @@ struct EstimatorSettings {
     /// D N D with D = diag(N)^-1/2: for a state whose parameters' units differ by orders of
     /// magnitude (km and km/s), where the unscaled condition number measures the units.
     bool scale_normal = false;
+    /// Called after each iteration, on the thread that runs the estimate (none: not called).
+    std::function<void(const IterationProgress&)> on_iteration;
 };
 
 /// One measurement at an iterate.
@@ -503,6 +513,7 @@ private:
 
         [[nodiscard]] Estimate<N> run_once(const Prior<N>& prior,
                                            const std::vector<std::string>& edits) const {
+            ++fits_;
             Estimate<N> result;
             result.parameters = parameters_;
             result.prior = prior;
@@ -560,6 +571,7 @@ private:
                 }
                 const bool finite_cost = std::isfinite(rec.statistics.cost);
                 result.iterations.push_back(std::move(rec));
+                if (settings_.on_iteration) settings_.on_iteration({fits_, i, settings_.iterations});
                 // Only iteration 0's and the last iteration's residuals are kept: memory is two tables
                 // of the batch, whatever the iteration count.
                 if (i >= 2)
@@ -698,6 +710,7 @@ private:
         }
 
         const MeasurementModel<N>& model_;
+        mutable int fits_ = 0;  // run_once's calls (IterationProgress::fit)
         EstimatorSettings settings_;
         std::vector<Parameter> parameters_;
     };

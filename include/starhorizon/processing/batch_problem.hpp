@@ -20,6 +20,7 @@
 ///   vector) are re-sighted along its trajectory (sighting_along); the processor makes the
 ///   geometry along the start vector itself.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,11 +41,21 @@
 
 namespace starhorizon::processing {
 
+/// Where process_deck is, for a progress line (ProcessOptions::progress).
+struct ProcessProgress {
+    std::size_t batch = 0;    ///< the batch's index in the deck
+    std::size_t batches = 0;  ///< the deck's batches
+    Method method = Method::trunnion;
+    estimation::IterationProgress iteration;  ///< the iteration of that method's estimate just done
+};
+
 /// What the processor reads besides the deck.
 struct ProcessOptions {
     /// The solar-system ephemeris; null: the deck's EPHEMERIS file, else the bundled excerpt.
     std::shared_ptr<const astro::SolarSystemEphemeris> ephemeris;
     astro::PredictorSettings predictor;
+    /// Called after each iteration of each estimate, on the calling thread (none: not called).
+    std::function<void(const ProcessProgress&)> progress;
 };
 
 /// The BRCS year of a deck: its BRCS card, else the Besselian year nearest its first mark.
@@ -139,6 +150,8 @@ struct ProblemOptions {
     /// Another problem's shared computations (BatchProblem::share), taken by a problem that
     /// starts from the same vector (not a carried one).
     std::shared_ptr<const SharedComputations> shared;
+    /// Called after each iteration of a method's estimate (EstimatorSettings::on_iteration).
+    std::function<void(Method, const estimation::IterationProgress&)> on_iteration;
 };
 
 /// A mark's reading in a run of a Monte Carlo: the measured trunnion angle, and for method 2 the

@@ -75,10 +75,10 @@ OnboardComparison onboard_comparison(const deck::Batch& batch, const BatchRun& r
 /// One batch processed after the one before it (`previous`, whose carry it takes): its problem,
 /// the estimate of each method, the verdicts and the ONBOARD replay; a batch that cannot be
 /// processed (a time outside the ephemeris, APRIORI PREVIOUS without that solution) says why in
-/// `error`.
+/// `error`. `options`: its predictor settings and progress (its ephemeris is `env`'s).
 BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCarry& previous,
                        const astro::StarCatalog& catalog, const astro::PredictorEnvironment& env,
-                       const astro::PredictorSettings& predictor);
+                       const ProcessOptions& options);
 
 /// Processes every batch of a deck. A batch that cannot be processed (e.g. a singular normal
 /// matrix, a time outside the ephemeris) is reported in its BatchRun and the others go on; a
