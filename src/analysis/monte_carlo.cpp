@@ -230,7 +230,12 @@ struct MonteCarlo::Impl {
         const deck::ScenarioDispersions& disp = scenario.dispersions;
         const deck::Deck& deck = sim.deck;
         detail::StandardNormal normal(settings.seed, static_cast<std::uint64_t>(r));
-        Eigen::Vector2d truth_offset(normal(), normal());
+        // The draws in a fixed order: a constructor's arguments are evaluated in an order the
+        // language leaves open (GCC took the second first, clang the first: the same seed gave
+        // other runs). GCC's order, which the results have always had.
+        const double bias_draw = normal();
+        const double h_draw = normal();
+        Eigen::Vector2d truth_offset(h_draw, bias_draw);
         Eigen::Matrix<double, 6, 1> vector_offset;
         for (int k = 0; k < 6; ++k) vector_offset(k) = normal();
         if (disp.truth == deck::ScenarioDispersions::Truth::apriori) truth_offset = truth_root * truth_offset;
