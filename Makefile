@@ -68,34 +68,41 @@ bench: build
 		$(BUILD_DIR)/bin/bench_$$b --benchmark_min_time=0.5 || exit 1; \
 	done
 
-# Debug build with AddressSanitizer + UndefinedBehaviorSanitizer, all tests.
+# The sanitizers' build, build-asan: clang, Debug at -O1 (-g kept), AddressSanitizer +
+# UndefinedBehaviorSanitizer, every test. The same build makes the readers' libFuzzer targets
+# (`make fuzz`): its code is also instrumented for the fuzzers' coverage, which the tests ignore.
+# clang and -O1, not GCC and -O0: GCC compiles the sanitized library three times slower (a file of
+# 176 s and 2.6 GB with GCC takes 53 s with clang), and at -O1 the tests run in two minutes, not 25.
+ASAN_CONFIGURE = CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" \
+	-DSTARHORIZON_SANITIZE=ON -DSTARHORIZON_FUZZ=ON -DSTARHORIZON_BUILD_BENCH=OFF >/dev/null
 sanitize: deps
-	@cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSTARHORIZON_SANITIZE=ON -DSTARHORIZON_BUILD_BENCH=OFF >/dev/null
+	@tools/install-deps.sh --fuzz
+	@$(ASAN_CONFIGURE)
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ctest --output-on-failure -j $(JOBS)
 
-# The readers' libFuzzer targets (deck and scenario), in their own clang build (ASan + UBSan, no
-# tests or benchmarks), each seeded from the test inputs and run for FUZZ_SECONDS. New inputs are
-# kept in build-fuzz/corpus-NAME and the output in build-fuzz/NAME.log; a finding stops it with the
-# input saved as build-fuzz/crash-* (or leak-*, timeout-*) and the end of the log printed.
+# The readers' libFuzzer targets (deck and scenario), built in build-asan (above: ASan + UBSan),
+# each seeded from the test inputs and run for FUZZ_SECONDS. New inputs are kept in
+# build-asan/fuzz/corpus-NAME and the output in build-asan/fuzz/NAME.log; a finding stops it with
+# the input saved as build-asan/fuzz/crash-* (or leak-*, timeout-*) and the end of the log printed.
 fuzz: deps
 	@tools/install-deps.sh --fuzz
-	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSTARHORIZON_FUZZ=ON \
-		-DSTARHORIZON_BUILD_TESTS=OFF -DSTARHORIZON_BUILD_BENCH=OFF >/dev/null
-	@cmake --build build-fuzz -j $(JOBS) --target fuzz_deck fuzz_scenario >build-fuzz/build.log 2>&1 || \
-		{ tail -n 40 build-fuzz/build.log; exit 1; }
-	@rm -rf build-fuzz/seeds-deck build-fuzz/seeds-scenario
-	@mkdir -p build-fuzz/seeds-deck build-fuzz/seeds-scenario build-fuzz/corpus-deck build-fuzz/corpus-scenario
-	@cp tests/decks/good/*.deck tests/decks/bad/*.deck build-fuzz/seeds-deck/
-	@cp data/scenarios/*.json tests/scenarios/bad/*.json build-fuzz/seeds-scenario/
+	@$(ASAN_CONFIGURE)
+	@mkdir -p build-asan/fuzz
+	@cmake --build build-asan -j $(JOBS) --target fuzz_deck fuzz_scenario >build-asan/fuzz/build.log 2>&1 || \
+		{ tail -n 40 build-asan/fuzz/build.log; exit 1; }
+	@rm -rf build-asan/fuzz/seeds-deck build-asan/fuzz/seeds-scenario
+	@mkdir -p build-asan/fuzz/seeds-deck build-asan/fuzz/seeds-scenario build-asan/fuzz/corpus-deck build-asan/fuzz/corpus-scenario
+	@cp tests/decks/good/*.deck tests/decks/bad/*.deck build-asan/fuzz/seeds-deck/
+	@cp data/scenarios/*.json tests/scenarios/bad/*.json build-asan/fuzz/seeds-scenario/
 	@for name in deck scenario; do \
-		cd build-fuzz && if bin/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -timeout=10 \
-			-dict=../tests/fuzz/$$name.dict -print_final_stats=1 corpus-$$name seeds-$$name >$$name.log 2>&1; then \
+		cd build-asan/fuzz && if ../bin/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -timeout=10 \
+			-dict=../../tests/fuzz/$$name.dict -print_final_stats=1 corpus-$$name seeds-$$name >$$name.log 2>&1; then \
 			echo "fuzz_$$name:"; grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' $$name.log; \
 		else \
-			tail -n 60 $$name.log; echo "fuzz: a finding in fuzz_$$name; the input is in build-fuzz/ (crash-*, leak-*, timeout-*)"; \
+			tail -n 60 $$name.log; echo "fuzz: a finding in fuzz_$$name; the input is in build-asan/fuzz/ (crash-*, leak-*, timeout-*)"; \
 			exit 1; \
-		fi; cd ..; \
+		fi; cd ../..; \
 	done
 
 # clang-tidy over the project's sources (needs the clang-tidy package).
@@ -120,4 +127,4 @@ lint: configure
 	@echo "lint: formatted, no clang-tidy finding"
 
 clean:
-	@rm -rf $(BUILD_DIR) build-asan build-fuzz
+	@rm -rf $(BUILD_DIR) build-asan

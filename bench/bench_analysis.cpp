@@ -13,19 +13,25 @@ namespace sh = starhorizon;
 
 namespace {
 
-void BM_MonteCarloSolutionsPerSecond(benchmark::State& state) {
-    const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
-    sh::deck::Scenario s = sh::bench::sixty_mark_scenario(catalog, 5, sh::deck::MethodSelection::trunnion);
-    s.dispersions.truth = sh::deck::ScenarioDispersions::Truth::apriori;
+// A Monte Carlo of range(0) runs on range(1) threads, its rate as the counter `rate_name`.
+void monte_carlo_rate(benchmark::State& state, const sh::deck::Scenario& s,
+                      const sh::astro::StarCatalog& catalog, const char* rate_name) {
     sh::analysis::MonteCarloSettings settings;
     settings.runs = static_cast<int>(state.range(0));
     settings.threads = static_cast<int>(state.range(1));
     for (auto _ : state) {
         benchmark::DoNotOptimize(sh::analysis::monte_carlo(s, settings, catalog));
     }
-    state.counters["solutions_per_second"] =
+    state.counters[rate_name] =
         benchmark::Counter(static_cast<double>(settings.runs) * static_cast<double>(state.iterations()),
                            benchmark::Counter::kIsRate);
+}
+
+void BM_MonteCarloSolutionsPerSecond(benchmark::State& state) {
+    const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
+    sh::deck::Scenario s = sh::bench::sixty_mark_scenario(catalog, 5, sh::deck::MethodSelection::trunnion);
+    s.dispersions.truth = sh::deck::ScenarioDispersions::Truth::apriori;
+    monte_carlo_rate(state, s, catalog, "solutions_per_second");
 }
 BENCHMARK(BM_MonteCarloSolutionsPerSecond)
     ->Args({20000, 1})
@@ -38,15 +44,7 @@ BENCHMARK(BM_MonteCarloSolutionsPerSecond)
 void BM_NavigationMonteCarloRunsPerSecond(benchmark::State& state) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
     const sh::deck::Scenario s = sh::bench::sixty_mark_navigation_scenario(catalog, 5);
-    sh::analysis::MonteCarloSettings settings;
-    settings.runs = static_cast<int>(state.range(0));
-    settings.threads = static_cast<int>(state.range(1));
-    for (auto _ : state) {
-        benchmark::DoNotOptimize(sh::analysis::monte_carlo(s, settings, catalog));
-    }
-    state.counters["runs_per_second"] =
-        benchmark::Counter(static_cast<double>(settings.runs) * static_cast<double>(state.iterations()),
-                           benchmark::Counter::kIsRate);
+    monte_carlo_rate(state, s, catalog, "runs_per_second");
 }
 BENCHMARK(BM_NavigationMonteCarloRunsPerSecond)
     ->Args({200, 1})
@@ -61,15 +59,7 @@ void BM_NavigationScenarioMonteCarloRunsPerSecond(benchmark::State& state) {
     const sh::astro::StarCatalog catalog = sh::astro::StarCatalog::bundled();
     const sh::deck::Scenario s = sh::deck::read_scenario_file(
         std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/apollo8-navigation.json", catalog);
-    sh::analysis::MonteCarloSettings settings;
-    settings.runs = static_cast<int>(state.range(0));
-    settings.threads = static_cast<int>(state.range(1));
-    for (auto _ : state) {
-        benchmark::DoNotOptimize(sh::analysis::monte_carlo(s, settings, catalog));
-    }
-    state.counters["runs_per_second"] =
-        benchmark::Counter(static_cast<double>(settings.runs) * static_cast<double>(state.iterations()),
-                           benchmark::Counter::kIsRate);
+    monte_carlo_rate(state, s, catalog, "runs_per_second");
 }
 BENCHMARK(BM_NavigationScenarioMonteCarloRunsPerSecond)
     ->Args({100, 1})

@@ -39,14 +39,16 @@ ExitStatus exit_status_for(const processing::ProcessResult& result) noexcept {
 }
 
 ExitStatus exit_status_for_prediction(const processing::ProcessResult& result) noexcept {
-    const bool predicted = std::none_of(result.batches.begin(), result.batches.end(),
-                                        [](const processing::BatchRun& run) { return run.error.has_value(); });
+    const bool predicted =
+        std::none_of(result.batches.begin(), result.batches.end(),
+                     [](const processing::BatchRun& run) { return run.error.has_value(); });
     return predicted ? ExitStatus::done : ExitStatus::not_solved;
 }
 
 ExitStatus exit_status_for(const analysis::PlanResult& plan) noexcept {
-    const bool planned = std::none_of(plan.solutions.begin(), plan.solutions.end(),
-                                      [](const analysis::PlannedSolution& s) { return s.failure.has_value(); });
+    const bool planned =
+        std::none_of(plan.solutions.begin(), plan.solutions.end(),
+                     [](const analysis::PlannedSolution& s) { return s.failure.has_value(); });
     return planned ? ExitStatus::done : ExitStatus::not_solved;
 }
 
