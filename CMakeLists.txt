@@ -52,15 +52,19 @@ add_library(starhorizon_warnings INTERFACE)
 target_compile_options(starhorizon_warnings INTERFACE -Wall -Wextra -Wpedantic
   # no path of the build machine in what is built (debug information, file names)
   "-ffile-prefix-map=${CMAKE_BINARY_DIR}=build" "-ffile-prefix-map=${CMAKE_SOURCE_DIR}=.")
+# UndefinedBehaviorSanitizer without its object-size check: AddressSanitizer already catches an
+# access outside an object, and that check alone made the instrumented files half as slow again to
+# compile (batch_problem.cpp: 39 s, 28 s without it, with clang at -O1).
 if(STARHORIZON_SANITIZE)
   target_compile_options(starhorizon_warnings INTERFACE
-    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    -fsanitize=address,undefined -fno-sanitize=object-size -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(starhorizon_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 if(STARHORIZON_FUZZ)
   # The library is instrumented for coverage and the sanitizers; the fuzz targets link libFuzzer.
   target_compile_options(starhorizon_warnings INTERFACE
-    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize=object-size -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
   target_link_options(starhorizon_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 

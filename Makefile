@@ -68,12 +68,13 @@ bench: build
 		$(BUILD_DIR)/bin/bench_$$b --benchmark_min_time=0.5 || exit 1; \
 	done
 
-# The sanitizers' build, build-asan: clang, Debug at -O1 (-g kept), AddressSanitizer +
+# The sanitizers' build, build-asan: clang, Debug at -O1 with line tables (the sanitizers' stack
+# traces name file and line; full -g made the files a fifth slower to compile), AddressSanitizer +
 # UndefinedBehaviorSanitizer, every test. The same build makes the readers' libFuzzer targets
 # (`make fuzz`): its code is also instrumented for the fuzzers' coverage, which the tests ignore.
 # clang and -O1, not GCC and -O0: GCC compiles the sanitized library three times slower (a file of
 # 176 s and 2.6 GB with GCC takes 53 s with clang), and at -O1 the tests run in two minutes, not 25.
-ASAN_CONFIGURE = CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g" \
+ASAN_CONFIGURE = CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -gline-tables-only" \
 	-DSTARHORIZON_SANITIZE=ON -DSTARHORIZON_FUZZ=ON -DSTARHORIZON_BUILD_BENCH=OFF >/dev/null
 sanitize: deps
 	@tools/install-deps.sh --fuzz
@@ -105,10 +106,11 @@ fuzz: deps
 		fi; cd ../..; \
 	done
 
-# clang-tidy over the project's sources (needs the clang-tidy package).
+# clang-tidy over the project's sources (clang-tidy 22: tools/install-deps.sh --lint).
+RUN_CLANG_TIDY = run-clang-tidy-22 -clang-tidy-binary clang-tidy-22
 tidy: configure
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
-	@run-clang-tidy -quiet -p $(BUILD_DIR) '$(CURDIR)/(src|apps|include|bench|tests)/'
+	@$(RUN_CLANG_TIDY) -quiet -p $(BUILD_DIR) '$(CURDIR)/(src|apps|include|bench|tests)/'
 
 format:
 	@clang-format -i $$(git ls-files '*.cpp' '*.hpp')
@@ -119,7 +121,7 @@ format:
 lint: configure
 	@clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp')
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_EXPORT_COMPILE_COMMANDS=ON >/dev/null
-	@run-clang-tidy -quiet -p $(BUILD_DIR) '$(CURDIR)/(src|apps|bench|examples)/' >$(BUILD_DIR)/tidy.log 2>&1; \
+	@$(RUN_CLANG_TIDY) -quiet -p $(BUILD_DIR) '$(CURDIR)/(src|apps|bench|examples)/' >$(BUILD_DIR)/tidy.log 2>&1; \
 		if grep -qE '(warning|error): ' $(BUILD_DIR)/tidy.log; then \
 			grep -E '(warning|error): ' $(BUILD_DIR)/tidy.log | sort -u | head -n 60; \
 			echo "lint: clang-tidy findings (all: $(BUILD_DIR)/tidy.log)"; exit 1; \

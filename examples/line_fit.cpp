@@ -42,6 +42,7 @@ int main() try {
     const std::vector<double> t = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
     const std::vector<double> noise = {0.03, -0.02, 0.01, 0.04, -0.05, 0.02, -0.01, 0.00, 0.03, -0.04};
     std::vector<double> y;
+    y.reserve(t.size());
     for (std::size_t j = 0; j < t.size(); ++j) y.push_back(2.0 + 0.5 * t[j] + noise[j]);
     const LineModel model(t, y);
 

@@ -362,10 +362,8 @@ foreach(command simulate montecarlo plan)
     STDERR "stars: expected an array, got 5")
   starhorizon_cli_test(${command}.vector_inside_the_earth 2 ARGS ${command} ${bad_scenarios}/vector_inside_the_earth.json
     STDERR "vector: the position puts the CSM inside the Earth")
-endforeach()
-# The campaign's findings on f23eb49 (tests/scenarios/bad/): bad input naming its key path,
-# exit 2, from every command that reads a scenario (the readers' own tests: tests/deck/).
-foreach(command simulate montecarlo plan)
+  # The campaign's findings on f23eb49 (tests/scenarios/bad/): bad input naming its key path,
+  # exit 2, from every command that reads a scenario (the readers' own tests: tests/deck/).
   starhorizon_cli_test(${command}.nested_too_deep 2 ARGS ${command} ${bad_scenarios}/nested_too_deep.json
     STDERR "^nested_too_deep.json: line 1, column 44: arrays and objects nested more than 32 deep")
   starhorizon_cli_test(${command}.duplicate_keys 2 ARGS ${command} ${bad_scenarios}/duplicate_keys.json

@@ -142,7 +142,7 @@ public:
         const JulianDate tt = tt_julian_date(tt_s);
         double npb[3][3];
         eraPnm06a(tt.jd1, tt.jd2, npb);
-        const Eigen::Vector3d pole(npb[2][0], npb[2][1], npb[2][2]);
+        Eigen::Vector3d pole(npb[2][0], npb[2][1], npb[2][2]);
         const std::lock_guard<std::mutex> lock(mutex_);
         kept_[next_] = {bits, true, pole};
         next_ = (next_ + 1) % kept_.size();

@@ -690,6 +690,7 @@ SpkTrajectory::SpkTrajectory(std::vector<SpkType2Segment> segments, const std::s
         throw Error(ErrorCode::invalid_argument, file_prefix(file_path) + "a trajectory needs a segment");
     }
     std::vector<std::pair<double, double>> spans;
+    spans.reserve(segments_.size());
     for (const auto& s : segments_) spans.emplace_back(s.summary().start_tdb_s, s.summary().end_tdb_s);
     std::sort(spans.begin(), spans.end());
     start_tdb_s_ = spans.front().first;

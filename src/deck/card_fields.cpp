@@ -204,7 +204,7 @@ std::optional<long> FieldReader::integer(int k, std::string_view name) {
 
 std::optional<std::string> FieldReader::word(int k, std::string_view name,
                                              std::initializer_list<std::string_view> words) {
-    const std::string value = text::upper(raw(k));
+    std::string value = text::upper(raw(k));
     std::string list;
     for (const auto w : words) {
         if (value == w) return value;

@@ -159,7 +159,7 @@ void DeckReader::edit(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "EDIT k")) return;
     const auto k = f.number(1, "editing threshold k");
     if (k && f.check(1, "editing threshold k", values::edit_k(*k))) {
-        deck_.batches.back().edit_k = *k;
+        deck_.batches.back().edit_k = k;
     }
 }
 

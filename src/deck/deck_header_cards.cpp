@@ -55,7 +55,7 @@ void DeckReader::brcs(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "BRCS year")) return;
     const auto year = f.number(1, "BRCS year");
     if (year && f.check(1, "BRCS year", values::brcs_year(*year))) {
-        deck_.brcs_year = *year;
+        deck_.brcs_year = year;
     }
 }
 

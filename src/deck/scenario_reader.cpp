@@ -596,7 +596,7 @@ void ScenarioReader::read_header(const json& root) {
     if (d.times == TimeBase::get && !d.liftoff) times_ok_ = false;
     if (const auto year = number(root, "", "brcs_year", false);
         year && check("brcs_year", root.at("brcs_year"), values::brcs_year(*year))) {
-        d.brcs_year = *year;
+        d.brcs_year = year;
     }
     if (root.contains("earth_radius_km")) {
         eradius_ok_ = false;
@@ -1032,7 +1032,7 @@ void ScenarioReader::read_batch(const json& j, const std::string& p) {
         }
     }
     if (const auto k = number(j, p, "edit_k", false)) {
-        if (check(key_path(p, "edit_k"), j.at("edit_k"), values::edit_k(*k))) batch.edit_k = *k;
+        if (check(key_path(p, "edit_k"), j.at("edit_k"), values::edit_k(*k))) batch.edit_k = k;
     }
     if (const json* truth = member(j, p, "truth")) {
         const std::string tp = key_path(p, "truth");
@@ -1065,7 +1065,7 @@ void ScenarioReader::read_batch(const json& j, const std::string& p) {
             const auto sa = number(*attitude, ap, "shaft_deg");
             if (sa &&
                 check(key_path(ap, "shaft_deg"), attitude->at("shaft_deg"), values::optics_angle_deg(*sa))) {
-                sb.shaft_deg = *sa;
+                sb.shaft_deg = sa;
             }
         }
     }

@@ -95,6 +95,7 @@ Failure failure_of(const std::exception_ptr& error) noexcept {
             f.code = "internal";
             f.message = "starhorizon: out of memory";
         } catch (...) {
+            // no memory for even these strings: the flag alone
         }
     }
     return f;

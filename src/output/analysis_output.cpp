@@ -263,7 +263,7 @@ std::string format_plan(const PlanResult& plan) {
     return out.str();
 }
 
-void write_plan_json(std::ostream& os, const PlanResult& plan) {
+void write_plan_json(std::ostream& out, const PlanResult& plan) {
     using Stream = detail::JsonStream;
     const auto apriori_json = [](const processing::Apriori& a) {
         return json{{"h_km", a.h_km},
@@ -281,7 +281,7 @@ void write_plan_json(std::ostream& os, const PlanResult& plan) {
                     {"rho", x.rho()},
                     {"covariance", matrix_json(Eigen::Matrix2d(x.horizon_covariance()))}};
     };
-    const auto write_solution = [&](Stream& out, const PlannedSolution& s) {
+    const auto write_solution = [&](Stream& stream, const PlannedSolution& s) {
         const json small{
             {"batch", s.batch},
             {"method", static_cast<int>(s.method)},
@@ -292,7 +292,7 @@ void write_plan_json(std::ostream& os, const PlanResult& plan) {
             {"apriori_sigmas", s.apriori_state ? vector_json(sigmas(*s.apriori_state)) : json::array()},
             {"planned_sigmas", s.planned ? vector_json(sigmas(*s.planned)) : json(nullptr)},
             {"planned_covariance", s.planned ? matrix_json(s.planned->solved_covariance()) : json(nullptr)}};
-        out.write_object(
+        stream.write_object(
             small,
             {{"marks", [&](Stream& marks) {
                   marks.begin_array();
@@ -313,14 +313,14 @@ void write_plan_json(std::ostream& os, const PlanResult& plan) {
                   marks.end_array();
               }}});
     };
-    Stream out(os);
-    out.write_object({{"version", version()}, {"source", plan.source}},
-                     {{"solutions", [&](Stream& list) {
-                           list.begin_array();
-                           for (const auto& s : plan.solutions) write_solution(list, s);
-                           list.end_array();
-                       }}});
-    os << "\n";
+    Stream stream(out);
+    stream.write_object({{"version", version()}, {"source", plan.source}},
+                        {{"solutions", [&](Stream& list) {
+                              list.begin_array();
+                              for (const auto& s : plan.solutions) write_solution(list, s);
+                              list.end_array();
+                          }}});
+    out << "\n";
 }
 
 std::string plan_json(const PlanResult& plan) {

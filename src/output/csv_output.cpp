@@ -14,7 +14,6 @@ using processing::BatchRun;
 using processing::Iteration;
 using processing::MarkGeometry;
 using processing::MarkResidual;
-using processing::ProcessResult;
 using processing::Solution;
 std::string number(double v) {
     char buf[40];

@@ -29,7 +29,6 @@ using processing::Method;
 using processing::OnboardComparison;
 using processing::OnboardReplay;
 using processing::OnboardUpdate;
-using processing::ProcessResult;
 using processing::Solution;
 using processing::State;
 using processing::Verdict;

@@ -14,24 +14,24 @@
 
 namespace starhorizon::output {
 
-void write_mark_states(std::ostream& text, const deck::Deck& deck, const processing::ProcessResult& result) {
-    text << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
+void write_mark_states(std::ostream& out, const deck::Deck& deck, const processing::ProcessResult& result) {
+    out << "CSM EPHEMERIS AT THE MARKS (RELATIVE TO THE HORIZON BODY, BRCS), " << deck.source << "\n";
     for (const processing::BatchRun& run : result.batches) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
-        text << "\nBATCH " << batch.name << "   BODY " << astro::to_string(batch.body) << "   BRCS B"
-             << run.brcs_year << "\n";
+        out << "\nBATCH " << batch.name << "   BODY " << astro::to_string(batch.body) << "   BRCS B"
+            << run.brcs_year << "\n";
         if (run.error) {
-            text << "  NOT PROCESSED: " << *run.error << "\n";
+            out << "  NOT PROCESSED: " << *run.error << "\n";
             continue;
         }
-        text << "  CARD  TIME                 UTC                               X (KM)           Y (KM)      "
-                "     Z (KM)"
-                "       VX (KM/S)      VY (KM/S)      VZ (KM/S)\n";
+        out << "  CARD  TIME                 UTC                               X (KM)           Y (KM)      "
+               "     Z (KM)"
+               "       VX (KM/S)      VY (KM/S)      VZ (KM/S)\n";
         for (std::size_t k = 0; k < run.marks().size(); ++k) {
             const processing::MarkGeometry& m = run.marks()[k];
             const Eigen::Vector3d& r = m.csm_brcs.r_km;
             const Eigen::Vector3d& v = m.csm_brcs.v_km_s;
-            text << fmt::format(
+            out << fmt::format(
                 "  {:4}  {:<19}  {:<27} {:>16.6f} {:>16.6f} {:>16.6f} {:>14.9f} {:>14.9f} {:>14.9f}\n",
                 m.card, deck::format_card_time(batch.marks[k].time), astro::format_utc(m.tt_s), r.x(), r.y(),
                 r.z(), v.x(), v.y(), v.z());
@@ -45,10 +45,10 @@ std::string format_mark_states(const deck::Deck& deck, const processing::Process
     return text.str();
 }
 
-void write_mark_states_json(std::ostream& os, const deck::Deck& deck,
+void write_mark_states_json(std::ostream& out, const deck::Deck& deck,
                             const processing::ProcessResult& result) {
     using Stream = detail::JsonStream;
-    Stream out(os);
+    Stream stream(out);
     const auto write_batch = [&](Stream& s, const processing::BatchRun& run) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
         nlohmann::json small{
@@ -74,13 +74,13 @@ void write_mark_states_json(std::ostream& os, const deck::Deck& deck,
                                     states.end_array();
                                 }}});
     };
-    out.write_object({{"version", version()}, {"deck", deck.source}},
-                     {{"batches", [&](Stream& s) {
-                           s.begin_array();
-                           for (const auto& run : result.batches) write_batch(s, run);
-                           s.end_array();
-                       }}});
-    os << "\n";
+    stream.write_object({{"version", version()}, {"deck", deck.source}},
+                        {{"batches", [&](Stream& s) {
+                              s.begin_array();
+                              for (const auto& run : result.batches) write_batch(s, run);
+                              s.end_array();
+                          }}});
+    out << "\n";
 }
 
 std::string mark_states_json(const deck::Deck& deck, const processing::ProcessResult& result) {

@@ -11,8 +11,6 @@
 
 namespace starhorizon::processing {
 
-using astro::stacked;
-
 Eigen::Matrix3d rsw_from_brcs(const astro::StateVector& s) {
     const Eigen::Vector3d r = s.r_km.normalized();
     const Eigen::Vector3d w = s.r_km.cross(s.v_km_s).normalized();

@@ -146,18 +146,18 @@ std::string convergence_tolerances(const Solution& solution) {
     return tolerance_text(solution);
 }
 
-Verdict assess(const Solution& estimate, const QualityContext& context, const QualityLimits& limits) {
+Verdict assess(const Solution& solution, const QualityContext& context, const QualityLimits& limits) {
     Verdict v;
-    if (estimate.failure) return v;
-    const State& s = estimate.state();
+    if (solution.failure) return v;
+    const State& s = solution.state();
     const char* body = context.body == astro::Body::moon ? "Moon" : "Earth";
-    if (!estimate.converged) {
+    if (!solution.converged) {
         v.reasons.push_back(fmt::format(
             "the estimate has not converged: the last correction ({}) is above the tolerance ({}); ask for "
             "more ITERATIONS",
-            correction_text(estimate), tolerance_text(estimate)));
+            correction_text(solution), tolerance_text(solution)));
     }
-    v.residual_scale = residual_scale(estimate, limits);
+    v.residual_scale = residual_scale(solution, limits);
     if (!v.residual_scale.passed) {
         const ResidualScaleCheck& c = v.residual_scale;
         v.reasons.push_back(
@@ -166,16 +166,16 @@ Verdict assess(const Solution& estimate, const QualityContext& context, const Qu
                         "p = {:.2g} < {:.2g} (the residuals are about {:.3g} times SC / sqrt(K))",
                         c.cost, c.dof, c.p, limits.p_min, std::sqrt(c.cost / c.dof)));
     }
-    v.leave_one_out = leave_one_out(estimate, limits);
+    v.leave_one_out = leave_one_out(solution, limits);
     if (!v.leave_one_out.passed) {
         const LeaveOneOutCheck& c = v.leave_one_out;
         v.reasons.push_back(fmt::format(
             "{} is {:.3g} sigma off the fit of the other marks (leave-one-out), above the limit "
             "of {:.3g} sigma for "
             "{} marks: a blunder the fit absorbed? (an EDIT card leaves such marks out)",
-            mark_name(context, c.mark), c.largest_t, c.limit, estimate.final_iteration().statistics.used));
+            mark_name(context, c.mark), c.largest_t, c.limit, solution.final_iteration().statistics.used));
     }
-    v.bounds = bounds(estimate, context, limits);
+    v.bounds = bounds(solution, context, limits);
     if (!v.bounds.h_passed) {
         v.reasons.push_back(
             fmt::format("h = {:.4g} km is outside the {}'s range of sighted horizons, {:g} to {:g} km",
@@ -195,8 +195,8 @@ Verdict assess(const Solution& estimate, const QualityContext& context, const Qu
     return v;
 }
 
-SolutionStatus solution_status(const Solution& estimate, const Verdict& verdict) {
-    switch (estimate.failure_kind) {
+SolutionStatus solution_status(const Solution& solution, const Verdict& verdict) {
+    switch (solution.failure_kind) {
         case estimation::FailureKind::no_marks_used:
             return SolutionStatus::no_marks_used;
         case estimation::FailureKind::too_few_marks:
@@ -207,8 +207,8 @@ SolutionStatus solution_status(const Solution& estimate, const Verdict& verdict)
         case estimation::FailureKind::none:
             break;
     }
-    if (estimate.failure) return SolutionStatus::stopped;
-    if (!estimate.converged) return SolutionStatus::not_converged;
+    if (solution.failure) return SolutionStatus::stopped;
+    if (!solution.converged) return SolutionStatus::not_converged;
     return verdict.suspect ? SolutionStatus::suspect : SolutionStatus::converged;
 }
 
