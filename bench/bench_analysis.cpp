@@ -1,5 +1,6 @@
 // Monte Carlo throughput: batch solutions a second on 2 threads for a 60-mark method-1 batch with
-// 5 iterations. Goal: 10,000 a second.  Run: make bench (or build/bin/bench_analysis)
+// 5 iterations. Goal: 20,000 a second (README, "Benchmarks").
+// Run: make bench (or build/bin/bench_analysis)
 #include <string>
 
 #include <benchmark/benchmark.h>
