@@ -14,7 +14,7 @@ if [ "${1:-}" = "--fuzz" ]; then
   # which clang-14 only recommends.
   packages=(clang libclang-rt-14-dev)
 elif [ "${1:-}" = "--lint" ]; then
-  # clang-tidy 22 (Debian bookworm-security): it skips the system headers' code, twice as fast as 14.
+  # clang-tidy 22 (Debian bookworm-security): it skips the system headers' code (make lint 5 min, 8.4 with 14).
   packages=(clang-format clang-tidy-22)
 elif [ "${1:-}" = "--python" ]; then
   packages=(chromium)

@@ -315,11 +315,7 @@ void write_plan_json(std::ostream& out, const PlanResult& plan) {
     };
     Stream stream(out);
     stream.write_object({{"version", version()}, {"source", plan.source}},
-                        {{"solutions", [&](Stream& list) {
-                              list.begin_array();
-                              for (const auto& s : plan.solutions) write_solution(list, s);
-                              list.end_array();
-                          }}});
+                        {{"solutions", Stream::array_of(plan.solutions, write_solution)}});
     out << "\n";
 }
 

@@ -327,12 +327,10 @@ void write_json(std::ostream& os, const deck::Deck& deck, const processing::Proc
                     {"ephemeris", result.ephemeris_description},
                     {"ok", result.ok() && !result.suspect()}};
     const auto write_deck = [&](Stream& s) {
-        s.write_object(deck_json(deck), {{"cards", [&](Stream& c) {
-                                              c.begin_array();
-                                              for (const auto& card : deck.cards)
-                                                  c.value({{"number", card.number}, {"text", card.text}});
-                                              c.end_array();
-                                          }}});
+        s.write_object(deck_json(deck),
+                       {{"cards", Stream::array_of(deck.cards, [](Stream& c, const auto& card) {
+                             c.value({{"number", card.number}, {"text", card.text}});
+                         })}});
     };
     const auto write_batch = [&](Stream& s, const BatchRun& run) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
@@ -387,12 +385,8 @@ void write_json(std::ostream& os, const deck::Deck& deck, const processing::Proc
         };
         s.write_object(b, {{"marks", write_marks}, {"solutions", write_solutions}});
     };
-    out.write_object(root, {{"deck", write_deck}, {"batches", [&](Stream& s) {
-                                                       s.begin_array();
-                                                       for (const BatchRun& run : result.batches)
-                                                           write_batch(s, run);
-                                                       s.end_array();
-                                                   }}});
+    out.write_object(root,
+                     {{"deck", write_deck}, {"batches", Stream::array_of(result.batches, write_batch)}});
     os << "\n";
 }
 

@@ -75,11 +75,7 @@ void write_mark_states_json(std::ostream& out, const deck::Deck& deck,
                                 }}});
     };
     stream.write_object({{"version", version()}, {"deck", deck.source}},
-                        {{"batches", [&](Stream& s) {
-                              s.begin_array();
-                              for (const auto& run : result.batches) write_batch(s, run);
-                              s.end_array();
-                          }}});
+                        {{"batches", Stream::array_of(result.batches, write_batch)}});
     out << "\n";
 }
 

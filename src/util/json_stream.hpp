@@ -54,6 +54,17 @@ public:
 
     using Generator = std::function<void(JsonStream&)>;
 
+    /// A generator of an array: `write(stream, item)` for each of `items`, which must outlive it
+    /// (it is called within the write_object() it is given to).
+    template <class Items, class Write>
+    static Generator array_of(const Items& items, Write write) {
+        return [&items, write](JsonStream& s) {
+            s.begin_array();
+            for (const auto& item : items) write(s, item);
+            s.end_array();
+        };
+    }
+
     /// An object whose small members are in `small` and whose large ones each generator writes
     /// (a value, or a begin/end pair), all in sorted key order, as nlohmann's objects are.
     void write_object(const nlohmann::json& small,
