@@ -87,7 +87,9 @@ starhorizon_layer(astro
   astro/spk.cpp
   astro/ephemeris.cpp
   astro/force_model.cpp
-  astro/predictor.cpp)
+  astro/predictor.cpp
+  astro/oem.cpp
+  astro/file_trajectory.cpp)
 # Where the bundled data is, the one object that depends on how the library is packaged (a
 # shared library, or the Python module: python/CMakeLists.txt compiles its own).
 starhorizon_layer(data_files astro/data_files.cpp)

@@ -27,7 +27,7 @@ starhorizon_add_test(test_optics
   geometry/test_cdu.cpp)
 starhorizon_add_test(test_aberration geometry/test_aberration.cpp)
 target_link_libraries(test_aberration PRIVATE ERFA::erfa)
-starhorizon_add_test(test_time_frames astro/test_time.cpp astro/test_frames.cpp)
+starhorizon_add_test(test_time_frames astro/test_time.cpp astro/test_frames.cpp astro/test_oem_reader.cpp)
 starhorizon_add_test(test_predictor astro/test_predictor.cpp)
 starhorizon_add_test(test_estimator estimation/test_bayes_estimator.cpp estimation/test_estimator.cpp
   processing/test_quality.cpp)
@@ -37,13 +37,14 @@ if(TARGET line_fit)
   add_test(NAME example.line_fit COMMAND line_fit)
 endif()
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
-  processing/test_navigation.cpp processing/test_onboard.cpp processing/test_ownership.cpp
+  processing/test_navigation.cpp processing/test_onboard.cpp processing/test_ownership.cpp processing/test_trajectory_file.cpp
   deck/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
 # The front ends' shared rules (starhorizon/frontend/): exit statuses, numbers, inputs, outputs.
 starhorizon_add_test(test_frontend frontend/test_frontend.cpp)
 target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
+target_link_libraries(test_pipeline PRIVATE ERFA::erfa)  # the OEM fixtures' TDB calendar (eraD2dtf)
 starhorizon_add_test(test_star_catalog astro/test_star_catalog.cpp)
 target_link_libraries(test_star_catalog PRIVATE ERFA::erfa)
 starhorizon_add_test(test_ephemeris astro/test_ephemeris.cpp astro/test_spk_reader.cpp

@@ -165,7 +165,9 @@ struct MonteCarlo::Impl {
         const deck::Deck& deck = sim.deck;
         const astro::StarCatalog all_stars = deck::catalog_with_user_stars(catalog, deck);
         env = processing::deck_environment(deck, options);
-        vector = processing::deck_vector(deck);
+        // The run's vector: the deck's (with a trajectory file, the file's at the first batch's epoch).
+        vector = deck.batches.empty() ? processing::deck_vector(deck)
+                                      : processing::deck_vector(deck, deck.batches.front(), env);
         problem_options.final_residuals = false;  // a Monte Carlo needs only x and P
         problem_options.freeze_partials = true;
         problem_options.consider_covariance = false;  // the nominal one, below
@@ -179,8 +181,8 @@ struct MonteCarlo::Impl {
         for (std::size_t b = 0; b < deck.batches.size(); ++b) {
             const deck::Batch& batch = deck.batches[b];
             BatchModel m;
-            m.geometry = std::make_shared<const BatchGeometry>(
-                processing::make_batch_geometry(deck, b, vector, all_stars, env, options.predictor));
+            m.geometry = std::make_shared<const BatchGeometry>(processing::make_batch_geometry(
+                deck, b, processing::deck_vector(deck, batch, env), all_stars, env, options.predictor));
             m.truth_reference = processing::batch_reference(batch);
             const deck::TimeSpan span = deck::batch_span(batch);
             m.first_tt_s = span.first_tt_s;
@@ -193,7 +195,8 @@ struct MonteCarlo::Impl {
             if (!batch.apriori.from_previous) {
                 m.shared = BatchProblem(m.geometry, {}, problem_options).share();
             }
-            const bool carried = processing::start_vector(deck, batch, nominal_carry).carried.has_value();
+            const bool carried =
+                processing::start_vector(deck, batch, nominal_carry, env).carried.has_value();
             const processing::BatchRun* nominal_run = processed ? &processed->batches[b] : nullptr;
             for (std::size_t k = 0; k < m.methods; ++k) {
                 std::vector<std::string> names;
@@ -266,9 +269,10 @@ struct MonteCarlo::Impl {
                 bias += disp.sigma_bias_mrad * truth_offset.y();
             }
             // This run's readings of the marks, made along the true trajectory.
-            std::optional<astro::CsmEphemeris> truth_csm;
+            std::unique_ptr<const astro::CsmTrajectory> truth_csm;
             if (true_vector)
-                truth_csm.emplace(*true_vector, m.first_tt_s, m.last_tt_s, env, options.predictor);
+                truth_csm = processing::trajectory_of(*true_vector, m.first_tt_s, m.last_tt_s, env,
+                                                      options.predictor);
             const std::vector<MarkGeometry>& marks = *m.geometry->marks;
             std::vector<MarkReading> readings;
             readings.reserve(marks.size());

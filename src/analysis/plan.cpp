@@ -48,7 +48,7 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
         const deck::Batch& batch = deck.batches[b];
         std::vector<PlannedSolution> current;
         try {
-            const processing::StartVector start = processing::start_vector(deck, batch, previous);
+            const processing::StartVector start = processing::start_vector(deck, batch, previous, env);
             const BatchProblem problem(std::make_shared<const BatchGeometry>(processing::make_batch_geometry(
                                            deck, b, start.vector, all_stars, env, options.predictor)),
                                        previous);

@@ -101,13 +101,22 @@ Simulation simulate(const deck::Scenario& scenario, std::uint64_t seed,
         d.brcs_year = astro::nearest_besselian_year(planned.empty() ? 1e300 : planned.first_tt_s);
     }
     const astro::PredictorEnvironment env = processing::deck_environment(d, options);
-    // The marks are made along the true vector: the deck's, or it plus the scenario's offset.
-    astro::CsmVector vector = processing::deck_vector(d);
-    if (scenario.true_vector_offset) {
-        vector.brcs.r_km += scenario.true_vector_offset->head<3>();
-        vector.brcs.v_km_s += scenario.true_vector_offset->tail<3>();
-        sim.true_vector = vector;
-    }
+    // The marks are made along the true vector: the deck's, or it plus the scenario's offset; with
+    // a trajectory file, along the file (corrected by the offset along its Phi), from its state at
+    // the vector's epoch, else at each batch's first sighting.
+    const auto true_vector_at = [&](double first_sighting_tt_s) {
+        astro::CsmVector v =
+            env.trajectory
+                ? astro::file_vector(*env.trajectory,
+                                     d.vector.given ? d.vector.epoch.tt_s : first_sighting_tt_s, env)
+                : processing::deck_vector(d);
+        if (scenario.true_vector_offset) {
+            v.brcs.r_km += scenario.true_vector_offset->head<3>();
+            v.brcs.v_km_s += scenario.true_vector_offset->tail<3>();
+            sim.true_vector = v;
+        }
+        return v;
+    };
     std::size_t auto_next = 0;
 
     for (const deck::ScenarioBatch& sb : scenario.batches) {
@@ -117,7 +126,10 @@ Simulation simulate(const deck::Scenario& scenario, std::uint64_t seed,
         for (const auto& s : sb.sightings) span.add(deck::tt_of_clock(d, s.clock_s));
         if (span.empty())
             span.first_tt_s = 1e300, span.last_tt_s = -1e300;  // as the predictor takes no sightings
-        const astro::CsmEphemeris csm(vector, span.first_tt_s, span.last_tt_s, env, options.predictor);
+        const astro::CsmVector vector = true_vector_at(span.first_tt_s);
+        const auto trajectory =
+            processing::trajectory_of(vector, span.first_tt_s, span.last_tt_s, env, options.predictor);
+        const astro::CsmTrajectory& csm = *trajectory;
         const geometry::Ellipsoid reference = processing::batch_reference(batch);
         const bool optics = batch.methods != deck::MethodSelection::trunnion;
 

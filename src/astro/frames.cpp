@@ -34,6 +34,12 @@ const char* to_string(Body body) {
     return body == Body::earth ? "EARTH" : "MOON";
 }
 
+Eigen::Matrix3d eme2000_from_gcrs() {
+    double rb[3][3], rp[3][3], rbp[3][3];
+    eraBp06(j2000_jd, 0.0, rb, rp, rbp);
+    return to_eigen(rb);
+}
+
 Eigen::Matrix3d brcs_from_gcrs(double besselian_year) {
     if (!(std::isfinite(besselian_year) && besselian_year > 1800.0 && besselian_year < 2200.0)) {
         throw Error(ErrorCode::invalid_argument,

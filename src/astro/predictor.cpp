@@ -75,10 +75,7 @@ Eigen::Vector3d body_pole_brcs(Body body, const Eigen::Matrix3d& brcs_from_gcrs,
 
 CsmEphemeris::CsmEphemeris(const CsmVector& vector, double start_tt_s, double end_tt_s,
                            const PredictorEnvironment& env, const PredictorSettings& settings)
-    : vector_(vector),
-      env_(env),
-      settings_(settings),
-      earth_orientation_(std::make_shared<const EarthOrientation>(env.dut1_s)) {
+    : CsmTrajectory(vector.central_body, env), vector_(vector), settings_(settings) {
     require_finite(vector);
     if (!(std::isfinite(start_tt_s) && std::isfinite(end_tt_s) && start_tt_s <= end_tt_s)) {
         throw Error(ErrorCode::invalid_argument, "predictor span must be finite with start <= end");
@@ -91,21 +88,21 @@ CsmEphemeris::CsmEphemeris(const CsmVector& vector, double start_tt_s, double en
     if (settings.chebyshev_points < 4 || settings.chebyshev_points > 40) {
         throw Error(ErrorCode::invalid_argument, "chebyshev_points must be within 4-40");
     }
-    start_tt_s_ = std::min(start_tt_s, vector.epoch_tt_s);
-    end_tt_s_ = std::max(end_tt_s, vector.epoch_tt_s);
-    if (env.ephemeris &&
-        (start_tt_s_ < env.ephemeris->start_tt_s() || end_tt_s_ > env.ephemeris->end_tt_s())) {
-        throw Error(ErrorCode::invalid_argument, "predictor span " + format_utc(start_tt_s_) + " to " +
-                                                     format_utc(end_tt_s_) +
+    const double start_s = std::min(start_tt_s, vector.epoch_tt_s);
+    const double end_s = std::max(end_tt_s, vector.epoch_tt_s);
+    set_span(start_s, end_s);
+    if (env.ephemeris && (start_s < env.ephemeris->start_tt_s() || end_s > env.ephemeris->end_tt_s())) {
+        throw Error(ErrorCode::invalid_argument, "predictor span " + format_utc(start_s) + " to " +
+                                                     format_utc(end_s) +
                                                      " lies outside the solar-system ephemeris (" +
                                                      format_utc(env.ephemeris->start_tt_s()) + " to " +
                                                      format_utc(env.ephemeris->end_tt_s()) + ")");
     }
     const Eigen::Vector3d pole =
-        body_pole_brcs(vector.central_body, env.brcs_from_gcrs, 0.5 * (start_tt_s_ + end_tt_s_));
+        body_pole_brcs(vector.central_body, env.brcs_from_gcrs, 0.5 * (start_s + end_s));
     const ForceModel forces(vector.central_body, settings.forces, pole, env.ephemeris, env.brcs_from_gcrs);
     components_ = settings.state_transition ? 42 : 6;
-    for (const double to_s : {end_tt_s_ - vector.epoch_tt_s, start_tt_s_ - vector.epoch_tt_s}) {
+    for (const double to_s : {end_s - vector.epoch_tt_s, start_s - vector.epoch_tt_s}) {
         if (to_s == 0.0) continue;
         if (settings.state_transition) {
             integrate<42>(forces, to_s);
@@ -195,10 +192,10 @@ void CsmEphemeris::integrate(const ForceModel& forces, double to_s) {
 }
 
 std::pair<const CsmEphemeris::Segment*, double> CsmEphemeris::segment_at(double tt_s) const {
-    if (!(tt_s >= start_tt_s_ && tt_s <= end_tt_s_)) {
+    if (!(tt_s >= start_tt_s() && tt_s <= end_tt_s())) {
         throw Error(ErrorCode::invalid_argument,
-                    "time " + format_utc(tt_s) + " is outside the predicted span " + format_utc(start_tt_s_) +
-                        " to " + format_utc(end_tt_s_));
+                    "time " + format_utc(tt_s) + " is outside the predicted span " +
+                        format_utc(start_tt_s()) + " to " + format_utc(end_tt_s()));
     }
     if (segments_.empty()) return {nullptr, 0.0};  // zero-length span at the epoch
     const double t = tt_s - vector_.epoch_tt_s;
@@ -234,20 +231,25 @@ Eigen::Matrix<double, 6, 6> CsmEphemeris::state_transition(double tt_s) const {
     return phi;
 }
 
-StateVector CsmEphemeris::state_brcs(Body body, double tt_s) const {
+CsmTrajectory::CsmTrajectory(Body central_body, const PredictorEnvironment& env)
+    : central_body_(central_body),
+      env_(env),
+      earth_orientation_(std::make_shared<const EarthOrientation>(env.dut1_s)) {}
+
+StateVector CsmTrajectory::state_brcs(Body body, double tt_s) const {
     StateVector s = central_state_brcs(tt_s);
-    if (body == vector_.central_body) return s;
+    if (body == central_body_) return s;
     if (!env_.ephemeris) {
         throw Error(ErrorCode::invalid_argument, std::string("the CSM relative to the ") + to_string(body) +
                                                      " needs a solar-system ephemeris");
     }
-    const StateVector b = env_.ephemeris->state(solar_body(body), solar_body(vector_.central_body), tt_s);
+    const StateVector b = env_.ephemeris->state(solar_body(body), solar_body(central_body_), tt_s);
     s.r_km -= env_.brcs_from_gcrs * b.r_km;
     s.v_km_s -= env_.brcs_from_gcrs * b.v_km_s;
     return s;
 }
 
-Eigen::Matrix3d CsmEphemeris::body_fixed_from_brcs(Body body, double tt_s) const {
+Eigen::Matrix3d CsmTrajectory::body_fixed_from_brcs(Body body, double tt_s) const {
     const Eigen::Matrix3d fixed_from_gcrs =
         body == Body::earth ? earth_orientation_->fixed_from_gcrs(tt_s) : moon_fixed_from_gcrs(tt_s);
     return fixed_from_gcrs * env_.brcs_from_gcrs.transpose();
@@ -284,7 +286,7 @@ Eigen::Matrix<double, 6, 6> PerturbedEphemerides::state_transition(double tt_s) 
     return phi;
 }
 
-StateVector CsmEphemeris::state_body_fixed(Body body, double tt_s) const {
+StateVector CsmTrajectory::state_body_fixed(Body body, double tt_s) const {
     const StateVector s = state_brcs(body, tt_s);
     const Eigen::Matrix3d theta = body_fixed_from_brcs(body, tt_s);
     return {theta * s.r_km, theta * s.v_km_s};

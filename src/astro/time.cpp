@@ -75,6 +75,18 @@ double tai_minus_utc_s(const UtcTime& utc) {
     return delta;
 }
 
+double tdb_minus_tt_s(double tt_s) {
+    // eraDtdb's ut (UT1 fraction of day) and the observer's longitude and distances enter only
+    // the topocentric terms, which are zero for u = v = 0 (the geocentre).
+    return eraDtdb(j2000_jd, tt_s / seconds_per_day, 0.0, 0.0, 0.0, 0.0);
+}
+
+double tt_from_tdb(double tdb_s) {
+    double tt_s = tdb_s - tdb_minus_tt_s(tdb_s);
+    tt_s = tdb_s - tdb_minus_tt_s(tt_s);
+    return tdb_s - tdb_minus_tt_s(tt_s);
+}
+
 double tt_from_utc(const UtcTime& utc) {
     const JulianDate u = utc_julian_date(utc);
     JulianDate tai, tt;

@@ -87,6 +87,18 @@ void DeckReader::ephemeris(const CardFields& card, FieldReader& f) {
                                : (std::filesystem::path(folder_) / path).string();
 }
 
+void DeckReader::trajectory(const CardFields& card, FieldReader& f) {
+    deck_.trajectory_card = card.number;
+    if (card.rest.empty()) {
+        f.card_error("no file name (TRAJECTORY path, a CCSDS OEM or an SPK)");
+        return;
+    }
+    const std::filesystem::path path{std::string(card.rest)};
+    deck_.trajectory_path = (folder_.empty() || path.is_absolute())
+                                ? path.string()
+                                : (std::filesystem::path(folder_) / path).string();
+}
+
 void DeckReader::optics(const CardFields&, FieldReader& f) {
     if (!f.expect_count({1}, "OPTICS NOTE|FLIGHT|degrees")) return;
     const std::string word = text::upper(f.raw(1));

@@ -35,6 +35,7 @@ const std::map<std::string, DeckReader::CardKind>& DeckReader::card_kinds() {
         {"ERADIUS", {Section::deck, false, &DeckReader::eradius}},
         {"UT1UTC", {Section::deck, false, &DeckReader::ut1utc}},
         {"EPHEMERIS", {Section::deck, false, &DeckReader::ephemeris}},
+        {"TRAJECTORY", {Section::deck, false, &DeckReader::trajectory}},
         {"OPTICS", {Section::deck, false, &DeckReader::optics}},
         {"VECTOR", {Section::deck, false, &DeckReader::vector}},
         {"POSITION", {Section::deck, false, &DeckReader::position}},
@@ -269,13 +270,28 @@ void DeckReader::finish_deck() {
     if (any_readable_) {
         if (!present("DATE"))
             problems_.deck("no DATE card: the GMT date of time zero is needed to read the card times");
-        if (!present("VECTOR")) {
+        if (!present("VECTOR") && !present("TRAJECTORY")) {
             problems_.deck(
-                "no VECTOR card: the CSM state vector (VECTOR, POSITION and VELOCITY cards) is required");
+                "no VECTOR card: the CSM state vector (VECTOR, POSITION and VELOCITY cards) is required, "
+                "or a TRAJECTORY file that gives the CSM's states");
         }
         if (!present("BATCH")) problems_.deck("no BATCH card: a deck needs at least one batch of marks");
     }
-    if (vector_card_ > 0) {
+    if (!present("VECTOR")) deck_.vector.given = false;
+    if (present("TRAJECTORY")) {
+        // The file gives the states: VECTOR names only the epoch of a solved vector.
+        deck_.vector.state_given = false;
+        for (const auto& [keyword, card] :
+             {std::pair{"POSITION", position_card_}, std::pair{"VELOCITY", velocity_card_}}) {
+            if (card > 0) {
+                problems_.card(
+                    card, keyword,
+                    std::string("the TRAJECTORY file (card ") + std::to_string(deck_.trajectory_card) +
+                        ") gives the CSM's states: with it, VECTOR gives only the epoch of a solved "
+                        "vector, and no POSITION or VELOCITY is keyed");
+            }
+        }
+    } else if (vector_card_ > 0) {
         const std::pair<const char*, int> followers[] = {{"POSITION", position_card_},
                                                          {"VELOCITY", velocity_card_}};
         for (const auto& [keyword, card] : followers) {

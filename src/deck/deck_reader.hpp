@@ -133,6 +133,7 @@ private:
     void eradius(const CardFields& card, FieldReader& f);
     void ut1utc(const CardFields& card, FieldReader& f);
     void ephemeris(const CardFields& card, FieldReader& f);
+    void trajectory(const CardFields& card, FieldReader& f);
     void optics(const CardFields& card, FieldReader& f);
     void vector(const CardFields& card, FieldReader& f);
     void position(const CardFields& card, FieldReader& f);

@@ -333,6 +333,7 @@ void write_header(const Deck& deck, std::string& out) {
         .number(deck.dut1_s, "UT1 - UTC", [](double s) { return std::fabs(s) < 1.0; })
         .write(out);
     if (deck.ephemeris_path) CardBuilder("EPHEMERIS").text_rest(*deck.ephemeris_path).write(out);
+    if (deck.trajectory_path) CardBuilder("TRAJECTORY").text_rest(*deck.trajectory_path).write(out);
     if (deck.shaft_offset_rad == constants::optics_shaft_offset_note_rad) {
         CardBuilder("OPTICS").token("NOTE").write(out);
     } else if (deck.shaft_offset_rad == constants::optics_shaft_offset_flight_rad) {
@@ -347,17 +348,19 @@ void write_header(const Deck& deck, std::string& out) {
 
 void write_vector(const Deck& deck, std::string& out) {
     const VectorCards& v = deck.vector;
-    CardBuilder("VECTOR").time(v.epoch, "epoch").token(body_name(v.body)).write(out);
-    CardBuilder("POSITION")
-        .number(v.r_er.x(), "x")
-        .number(v.r_er.y(), "y")
-        .number(v.r_er.z(), "z")
-        .write(out);
-    CardBuilder("VELOCITY")
-        .number(v.v_er_per_hr.x(), "vx")
-        .number(v.v_er_per_hr.y(), "vy")
-        .number(v.v_er_per_hr.z(), "vz")
-        .write(out);
+    if (v.given) CardBuilder("VECTOR").time(v.epoch, "epoch").token(body_name(v.body)).write(out);
+    if (v.state_given) {
+        CardBuilder("POSITION")
+            .number(v.r_er.x(), "x")
+            .number(v.r_er.y(), "y")
+            .number(v.r_er.z(), "z")
+            .write(out);
+        CardBuilder("VELOCITY")
+            .number(v.v_er_per_hr.x(), "vx")
+            .number(v.v_er_per_hr.y(), "vy")
+            .number(v.v_er_per_hr.z(), "vz")
+            .write(out);
+    }
     if (deck.refsmmat) {
         for (int row = 0; row < 3; ++row) {
             CardBuilder card("REFSMMAT");

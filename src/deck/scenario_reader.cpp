@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <map>
@@ -269,8 +270,12 @@ std::pair<double, double> bundled_coverage() {
 // The typed accessors: each reports what is wrong at its path and returns nullopt.
 class ScenarioReader {
 public:
-    ScenarioReader(std::string source, const astro::StarCatalog& catalog)
-        : problems_(source), source_(std::move(source)), catalog_(catalog), lookup_(catalog) {}
+    ScenarioReader(std::string source, const astro::StarCatalog& catalog, std::string folder = "")
+        : problems_(source),
+          source_(std::move(source)),
+          folder_(std::move(folder)),
+          catalog_(catalog),
+          lookup_(catalog) {}
 
     Scenario read(const std::string& json_text);
 
@@ -427,6 +432,7 @@ private:
 
     detail::Problems problems_;
     std::string source_;
+    std::string folder_;  // a relative trajectory path is resolved against it
     const astro::StarCatalog& catalog_;
     astro::StarCatalog lookup_;  // the catalog and the scenario's user stars
     Scenario sc_;
@@ -541,7 +547,7 @@ Scenario ScenarioReader::read(const std::string& json_text) {
     if (object(root, "",
                {"title", "date", "liftoff", "times", "brcs_year", "earth_radius_km", "ut1_utc_s", "optics",
                 "vector", "vector_sigma", "vector_covariance", "refsmmat", "stars", "batches", "dispersions",
-                "true_vector_offset"})) {
+                "true_vector_offset", "trajectory"})) {
         read_header(root);
         read_vector(root);
         read_vector_uncertainty(root);
@@ -626,8 +632,27 @@ void ScenarioReader::read_header(const json& root) {
 
 void ScenarioReader::read_vector(const json& root) {
     Deck& d = sc_.deck;
-    const json* v = member(root, "", "vector");
-    if (!v || !object(*v, "vector", {"time", "body", "r_er", "v_er_per_hr", "r_km", "v_km_s"})) return;
+    // "trajectory": a trajectory file gives the CSM's states (the TRAJECTORY card); the vector is
+    // then optional and gives only the epoch of a solved vector and its body.
+    if (const json* t = member(root, "", "trajectory", false)) {
+        if (!t->is_string() || t->get<std::string>().empty()) {
+            fail("trajectory", "must be the path of a trajectory file (a CCSDS OEM or an SPK), a string");
+        } else {
+            const std::filesystem::path path{t->get<std::string>()};
+            d.trajectory_path = (folder_.empty() || path.is_absolute())
+                                    ? path.string()
+                                    : (std::filesystem::path(folder_) / path).string();
+            d.vector.state_given = false;
+        }
+    }
+    const bool on_file = root.contains("trajectory");
+    const json* v = member(root, "", "vector", !on_file);
+    if (on_file) {
+        d.vector.given = v != nullptr;
+        if (!v || !object(*v, "vector", {"time", "body"})) return;
+    } else if (!v || !object(*v, "vector", {"time", "body", "r_er", "v_er_per_hr", "r_km", "v_km_s"})) {
+        return;
+    }
     const bool get = d.times == TimeBase::get;
     if (const json* t = member(*v, "vector", "time")) {
         if (const auto clock = this->clock(*t, "vector.time", get)) {
@@ -649,6 +674,7 @@ void ScenarioReader::read_vector(const json& root) {
             vector_body_ok_ = true;
         }
     }
+    if (on_file) return;  // the file gives the states
     // The deck keeps e.r. and e.r./hour: a vector in km is converted with the e.r. unit (a good
     // one or the default, which the conversion back undoes).
     const double er = d.earth_radius_unit_km;
@@ -689,6 +715,11 @@ void ScenarioReader::read_vector(const json& root) {
 void ScenarioReader::read_true_vector_offset(const json& root) {
     const json* o = member(root, "", "true_vector_offset", false);
     if (!o) return;
+    if (root.contains("trajectory") && !root.contains("vector")) {
+        fail("true_vector_offset",
+             "with a trajectory file, needs a vector with its time: the epoch the offset is applied at");
+        return;
+    }
     if (!object(*o, "true_vector_offset", {"position_km", "velocity_km_s"})) return;
     Eigen::Matrix<double, 6, 1> offset;
     const json* r_json = member(*o, "true_vector_offset", "position_km");
@@ -1402,8 +1433,8 @@ void ScenarioReader::check_true_vector(const Deck& planned, const detail::DeckFa
 }  // namespace
 
 Scenario read_scenario(const std::string& json_text, const std::string& source,
-                       const astro::StarCatalog& catalog) {
-    return ScenarioReader(source, catalog).read(json_text);
+                       const astro::StarCatalog& catalog, const std::string& folder) {
+    return ScenarioReader(source, catalog, folder).read(json_text);
 }
 
 Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog) {
@@ -1421,7 +1452,7 @@ Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& c
         text.append(block.data(), static_cast<std::size_t>(in.gcount()));
     }
     if (in.bad()) throw Error(ErrorCode::io, "error reading scenario file '" + path + "'");
-    return read_scenario(text, source, catalog);
+    return read_scenario(text, source, catalog, slash == std::string::npos ? "" : path.substr(0, slash));
 }
 
 }  // namespace starhorizon::deck

@@ -340,7 +340,7 @@ TimeSpan batch_span(const Batch& batch) {
 
 TimeSpan deck_span(const Deck& deck) {
     TimeSpan span;
-    span.add(deck.vector.epoch.tt_s);
+    if (deck.vector.given) span.add(deck.vector.epoch.tt_s);
     for (const auto& batch : deck.batches) {
         const TimeSpan b = batch_span(batch);
         if (!b.empty()) span.add(b.first_tt_s), span.add(b.last_tt_s);

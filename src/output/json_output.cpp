@@ -1,6 +1,7 @@
 // The JSON copy of the report (docs/json-schema.md).
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -150,6 +151,11 @@ json deck_json(const deck::Deck& deck) {
     v["v_er_per_hr"] = vector3(deck.vector.v_er_per_hr);
     v["r_km"] = vector3(deck.vector.r_er * deck.earth_radius_unit_km);
     v["v_km_s"] = vector3(deck.vector.v_er_per_hr * deck.earth_radius_unit_km / 3600.0);
+    if (deck.trajectory_path) {
+        // The file gives the states: the vector is at most an epoch (docs/json-schema.md).
+        for (const char* key : {"r_er", "v_er_per_hr", "r_km", "v_km_s"}) v[key] = nullptr;
+        if (!deck.vector.given) v = nullptr;
+    }
     j["vector"] = v;
     if (deck.refsmmat) {
         json m = json::array();
@@ -323,9 +329,14 @@ void write_json(std::ostream& os, const deck::Deck& deck, const processing::Proc
                 const ReportOptions& options) {
     using Stream = detail::JsonStream;
     Stream out(os);
-    const json root{{"version", version()},
-                    {"ephemeris", result.ephemeris_description},
-                    {"ok", result.ok() && !result.suspect()}};
+    json root{{"version", version()},
+              {"ephemeris", result.ephemeris_description},
+              {"ok", result.ok() && !result.suspect()}};
+    if (result.trajectory_description) {
+        root["trajectory"] = {
+            {"file", std::filesystem::path(result.trajectory_path.value_or("")).filename().string()},
+            {"description", *result.trajectory_description}};
+    }
     const auto write_deck = [&](Stream& s) {
         s.write_object(deck_json(deck),
                        {{"cards", Stream::array_of(deck.cards, [](Stream& c, const auto& card) {
@@ -334,27 +345,33 @@ void write_json(std::ostream& os, const deck::Deck& deck, const processing::Proc
     };
     const auto write_batch = [&](Stream& s, const BatchRun& run) {
         const deck::Batch& batch = deck.batches.at(run.batch_index);
-        const json b{{"name", batch.name},
-                     {"card", batch.card},
-                     {"body", astro::to_string(batch.body)},
-                     {"ellipsoid",
-                      {{"name", batch.ellipsoid.name},
-                       {"a_km", batch.ellipsoid.a_km},
-                       {"b_km", batch.ellipsoid.b_km},
-                       {"c_km", batch.ellipsoid.c_km}}},
-                     {"brcs_year", run.brcs_year},
-                     {"trunnion_sigma_mrad", batch.trunnion_sigma_mrad},
-                     {"iterations_requested", batch.iterations},
-                     {"apriori_from_previous", batch.apriori.from_previous},
-                     {"solve",
-                      [&] {
-                          json names = json::array();
-                          for (const auto& parameter : processing::solve_parameters(batch.solve))
-                              names.push_back(parameter.name);
-                          return names;
-                      }()},
-                     {"onboard", run.onboard ? onboard_json(*run.onboard) : json(nullptr)},
-                     {"error", run.error ? json(*run.error) : json(nullptr)}};
+        json b{{"name", batch.name},
+               {"card", batch.card},
+               {"body", astro::to_string(batch.body)},
+               {"ellipsoid",
+                {{"name", batch.ellipsoid.name},
+                 {"a_km", batch.ellipsoid.a_km},
+                 {"b_km", batch.ellipsoid.b_km},
+                 {"c_km", batch.ellipsoid.c_km}}},
+               {"brcs_year", run.brcs_year},
+               {"trunnion_sigma_mrad", batch.trunnion_sigma_mrad},
+               {"iterations_requested", batch.iterations},
+               {"apriori_from_previous", batch.apriori.from_previous},
+               {"solve",
+                [&] {
+                    json names = json::array();
+                    for (const auto& parameter : processing::solve_parameters(batch.solve))
+                        names.push_back(parameter.name);
+                    return names;
+                }()},
+               {"onboard", run.onboard ? onboard_json(*run.onboard) : json(nullptr)},
+               {"error", run.error ? json(*run.error) : json(nullptr)}};
+        if (run.trajectory_drift) {
+            b["trajectory_drift"] = {
+                {"position_km", run.trajectory_drift->position_km},
+                {"velocity_km_s", run.trajectory_drift->velocity_km_s},
+                {"position_at_utc", astro::format_utc(run.trajectory_drift->position_at_tt_s)}};
+        }
         const auto write_marks = [&](Stream& m) {
             m.begin_array();
             for (const MarkGeometry& g : run.marks()) {

@@ -3,6 +3,7 @@
 #include "starhorizon/output/report.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 #include <vector>
 
@@ -153,13 +154,27 @@ void print_deck_summary(Printer& p, const deck::Deck& deck, const processing::Pr
                        deck.shaft_offset_rad * constants::rad_to_deg));
     print_wrapped(p, "  EPHEMERIS  ", ephemeris_without_folder(result.ephemeris_description));
     const deck::VectorCards& v = deck.vector;
-    p.line(fmt::format("  CSM VECTOR EPOCH {} = {}, RELATIVE TO THE {}, BRCS", format_card_time(v.epoch),
-                       astro::format_utc(v.epoch.tt_s), astro::to_string(v.body)));
-    p.line(fmt::format("             R (E.R.)    {:>16.10f} {:>16.10f} {:>16.10f}    |R| {:>12.3f} KM",
-                       v.r_er.x(), v.r_er.y(), v.r_er.z(), v.r_er.norm() * deck.earth_radius_unit_km));
-    p.line(fmt::format("             V (E.R./HR) {:>16.10f} {:>16.10f} {:>16.10f}    |V| {:>12.6f} KM/S",
-                       v.v_er_per_hr.x(), v.v_er_per_hr.y(), v.v_er_per_hr.z(),
-                       v.v_er_per_hr.norm() * deck.earth_radius_unit_km / 3600.0));
+    if (result.trajectory_description) {
+        // The CSM's states from a file: its name (not its folder) and what it is.
+        print_wrapped(p, "  TRAJECTORY ",
+                      std::filesystem::path(result.trajectory_path.value_or("")).filename().string() + ": " +
+                          *result.trajectory_description);
+        p.line(
+            v.given
+                ? fmt::format("  CSM STATES FROM THE TRAJECTORY FILE; A SOLVED VECTOR IS AT EPOCH {} = {}",
+                              format_card_time(v.epoch), astro::format_utc(v.epoch.tt_s))
+                : std::string(
+                      "  CSM STATES FROM THE TRAJECTORY FILE; A SOLVED VECTOR IS AT ITS BATCH'S FIRST MARK"));
+    }
+    if (v.state_given) {
+        p.line(fmt::format("  CSM VECTOR EPOCH {} = {}, RELATIVE TO THE {}, BRCS", format_card_time(v.epoch),
+                           astro::format_utc(v.epoch.tt_s), astro::to_string(v.body)));
+        p.line(fmt::format("             R (E.R.)    {:>16.10f} {:>16.10f} {:>16.10f}    |R| {:>12.3f} KM",
+                           v.r_er.x(), v.r_er.y(), v.r_er.z(), v.r_er.norm() * deck.earth_radius_unit_km));
+        p.line(fmt::format("             V (E.R./HR) {:>16.10f} {:>16.10f} {:>16.10f}    |V| {:>12.6f} KM/S",
+                           v.v_er_per_hr.x(), v.v_er_per_hr.y(), v.v_er_per_hr.z(),
+                           v.v_er_per_hr.norm() * deck.earth_radius_unit_km / 3600.0));
+    }
     if (deck.refsmmat) {
         for (int i = 0; i < 3; ++i) {
             p.line(fmt::format("  {:<10} ROW {} {:>16.12f} {:>16.12f} {:>16.12f}", i == 0 ? "REFSMMAT" : "",
@@ -725,6 +740,13 @@ void write_report(std::ostream& out, const deck::Deck& deck, const processing::P
                                batch.apriori.from_previous && batch.solve.vector
                                    ? "; THE A PRIORI VECTOR: THE PREVIOUS BATCH'S, IF IT SOLVED FOR ONE"
                                    : ""));
+        }
+        if (run.trajectory_drift) {
+            const auto& d = *run.trajectory_drift;
+            p.line(fmt::format(
+                "  TRAJECTORY FILE AGAINST THE FORCE MODEL: PREDICTED FROM THE FILE'S STATE AT THE BATCH'S "
+                "EPOCH, THE CSM DRIFTS FROM THE FILE BY UP TO {:.3f} KM ({}) AND {:.3f} M/S OVER THE MARKS",
+                d.position_km, astro::format_utc(d.position_at_tt_s), d.velocity_km_s * 1e3));
         }
         p.line();
         print_marks(p, batch, run);

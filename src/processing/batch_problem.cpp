@@ -9,6 +9,7 @@
 
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/time.hpp"
+#include "starhorizon/astro/trajectory_file.hpp"
 #include "starhorizon/constants.hpp"
 
 namespace starhorizon::processing {
@@ -65,9 +66,17 @@ State full_apriori(const Apriori& horizon, const StartVector& start, const deck:
     return s;
 }
 
+// The arc of a batch's navigation model from its start vector; with a trajectory file, the file as
+// the vector's reference (its Phi predicted once, from the file's state at the vector's epoch).
 NavigationArc arc_of(const BatchGeometry& g, const StartVector& start) {
     const deck::TimeSpan span = batch_arc_span(*g.batch, start.vector.epoch_tt_s);
-    return {span.first_tt_s, span.last_tt_s, g.environment, g.predictor};
+    NavigationArc arc{span.first_tt_s, span.last_tt_s, g.environment, g.predictor, nullptr};
+    if (g.environment.trajectory) {
+        arc.reference = std::make_shared<const astro::FileReference>(
+            g.environment.trajectory, start.vector.epoch_tt_s, span.first_tt_s, span.last_tt_s, g.environment,
+            g.predictor);
+    }
+    return arc;
 }
 
 }  // namespace
@@ -84,6 +93,15 @@ double deck_brcs_year(const deck::Deck& deck) {
     }
     if (!std::isfinite(first)) first = deck.vector.epoch.tt_s;
     return astro::nearest_besselian_year(first);
+}
+
+astro::CsmVector deck_vector(const deck::Deck& deck, const deck::Batch& batch,
+                             const astro::PredictorEnvironment& env) {
+    if (!env.trajectory) return deck_vector(deck);
+    // The file's state at the VECTOR card's epoch, else at the batch's first mark.
+    const double epoch_tt_s =
+        deck.vector.given || batch.marks.empty() ? deck.vector.epoch.tt_s : batch.marks.front().time.tt_s;
+    return astro::file_vector(*env.trajectory, epoch_tt_s, env);
 }
 
 astro::CsmVector deck_vector(const deck::Deck& deck) {
@@ -119,11 +137,58 @@ std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::De
     return bundled_ephemeris();
 }
 
+std::shared_ptr<const astro::TrajectoryFile> deck_trajectory(const deck::Deck& deck) {
+    if (!deck.trajectory_path) return nullptr;
+    const std::string card = deck.trajectory_card > 0
+                                 ? "card " + std::to_string(deck.trajectory_card) + " (TRAJECTORY)"
+                                 : "trajectory";
+    std::shared_ptr<const astro::TrajectoryFile> file;
+    try {
+        file = astro::read_trajectory_file(*deck.trajectory_path);
+    } catch (const Error& e) {
+        // The file is the deck's input: name its card (a missing or bad file is bad input).
+        throw Error(ErrorCode::bad_input, deck.source + ": " + card + ": " + e.what());
+    }
+    // Every instant the deck reads the file at, covered: nothing is extrapolated.
+    const auto covered = [&](double tt_s, const std::string& what) {
+        if (astro::covers(*file, astro::tdb_from_tt(tt_s))) return;
+        std::string spans;
+        for (const astro::TrajectorySpan& s : file->coverage()) {
+            spans += (spans.empty() ? "" : " and ") + astro::format_utc(astro::tt_from_tdb(s.start_tdb_s)) +
+                     " to " + astro::format_utc(astro::tt_from_tdb(s.end_tdb_s));
+        }
+        throw Error(ErrorCode::bad_input,
+                    deck.source + ": " + what + " at " + astro::format_utc(tt_s) +
+                        " is outside the trajectory file '" + file->path() + "' (" +
+                        (deck.trajectory_card > 0 ? "TRAJECTORY card " + std::to_string(deck.trajectory_card)
+                                                  : "the scenario's trajectory") +
+                        "), which covers " + spans + ": nothing is extrapolated");
+    };
+    if (deck.vector.given) {
+        const std::string vector_card =
+            deck.vector.card > 0 ? "card " + std::to_string(deck.vector.card) + " (VECTOR)" : "the vector";
+        if (deck.vector.body != file->center()) {
+            throw Error(ErrorCode::bad_input,
+                        deck.source + ": " + vector_card + ": the vector's body is the " +
+                            astro::to_string(deck.vector.body) + ", but the trajectory file '" +
+                            file->path() + "' gives the CSM relative to the " +
+                            astro::to_string(file->center()));
+        }
+        covered(deck.vector.epoch.tt_s, vector_card + ": the epoch");
+    }
+    for (const deck::Batch& batch : deck.batches) {
+        for (const deck::Mark& mark : batch.marks)
+            covered(mark.time.tt_s, "card " + std::to_string(mark.card) + ": the mark");
+    }
+    return file;
+}
+
 astro::PredictorEnvironment deck_environment(const deck::Deck& deck, const ProcessOptions& options) {
     astro::PredictorEnvironment env;
     env.ephemeris = deck_ephemeris(deck, options);
     env.brcs_from_gcrs = astro::brcs_from_gcrs(deck_brcs_year(deck));
     env.dut1_s = deck.dut1_s;
+    env.trajectory = deck_trajectory(deck);
     return env;
 }
 
@@ -173,8 +238,9 @@ const State* BatchCarry::find(int method) const {
     return nullptr;
 }
 
-StartVector start_vector(const deck::Deck& deck, const deck::Batch& batch, const BatchCarry& previous) {
-    return start_from(deck_vector(deck), deck.vector_covariance, batch, previous);
+StartVector start_vector(const deck::Deck& deck, const deck::Batch& batch, const BatchCarry& previous,
+                         const astro::PredictorEnvironment& env) {
+    return start_from(deck_vector(deck, batch, env), deck.vector_covariance, batch, previous);
 }
 
 BatchGeometry make_batch_geometry(const deck::Deck& deck, std::size_t index, const astro::CsmVector& vector,
@@ -186,7 +252,7 @@ BatchGeometry make_batch_geometry(const deck::Deck& deck, std::size_t index, con
     g.vector = vector;
     g.environment = env;
     g.predictor = predictor;
-    g.deck_vector = deck_vector(deck);
+    g.deck_vector = deck_vector(deck, *g.batch, env);
     g.deck_vector_covariance = deck.vector_covariance;
     g.marks = std::make_shared<const std::vector<MarkGeometry>>(
         batch_geometry(deck, *g.batch, vector, env, predictor, catalog));
@@ -210,7 +276,6 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
     const bool resighted = !same_vector(start_.vector, g.vector);
     const bool default_solve = batch.solve.is_default();
     const geometry::Ellipsoid reference = options.estimator_reference.value_or(batch_reference(batch));
-    const NavigationArc arc = arc_of(g, start_);
 
     // The marks as the (h, bT) model reads them: the readings, and re-sighted from the start
     // vector's trajectory when it is not the geometry's.
@@ -219,8 +284,11 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
     // aberrated back to the apparent one the sextant sees, unit(U' + V/c).
     std::vector<MarkGeometry> measured;
     if (default_solve) {
-        std::optional<astro::CsmEphemeris> csm;
-        if (resighted) csm.emplace(start_.vector, arc.first_tt_s, arc.last_tt_s, g.environment, g.predictor);
+        std::unique_ptr<const astro::CsmTrajectory> csm;
+        if (resighted) {
+            const deck::TimeSpan span = batch_arc_span(batch, start_.vector.epoch_tt_s);
+            csm = trajectory_of(start_.vector, span.first_tt_s, span.last_tt_s, g.environment, g.predictor);
+        }
         inputs->reserve(marks.size());
         for (std::size_t j = 0; j < marks.size(); ++j) {
             MarkInput in = marks[j].input;
@@ -245,6 +313,7 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
     }
 
     const std::vector<Method> methods = batch_methods(batch);
+    const NavigationArc arc = default_solve ? NavigationArc{} : arc_of(g, start_);
     for (std::size_t k = 0; k < methods.size(); ++k) {
         MethodProblem p;
         p.method_ = methods[k];

@@ -2,7 +2,10 @@
 
 #include "starhorizon/processing/marks.hpp"
 
+#include <algorithm>
+
 #include "starhorizon/astro/frames.hpp"
+#include "starhorizon/astro/trajectory_file.hpp"
 #include "starhorizon/error.hpp"
 #include "starhorizon/geometry/aberration.hpp"
 #include "starhorizon/geometry/observation.hpp"
@@ -32,12 +35,12 @@ SextantMount deck_mount(const deck::Deck& deck) {
 }
 
 MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, const deck::Mark& mark,
-                           const astro::CsmEphemeris& csm, const astro::StarCatalog& catalog) {
+                           const astro::CsmTrajectory& csm, const astro::StarCatalog& catalog) {
     return mark_geometry(deck_sighting(mark, catalog), batch.body, deck_mount(deck), csm);
 }
 
 MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const SextantMount& mount,
-                           const astro::CsmEphemeris& csm) {
+                           const astro::CsmTrajectory& csm) {
     const astro::PredictorEnvironment& env = csm.environment();
     const Eigen::Matrix3d& brcs_from_gcrs = env.brcs_from_gcrs;
     const double t = sighting.tt_s;
@@ -98,6 +101,24 @@ MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const
     return g;
 }
 
+std::unique_ptr<const astro::CsmTrajectory> trajectory_of(const astro::CsmVector& vector, double start_tt_s,
+                                                          double end_tt_s,
+                                                          const astro::PredictorEnvironment& env,
+                                                          const astro::PredictorSettings& settings) {
+    if (!env.trajectory)
+        return std::make_unique<const astro::CsmEphemeris>(vector, start_tt_s, end_tt_s, env, settings);
+    const double start = std::min(start_tt_s, vector.epoch_tt_s), end = std::max(end_tt_s, vector.epoch_tt_s);
+    const astro::CsmVector reference = astro::file_vector(*env.trajectory, vector.epoch_tt_s, env);
+    const bool same = reference.central_body == vector.central_body &&
+                      reference.brcs.r_km == vector.brcs.r_km && reference.brcs.v_km_s == vector.brcs.v_km_s;
+    if (same && !settings.state_transition) {
+        return std::make_unique<const astro::FileTrajectory>(env.trajectory, start, end, env);
+    }
+    auto file_reference = std::make_shared<const astro::FileReference>(env.trajectory, vector.epoch_tt_s,
+                                                                       start, end, env, settings);
+    return std::make_unique<const astro::CorrectedTrajectory>(std::move(file_reference), vector);
+}
+
 deck::TimeSpan batch_arc_span(const deck::Batch& batch, double epoch_tt_s) {
     deck::TimeSpan span = deck::batch_span(batch);
     if (span.empty()) span.add(epoch_tt_s);
@@ -110,14 +131,14 @@ std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Bat
                                          const astro::PredictorSettings& predictor,
                                          const astro::StarCatalog& catalog) {
     const deck::TimeSpan span = batch_arc_span(batch, vector.epoch_tt_s);
-    const astro::CsmEphemeris csm(vector, span.first_tt_s, span.last_tt_s, env, predictor);
+    const auto csm = trajectory_of(vector, span.first_tt_s, span.last_tt_s, env, predictor);
     std::vector<MarkGeometry> marks;
     marks.reserve(batch.marks.size());
-    for (const auto& mark : batch.marks) marks.push_back(mark_geometry(deck, batch, mark, csm, catalog));
+    for (const auto& mark : batch.marks) marks.push_back(mark_geometry(deck, batch, mark, *csm, catalog));
     return marks;
 }
 
-geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphemeris& csm,
+geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmTrajectory& csm,
                                   astro::Body body) {
     geometry::Sighting sighting = mark.input.sighting;
     const astro::StateVector s = csm.state_brcs(body, mark.tt_s);

@@ -101,7 +101,16 @@ std::shared_ptr<const NavigationModel::Arc> NavigationModel::arc_of(const Vector
     vector.brcs.v_km_s = x0.tail<3>();
     astro::PredictorSettings settings = arc_.predictor;
     settings.state_transition = vector_partials_ && !frozen;
-    const astro::CsmEphemeris csm(vector, arc_.first_tt_s, arc_.last_tt_s, arc_.environment, settings);
+    // A trajectory file's reference: the file corrected along its Phi (no prediction a vector).
+    std::optional<astro::CsmEphemeris> predicted;
+    std::optional<astro::CorrectedTrajectory> corrected;
+    if (arc_.reference) {
+        corrected.emplace(arc_.reference, vector);
+    } else {
+        predicted.emplace(vector, arc_.first_tt_s, arc_.last_tt_s, arc_.environment, settings);
+    }
+    const astro::CsmTrajectory& csm = arc_.reference ? static_cast<const astro::CsmTrajectory&>(*corrected)
+                                                     : static_cast<const astro::CsmTrajectory&>(*predicted);
     auto arc = std::make_shared<Arc>();
     arc->x0 = x0;
     arc->states.reserve(marks_.size());

@@ -116,7 +116,7 @@ BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCar
     run.batch_index = index;
     try {
         run.reference = batch_reference(batch);
-        const StartVector start = start_vector(deck, batch, previous);
+        const StartVector start = start_vector(deck, batch, previous, env);
         auto geometry = std::make_shared<const BatchGeometry>(
             make_batch_geometry(deck, index, start.vector, catalog, env, predictor));
         run.geometry = geometry->marks;
@@ -131,6 +131,16 @@ BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCar
         for (const MethodProblem& method : problem.methods()) run.solutions.push_back(method.solve());
         judge_solutions(run, batch);
         if (batch.onboard) run.onboard = onboard_comparison(batch, run, start.vector, env, predictor);
+        if (env.trajectory && !batch.marks.empty()) {
+            // The force model's prediction from the file's state at the batch's epoch, against the file.
+            const astro::CsmVector at = deck_vector(deck, batch, env);
+            const deck::TimeSpan span = batch_arc_span(batch, at.epoch_tt_s);
+            const astro::FileReference reference(env.trajectory, at.epoch_tt_s, span.first_tt_s,
+                                                 span.last_tt_s, env, predictor);
+            std::vector<double> times;
+            for (const deck::Mark& m : batch.marks) times.push_back(m.time.tt_s);
+            run.trajectory_drift = reference.drift(times);
+        }
     } catch (const Error& e) {
         run.error = e.what();
     }
@@ -142,6 +152,10 @@ ProcessResult process_deck(const deck::Deck& deck, const astro::StarCatalog& cat
     ProcessResult result;
     const astro::PredictorEnvironment env = deck_environment(deck, options);
     result.ephemeris_description = env.ephemeris->describe();
+    if (env.trajectory) {
+        result.trajectory_description = env.trajectory->description();
+        result.trajectory_path = env.trajectory->path();
+    }
     const double brcs_year = deck_brcs_year(deck);
     BatchCarry carry;
     for (std::size_t b = 0; b < deck.batches.size(); ++b) {

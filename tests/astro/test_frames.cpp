@@ -259,3 +259,19 @@ TEST(Frames, EarthPoleIsTheThirdRowOfTheEarthFixedRotationToTheBit) {
     }
     EXPECT_THROW((void)a::earth_pole_gcrs(std::nan("")), sh::Error);
 }
+
+// The frame bias against its three angles (IERS Conventions 2010, eq. 5.33 and 5.21):
+// dalpha0 = -14.6 mas, xi0 = -16.617 mas, eta0 = -6.8192 mas, to first order
+//     B = [[1, dalpha0, -xi0], [-dalpha0, 1, -eta0], [xi0, eta0, 1]]
+// (the second-order terms are below 1e-14). ERFA's IAU 2006 bias, from the Fukushima-Williams
+// angles at J2000.0, differs from the three angles' by 1e-12 rad (0.2 micro-arcseconds).
+TEST(Frames, FrameBiasFromItsAngles) {
+    const double mas = arcsec / 1000.0;
+    const double da0 = -14.6 * mas, xi0 = -16.617 * mas, eta0 = -6.8192 * mas;
+    Eigen::Matrix3d b;
+    b << 1.0, da0, -xi0, -da0, 1.0, -eta0, xi0, eta0, 1.0;
+    const Eigen::Matrix3d m = a::eme2000_from_gcrs();
+    EXPECT_LT((m - b).cwiseAbs().maxCoeff(), 2e-12);
+    EXPECT_GT((m - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 7e-8);  // the bias is there
+    EXPECT_LT((m * m.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-15);
+}

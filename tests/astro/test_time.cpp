@@ -125,3 +125,17 @@ TEST(Time, BadInputs) {
     EXPECT_EQ(a::format_utc(a::tt_from_utc({{1969, 7, 20}, 20 * 3600 + 17 * 60 + 40.5})),
               "1969-07-20 20:17:40.500 UTC");
 }
+
+// TDB - TT against the two-term approximation of the Astronomical Almanac (Explanatory Supplement,
+// 3rd ed., eq. 3.17: 0.001657 sin g + 0.000022 sin(2g) s, g = 357.53 + 0.98560028 d degrees),
+// which is good to about 30 microseconds; and TT -> TDB -> TT returns the instant.
+TEST(Time, TdbMinusTtAndBack) {
+    for (const double days : {-11700.0, -11334.5, -4000.0, 0.0, 123.25, 9000.0}) {
+        const double tt_s = days * a::seconds_per_day;
+        const double g = (357.53 + 0.98560028 * days) * M_PI / 180.0;
+        const double almanac_s = 0.001657 * std::sin(g) + 0.000022 * std::sin(2.0 * g);
+        EXPECT_NEAR(a::tdb_minus_tt_s(tt_s), almanac_s, 3e-5) << days;
+        // to a few units in the last place of tt_s
+        EXPECT_NEAR(a::tt_from_tdb(a::tdb_from_tt(tt_s)), tt_s, 4e-16 * std::max(1.0, std::fabs(tt_s)));
+    }
+}

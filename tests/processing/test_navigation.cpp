@@ -46,7 +46,7 @@ Batch load(const std::string& name) {
         b.deck, batch, b.vector, env, {},
         sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), b.deck));
     const sh::deck::TimeSpan span = sh::processing::batch_arc_span(batch, b.vector.epoch_tt_s);
-    b.arc = {span.first_tt_s, span.last_tt_s, env, {}};
+    b.arc = {span.first_tt_s, span.last_tt_s, env, {}, nullptr};
     return b;
 }
 

@@ -54,7 +54,7 @@ const sh::deck::Deck& deck(const char* name) {
 std::unique_ptr<sp::BatchProblem> problem_of(const sh::deck::Deck& d) {
     const sh::astro::StarCatalog catalog = sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), d);
     const sh::astro::PredictorEnvironment env = sp::deck_environment(d, {});
-    const sp::StartVector start = sp::start_vector(d, d.batches.front(), {});
+    const sp::StartVector start = sp::start_vector(d, d.batches.front(), {}, env);
     return std::make_unique<sp::BatchProblem>(
         std::make_shared<const sp::BatchGeometry>(
             sp::make_batch_geometry(d, 0, start.vector, catalog, env, {})),

@@ -23,6 +23,11 @@ const char* to_string(Body body);
 /// @param[in] besselian_year  e.g. 1970.0
 Eigen::Matrix3d brcs_from_gcrs(double besselian_year);
 
+/// EME2000 (the J2000.0 mean equator and equinox of the IAU 2006 precession, the axes CCSDS
+/// messages call EME2000) from GCRS: r_eme2000 = eme2000_from_gcrs() * r_gcrs, the IAU 2006 frame
+/// bias (ERFA eraBp06's rb; about 23 mas, 0.8 m at 7000 km).
+Eigen::Matrix3d eme2000_from_gcrs();
+
 /// Earth-fixed axes from GCRS: v_ef = earth_fixed_from_gcrs * v_gcrs, with bias-precession-
 /// nutation to the true equator and equinox of date (IAU 2006/2000A, eraPnm06a) then Greenwich
 /// apparent sidereal time (eraGst06a's, from that same matrix by eraGst06). Polar motion is

@@ -45,44 +45,39 @@ struct PredictorSettings {
     bool state_transition = false;
 };
 
+class TrajectoryFile;  // trajectory_file.hpp
+
 /// Everything the predictor reads besides the vector: the solar-system ephemeris (may be null
 /// when no third body is included and only the central body is asked for), the batch's BRCS, and
-/// UT1 - UTC for the Earth's body-fixed axes.
+/// UT1 - UTC for the Earth's body-fixed axes; and a trajectory file when the CSM's states come
+/// from one (the TRAJECTORY card; null: from the predictor).
 struct PredictorEnvironment {
     std::shared_ptr<const SolarSystemEphemeris> ephemeris;
     Eigen::Matrix3d brcs_from_gcrs = Eigen::Matrix3d::Identity();
     double dut1_s = 0.0;
+    std::shared_ptr<const TrajectoryFile> trajectory;
 };
 
-/// The CSM ephemeris across a span.
-class CsmEphemeris {
+/// A CSM trajectory over a span: the CSM relative to its central body in BRCS, and from it the
+/// CSM relative to either body, in BRCS and in body-fixed axes. The predictor's CsmEphemeris is
+/// one; a trajectory read from a file (file_trajectory.hpp) is another.
+class CsmTrajectory {
 public:
-    /// Propagates `vector` to cover [start_tt_s, end_tt_s] (the span is widened to include the
-    /// epoch; times may lie before or after it).
-    /// The central body's pole (Earth: true pole of date; Moon: IAU 2009 pole) is taken at the
-    /// span's midpoint and held fixed: over 30 h it moves by < 0.1" (Earth) and < 0.01 deg (Moon).
-    /// @throws Error(invalid_argument) for non-finite input, a vector inside its body, or a span
-    ///     outside the solar-system ephemeris; Error(not_converged) if the integrator fails.
-    CsmEphemeris(const CsmVector& vector, double start_tt_s, double end_tt_s, const PredictorEnvironment& env,
-                 const PredictorSettings& settings = {});
+    virtual ~CsmTrajectory() = default;
 
     [[nodiscard]] double start_tt_s() const { return start_tt_s_; }
     [[nodiscard]] double end_tt_s() const { return end_tt_s_; }
-    [[nodiscard]] Body central_body() const { return vector_.central_body; }
-    [[nodiscard]] const CsmVector& vector() const { return vector_; }
-    /// Integrator steps taken (both directions) and right-hand-side evaluations.
-    [[nodiscard]] int steps() const { return static_cast<int>(segments_.size()); }
-    [[nodiscard]] long evaluations() const { return evaluations_; }
+    [[nodiscard]] Body central_body() const { return central_body_; }
+    [[nodiscard]] const PredictorEnvironment& environment() const { return env_; }
 
     /// CSM relative to its central body, BRCS (km, km/s).
     /// @throws Error(invalid_argument) when tt_s is outside [start_tt_s(), end_tt_s()].
-    [[nodiscard]] StateVector central_state_brcs(double tt_s) const;
+    [[nodiscard]] virtual StateVector central_state_brcs(double tt_s) const = 0;
 
     /// Phi(t, t0) = d(r, v)(t) / d(r, v)(t0) (km, km/s; relative to the central body, BRCS), t0
-    /// the vector's epoch, from the variational equations.
-    /// @throws Error(invalid_argument) when the ephemeris was made without
-    ///     PredictorSettings::state_transition, or tt_s is outside the span.
-    [[nodiscard]] Eigen::Matrix<double, 6, 6> state_transition(double tt_s) const;
+    /// the epoch of the vector the trajectory is of.
+    /// @throws Error(invalid_argument) when the trajectory has none, or tt_s is outside the span.
+    [[nodiscard]] virtual Eigen::Matrix<double, 6, 6> state_transition(double tt_s) const = 0;
 
     /// CSM relative to `body` (which may differ from the central body), BRCS (km, km/s):
     /// r = r_central - r_body(central), v likewise (the body's ephemeris rotated into BRCS).
@@ -96,12 +91,53 @@ public:
 
     /// theta(t): BRCS -> body-fixed for `body` at tt_s (with the environment's UT1 - UTC):
     ///     v_bf = theta * v_brcs, theta = body_fixed_from_gcrs * brcs_from_gcrs'.
-    /// The Earth's from an EarthOrientation shared by the copies of this ephemeris (its nutation
+    /// The Earth's from an EarthOrientation shared by the copies of this trajectory (its nutation
     /// interpolated: eraPnm06a and eraGst06a to rounding, frames.hpp), the Moon's as
     /// moon_fixed_from_gcrs.
     [[nodiscard]] Eigen::Matrix3d body_fixed_from_brcs(Body body, double tt_s) const;
 
-    [[nodiscard]] const PredictorEnvironment& environment() const { return env_; }
+protected:
+    CsmTrajectory(Body central_body, const PredictorEnvironment& env);
+    CsmTrajectory(const CsmTrajectory&) = default;
+    CsmTrajectory(CsmTrajectory&&) noexcept = default;
+    CsmTrajectory& operator=(const CsmTrajectory&) = default;
+    CsmTrajectory& operator=(CsmTrajectory&&) noexcept = default;
+    /// The span the trajectory covers (the derived class's constructor sets it).
+    void set_span(double start_tt_s, double end_tt_s) {
+        start_tt_s_ = start_tt_s;
+        end_tt_s_ = end_tt_s;
+    }
+
+private:
+    Body central_body_ = Body::earth;
+    PredictorEnvironment env_;
+    std::shared_ptr<const EarthOrientation> earth_orientation_;
+    double start_tt_s_ = 0.0, end_tt_s_ = 0.0;
+};
+
+/// The CSM ephemeris across a span, predicted from a vector.
+class CsmEphemeris final : public CsmTrajectory {
+public:
+    /// Propagates `vector` to cover [start_tt_s, end_tt_s] (the span is widened to include the
+    /// epoch; times may lie before or after it).
+    /// The central body's pole (Earth: true pole of date; Moon: IAU 2009 pole) is taken at the
+    /// span's midpoint and held fixed: over 30 h it moves by < 0.1" (Earth) and < 0.01 deg (Moon).
+    /// @throws Error(invalid_argument) for non-finite input, a vector inside its body, or a span
+    ///     outside the solar-system ephemeris; Error(not_converged) if the integrator fails.
+    CsmEphemeris(const CsmVector& vector, double start_tt_s, double end_tt_s, const PredictorEnvironment& env,
+                 const PredictorSettings& settings = {});
+
+    [[nodiscard]] const CsmVector& vector() const { return vector_; }
+    /// Integrator steps taken (both directions) and right-hand-side evaluations.
+    [[nodiscard]] int steps() const { return static_cast<int>(segments_.size()); }
+    [[nodiscard]] long evaluations() const { return evaluations_; }
+
+    [[nodiscard]] StateVector central_state_brcs(double tt_s) const override;
+
+    /// Phi(t, t0) from the variational equations.
+    /// @throws Error(invalid_argument) when the ephemeris was made without
+    ///     PredictorSettings::state_transition, or tt_s is outside the span.
+    [[nodiscard]] Eigen::Matrix<double, 6, 6> state_transition(double tt_s) const override;
 
 private:
     struct Segment {
@@ -109,10 +145,7 @@ private:
         std::vector<double> coeffs;  ///< n coefficients per component, components_ interleaved
     };
     CsmVector vector_;
-    PredictorEnvironment env_;
     PredictorSettings settings_;
-    std::shared_ptr<const EarthOrientation> earth_orientation_;
-    double start_tt_s_ = 0.0, end_tt_s_ = 0.0;
     std::vector<Segment> segments_;  ///< sorted by t0_s
     std::size_t components_ = 6;     ///< 6: r, v; 42: and Phi, row by row
     long evaluations_ = 0;

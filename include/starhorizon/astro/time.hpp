@@ -4,7 +4,8 @@
 ///
 /// Every instant inside the library is a double `tt_s`: TT seconds since J2000.0
 /// (JD 2451545.0 TT). Its resolution, about 1e-7 s over this century, moves a CSM by 1 mm.
-/// The JPL ephemeris is read at TDB = TT (TDB - TT < 1.7 ms: at most 1.7 m of Moon position).
+/// The JPL ephemeris is read at TDB = TT (TDB - TT < 1.7 ms: at most 1.7 m of Moon position); a
+/// CSM trajectory file's TDB times are converted (tdb_from_tt), since 1.7 ms moves a CSM by 13 m.
 
 #include <string>
 
@@ -60,6 +61,19 @@ double tt_from_gmt_clock(const CalendarDate& zero, double clock_s);
 inline double tt_from_get(double liftoff_tt_s, double get_s) {
     return liftoff_tt_s + get_s;
 }
+
+/// TDB - TT (s) at a TT instant for a geocentric observer (ERFA eraDtdb, the Fairhead & Bretagnon
+/// series: |TDB - TT| < 1.7 ms, to a few ns).
+double tdb_minus_tt_s(double tt_s);
+
+/// TDB seconds since J2000.0 (JD 2451545.0 TDB) of a TT instant: tt_s + tdb_minus_tt_s(tt_s).
+inline double tdb_from_tt(double tt_s) {
+    return tt_s + tdb_minus_tt_s(tt_s);
+}
+
+/// TT seconds since J2000.0 of a TDB instant, the inverse of tdb_from_tt (to 1e-15 s: TDB - TT
+/// changes by < 4e-8 s a second, so one correction of the first guess suffices; two are taken).
+double tt_from_tdb(double tdb_s);
 
 /// The UTC calendar instant of a TT time.
 UtcTime utc_from_tt(double tt_s);

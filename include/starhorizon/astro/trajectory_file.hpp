@@ -21,6 +21,7 @@
 
 #include "starhorizon/astro/ephemeris.hpp"
 #include "starhorizon/astro/frames.hpp"
+#include "starhorizon/astro/predictor.hpp"
 
 namespace starhorizon::astro {
 
@@ -63,6 +64,10 @@ bool covers(const TrajectoryFile& file, double tdb_s);
 ///     for anything it does not accept.
 std::shared_ptr<const TrajectoryFile> read_oem_file(const std::string& path);
 
+/// Reads a CCSDS OEM in KVN from its text, `source` naming it in messages (what read_oem_file
+/// does after reading the file; the fuzz target's entry).
+std::shared_ptr<const TrajectoryFile> read_oem(const std::string& text, const std::string& source);
+
 /// Reads the CSM's trajectory from an SPK file: the segments of types 2, 3, 9 and 13 of one
 /// target, all relative to one center, the Earth (399) or the Moon (301), in frame J2000
 /// (spk_trajectory.cpp).
@@ -77,5 +82,87 @@ std::shared_ptr<const TrajectoryFile> read_spk_trajectory(const std::string& pat
 /// Reads either, by the file's first bytes ("DAF/SPK" an SPK, "CCSDS_OEM_VERS" an OEM).
 /// @throws as the readers, or Error(bad_input) for a file that is neither.
 std::shared_ptr<const TrajectoryFile> read_trajectory_file(const std::string& path);
+
+/// A trajectory file as the processor reads it: the CSM relative to the file's center over a
+/// span, in BRCS at TT instants,
+///     r_brcs = brcs_from_gcrs * r_gcrs(tdb(t)),   v_brcs = brcs_from_gcrs * v_gcrs(tdb(t)),
+/// with the environment's brcs_from_gcrs and tdb(t) = tdb_from_tt(t) (time.hpp).
+class FileTrajectory final : public CsmTrajectory {
+public:
+    /// @param[in] start_tt_s, end_tt_s  the span it is read over (TT s since J2000.0), which the
+    ///     file need not cover whole (a time it does not cover is an error when asked for)
+    /// @throws Error(invalid_argument) for a null file or a span that is not finite with start <= end.
+    FileTrajectory(std::shared_ptr<const TrajectoryFile> file, double start_tt_s, double end_tt_s,
+                   const PredictorEnvironment& env);
+
+    [[nodiscard]] const TrajectoryFile& file() const { return *file_; }
+    [[nodiscard]] const std::shared_ptr<const TrajectoryFile>& shared_file() const { return file_; }
+
+    /// @throws Error(invalid_argument) outside the span; Error(bad_input) (the file's) where the
+    ///     file does not cover tt_s.
+    [[nodiscard]] StateVector central_state_brcs(double tt_s) const override;
+    /// A file carries no state transition matrix: @throws Error(invalid_argument).
+    [[nodiscard]] Eigen::Matrix<double, 6, 6> state_transition(double tt_s) const override;
+
+private:
+    std::shared_ptr<const TrajectoryFile> file_;
+};
+
+/// The CSM's state a trajectory file gives at an epoch, as a vector: relative to the file's
+/// center, BRCS (r_brcs = brcs_from_gcrs * r_gcrs at TDB(t)).
+/// @throws Error(bad_input) (the file's) when the file does not cover epoch_tt_s.
+CsmVector file_vector(const TrajectoryFile& file, double epoch_tt_s, const PredictorEnvironment& env);
+
+/// A trajectory file as the reference of a vector solved for at an epoch t0 (docs/model.md §6,
+/// "A trajectory from a file"): the file's state there, x_ref = x_file(t0), and the force model's
+/// prediction from it with its state transition matrix Phi(t, t0), over a span. The trajectory of
+/// a vector x0 at t0 is the file's corrected to first order along the prediction,
+///     x(t) = x_file(t) + Phi(t, t0) (x0 - x_ref)
+/// (the file itself for x0 = x_ref), and the prediction's distance from the file shows how far
+/// the file's dynamics and the force model's differ (drift()).
+class FileReference {
+public:
+    /// @param[in] epoch_tt_s  t0 (TT s since J2000.0), which the file must cover
+    /// @param[in] start_tt_s, end_tt_s  the span (widened to hold t0)
+    /// @throws Error(bad_input) when the file does not cover t0; as CsmEphemeris.
+    FileReference(std::shared_ptr<const TrajectoryFile> file, double epoch_tt_s, double start_tt_s,
+                  double end_tt_s, const PredictorEnvironment& env, const PredictorSettings& settings);
+
+    [[nodiscard]] const std::shared_ptr<const TrajectoryFile>& file() const { return file_; }
+    /// x_ref: the file's state at t0.
+    [[nodiscard]] const CsmVector& vector() const { return prediction_.vector(); }
+    /// The force model's prediction from x_ref, with Phi(t, t0).
+    [[nodiscard]] const CsmEphemeris& prediction() const { return prediction_; }
+    /// The file over the span (FileTrajectory).
+    [[nodiscard]] const FileTrajectory& trajectory() const { return file_trajectory_; }
+
+    /// How far the prediction from x_ref is from the file at each of `times_tt_s` (which the file
+    /// covers): the largest distance (km) and speed difference (km/s), and when.
+    struct Drift {
+        double position_km = 0.0, velocity_km_s = 0.0;
+        double position_at_tt_s = 0.0;
+    };
+    [[nodiscard]] Drift drift(const std::vector<double>& times_tt_s) const;
+
+private:
+    std::shared_ptr<const TrajectoryFile> file_;
+    FileTrajectory file_trajectory_;
+    CsmEphemeris prediction_;
+};
+
+/// The trajectory of a vector x0 at a file reference's epoch (FileReference):
+///     x(t) = x_file(t) + Phi(t, t0) (x0 - x_ref),   Phi(t, t0) the prediction's.
+class CorrectedTrajectory final : public CsmTrajectory {
+public:
+    /// @throws Error(invalid_argument) for a null reference, or a vector of another epoch or body.
+    CorrectedTrajectory(std::shared_ptr<const FileReference> reference, const CsmVector& vector);
+
+    [[nodiscard]] StateVector central_state_brcs(double tt_s) const override;
+    [[nodiscard]] Eigen::Matrix<double, 6, 6> state_transition(double tt_s) const override;
+
+private:
+    std::shared_ptr<const FileReference> reference_;
+    Vector6 dx_;  ///< x0 - x_ref (km, km/s)
+};
 
 }  // namespace starhorizon::astro

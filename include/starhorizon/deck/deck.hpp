@@ -55,9 +55,15 @@ struct CardTime {
     double tt_s = 0.0;  ///< TT seconds since J2000.0
 };
 
-/// The CSM state vector (VECTOR, POSITION, VELOCITY cards), as keyed.
+/// The CSM state vector (VECTOR, POSITION, VELOCITY cards), as keyed. With a TRAJECTORY file the
+/// file gives the states: VECTOR, when given, names only the epoch of a solved vector, and
+/// POSITION and VELOCITY are not keyed.
 struct VectorCards {
-    int card = 0;  ///< the VECTOR card
+    int card = 0;  ///< the VECTOR card (0 for a scenario's vector, or none)
+    /// An epoch is given (VECTOR card, or a scenario's vector.epoch); false only with TRAJECTORY.
+    bool given = true;
+    /// The state is given (POSITION and VELOCITY, or a scenario's vector); false with TRAJECTORY.
+    bool state_given = true;
     CardTime epoch;
     astro::Body body = astro::Body::earth;
     Eigen::Vector3d r_er = Eigen::Vector3d::Zero();         ///< BRCS, earth radii
@@ -168,6 +174,10 @@ struct Deck {
     double dut1_s = 0.0;                                            ///< UT1UTC
     std::optional<std::string> ephemeris_path;  ///< EPHEMERIS, resolved against the deck's folder
     int ephemeris_card = 0;                     ///< the EPHEMERIS card (0: none)
+    /// TRAJECTORY: the CSM's states come from this file (a CCSDS OEM or an SPK), resolved against
+    /// the deck's folder, instead of the predictor's integration of VECTOR.
+    std::optional<std::string> trajectory_path;
+    int trajectory_card = 0;  ///< the TRAJECTORY card (0: none, or a scenario's trajectory key)
     /// OPTICS (eps, rad); the note's 32 deg 31' 23.15" by default.
     double shaft_offset_rad = constants::optics_shaft_offset_note_rad;
     VectorCards vector;

@@ -78,9 +78,10 @@ struct Scenario {
 /// @param[in] json_text  the scenario's bytes
 /// @param[in] source  name for messages (the file name)
 /// @param[in] catalog  the star catalog sightings' stars are looked up in (with the scenario's own)
+/// @param[in] folder  folder a relative "trajectory" path is resolved against ("" = as given)
 /// @throws Error(bad_input); Error(io) when the bundled ephemeris cannot be read.
 Scenario read_scenario(const std::string& json_text, const std::string& source,
-                       const astro::StarCatalog& catalog);
+                       const astro::StarCatalog& catalog, const std::string& folder = "");
 /// Reads a scenario file (no more of it than max_scenario_bytes and a byte); its name without
 /// the folder is the source. @throws Error(io) when it cannot be read; otherwise as read_scenario.
 Scenario read_scenario_file(const std::string& path, const astro::StarCatalog& catalog);

@@ -65,6 +65,13 @@ double deck_brcs_year(const deck::Deck& deck);
 /// deck's ERADIUS).
 astro::CsmVector deck_vector(const deck::Deck& deck);
 
+/// The vector a batch of a deck starts from: deck_vector; or with a trajectory file in `env`
+/// (TRAJECTORY), the file's state at the VECTOR card's epoch, else at the batch's first mark
+/// (relative to the file's center, BRCS).
+/// @throws Error(bad_input) (the file's) when the file does not cover that epoch.
+astro::CsmVector deck_vector(const deck::Deck& deck, const deck::Batch& batch,
+                             const astro::PredictorEnvironment& env);
+
 /// The reference ellipsoid of a batch.
 geometry::Ellipsoid batch_reference(const deck::Batch& batch);
 
@@ -74,7 +81,13 @@ geometry::Ellipsoid batch_reference(const deck::Batch& batch);
 std::shared_ptr<const astro::SolarSystemEphemeris> deck_ephemeris(const deck::Deck& deck,
                                                                   const ProcessOptions& options);
 
-/// What the predictor reads for a deck: its ephemeris, its BRCS (deck_brcs_year) and UT1 - UTC.
+/// The trajectory file of a deck (TRAJECTORY; null: none), read, with every instant the deck
+/// reads it at checked: the VECTOR epoch and every mark inside its coverage, the VECTOR body its
+/// center. @throws Error(bad_input) naming the card, the file and the time.
+std::shared_ptr<const astro::TrajectoryFile> deck_trajectory(const deck::Deck& deck);
+
+/// What the predictor reads for a deck: its ephemeris, its BRCS (deck_brcs_year), UT1 - UTC, and
+/// its trajectory file (deck_trajectory).
 astro::PredictorEnvironment deck_environment(const deck::Deck& deck, const ProcessOptions& options);
 
 /// The methods a batch runs, method 1 first.
@@ -104,7 +117,8 @@ struct StartVector {
     /// the a priori takes.
     std::optional<State> carried;
 };
-StartVector start_vector(const deck::Deck& deck, const deck::Batch& batch, const BatchCarry& previous);
+StartVector start_vector(const deck::Deck& deck, const deck::Batch& batch, const BatchCarry& previous,
+                         const astro::PredictorEnvironment& env);
 
 /// A batch's marks along the trajectory of one vector: the geometry a batch problem is built on.
 struct BatchGeometry {

@@ -4,6 +4,7 @@
 /// the predicted ephemeris, the star's apparent direction, the sextant's lines of sight, and all
 /// of it in body-fixed axes, as the measurement models read it.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,7 +78,7 @@ struct SextantMount {
 /// CSM's barycentric velocity (Vsp + V), in BRCS; with optics and a REFSMMAT, the sextant lines
 /// of sight, v_brcs = refsmmat' * nb_from_sm' * v_nb; all rotated to body-fixed axes by theta(t).
 MarkGeometry mark_geometry(const MarkSighting& sighting, astro::Body body, const SextantMount& mount,
-                           const astro::CsmEphemeris& csm);
+                           const astro::CsmTrajectory& csm);
 
 /// A deck's mark as a MarkSighting (its star resolved in `catalog`).
 /// @throws Error(bad_input) naming the card for a star the catalog does not hold.
@@ -88,10 +89,21 @@ SextantMount deck_mount(const deck::Deck& deck);
 
 /// mark_geometry of a deck's mark: deck_sighting, deck_mount and the batch's body.
 MarkGeometry mark_geometry(const deck::Deck& deck, const deck::Batch& batch, const deck::Mark& mark,
-                           const astro::CsmEphemeris& csm, const astro::StarCatalog& catalog);
+                           const astro::CsmTrajectory& csm, const astro::StarCatalog& catalog);
 
-/// The CSM ephemeris over a batch's marks from `vector` and each mark's geometry along it, in
-/// the batch's order. @throws Error as mark_geometry and the predictor (e.g. a time outside the
+/// The CSM's trajectory from `vector` over [start_tt_s, end_tt_s] (widened to its epoch): the
+/// predictor's (astro::CsmEphemeris); or, with a trajectory file in `env` (TRAJECTORY), the
+/// file's: the file itself when `vector` is the file's state at its epoch and no state transition
+/// is asked for, else the file corrected along the force model's Phi (astro::CorrectedTrajectory,
+/// docs/model.md §6).
+/// @throws Error as the predictor, or bad_input (the file's) for an epoch the file does not cover.
+std::unique_ptr<const astro::CsmTrajectory> trajectory_of(const astro::CsmVector& vector, double start_tt_s,
+                                                          double end_tt_s,
+                                                          const astro::PredictorEnvironment& env,
+                                                          const astro::PredictorSettings& settings);
+
+/// The CSM trajectory over a batch's marks from `vector` (trajectory_of) and each mark's geometry
+/// along it, in the batch's order. @throws Error as mark_geometry and the predictor (e.g. a time outside the
 /// ephemeris).
 std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Batch& batch,
                                          const astro::CsmVector& vector,
@@ -105,6 +117,7 @@ deck::TimeSpan batch_arc_span(const deck::Batch& batch, double epoch_tt_s);
 /// A mark's sighting seen from another CSM trajectory: the same star, horizon and theta(t),
 /// the vehicle where `csm` has it relative to `body` at the mark's time (body-fixed):
 ///     r_bf = theta * r_brcs, v_bf = theta * v_brcs.
-geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmEphemeris& csm, astro::Body body);
+geometry::Sighting sighting_along(const MarkGeometry& mark, const astro::CsmTrajectory& csm,
+                                  astro::Body body);
 
 }  // namespace starhorizon::processing

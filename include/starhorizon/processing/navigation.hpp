@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include "starhorizon/astro/predictor.hpp"
+#include "starhorizon/astro/trajectory_file.hpp"
 #include "starhorizon/estimation/bayes_estimator.hpp"
 #include "starhorizon/processing/marks.hpp"
 #include "starhorizon/processing/solution.hpp"
@@ -42,6 +43,10 @@ struct NavigationArc {
     double first_tt_s = 0.0, last_tt_s = 0.0;  ///< the marks' span (the epoch is added)
     astro::PredictorEnvironment environment;
     astro::PredictorSettings predictor;
+    /// With a trajectory file: the file as the reference of the solved vector, at the vector's
+    /// epoch over the span. Each vector's trajectory is then the file corrected along Phi,
+    /// x(t) = x_file(t) + Phi(t, t0) (x0 - x_ref) (astro::CorrectedTrajectory), not predicted.
+    std::shared_ptr<const astro::FileReference> reference;
 };
 
 /// A trajectory predicted for one vector X0: each mark's CSM state relative to the horizon body

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "starhorizon/astro/star_catalog.hpp"
+#include "starhorizon/astro/trajectory_file.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/processing/batch_problem.hpp"
 #include "starhorizon/processing/marks.hpp"
@@ -50,7 +51,11 @@ struct BatchRun {
     std::vector<Solution> solutions;           ///< one a requested method, method 1 first
     std::vector<Verdict> verdicts;             ///< the verdict on each solution, same order
     std::optional<OnboardComparison> onboard;  ///< with an ONBOARD card
-    std::optional<std::string> error;          ///< the batch could not be processed
+    /// With a trajectory file (TRAJECTORY): how far the force model's prediction from the file's
+    /// state at the batch's vector epoch drifts from the file over the batch's marks (the file's
+    /// dynamics against ours; docs/model.md §6).
+    std::optional<astro::FileReference::Drift> trajectory_drift;
+    std::optional<std::string> error;  ///< the batch could not be processed
     [[nodiscard]] const std::vector<MarkGeometry>& marks() const;
     /// Processed, and every estimate solved (suspect or not).
     [[nodiscard]] bool ok() const;
@@ -60,6 +65,9 @@ struct BatchRun {
 
 struct ProcessResult {
     std::string ephemeris_description;  ///< the SPK file used, for the report
+    /// The trajectory file the CSM's states came from (TRAJECTORY), its description
+    /// (TrajectoryFile::description) and path; none: the predictor's.
+    std::optional<std::string> trajectory_description, trajectory_path;
     std::vector<BatchRun> batches;
     /// Every batch processed and every estimate solved.
     [[nodiscard]] bool ok() const;
