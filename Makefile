@@ -82,22 +82,26 @@ sanitize: deps
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ctest --output-on-failure -j $(JOBS)
 
-# The readers' libFuzzer targets (deck and scenario), built in build-asan (above: ASan + UBSan),
-# each seeded from the test inputs and run for FUZZ_SECONDS. New inputs are kept in
-# build-asan/fuzz/corpus-NAME and the output in build-asan/fuzz/NAME.log; a finding stops it with
-# the input saved as build-asan/fuzz/crash-* (or leak-*, timeout-*) and the end of the log printed.
+# The readers' libFuzzer targets (deck, scenario and the SPK trajectory reader), built in
+# build-asan (above: ASan + UBSan), each seeded from the test inputs and run for FUZZ_SECONDS.
+# New inputs are kept in build-asan/fuzz/corpus-NAME and the output in build-asan/fuzz/NAME.log;
+# a finding stops it with the input saved as build-asan/fuzz/crash-* (or leak-*, timeout-*) and
+# the end of the log printed. Inputs up to 4096 bytes, an SPK file's up to 12288 (its seeds, the
+# SPICE-written files of tests/data/spk/, are 6-10 KB).
+FUZZ_TARGETS = deck scenario spk
 fuzz: deps
 	@tools/install-deps.sh --fuzz
 	@$(ASAN_CONFIGURE)
 	@mkdir -p build-asan/fuzz
-	@cmake --build build-asan -j $(JOBS) --target fuzz_deck fuzz_scenario >build-asan/fuzz/build.log 2>&1 || \
+	@cmake --build build-asan -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS)) >build-asan/fuzz/build.log 2>&1 || \
 		{ tail -n 40 build-asan/fuzz/build.log; exit 1; }
-	@rm -rf build-asan/fuzz/seeds-deck build-asan/fuzz/seeds-scenario
-	@mkdir -p build-asan/fuzz/seeds-deck build-asan/fuzz/seeds-scenario build-asan/fuzz/corpus-deck build-asan/fuzz/corpus-scenario
+	@for name in $(FUZZ_TARGETS); do rm -rf build-asan/fuzz/seeds-$$name; mkdir -p build-asan/fuzz/seeds-$$name build-asan/fuzz/corpus-$$name; done
 	@cp tests/decks/good/*.deck tests/decks/bad/*.deck build-asan/fuzz/seeds-deck/
 	@cp data/scenarios/*.json tests/scenarios/bad/*.json build-asan/fuzz/seeds-scenario/
-	@for name in deck scenario; do \
-		cd build-asan/fuzz && if ../bin/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -timeout=10 \
+	@cp tests/data/spk/*.bsp build-asan/fuzz/seeds-spk/
+	@for name in $(FUZZ_TARGETS); do \
+		max_len=4096; [ $$name = spk ] && max_len=12288; \
+		cd build-asan/fuzz && if ../bin/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=$$max_len -timeout=10 \
 			-dict=../../tests/fuzz/$$name.dict -print_final_stats=1 corpus-$$name seeds-$$name >$$name.log 2>&1; then \
 			echo "fuzz_$$name:"; grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' $$name.log; \
 		else \

@@ -84,7 +84,9 @@ starhorizon_layer(astro
   astro/frames.cpp
   astro/data_check.cpp
   astro/star_catalog.cpp
+  astro/daf.cpp  # the DAF/SPK file level, shared by the two SPK readers
   astro/spk.cpp
+  astro/spk_trajectory.cpp  # the CSM trajectory from an SPK file (TrajectoryFile)
   astro/ephemeris.cpp
   astro/force_model.cpp
   astro/predictor.cpp)

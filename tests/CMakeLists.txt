@@ -47,7 +47,7 @@ target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
 starhorizon_add_test(test_star_catalog astro/test_star_catalog.cpp)
 target_link_libraries(test_star_catalog PRIVATE ERFA::erfa)
 starhorizon_add_test(test_ephemeris astro/test_ephemeris.cpp astro/test_spk_reader.cpp
-  astro/test_spk_header_checks.cpp)
+  astro/test_spk_header_checks.cpp astro/test_spk_trajectory.cpp)
 target_link_libraries(test_ephemeris PRIVATE ERFA::erfa)
 starhorizon_add_test(test_deck deck/test_deck_reader.cpp deck/test_deck_writer.cpp deck/test_deck_rules.cpp)
 target_link_libraries(test_deck PRIVATE GeographicLib::GeographicLib)

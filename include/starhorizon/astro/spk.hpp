@@ -1,7 +1,9 @@
 #pragma once
 /// @file spk.hpp
 /// A small reader for NAIF DAF/SPK files with type-2 (Chebyshev position) segments: the format
-/// of the JPL Development Ephemerides (DE4xx) and of their excerpts.
+/// of the JPL Development Ephemerides (DE4xx) and of their excerpts. The CSM trajectory reader
+/// (read_spk_trajectory, trajectory_file.hpp) shares its file level (src/astro/daf.hpp) and reads
+/// types 2, 3, 9 and 13 ("CSM trajectories", below).
 ///
 /// The format, as this reader takes it (NAIF "DAF Required Reading" and "SPK Required Reading"):
 ///
@@ -31,6 +33,41 @@
 ///   the degree + 1 Chebyshev coefficients of x, of y and of z (km), RSIZE = 2 + 3 (degree + 1).
 ///   Position p(t) = sum_k c_k T_k(s), s = (t - MID) / RADIUS in [-1, 1]; velocity (km/s) is
 ///   the derivative sum_k c_k T'_k(s) divided by RADIUS.
+///
+/// **CSM trajectories** (read_spk_trajectory, spk_trajectory.cpp): the segments of one target
+/// relative to one center, the Earth [399] or the Moon [301], frame J2000 (other centers and
+/// frames are refused, naming them), of four types. A CSM file is small: each segment is checked
+/// whole and decoded as the file is opened (the file is not kept mapped).
+///
+/// - **Type 2** as above, and **type 3** (Chebyshev position and velocity) the same with six series
+///   a record, x y z then vx vy vz, RSIZE = 2 + 6 (degree + 1): its velocity is its own series, not
+///   the derivative. Both: the directory as type 2's, each record's MID and RADIUS those it implies,
+///   every coefficient finite. The records' joins are not checked (a CSM fit need not join to a
+///   JPL ephemeris's rounding). The record of t is floor((t - INIT) / INTLEN), the last at the end.
+/// - **Type 9** (Lagrange, unequal time steps) and **type 13** (Hermite, unequal time steps): N
+///   states of six words (x y z, km; vx vy vz, km/s), then their N epochs (TDB s, strictly
+///   increasing), then the epoch directory, floor((N - 1) / 100) words repeating epochs 100, 200,
+///   ..., then a control word and N: for type 9 the polynomial degree D (1-27, as SPICE's writer
+///   spkw09 takes), a window of D + 1 states; for type 13 the window size minus one (a window of
+///   W = 1-14 states, degree 2 W - 1, as spkw13 takes). The segment must hold exactly
+///   7 N + floor((N - 1) / 100) + 2 words (N is checked against the segment's length before
+///   anything is read from it), the window at most N states, the directory equal to the epochs it
+///   repeats, the summary's coverage within epochs 1 .. N, and every state finite.
+/// - **The window** (SPICE's SPKR09, for types 9 and 13 alike): LOW is the last epoch before t (the
+///   first epoch when there is none) and LOW + 1 the next. A window of an even W states has LOW as
+///   its (W / 2)-th state; an odd one is centred on the nearer of LOW and LOW + 1 (LOW + 1 when they
+///   are as near); a window that would pass an end of the segment is moved inside it. The epochs
+///   are searched by bisection, which finds the LOW that SPICE's walk of the directory finds.
+/// - **Evaluation**: type 9 interpolates each of the six components by the Lagrange polynomial
+///   through the window's values (Neville's scheme, as SPICE's LGRINT: the velocity from the
+///   velocities, not differentiated); type 13 each position axis by the Hermite polynomial that
+///   matches the window's positions and velocities (as SPICE's HRMINT), the velocity its
+///   derivative. Tested against SPICE on files SPICE wrote (tools/make_spk_fixtures.py): 2e-12 km
+///   and 3e-14 km/s at worst.
+/// - **Segments**: where they overlap, the later in the file wins (SPICE's rule); where they do not
+///   meet they leave a gap, and the coverage is their union's spans. A time outside every span is
+///   Error(bad_input) naming the file and the time; nothing is extrapolated. A corrupted segment
+///   is Error(bad_input) naming the file, the segment and the state, epoch or record.
 ///
 /// Validation is strict and every failure names the file and what is wrong: Error(io) when the
 /// file cannot be read, Error(bad_input) for a wrong id word, ND/NI, LOCFMT or FTP string, a
