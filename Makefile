@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 FUZZ_SECONDS ?= 45
 # The readers make fuzz runs, FUZZ_SECONDS each: tests/fuzz/fuzz_NAME.cpp with NAME.dict.
-FUZZ_TARGETS = deck scenario oem
+FUZZ_TARGETS = deck scenario oem spk
 
 .PHONY: all deps configure build run test python python-test bench bench-python sanitize fuzz tidy format lint clean
 
@@ -84,10 +84,12 @@ sanitize: deps
 	@cmake --build build-asan -j $(JOBS)
 	@cd build-asan && ctest --output-on-failure -j $(JOBS)
 
-# The readers' libFuzzer targets (FUZZ_TARGETS), built in build-asan (above: ASan + UBSan),
-# each seeded from the test inputs and run for FUZZ_SECONDS. New inputs are kept in
-# build-asan/fuzz/corpus-NAME and the output in build-asan/fuzz/NAME.log; a finding stops it with
-# the input saved as build-asan/fuzz/crash-* (or leak-*, timeout-*) and the end of the log printed.
+# The readers' libFuzzer targets (FUZZ_TARGETS: the deck, scenario, OEM and SPK trajectory
+# readers), built in build-asan (above: ASan + UBSan), each seeded from the test inputs and run
+# for FUZZ_SECONDS. New inputs are kept in build-asan/fuzz/corpus-NAME and the output in
+# build-asan/fuzz/NAME.log; a finding stops it with the input saved as build-asan/fuzz/crash-*
+# (or leak-*, timeout-*) and the end of the log printed. Inputs up to 4096 bytes, an SPK file's up
+# to 12288 (its seeds, the SPICE-written files of tests/data/spk/, are 6-10 KB).
 fuzz: deps
 	@tools/install-deps.sh --fuzz
 	@$(ASAN_CONFIGURE)
@@ -98,8 +100,10 @@ fuzz: deps
 	@cp tests/decks/good/*.deck tests/decks/bad/*.deck build-asan/fuzz/seeds-deck/
 	@cp data/scenarios/*.json tests/scenarios/bad/*.json build-asan/fuzz/seeds-scenario/
 	@cp tests/fuzz/seeds/oem/*.oem build-asan/fuzz/seeds-oem/
+	@cp tests/data/spk/*.bsp build-asan/fuzz/seeds-spk/
 	@for name in $(FUZZ_TARGETS); do \
-		cd build-asan/fuzz && if ../bin/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -timeout=10 \
+		max_len=4096; [ $$name = spk ] && max_len=12288; \
+		cd build-asan/fuzz && if ../bin/fuzz_$$name -max_total_time=$(FUZZ_SECONDS) -max_len=$$max_len -timeout=10 \
 			-dict=../../tests/fuzz/$$name.dict -print_final_stats=1 corpus-$$name seeds-$$name >$$name.log 2>&1; then \
 			echo "fuzz_$$name:"; grep -E '^(Done|stat::(number_of_executed_units|new_units_added|peak_rss_mb))' $$name.log; \
 		else \

@@ -613,7 +613,7 @@ std::shared_ptr<const TrajectoryFile> read_trajectory_file(const std::string& pa
     std::array<char, 4096> head{};
     in.read(head.data(), head.size());
     const std::string start(head.data(), static_cast<std::size_t>(in.gcount()));
-    // TODO(merge spk): if (start.rfind("DAF/SPK", 0) == 0) return read_spk_trajectory(path);
+    if (start.rfind("DAF/SPK", 0) == 0) return read_spk_trajectory(path);
     // A KVN OEM names its version on its first line that is not blank.
     if (start.find("CCSDS_OEM_VERS") != std::string::npos) return read_oem_file(path);
     throw Error(
