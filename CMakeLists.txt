@@ -115,6 +115,8 @@ endif()
 # beside itself, and the CLI its library (README, "Installing").
 install(DIRECTORY include/starhorizon DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/starhorizon PATTERN README.md EXCLUDE)
+# The documentation, which the headers' @see lines name as installed (share/doc/starhorizon/model.md).
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/generated/starhorizon/version.hpp"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/starhorizon)
 install(TARGETS starhorizon_geometry EXPORT starhorizonGeometryTargets)

@@ -1,8 +1,8 @@
 # Installs BUILD_DIR into a scratch prefix, moves the prefix, and checks that the moved copy
 # works on its own: no installed file names the source or build tree or the first prefix; the
 # installed CLI finds its library and its data in the moved tree; a consumer project configured
-# against it builds, runs, and finds the data there too; and a geometry-only consumer configures
-# with nothing but Eigen.
+# against it builds, runs, and finds the data there too; the docs are installed where the
+# headers' @see lines say; and a geometry-only consumer configures with nothing but Eigen.
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(prefix "${WORK_DIR}/prefix")
 set(moved "${WORK_DIR}/moved")
@@ -61,6 +61,40 @@ run("${WORK_DIR}/build/consumer")
 if(NOT run_output MATCHES "ephemeris: ${moved}/share/starhorizon/ephemeris/de440-1960-2040.bsp")
   message(FATAL_ERROR "the consumer did not find the moved tree's data:\n${run_output}")
 endif()
+
+# The documentation: every file of docs/ installed in share/doc/starhorizon, the same bytes, and
+# every document an installed header's @see line names there.
+set(docdir "${moved}/share/doc/starhorizon")
+file(GLOB docs RELATIVE "${SOURCE_ROOT}/docs" "${SOURCE_ROOT}/docs/*.md")
+if(NOT docs)
+  message(FATAL_ERROR "no docs/*.md in ${SOURCE_ROOT}")
+endif()
+foreach(doc IN LISTS docs)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files "${SOURCE_ROOT}/docs/${doc}" "${docdir}/${doc}"
+    RESULT_VARIABLE differs)
+  if(differs)
+    message(FATAL_ERROR "docs/${doc} is not installed as ${docdir}/${doc}")
+  endif()
+endforeach()
+file(GLOB_RECURSE headers "${moved}/include/starhorizon/*.hpp")
+set(cited "")
+foreach(header IN LISTS headers)
+  file(STRINGS "${header}" see_lines REGEX "share/doc/starhorizon/")
+  string(REGEX MATCHALL "share/doc/starhorizon/[A-Za-z0-9_.-]+\\.md" names "${see_lines}")
+  foreach(name IN LISTS names)
+    if(NOT EXISTS "${moved}/${name}")
+      message(FATAL_ERROR "${header} names ${name}, which is not installed")
+    endif()
+    list(APPEND cited "${name}")
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES cited)
+list(LENGTH cited cited_count)
+list(LENGTH docs doc_count)
+if(cited_count LESS 5)
+  message(FATAL_ERROR "the installed headers name only ${cited_count} installed documents: ${cited}")
+endif()
+message("${doc_count} documents installed in share/doc/starhorizon; the headers name ${cited_count} of them")
 
 # Geometry only: configures and builds with ERFA, GeographicLib and Nettle out of reach.
 run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/geometry" -B "${WORK_DIR}/geometry-build"

@@ -9,6 +9,7 @@
 /// rad level. For method 2 the CSM attitude puts the sextant's landmark line on the apparent
 /// horizon and its star line on the apparent star; the shaft angle (the one free roll about the
 /// landmark line) is the scenario's, or else the one that keeps the middle gimbal smallest.
+/// @see share/doc/starhorizon/scenario-format.md
 
 #include <cstdint>
 #include <optional>

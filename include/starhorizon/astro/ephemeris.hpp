@@ -5,6 +5,7 @@
 /// Positions in km, velocities in km/s, ICRF axes (the DE files' frame J2000 = ICRF), at
 /// TDB = TT seconds since J2000.0 (TDB - TT < 1.7 ms is neglected, docs/model.md §3).
 /// Objects are immutable once built and safe to share between threads.
+/// @see share/doc/starhorizon/model.md §3
 
 #include <array>
 #include <memory>

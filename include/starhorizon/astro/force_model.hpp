@@ -5,6 +5,7 @@
 /// indirect term: the acceleration is that of the CSM relative to the central body).
 ///
 /// Positions km, accelerations km/s^2, BRCS axes, times TT seconds since J2000.0.
+/// @see share/doc/starhorizon/model.md §4
 
 #include <array>
 #include <memory>

@@ -4,6 +4,7 @@
 /// Moon-fixed axes. Rotations are named to_from_from: v_to = to_from_from * v_from.
 ///
 /// GCRS/ICRS axes are those of the JPL ephemeris and the Hipparcos catalog.
+/// @see share/doc/starhorizon/model.md §3
 
 #include <utility>
 

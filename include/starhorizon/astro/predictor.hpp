@@ -9,6 +9,7 @@
 /// Every accepted step's dense output is stored as Chebyshev series (position and velocity), so
 /// the ephemeris is a plain value: copyable, thread-safe to read, and exact to the integration's
 /// tolerance at any time in the span.
+/// @see share/doc/starhorizon/model.md §4
 
 #include <memory>
 #include <utility>

@@ -8,6 +8,7 @@
 /// tools/make_star_catalog.py; format and provenance in its header and in data/README.md).
 /// How a date's direction is formed, and what is left to the rest of the chain, is in
 /// docs/conventions.md, "Star catalog".
+/// @see share/doc/starhorizon/model.md §3, §5, §7; share/doc/starhorizon/conventions.md "Star catalog"
 
 #include <optional>
 #include <string>

@@ -5,6 +5,7 @@
 /// Every instant inside the library is a double `tt_s`: TT seconds since J2000.0
 /// (JD 2451545.0 TT). Its resolution, about 1e-7 s over this century, moves a CSM by 1 mm.
 /// The JPL ephemeris is read at TDB = TT (TDB - TT < 1.7 ms: at most 1.7 m of Moon position).
+/// @see share/doc/starhorizon/model.md §3
 
 #include <string>
 

@@ -13,6 +13,7 @@
 ///
 /// A file may leave gaps (between OEM segments, between SPK segments): coverage() lists the spans
 /// it covers, and a state is given only inside one. Nothing is extrapolated.
+/// @see share/doc/starhorizon/model.md §4, "A trajectory from a file"
 
 #include <memory>
 #include <optional>

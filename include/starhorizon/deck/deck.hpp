@@ -6,6 +6,7 @@
 /// Units in the structs are the library's (km, km/s-derived, rad, TT seconds since J2000.0)
 /// except where a name says otherwise (the CSM vector keeps the card's e.r. and e.r./hour, the
 /// a priori and sigmas keep km and mrad, as the report prints them).
+/// @see share/doc/starhorizon/model.md §7; share/doc/starhorizon/deck-format.md
 
 #include <algorithm>
 #include <limits>

@@ -4,6 +4,7 @@
 /// sighting plan, the true horizon altitude and trunnion bias, the noise, for method 2 a REFSMMAT
 /// and an attitude rule, and for a Monte Carlo how each run is dispersed. The simulator
 /// (analysis/simulator.hpp) turns one into a deck; this is its strict reader.
+/// @see share/doc/starhorizon/scenario-format.md
 
 #include <cstddef>
 #include <optional>

@@ -5,6 +5,7 @@
 /// accepts exactly the same values. Every check returns "" for a good value, else what is wrong
 /// with it, phrased to follow the quoted value: "'0' must be > 0 mrad" is
 /// `"'" + raw + "' " + sigma_sc_mrad(0)`.
+/// @see share/doc/starhorizon/deck-format.md "Ranges"
 
 #include <optional>
 #include <string>

@@ -11,6 +11,7 @@
 /// or a consider analysis uses the same), the singularity test, the residual statistics, the
 /// residual editing and the covariance; the model only evaluates. The star-horizon processor is
 /// one user (processing/estimate.hpp); examples/line_fit.cpp another.
+/// @see share/doc/starhorizon/model.md §6
 
 #include <algorithm>
 #include <cmath>

@@ -5,6 +5,7 @@
 /// from the limb conditions) or method 2 (in the plane of Rv and the landmark line), in mrad,
 /// with the partials [dm/dh (mrad/km), dm/dbT = 1]. One implementation of MeasurementModel,
 /// over the geometry core.
+/// @see share/doc/starhorizon/model.md §5
 
 #include <memory>
 #include <optional>

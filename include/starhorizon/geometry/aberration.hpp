@@ -2,6 +2,7 @@
 /// @file aberration.hpp
 /// Classical first-order stellar aberration of the star and of the horizon line of sight
 /// (docs/model.md §5; 69-FM-326 eqs. 17 and 19).
+/// @see share/doc/starhorizon/model.md §5
 
 #include <Eigen/Core>
 

@@ -3,6 +3,7 @@
 /// Raw coupling-data-unit (CDU) counts of the optics and the IMU, the telemetered "machine
 /// marks" (docs/model.md §3, §5): trunnion 2 pi / 2^17 rad a count with its zero at 7200 counts
 /// (19.775 deg), shaft and gimbals 2 pi / 2^15 rad a count.
+/// @see share/doc/starhorizon/model.md §3, §5
 
 #include <cmath>
 #include <string>

@@ -5,6 +5,7 @@
 /// altitude h (docs/model.md §5; 69-FM-326 secs. 8.1, 8.2, eqs. 4-16).
 ///
 /// All vectors are in body-fixed axes; positions in km, directions unit.
+/// @see share/doc/starhorizon/model.md §5
 
 #include <cmath>
 #include <string>

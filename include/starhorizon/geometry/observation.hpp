@@ -5,6 +5,7 @@
 /// (docs/model.md §5 and §8; 69-FM-326 eqs. 17-22, sec. 10).
 ///
 /// All vectors in body-fixed axes; km, km/s, rad.
+/// @see share/doc/starhorizon/model.md §5, §8
 
 #include <cmath>
 #include <string>

@@ -8,6 +8,7 @@
 /// Frames: SM = IMU stable member, defined by REFSMMAT (v_sm = refsmmat * v_brcs: rows of
 /// REFSMMAT are the SM axes in BRCS); NB = navigation base (CM body axes);
 /// SXT = the sextant's shaft frame, whose z axis is the shaft axis: v_nb = nb_from_sxt * v_sxt.
+/// @see share/doc/starhorizon/model.md §5
 
 #include <cmath>
 #include <sstream>

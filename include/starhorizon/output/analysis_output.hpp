@@ -2,6 +2,7 @@
 /// @file analysis_output.hpp
 /// The Monte Carlo's and the plans' text (as `starhorizon montecarlo` and `plan` print them) and
 /// JSON (docs/json-schema.md).
+/// @see share/doc/starhorizon/json-schema.md
 
 #include <iosfwd>
 #include <string>

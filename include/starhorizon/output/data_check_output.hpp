@@ -2,6 +2,7 @@
 /// @file data_check_output.hpp
 /// The check of an SPK file (astro/data_check.hpp, `starhorizon check-ephemeris`) as the CLI
 /// prints it, and as JSON (docs/json-schema.md).
+/// @see share/doc/starhorizon/json-schema.md
 
 #include <string>
 

@@ -3,6 +3,7 @@
 /// The processor's outputs (docs/model.md §8): the 132-column line-printer report an analyst reads, the
 /// machine-readable JSON copy of everything in it (docs/json-schema.md), and a CSV of the final
 /// residual table.
+/// @see share/doc/starhorizon/model.md §8; share/doc/starhorizon/json-schema.md
 
 #include <iosfwd>
 #include <string>

@@ -1,6 +1,7 @@
 #pragma once
 /// @file simulation_output.hpp
 /// The truth behind a simulated deck as JSON (docs/scenario-format.md, "Truth file").
+/// @see share/doc/starhorizon/scenario-format.md "Truth file"
 
 #include <cstdint>
 #include <string>

@@ -2,6 +2,7 @@
 /// @file table_output.hpp
 /// The tables of the `ephem` and `stars` commands, as text and as JSON (docs/json-schema.md):
 /// the predicted CSM state at every mark of a processed deck, and the catalog's mean places.
+/// @see share/doc/starhorizon/json-schema.md
 
 #include <iosfwd>
 #include <string>

@@ -19,6 +19,7 @@
 /// - Marks seen from a vector other than the geometry's (a Monte Carlo run that carries a solved
 ///   vector) are re-sighted along its trajectory (sighting_along); the processor makes the
 ///   geometry along the start vector itself.
+/// @see share/doc/starhorizon/model.md §2, §6
 
 #include <functional>
 #include <memory>

@@ -6,6 +6,7 @@
 /// The a priori in the APRIORI card's terms (sigmas and a correlation) and its B0.
 ///
 /// Units: h km, bT mrad, residuals mrad, dm/dh mrad/km, w 1/mrad^2; S dimensionless.
+/// @see share/doc/starhorizon/model.md §6
 
 #include <memory>
 #include <vector>

@@ -3,6 +3,7 @@
 /// Each mark's geometry at its time (docs/model.md §5): the CSM relative to the horizon body from
 /// the predicted ephemeris, the star's apparent direction, the sextant's lines of sight, and all
 /// of it in body-fixed axes, as the measurement models read it.
+/// @see share/doc/starhorizon/model.md §5
 
 #include <optional>
 #include <string>

@@ -18,6 +18,7 @@
 ///     dU/dV = (I - U U') / (c |UM + (Vsp + V)/c|),   dU'/dV = -(I - U' U'') / (c |L' - V/c|).
 /// The star's place at the date (its parallax for the nominal CSM) and theta(t_j) are those of
 /// the nominal trajectory: they move by < 1e-13 rad for a kilometre of the vector.
+/// @see share/doc/starhorizon/model.md §6, "Solving for the vector"
 
 #include <memory>
 #include <mutex>

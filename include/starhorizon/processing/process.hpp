@@ -3,6 +3,7 @@
 /// The processor (docs/model.md §2): deck -> batches -> for each, its problem (batch_problem.hpp:
 /// the marks' geometry along the predicted CSM ephemeris, the a priori, the models) -> the
 /// estimate of each requested method -> the verdicts -> results the report and JSON writers read.
+/// @see share/doc/starhorizon/model.md §2
 
 #include <functional>
 #include <memory>

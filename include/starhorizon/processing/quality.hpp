@@ -17,6 +17,7 @@
 /// A solution that fails a check is *suspect*: it is printed, with the reasons, and the CLI exits
 /// with status 5. An estimate that stopped (no marks used, too few marks, a singular normal
 /// matrix, a non-finite value) is not a solution at all.
+/// @see share/doc/starhorizon/model.md "Verdicts"
 
 #include <optional>
 #include <string>

@@ -13,6 +13,7 @@
 ///
 /// Units: h km, bT mrad, the vector km and km/s, residuals mrad, dm/dh mrad/km, w 1/mrad^2; S
 /// dimensionless.
+/// @see share/doc/starhorizon/model.md §6
 
 #include <array>
 #include <cmath>
