@@ -10,11 +10,13 @@
 #   processing  deck -> marks -> estimates -> verdicts, the onboard replay     (astro, deck, estimation)
 #   analysis    beyond the 1970 processor: the simulator, Monte Carlo, plans   (and processing)
 #   output      the report, JSON, CSV and tables: every formatter              (and analysis)
-#   frontend    the front ends' shared rules: exit statuses, inputs, option    (and analysis)
-#               numbers, safe outputs (apps/, python/)
+#   frontend    the front ends' shared rules: exit statuses, inputs, option    (and output)
+#               numbers, safe outputs (apps/, python/); a deck file processed
+#               in one call (process_file), the entry point of a program
 #
 # Every layer may include the base headers (starhorizon/error.hpp, constants.hpp, geometry.hpp,
-# starhorizon.hpp, version.hpp) and the library's internal utilities (src/util/).
+# version.hpp) and the library's internal utilities (src/util/). starhorizon/starhorizon.hpp,
+# everything a program needs to process a deck, includes the top layer: it is no base header.
 set(starhorizon_layer_astro_uses)
 set(starhorizon_layer_data_files_uses astro)
 set(starhorizon_layer_deck_uses astro)
@@ -22,7 +24,7 @@ set(starhorizon_layer_estimation_uses)
 set(starhorizon_layer_processing_uses astro deck estimation)
 set(starhorizon_layer_analysis_uses astro deck estimation processing)
 set(starhorizon_layer_output_uses astro deck estimation processing analysis)
-set(starhorizon_layer_frontend_uses astro deck estimation processing analysis)
+set(starhorizon_layer_frontend_uses astro deck estimation processing analysis output)
 
 set(starhorizon_include "${PROJECT_SOURCE_DIR}/include/starhorizon")
 set(starhorizon_generated "${PROJECT_BINARY_DIR}/generated/starhorizon")
@@ -43,7 +45,7 @@ function(starhorizon_layer_folder name out)
   set(root "${CMAKE_CURRENT_BINARY_DIR}/layers/${name}")
   file(REMOVE_RECURSE "${root}")
   file(MAKE_DIRECTORY "${root}/include/starhorizon" "${root}/src")
-  foreach(header error.hpp constants.hpp geometry.hpp starhorizon.hpp geometry)
+  foreach(header error.hpp constants.hpp geometry.hpp geometry)
     file(CREATE_LINK "${starhorizon_include}/${header}" "${root}/include/starhorizon/${header}" SYMBOLIC)
   endforeach()
   file(CREATE_LINK "${starhorizon_generated}/version.hpp" "${root}/include/starhorizon/version.hpp" SYMBOLIC)
@@ -79,7 +81,7 @@ function(starhorizon_layer name)
 endfunction()
 
 starhorizon_layer(astro
-  version.cpp  # the version (starhorizon.hpp, a base header), in the lowest layer
+  version.cpp  # the version (version.hpp, a base header), in the lowest layer
   astro/time.cpp
   astro/frames.cpp
   astro/data_check.cpp
@@ -134,7 +136,8 @@ starhorizon_layer(frontend
   frontend/exit_status.cpp
   frontend/inputs.cpp
   frontend/numbers.cpp
-  frontend/outputs.cpp)
+  frontend/outputs.cpp
+  frontend/process_file.cpp)
 
 set(starhorizon_layers astro deck estimation processing analysis output frontend)
 set(starhorizon_objects)

@@ -1,5 +1,3 @@
-#include "starhorizon/starhorizon.hpp"
-
 #include "starhorizon/version.hpp"
 
 namespace starhorizon {

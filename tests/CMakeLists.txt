@@ -41,8 +41,9 @@ starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_
   deck/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
-# The front ends' shared rules (starhorizon/frontend/): exit statuses, numbers, inputs, outputs.
-starhorizon_add_test(test_frontend frontend/test_frontend.cpp)
+# The front ends' shared rules (starhorizon/frontend/): exit statuses, numbers, inputs, outputs;
+# a deck file processed in one call (process_file).
+starhorizon_add_test(test_frontend frontend/test_frontend.cpp frontend/test_process_file.cpp)
 target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
 starhorizon_add_test(test_star_catalog astro/test_star_catalog.cpp)
 target_link_libraries(test_star_catalog PRIVATE ERFA::erfa)

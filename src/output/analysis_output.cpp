@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "starhorizon/astro/time.hpp"
-#include "starhorizon/starhorizon.hpp"
+#include "starhorizon/version.hpp"
 #include "util/json_stream.hpp"
 
 namespace starhorizon::output {

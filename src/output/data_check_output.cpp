@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "starhorizon/starhorizon.hpp"
+#include "starhorizon/version.hpp"
 
 namespace starhorizon::output {
 

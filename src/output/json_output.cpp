@@ -11,7 +11,7 @@
 #include "starhorizon/output/report.hpp"
 #include "starhorizon/processing/navigation.hpp"
 #include "starhorizon/processing/quality.hpp"
-#include "starhorizon/starhorizon.hpp"
+#include "starhorizon/version.hpp"
 #include "util/json_stream.hpp"
 
 namespace starhorizon::output {

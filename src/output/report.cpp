@@ -13,7 +13,7 @@
 #include "starhorizon/geometry/cdu.hpp"
 #include "starhorizon/processing/navigation.hpp"
 #include "starhorizon/processing/quality.hpp"
-#include "starhorizon/starhorizon.hpp"
+#include "starhorizon/version.hpp"
 
 namespace starhorizon::output {
 

@@ -9,7 +9,7 @@
 
 #include "starhorizon/astro/frames.hpp"
 #include "starhorizon/astro/time.hpp"
-#include "starhorizon/starhorizon.hpp"
+#include "starhorizon/version.hpp"
 #include "util/json_stream.hpp"
 
 namespace starhorizon::output {
