@@ -36,6 +36,32 @@ starhorizon_add_test(test_estimator estimation/test_bayes_estimator.cpp estimati
 if(TARGET line_fit)
   add_test(NAME example.line_fit COMMAND line_fit)
 endif()
+# The example of a deck processed in one call (examples/process_deck.cpp) prints what the CLI's
+# `process --json` holds for the same deck, and exits as the CLI does (tests/examples/): the
+# bundled deck (its default), two batches solving for the vector, a suspect solution, no
+# solution, a batch outside the ephemeris, a deck that breaks a rule, and no deck at all.
+if(TARGET process_deck)
+  foreach(deck
+      translunar@${PROJECT_SOURCE_DIR}/data/decks/apollo8-translunar.deck
+      navigation@${PROJECT_SOURCE_DIR}/data/decks/apollo8-navigation.deck
+      suspect@${CMAKE_CURRENT_SOURCE_DIR}/decks/verdict/small-batch-blunder.deck
+      not_solved@${CMAKE_CURRENT_SOURCE_DIR}/decks/verdict/no-marks-used.deck
+      outside_ephemeris@${CMAKE_CURRENT_SOURCE_DIR}/decks/cli/outside-ephemeris.deck
+      bad_deck@${CMAKE_CURRENT_SOURCE_DIR}/decks/bad/unknown_star.deck
+      missing_deck@${CMAKE_CURRENT_BINARY_DIR}/examples/no-such.deck)
+    string(REPLACE "@" ";" deck "${deck}")
+    list(GET deck 0 name)
+    list(GET deck 1 path)
+    set(default OFF)
+    if(name STREQUAL "translunar")
+      set(default ON)
+    endif()
+    add_test(NAME example.process_deck.${name} COMMAND ${CMAKE_COMMAND}
+      -DEXAMPLE=$<TARGET_FILE:process_deck> -DCLI=$<TARGET_FILE:starhorizon_cli> -DDECK=${path}
+      -DDEFAULT_DECK=${default} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/examples
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/compare_process_deck.cmake)
+  endforeach()
+endif()
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
   processing/test_navigation.cpp processing/test_onboard.cpp processing/test_ownership.cpp
   deck/test_scenario_reader.cpp)

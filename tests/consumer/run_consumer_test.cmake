@@ -1,8 +1,10 @@
 # Installs BUILD_DIR into a scratch prefix, moves the prefix, and checks that the moved copy
 # works on its own: no installed file names the source or build tree or the first prefix; the
 # installed CLI finds its library and its data in the moved tree; a consumer project configured
-# against it builds, runs, and finds the data there too; the docs are installed where the
-# headers' @see lines say; and a geometry-only consumer configures with nothing but Eigen.
+# against it builds, runs, and finds the data there too; the examples (examples/) build against it
+# as a project of their own, and process_deck prints what the moved CLI's JSON holds; the docs are
+# installed where the headers' @see lines say; and a geometry-only consumer configures with
+# nothing but Eigen.
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(prefix "${WORK_DIR}/prefix")
 set(moved "${WORK_DIR}/moved")
@@ -61,6 +63,18 @@ run("${WORK_DIR}/build/consumer")
 if(NOT run_output MATCHES "ephemeris: ${moved}/share/starhorizon/ephemeris/de440-1960-2040.bsp")
   message(FATAL_ERROR "the consumer did not find the moved tree's data:\n${run_output}")
 endif()
+
+# The examples, a project of their own, against the moved package: process_deck, on its default
+# deck (the moved tree's), prints the numbers of the moved CLI's JSON (tests/examples/).
+run(${CMAKE_COMMAND} -S "${SOURCE_ROOT}/examples" -B "${WORK_DIR}/examples-build"
+  "-DCMAKE_PREFIX_PATH=${moved}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
+  "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}" "-DCMAKE_CXX_FLAGS=${EXTRA_FLAGS}"
+  "-DCMAKE_EXE_LINKER_FLAGS=${EXTRA_FLAGS}")
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/examples-build")
+run("${WORK_DIR}/examples-build/line_fit")
+run(${CMAKE_COMMAND} "-DEXAMPLE=${WORK_DIR}/examples-build/process_deck" "-DCLI=${moved}/bin/starhorizon"
+  "-DDECK=${moved}/share/starhorizon/decks/apollo8-translunar.deck" -DDEFAULT_DECK=ON
+  "-DWORK_DIR=${WORK_DIR}/examples-check" -P "${SOURCE_ROOT}/tests/examples/compare_process_deck.cmake")
 
 # The documentation: every file of docs/ installed in share/doc/starhorizon, the same bytes, and
 # every document an installed header's @see line names there.
