@@ -62,6 +62,28 @@ if(TARGET process_deck)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/compare_process_deck.cmake)
   endforeach()
 endif()
+# The README's C++ program ("Using the library from C++") as written: built from the README's
+# text (reconfigured when it changes), run from the source tree, where its deck path is, and
+# compared with the CLI's JSON as process_deck is.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+file(READ ${PROJECT_SOURCE_DIR}/README.md readme)
+string(FIND "${readme}" "\n## Using the library from C++\n" readme_at)
+if(readme_at LESS 0)
+  message(FATAL_ERROR "README.md has no section \"Using the library from C++\"")
+endif()
+string(SUBSTRING "${readme}" ${readme_at} -1 readme)
+if(NOT readme MATCHES "\n```cpp\n([^`]*process_file[^`]*)```")
+  message(FATAL_ERROR "README.md, \"Using the library from C++\": no ```cpp block that calls process_file")
+endif()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/readme/readme_process_file.cpp CONTENT "${CMAKE_MATCH_1}" @ONLY)
+add_executable(readme_process_file ${CMAKE_CURRENT_BINARY_DIR}/readme/readme_process_file.cpp)
+target_link_libraries(readme_process_file PRIVATE starhorizon::starhorizon starhorizon_warnings)
+add_test(NAME readme.process_file COMMAND ${CMAKE_COMMAND}
+  -DEXAMPLE=$<TARGET_FILE:readme_process_file> -DCLI=$<TARGET_FILE:starhorizon_cli>
+  -DDECK=${PROJECT_SOURCE_DIR}/data/decks/apollo8-translunar.deck -DDEFAULT_DECK=ON
+  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/compare_process_deck.cmake
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
   processing/test_navigation.cpp processing/test_onboard.cpp processing/test_ownership.cpp
   deck/test_scenario_reader.cpp)
