@@ -36,13 +36,62 @@ starhorizon_add_test(test_estimator estimation/test_bayes_estimator.cpp estimati
 if(TARGET line_fit)
   add_test(NAME example.line_fit COMMAND line_fit)
 endif()
+# The example of a deck processed in one call (examples/process_deck.cpp) prints what the CLI's
+# `process --json` holds for the same deck, and exits as the CLI does (tests/examples/): the
+# bundled deck (its default), two batches solving for the vector, a suspect solution, no
+# solution, a batch outside the ephemeris, a deck that breaks a rule, and no deck at all.
+if(TARGET process_deck)
+  foreach(deck
+      translunar@${PROJECT_SOURCE_DIR}/data/decks/apollo8-translunar.deck
+      navigation@${PROJECT_SOURCE_DIR}/data/decks/apollo8-navigation.deck
+      suspect@${CMAKE_CURRENT_SOURCE_DIR}/decks/verdict/small-batch-blunder.deck
+      not_solved@${CMAKE_CURRENT_SOURCE_DIR}/decks/verdict/no-marks-used.deck
+      outside_ephemeris@${CMAKE_CURRENT_SOURCE_DIR}/decks/cli/outside-ephemeris.deck
+      bad_deck@${CMAKE_CURRENT_SOURCE_DIR}/decks/bad/unknown_star.deck
+      missing_deck@${CMAKE_CURRENT_BINARY_DIR}/examples/no-such.deck)
+    string(REPLACE "@" ";" deck "${deck}")
+    list(GET deck 0 name)
+    list(GET deck 1 path)
+    set(default OFF)
+    if(name STREQUAL "translunar")
+      set(default ON)
+    endif()
+    add_test(NAME example.process_deck.${name} COMMAND ${CMAKE_COMMAND}
+      -DEXAMPLE=$<TARGET_FILE:process_deck> -DCLI=$<TARGET_FILE:starhorizon_cli> -DDECK=${path}
+      -DDEFAULT_DECK=${default} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/examples
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/compare_process_deck.cmake)
+  endforeach()
+endif()
+# The README's C++ program ("Using the library from C++") as written: built from the README's
+# text (reconfigured when it changes), run from the source tree, where its deck path is, and
+# compared with the CLI's JSON as process_deck is.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+file(READ ${PROJECT_SOURCE_DIR}/README.md readme)
+string(FIND "${readme}" "\n## Using the library from C++\n" readme_at)
+if(readme_at LESS 0)
+  message(FATAL_ERROR "README.md has no section \"Using the library from C++\"")
+endif()
+string(SUBSTRING "${readme}" ${readme_at} -1 readme)
+if(NOT readme MATCHES "\n```cpp\n([^`]*process_file[^`]*)```")
+  message(FATAL_ERROR "README.md, \"Using the library from C++\": no ```cpp block that calls process_file")
+endif()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/readme/readme_process_file.cpp CONTENT "${CMAKE_MATCH_1}" @ONLY)
+add_executable(readme_process_file ${CMAKE_CURRENT_BINARY_DIR}/readme/readme_process_file.cpp)
+target_link_libraries(readme_process_file PRIVATE starhorizon::starhorizon starhorizon_warnings)
+add_test(NAME readme.process_file COMMAND ${CMAKE_COMMAND}
+  -DEXAMPLE=$<TARGET_FILE:readme_process_file> -DCLI=$<TARGET_FILE:starhorizon_cli>
+  -DDECK=${PROJECT_SOURCE_DIR}/data/decks/apollo8-translunar.deck -DDEFAULT_DECK=ON
+  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/compare_process_deck.cmake
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
   processing/test_navigation.cpp processing/test_onboard.cpp processing/test_ownership.cpp processing/test_trajectory_file.cpp
   deck/test_scenario_reader.cpp)
 starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
-# The front ends' shared rules (starhorizon/frontend/): exit statuses, numbers, inputs, outputs.
-starhorizon_add_test(test_frontend frontend/test_frontend.cpp)
+# The front ends' shared rules (starhorizon/frontend/): exit statuses, numbers, inputs, outputs;
+# a deck file processed in one call (process_file).
+starhorizon_add_test(test_frontend frontend/test_frontend.cpp frontend/test_process_file.cpp)
 target_link_libraries(test_time_frames PRIVATE ERFA::erfa)
 target_link_libraries(test_pipeline PRIVATE ERFA::erfa)  # the OEM fixtures' TDB calendar (eraD2dtf)
 starhorizon_add_test(test_star_catalog astro/test_star_catalog.cpp)

@@ -6,6 +6,7 @@
 /// (JD 2451545.0 TT). Its resolution, about 1e-7 s over this century, moves a CSM by 1 mm.
 /// The JPL ephemeris is read at TDB = TT (TDB - TT < 1.7 ms: at most 1.7 m of Moon position); a
 /// CSM trajectory file's TDB times are converted (tdb_from_tt), since 1.7 ms moves a CSM by 13 m.
+/// @see share/doc/starhorizon/model.md §3
 
 #include <string>
 
