@@ -9,8 +9,9 @@
 // The rules the package shares with the CLI are the library's (starhorizon/frontend/): every C++
 // exception becomes a starhorizon.StarhorizonError (python/starhorizon/_errors.py) with the line
 // the CLI prints, its code ("bad_input", "io", ..., "usage", "internal") and so its exit status
-// (frontend::failure_of); std::bad_alloc a StarhorizonMemoryError, also a MemoryError; an output
-// the command refuses an OutputIsInputError. The HTML page is written by frontend::Outputs, and
+// (frontend::failure_of), of the subclass that is also the built-in it is (_errors.library_error:
+// bad input a ValueError, a file not read an OSError, std::bad_alloc a MemoryError, an output
+// the command refuses an OutputIsInputError). The HTML page is written by frontend::Outputs, and
 // a Monte Carlo honours Ctrl-C between runs (MonteCarloSettings::cancelled).
 
 #include <sys/stat.h>
@@ -23,6 +24,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -40,6 +42,7 @@
 #include "starhorizon/analysis/simulator.hpp"
 #include "starhorizon/astro/data_files.hpp"
 #include "starhorizon/astro/star_catalog.hpp"
+#include "starhorizon/astro/time.hpp"
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/scenario.hpp"
 #include "starhorizon/deck/values.hpp"
@@ -385,10 +388,10 @@ NB_MODULE(_core, m) {
     // frontend::failure_of words it; nanobind's own exceptions (a Python error passing through,
     // a TypeError of an argument) go on as they are.
     // (handles kept for the interpreter's life: no reference is dropped after it has ended)
+    // The class is _errors.py's choice (library_error): the code's, also the built-in it is
+    // (FileNotFoundError, ValueError, MemoryError, ...).
     const nb::object errors = nb::module_::import_("starhorizon._errors");
-    static const nb::handle error_type = nb::object(errors.attr("StarhorizonError")).release();
-    static const nb::handle memory_error_type = nb::object(errors.attr("StarhorizonMemoryError")).release();
-    static const nb::handle usage_error_type = nb::object(errors.attr("OutputIsInputError")).release();
+    static const nb::handle library_error = nb::object(errors.attr("library_error")).release();
     nb::register_exception_translator([](const std::exception_ptr& p, void*) {
         try {
             std::rethrow_exception(p);
@@ -398,15 +401,12 @@ NB_MODULE(_core, m) {
             throw;
         } catch (const std::exception&) {
             const fe::Failure f = fe::failure_of(p);
-            const nb::handle type = f.out_of_memory                     ? memory_error_type
-                                    : f.status == fe::ExitStatus::usage ? usage_error_type
-                                                                        : error_type;
             // (a message may quote the input's bytes, which need not be UTF-8)
             const nb::object message = nb::steal(PyUnicode_DecodeUTF8(
                 f.message.data(), static_cast<Py_ssize_t>(f.message.size()), "backslashreplace"));
             if (!message) throw nb::python_error();
-            const nb::object err = type(message, f.code);
-            PyErr_SetObject(type.ptr(), err.ptr());
+            const nb::object err = library_error(message, f.code, f.out_of_memory);
+            PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(err.ptr())), err.ptr());
         }
     });
 
@@ -444,6 +444,28 @@ NB_MODULE(_core, m) {
         .def("primary", &PyOutputs::primary, nb::arg("option"), nb::arg("path"), nb::arg("writer"))
         .def("check", &PyOutputs::check)
         .def("write_all", &PyOutputs::write_all);
+
+    // Time scales (astro/time.hpp), for the package's datetimes: a UTC instant as (year, month,
+    // day, seconds of the day; 86400 <= s < 86401 in a leap second), TT as s since J2000.0.
+    m.def(
+        "tt_from_utc",
+        [](int year, int month, int day, double seconds_of_day) {
+            return sh::astro::tt_from_utc(sh::astro::UtcTime{{year, month, day}, seconds_of_day});
+        },
+        nb::arg("year"), nb::arg("month"), nb::arg("day"), nb::arg("seconds_of_day"));
+    m.def(
+        "utc_from_tt",
+        [](double tt_s) {
+            const sh::astro::UtcTime u = sh::astro::utc_from_tt(tt_s);
+            return std::make_tuple(u.date.year, u.date.month, u.date.day, u.seconds_of_day);
+        },
+        nb::arg("tt_s"));
+    m.def(
+        "tt_from_gmt_clock",
+        [](int year, int month, int day, double clock_s) {
+            return sh::astro::tt_from_gmt_clock(sh::astro::CalendarDate{year, month, day}, clock_s);
+        },
+        nb::arg("year"), nb::arg("month"), nb::arg("day"), nb::arg("clock_s"));
 
     m.def("version", &sh::version);
     m.def("data_folders", &sh::astro::data_folders);

@@ -26,21 +26,30 @@ rules (exit statuses, telling a scenario from a deck, the scenario reader's size
 writer of outputs) are the C++ library's, the CLI's own.
 """
 
-from __future__ import annotations
+from __future__ import annotations as _annotations
 
-import json
-import os
-from typing import Optional, Union
+import json as _json
+import os as _os
+import typing as _typing
 
-from ._errors import OutputIsInputError, StarhorizonError, StarhorizonMemoryError, whole_number
+from ._errors import (OutputIsInputError, StarhorizonError, StarhorizonFileNotFoundError,
+                      StarhorizonMemoryError, StarhorizonOSError, StarhorizonValueError)
 from . import _core
 from ._core import ExitStatus
-from ._records import Record, ResidualTable, Solution
+from ._errors import bad_input as _bad_input, reading as _reading, whole_number as _whole_number
+from ._records import Iterations, Record, ResidualTable, Solution
 from ._montecarlo import MonteCarloResult, monte_carlo
+from . import _times
+
+if _typing.TYPE_CHECKING:  # pragma: no cover
+    from typing import Optional, Union
+
+    _PathLike = Union[str, "_os.PathLike[str]"]
 
 __all__ = [
     "Deck",
     "ExitStatus",
+    "Iterations",
     "MonteCarloResult",
     "OutputIsInputError",
     "Plan",
@@ -51,7 +60,10 @@ __all__ = [
     "Simulation",
     "Solution",
     "StarhorizonError",
+    "StarhorizonFileNotFoundError",
     "StarhorizonMemoryError",
+    "StarhorizonOSError",
+    "StarhorizonValueError",
     "data_dir",
     "monte_carlo",
     "plan",
@@ -62,9 +74,16 @@ __all__ = [
     "__version__",
 ]
 
-__version__: str = _core.version()
+# The public submodules, which dir() shows beside __all__ (each imported on its own:
+# ``from starhorizon import plot``).
+_SUBMODULES = ("geometry", "html_report", "plot")
 
-PathLike = Union[str, "os.PathLike[str]"]
+
+def __dir__() -> list[str]:
+    return sorted(set(__all__) | set(_SUBMODULES))
+
+
+__version__: str = _core.version()
 
 
 def data_dir() -> str:
@@ -72,7 +91,7 @@ def data_dir() -> str:
 
     ``STARHORIZON_DATA_DIR``, when set, comes first, as for the CLI.
     """
-    return os.path.dirname(os.path.dirname(_core.data_file("stars/apollo-navigation-stars.tsv")))
+    return _os.path.dirname(_os.path.dirname(_core.data_file("stars/apollo-navigation-stars.tsv")))
 
 
 class Deck:
@@ -122,6 +141,8 @@ class Deck:
 class Scenario:
     """A scenario (docs/scenario-format.md): the deck to simulate, the truth, the dispersions.
 
+    Read one with :func:`read_scenario` (a file), ``Scenario(text, source)`` (its JSON text) or
+    :meth:`Scenario.from_dict` (a dict, whose times may be ISO-8601 strings and datetimes).
     Picklable (its JSON text travels), so that a Dask cluster's workers can run it.
     """
 
@@ -129,6 +150,28 @@ class Scenario:
         self._text = text
         self._source = source
         self._core = _core.read_scenario_text(text, source)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "scenario") -> "Scenario":
+        """A scenario from its JSON as a dict (docs/scenario-format.md), whose times may also be
+        ISO-8601 UTC strings (``"1968-12-21T12:51:00Z"``, with a zone: ``Z`` or an offset) or
+        timezone-aware ``datetime`` objects (a naive one is an error: give ``tzinfo``), and
+        whose ``date`` may be a ``datetime.date``. The times: ``liftoff``, the ``vector``'s
+        ``time``, each batch's ``plan`` ``start`` and ``sightings``' ``time``. Each is written
+        as the scenario's own clock reading before the library reads it (:attr:`text`): GMT
+        from 0h of ``date``, exact, or GET, TT(time) - TT(liftoff) in SI seconds by the
+        library's UTC (its leap seconds, and before 1972 its rubber seconds), to the
+        microsecond. ``source`` names it in messages."""
+        converted = _times.scenario_times_as_clocks(data)
+        try:
+            text = _json.dumps(converted, indent=1)
+        except TypeError as e:  # a value JSON has no form for
+            raise _bad_input(f"{source}: not a scenario's JSON: {e}") from None
+        return cls(text, source)
+
+    def to_dict(self) -> dict:
+        """The scenario's JSON as a dict (its times as the scenario's clock readings)."""
+        return _json.loads(self._text)
 
     @classmethod
     def _from_core(cls, core: "_core.Scenario", text: str) -> "Scenario":
@@ -200,76 +243,131 @@ class Simulation:
         return f"Simulation(deck={self.deck!r})"
 
 
-def read_deck(path: PathLike) -> Deck:
+def read_deck(path: _PathLike) -> Deck:
     """Reads and checks a deck file.
 
     Raises
     ------
-    StarhorizonError
-        ``bad_input`` naming every bad card and field, ``io`` when the file cannot be read.
+    StarhorizonValueError
+        ``bad_input`` naming every bad card and field (also a ``ValueError``).
+    StarhorizonFileNotFoundError
+        No such file (also a ``FileNotFoundError``); another file that cannot be read is a
+        :class:`StarhorizonOSError` (an ``OSError``), code ``io``.
     """
-    return Deck(_core.read_deck_file(os.fspath(path)))
+    path = _os.fspath(path)
+    with _reading(path):
+        return Deck(_core.read_deck_file(path))
 
 
-def read_scenario(path: PathLike) -> Scenario:
+def read_scenario(path: _PathLike) -> Scenario:
     """Reads and checks a scenario file (JSON, docs/scenario-format.md), as the CLI reads it (the
     library's reader: its size limit, its messages). The file must be a regular file: it is read
     again for the scenario's ``text``, which travels to a Dask cluster's workers.
 
     Raises
     ------
-    StarhorizonError
-        ``bad_input`` naming every bad key, ``io`` when the file cannot be read.
+    StarhorizonValueError
+        ``bad_input`` naming every bad key (also a ``ValueError``).
+    StarhorizonFileNotFoundError
+        No such file (also a ``FileNotFoundError``); another file that cannot be read is a
+        :class:`StarhorizonOSError` (an ``OSError``), code ``io``.
     """
-    core, text = _core.read_scenario_file(os.fspath(path))
+    path = _os.fspath(path)
+    with _reading(path):
+        core, text = _core.read_scenario_file(path)
     return Scenario._from_core(core, text)
 
 
-def _deck(deck: Union[PathLike, Deck]) -> Deck:
-    return deck if isinstance(deck, Deck) else read_deck(deck)
+def _scenario(scenario: Union[_PathLike, Scenario, dict]) -> Scenario:
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, dict):
+        return Scenario.from_dict(scenario)
+    return read_scenario(scenario)
 
 
-def _scenario(scenario: Union[PathLike, Scenario]) -> Scenario:
-    return scenario if isinstance(scenario, Scenario) else read_scenario(scenario)
+def _deck_of(deck: Union[_PathLike, Deck, None], text: Optional[str]) -> Deck:
+    """The deck `process` was given: a Deck, a path, or deck text (see process)."""
+    if text is not None:
+        if deck is not None:
+            raise TypeError("process() takes a deck or text=, not both")
+        if not isinstance(text, str):
+            raise TypeError(f"process(text=...) takes the deck's card images as a str, not "
+                            f"{type(text).__name__}")
+        return Deck.from_text(text)
+    if deck is None:
+        raise TypeError("process() needs a deck: a path, a Deck, or text=CARD_IMAGES")
+    if isinstance(deck, Deck):
+        return deck
+    if isinstance(deck, str) and "\n" in deck:
+        # Card images (a deck is many cards, a line each), unless a file has that very name.
+        if _os.path.exists(deck):
+            raise _bad_input(
+                "process(): the string holds a line break and is also the name of an existing "
+                "file: pass process(pathlib.Path(name)) for the file or process(text=...) for "
+                "the card images")
+        return Deck.from_text(deck)
+    return read_deck(deck)
 
 
-def process(deck: Union[PathLike, Deck]) -> ProcessResult:
-    """Processes a deck (a path or a :class:`Deck`), as ``starhorizon process`` does.
+def process(deck: Union[_PathLike, Deck, None] = None, *, text: Optional[str] = None) -> ProcessResult:
+    """Processes a deck, as ``starhorizon process`` does.
+
+    ``deck`` is a :class:`Deck`, a path (a ``str`` or ``os.PathLike``), or the deck's card
+    images as a ``str``: a ``str`` holding a line break is card images (a deck is a card a
+    line), any other a path; one that holds a line break and is also an existing file's name is
+    ambiguous, and an error. ``text=`` takes card images explicitly. Card images read as
+    :meth:`Deck.from_text` reads them: named ``deck`` in messages, a relative EPHEMERIS path
+    resolved against the current folder.
 
     Returns a :class:`ProcessResult` whose ``to_dict()`` equals the CLI's ``--json`` output for
     the same deck. A batch that cannot be solved, or a suspect solution, is a result, not an
     error: read ``exit_status``, ``ok`` and each solution's ``status`` and ``suspect``.
+
+    Raises
+    ------
+    StarhorizonValueError
+        A bad card (a ``ValueError``), or an ambiguous string.
+    StarhorizonFileNotFoundError
+        No deck file of that name (a ``FileNotFoundError``).
+    TypeError
+        Neither a deck nor ``text=``, or both.
     """
-    text, report, status = _core.process(_deck(deck)._core)
-    return ProcessResult(json.loads(text), report, status)
+    d = _deck_of(deck, text)
+    text_out, report, status = _core.process(d._core)
+    return ProcessResult(_json.loads(text_out), report, status)
 
 
 def simulate(
-    scenario: Union[PathLike, Scenario], seed: int = 1, deck_name: Optional[str] = None
+    scenario: Union[_PathLike, Scenario, dict], seed: int = 1, deck_name: Optional[str] = None
 ) -> Simulation:
     """The deck a scenario's sightings give with a noise seed (``starhorizon simulate``).
 
-    The same seed gives the same deck on every machine. ``deck_name`` is the deck's source
-    name (the CLI uses the --deck file's name).
+    ``scenario`` is a :class:`Scenario`, a scenario file's path, or its JSON as a dict
+    (:meth:`Scenario.from_dict`: its times may be ISO-8601 UTC strings or aware datetimes). The
+    same seed gives the same deck on every machine. ``deck_name`` is the deck's source name
+    (the CLI uses the --deck file's name).
     """
-    seed = whole_number("seed", seed, 0, 2**64 - 1)
+    seed = _whole_number("seed", seed, 0, 2**64 - 1)
     deck_text, truth, source = _core.simulate(_scenario(scenario)._core, seed, deck_name or "")
-    return Simulation(deck_text, json.loads(truth), source)
+    return Simulation(deck_text, _json.loads(truth), source)
 
 
-def plan(source: Union[PathLike, Deck, Scenario]) -> Plan:
+def plan(source: Union[_PathLike, Deck, Scenario, dict]) -> Plan:
     """The covariance a set of planned marks would give, and each mark's share of the
-    information (``starhorizon plan``): of a scenario (a :class:`Scenario`, or a path whose first
-    byte that is not white space is ``{``) or of a deck (a :class:`Deck` or a path; its measured
-    angles are not used)."""
-    if isinstance(source, Scenario):
-        text, report = _core.plan_scenario(source._core)
+    information (``starhorizon plan``): of a scenario (a :class:`Scenario`, a dict as
+    :meth:`Scenario.from_dict` takes, or a path whose first byte that is not white space is
+    ``{``) or of a deck (a :class:`Deck` or a path; its measured angles are not used)."""
+    if isinstance(source, (Scenario, dict)):
+        text, report = _core.plan_scenario(_scenario(source)._core)
     elif isinstance(source, Deck):
         text, report = _core.plan_deck(source._core)
     else:
-        path = os.fspath(source)
-        if _core.input_kind(path) == "scenario":  # as the CLI tells them apart
+        path = _os.fspath(source)
+        with _reading(path):
+            kind = _core.input_kind(path)  # as the CLI tells them apart
+        if kind == "scenario":
             text, report = _core.plan_scenario(read_scenario(path)._core)
         else:
             text, report = _core.plan_deck(read_deck(path)._core)
-    return Plan(json.loads(text), report)
+    return Plan(_json.loads(text), report)

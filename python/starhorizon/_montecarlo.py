@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING, Any, Optional, Union
 import numpy as np
 
 from . import _core
-from ._errors import StarhorizonError, whole_number
+from ._errors import whole_number
+from . import _frames
 from ._records import Record
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -34,14 +35,41 @@ class MonteCarloResult(Record):
         order. What the statistics were made of, for plots (:func:`starhorizon.plot.monte_carlo_errors`).
     ``report``
         the text ``starhorizon montecarlo`` prints.
+    ``failed_runs``
+        a list with one int64 array a solution: the numbers (from 0) of the runs whose estimate
+        failed (the JSON's ``failed`` counts them), which ``run_errors`` leaves out.
+
+    :meth:`to_pandas` gives the runs as a DataFrame.
     """
 
-    __slots__ = ("run_errors", "report")
+    __slots__ = ("run_errors", "failed_runs", "report")
 
-    def __init__(self, data: dict, report: str, run_errors: list[np.ndarray]) -> None:
+    def __init__(self, data: dict, report: str, run_errors: list[np.ndarray],
+                 failed_runs: list[np.ndarray]) -> None:
         super().__init__(data)
         self.report = report
         self.run_errors = run_errors
+        self.failed_runs = failed_runs
+
+    def to_pandas(self):
+        """The runs as a pandas DataFrame (needs the extra ``starhorizon[pandas]``): one row a
+        run that succeeded and solution, the solutions in the JSON's order and each one's runs in
+        run order; columns ``batch``, ``method`` (int64), ``run`` (int64, the run's number from
+        0: run r drew from the stream (seed, r)), and the run's error, estimate - truth, a
+        column a solved parameter: ``error_h_km``, ``error_bias_mrad``, ``error_x_km``,
+        ``error_y_km``, ``error_z_km``, ``error_vx_km_s``, ``error_vy_km_s``, ``error_vz_km_s``
+        (those some solution solves for; NaN in the rows of one that does not).
+
+        Raises
+        ------
+        ValueError
+            The runs' errors were not kept (``monte_carlo(..., keep_run_errors=False)``).
+        """
+        if not self.run_errors and self._data["solutions"]:
+            raise ValueError("this Monte Carlo kept no run's error (keep_run_errors=False): run it "
+                             "with keep_run_errors=True for to_pandas()")
+        return _frames.monte_carlo_frame(self._data["solutions"], self.run_errors,
+                                         self.failed_runs, self._data["runs"])
 
 
 def _check(runs: Any, seed: Any, threads: Any) -> tuple[int, int, Optional[int]]:
@@ -80,7 +108,7 @@ def _in_order(client, sc, runs, seed, task_threads, bounds, window):
 
 
 def monte_carlo(
-    scenario: Union[str, "os.PathLike[str]", "Scenario"],
+    scenario: Union[str, "os.PathLike[str]", "Scenario", dict],
     runs: int = 1000,
     seed: int = 1,
     threads: Optional[int] = None,
@@ -97,7 +125,8 @@ def monte_carlo(
     Parameters
     ----------
     scenario
-        A :class:`starhorizon.Scenario` or the path of a scenario file.
+        A :class:`starhorizon.Scenario`, the path of a scenario file, or its JSON as a dict
+        (:meth:`starhorizon.Scenario.from_dict`: ISO-8601 times and datetimes too).
     runs
         Number of runs, 2 to 100,000,000.
     seed
@@ -125,15 +154,18 @@ def monte_carlo(
 
     Raises
     ------
-    StarhorizonError
-        ``bad_input`` for a scenario that cannot be simulated or an argument out of range.
+    StarhorizonValueError
+        ``bad_input`` for a scenario that cannot be simulated or an argument out of range
+        (also a ``ValueError``).
+    StarhorizonFileNotFoundError
+        No scenario file of that name (also a ``FileNotFoundError``).
     KeyboardInterrupt
         Ctrl-C stops the runs within a tenth of a second (between runs, on local threads).
     """
-    from . import Scenario, read_scenario
+    from . import _scenario
 
     runs, seed, threads = _check(runs, seed, threads)
-    sc = scenario if isinstance(scenario, Scenario) else read_scenario(scenario)
+    sc = _scenario(scenario)
     if chunk_runs is not None:
         chunk_runs = whole_number("chunk_runs", chunk_runs, 1, _MAX_CHUNK_RUNS)
 
@@ -154,15 +186,20 @@ def monte_carlo(
         chunks = _in_order(client, sc, runs, seed, task_threads, bounds, 2 * cluster_threads)
 
     ok_rows: list[list[np.ndarray]] = [[] for _ in mc.parameters]
+    failed: list[list[np.ndarray]] = [[] for _ in mc.parameters]
     for begin, chunk_threads, slots in chunks:
         mc.add(begin, chunk_threads, slots)
         if keep_run_errors:
             for k, (ok, errors, _covariances) in enumerate(slots):
-                ok_rows[k].append(np.asarray(errors)[np.asarray(ok)])
+                ok = np.asarray(ok)
+                ok_rows[k].append(np.asarray(errors)[ok])
+                failed[k].append(begin + np.flatnonzero(~ok))
     text, report = mc.result()
     run_errors = (
         [np.concatenate(rows) if rows else np.zeros((0, len(names)))
          for rows, names in zip(ok_rows, mc.parameters)]
         if keep_run_errors else []
     )
-    return MonteCarloResult(json.loads(text), report, run_errors)
+    failed_runs = [np.concatenate(f).astype(np.int64) if f else np.zeros(0, np.int64)
+                   for f in failed] if keep_run_errors else []
+    return MonteCarloResult(json.loads(text), report, run_errors, failed_runs)

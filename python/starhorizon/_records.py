@@ -1,4 +1,5 @@
-"""Attribute access over the CLI's JSON (docs/json-schema.md), with NumPy arrays for numbers."""
+"""Attribute access over the CLI's JSON (docs/json-schema.md), with NumPy arrays for numbers, and
+the tables as pandas DataFrames (``to_pandas()``)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import copy
 from typing import Any, Iterator
 
 import numpy as np
+
+from . import _frames
 
 
 def _numeric(values: list) -> bool:
@@ -93,6 +96,7 @@ class ResidualTable:
     """
 
     def __init__(self, observations: list[dict]) -> None:
+        self._observations = observations
         self._columns: dict[str, np.ndarray] = {}
         names: list[str] = []
         for obs in observations:
@@ -135,8 +139,31 @@ class ResidualTable:
     def __getitem__(self, name: str) -> np.ndarray:
         return self._columns[name]
 
+    def to_pandas(self):
+        """The table as a pandas DataFrame, one row a mark in time order (needs the extra
+        ``starhorizon[pandas]``): the JSON's members as columns, ``card`` int64, ``time_utc``
+        datetime64[ns, UTC] (the instant of ``tt_s`` to the microsecond; the JSON's text has
+        milliseconds), ``r_horizon_km`` as ``r_horizon_x_km``, ``r_horizon_y_km``,
+        ``r_horizon_z_km``; NaN and None where the JSON has null."""
+        return _frames.residual_frame(self._observations)
+
     def __repr__(self) -> str:
         return f"ResidualTable({len(self)} observations: {', '.join(self._columns)})"
+
+
+class Iterations(list):
+    """A solution's ``iterations``: a list of :class:`Record` (entry 0 the a priori with the
+    prefit statistics, then one a completed iteration), and :meth:`to_pandas`."""
+
+    def __init__(self, iterations: list[dict]) -> None:
+        super().__init__(Record(i) for i in iterations)
+        self._iterations = iterations
+
+    def to_pandas(self):
+        """The iterations as a pandas DataFrame, one row an iteration (needs the extra
+        ``starhorizon[pandas]``): ``iteration`` and ``used`` int64, the (h, bT) covariance as
+        ``covariance_h_h_km2``, ``covariance_h_bias_km_mrad``, ``covariance_bias_bias_mrad2``."""
+        return _frames.iteration_frame(self._iterations)
 
 
 class Solution(Record):
@@ -174,6 +201,11 @@ class Solution(Record):
     def covariance(self) -> np.ndarray | None:
         """The (h km, bT mrad) covariance at the final iterate, 2 x 2."""
         return self._final("covariance")
+
+    @property
+    def iterations(self) -> Iterations:
+        """The a priori and each iteration (``iterations[]``), with ``to_pandas()``."""
+        return Iterations(self._data["iterations"])
 
     @property
     def residuals(self) -> ResidualTable:

@@ -17,7 +17,14 @@ from typing import Optional, Union
 import numpy as np
 
 from . import _core
-from ._errors import StarhorizonError
+from ._errors import StarhorizonValueError, bad_input
+
+__all__ = ["FISCHER_1960_KM", "MOON_SPHERE_KM", "SPEED_OF_LIGHT_KM_S", "observations"]
+
+
+def __dir__() -> list[str]:  # the API, not the modules it imports
+    return sorted(__all__)
+
 
 #: The Fischer 1960 ellipsoid, the flight software's Earth horizon model (km): a, b, c.
 FISCHER_1960_KM = (6378.166, 6378.166, 6356.784)
@@ -29,8 +36,8 @@ MOON_SPHERE_KM = (1738.09, 1738.09, 1738.09)
 SPEED_OF_LIGHT_KM_S = 299792.458
 
 
-def _bad(message: str) -> StarhorizonError:
-    return StarhorizonError(message, "bad_input")
+def _bad(message: str) -> StarhorizonValueError:
+    return bad_input(message)
 
 
 def _real_array(name: str, a) -> np.ndarray:
@@ -104,7 +111,8 @@ def observations(
         A sighting the model cannot compute (vehicle inside the body, star occulted, ...):
         raise :class:`starhorizon.StarhorizonError` naming its index, or give NaN in its row,
         ``ok`` False and its message in ``errors``. Bad arguments (arrays of other than real
-        numbers, wrong shapes, a line that is not a unit vector) raise in both cases.
+        numbers, wrong shapes, a line that is not a unit vector) raise in both cases, a
+        :class:`starhorizon.StarhorizonValueError` (also a ``ValueError``).
 
     Returns
     -------
@@ -135,7 +143,7 @@ def observations(
     near_arr = np.ascontiguousarray(np.broadcast_to(near_in, (n,)))
     try:
         axes = _real_array("ellipsoid_km", ellipsoid_km)
-    except StarhorizonError:
+    except StarhorizonValueError:
         axes = np.zeros(0)
     if axes.shape != (3,) or not (np.all(np.isfinite(axes)) and np.all(axes > 0.0)):
         raise _bad(f"ellipsoid_km must be three finite semi-axes > 0 (km), got {ellipsoid_km!r}")

@@ -27,6 +27,10 @@ from ._errors import OutputIsInputError
 __all__ = ["render", "write_html", "check_not_input", "OutputIsInputError", "figure_svg"]
 
 
+def __dir__():  # the API, not the modules it imports
+    return sorted(__all__)
+
+
 # --- formatting -----------------------------------------------------------------------------
 
 _NA = "n/a"
@@ -583,7 +587,7 @@ def render(result, deck_cards=None):
         any other file or URL (only ``#`` links within the page). Every text that comes from
         the deck or the result is escaped (``html.escape``).
     """
-    data = plot.as_dict(result)
+    data = plot._as_dict(result)
     cards = _normalise_cards(deck_cards, data)
     deck = data["deck"]
     figures = _Figures()

@@ -30,6 +30,10 @@ __all__ = [
     "vector_sigmas",
 ]
 
+
+def __dir__():  # the API, not the modules it imports
+    return sorted(__all__)
+
 # Near and far horizons: colour and marker, the same in every plot.
 _HORIZON_STYLE = {
     "N": {"color": "tab:blue", "marker": "o", "name": "near"},
@@ -40,7 +44,7 @@ _METHOD_NAME = {1: "trunnion only", 2: "sextant line of sight"}
 _NROT_FLAG_DEG = 0.3  # docs/model.md §8: |NROT| above this flags a mark (method 2 is better)
 
 
-def as_dict(result):
+def _as_dict(result):
     """The plain dict of a result: ``result`` itself if it is a mapping, else ``result.to_dict()``.
 
     Parameters
@@ -69,7 +73,7 @@ def as_dict(result):
     )
 
 
-def batch_of(result, batch=0):
+def _batch_of(result, batch=0):
     """One batch of a ``process`` result, by index (deck order) or by BATCH name.
 
     Parameters
@@ -84,7 +88,7 @@ def batch_of(result, batch=0):
     Mapping
         ``result["batches"][batch]`` (docs/json-schema.md, ``batches[]``).
     """
-    batches = as_dict(result)["batches"]
+    batches = _as_dict(result)["batches"]
     if isinstance(batch, str):
         for b in batches:
             if b["name"] == batch:
@@ -96,7 +100,7 @@ def batch_of(result, batch=0):
     return batches[batch]
 
 
-def solution_of(batch, method):
+def _solution_of(batch, method):
     """The solution of ``batch`` (a ``batches[]`` dict) by one method (1 or 2)."""
     for s in batch["solutions"]:
         if s["method"] == method:
@@ -107,7 +111,7 @@ def solution_of(batch, method):
     )
 
 
-def mark_hours(times, tt_s):
+def _mark_hours(times, tt_s):
     """Hours of marks for a time axis: GET when every card time is GET, else from the first mark.
 
     Parameters
@@ -226,7 +230,7 @@ def residuals(result, batch=0):
     For a solution that stopped (``failure`` not null) the residuals are those of the last
     iterate before it stopped: not a solution (the title says so).
     """
-    b = batch_of(result, batch)
+    b = _batch_of(result, batch)
     solutions = b["solutions"]
     if not solutions:
         raise ValueError(f"batch {b['name']} has no solution to plot ({b['error']})")
@@ -234,7 +238,7 @@ def residuals(result, batch=0):
     sc = b["trunnion_sigma_mrad"]
     for ax, s in zip(axes[:, 0], solutions):
         obs = s["observations"]
-        x, xlabel = mark_hours([o["time"] for o in obs], [o["tt_s"] for o in obs])
+        x, xlabel = _mark_hours([o["time"] for o in obs], [o["tt_s"] for o in obs])
         y = [o["residual_mrad"] for o in obs]
         ax.axhline(0.0, color="0.3", linewidth=0.8)
         for level in (sc, -sc):
@@ -272,7 +276,7 @@ def effective_height(result, batch=0):
     H_j in range, of opposite signs for near and far horizons: 0.05 mrad moves H_j by 1 km
     at 20,000 km (docs/model.md §8). The scatter of H_j grows with range, as dm/dh falls.
     """
-    b = batch_of(result, batch)
+    b = _batch_of(result, batch)
     solutions = b["solutions"]
     if not solutions:
         raise ValueError(f"batch {b['name']} has no solution to plot ({b['error']})")
@@ -297,7 +301,7 @@ def effective_height(result, batch=0):
     return fig
 
 
-def ellipse_axes(covariance, k=1.0):
+def _ellipse_axes(covariance, k=1.0):
     """The semi-axes and orientation of the k-sigma ellipse of a 2 x 2 covariance.
 
     Parameters
@@ -327,7 +331,7 @@ def ellipse_axes(covariance, k=1.0):
 
 
 def _add_ellipse(ax, centre, covariance, k=1.0, **style):
-    major, minor, angle = ellipse_axes(covariance, k)
+    major, minor, angle = _ellipse_axes(covariance, k)
     patch = Ellipse(centre, 2.0 * major, 2.0 * minor, angle=angle, fill=False, **style)
     ax.add_patch(patch)
     return patch
@@ -361,8 +365,8 @@ def covariance_ellipses(result, batch=0, method=1):
     covariance is B0, drawn once as the a priori. A held parameter has zero variance: its
     ellipse is a line.
     """
-    b = batch_of(result, batch)
-    s = solution_of(b, method)
+    b = _batch_of(result, batch)
+    s = _solution_of(b, method)
     iterations = [it for it in s["iterations"] if it["iteration"] > 0]
     n_cols = 2 if iterations else 1
     fig, axes = _figure(1, n_cols, width=10.0 if iterations else 6.0, row_height=4.2)
@@ -416,15 +420,15 @@ def sfov_nrot(result, batch=0):
         The batch has no method 2 solution (SFOV and NROT need the shaft and gimbal angles of
         method 2), or none of its marks has SFOV and NROT.
     """
-    b = batch_of(result, batch)
+    b = _batch_of(result, batch)
     try:
-        s = solution_of(b, 2)
+        s = _solution_of(b, 2)
     except ValueError as e:
         raise ValueError(f"{e}: SFOV and NROT are plotted for method 2 only") from None
     obs = s["observations"]
     if all(o.get("sfov_deg") is None and o.get("nrot_deg") is None for o in obs):
         raise ValueError(f"batch {b['name']}, method 2: no mark has SFOV and NROT")
-    x, xlabel = mark_hours([o["time"] for o in obs], [o["tt_s"] for o in obs])
+    x, xlabel = _mark_hours([o["time"] for o in obs], [o["tt_s"] for o in obs])
     fig, axes = _figure(2, row_height=2.8)
     for ax, key, label in ((axes[0, 0], "sfov_deg", "SFOV (deg)"),
                            (axes[1, 0], "nrot_deg", "NROT (deg)")):
@@ -466,7 +470,7 @@ def monte_carlo_errors(mc, index=0, run_errors=None):
         inside it and the 1 - exp(-k^2/2) expected in two dimensions; with a dispersed vector
         that is not solved for, the ``consider_covariance`` 1-sigma ellipse, dashed.
     """
-    data = as_dict(mc)
+    data = _as_dict(mc)
     solutions = data["solutions"]
     if not -len(solutions) <= index < len(solutions):
         raise IndexError(f"Monte Carlo solution {index} does not exist: there are {len(solutions)}")
@@ -533,7 +537,7 @@ def information_shares(plan, index=0):
         mark, dimensionless), x the hours from the plan's first mark. A mark the geometry
         rejected (``rejection`` not null) is an ``x`` at zero.
     """
-    data = as_dict(plan)
+    data = _as_dict(plan)
     solutions = data["solutions"]
     if not -len(solutions) <= index < len(solutions):
         raise IndexError(f"plan solution {index} does not exist: there are {len(solutions)}")
@@ -541,7 +545,7 @@ def information_shares(plan, index=0):
     marks = s["marks"]
     if not marks:
         raise ValueError(f"{s['batch']}, method {s['method']}: the plan has no marks")
-    x, xlabel = mark_hours(None, [m["tt_s"] for m in marks])
+    x, xlabel = _mark_hours(None, [m["tt_s"] for m in marks])
     width = 0.8 * (float(np.min(np.diff(np.sort(x)))) if len(x) > 1 else 1.0)
     width = width if width > 0 else 0.1
     fig, axes = _figure(1, width=8.0, row_height=3.6)
@@ -596,8 +600,8 @@ def vector_sigmas(result, batch=0, method=1):
         The solution did not solve for the CSM vector (``vector`` is null: no
         ``SOLVE ... VECTOR`` card).
     """
-    b = batch_of(result, batch)
-    s = solution_of(b, method)
+    b = _batch_of(result, batch)
+    s = _solution_of(b, method)
     v = s["vector"]
     if v is None:
         raise ValueError(

@@ -48,7 +48,8 @@ def test_a_library_error_is_never_a_bare_runtime_error():
     mc = _core.MonteCarlo(sc._core, 10, 1, 1)
     with pytest.raises(starhorizon.StarhorizonError) as info:
         mc.run(5, 2)  # Error(invalid_argument): runs outside [0, runs)
-    assert type(info.value) is starhorizon.StarhorizonError
+    assert type(info.value) is starhorizon.StarhorizonValueError  # also a ValueError
+    assert isinstance(info.value, ValueError)
     assert info.value.code == "invalid_argument" and info.value.exit_status == 4
     assert "are not within [0, 10)" in info.value.message
     with pytest.raises(starhorizon.StarhorizonError) as result:
@@ -81,10 +82,14 @@ sys.exit(1)
 
 def test_errors_pickle_with_their_class():
     for error in (starhorizon.StarhorizonMemoryError("starhorizon: out of memory", "internal"),
-                  starhorizon.OutputIsInputError("starhorizon: --html 'x' is the deck", "usage")):
+                  starhorizon.OutputIsInputError("starhorizon: --html 'x' is the deck", "usage"),
+                  starhorizon.StarhorizonValueError("x.deck: card 3: bad", "bad_input"),
+                  starhorizon.StarhorizonOSError("cannot read 'x': it is a folder", "io", "x"),
+                  starhorizon.StarhorizonFileNotFoundError("cannot read scenario file 'y'", "io", "y")):
         again = pickle.loads(pickle.dumps(error))
         assert type(again) is type(error) and again.message == error.message
-        assert again.exit_status == error.exit_status
+        assert again.exit_status == error.exit_status and str(again) == error.message
+        assert getattr(again, "filename", None) == getattr(error, "filename", None)
 
 
 @pytest.mark.parametrize("unbuffered", ["", "1"])
