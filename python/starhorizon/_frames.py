@@ -94,11 +94,13 @@ def _columns(rows: Sequence[dict], integers: frozenset, matrices: dict) -> dict[
 def residual_frame(observations: Sequence[dict]):
     """A solution's final residual table (``observations[]``), one row a mark in time order."""
     pd = pandas()
+    index = pd.RangeIndex(len(observations))
     columns = _columns(observations, frozenset({"card"}), {})
     if "tt_s" in columns:
         # The JSON's time_utc is text to the millisecond; this is the instant itself.
-        columns["time_utc"] = pd.DatetimeIndex(_times.utc_datetime64(columns["tt_s"])).tz_localize("UTC")
-    return pd.DataFrame(columns, index=pd.RangeIndex(len(observations)))
+        columns["time_utc"] = pd.Series(
+            pd.DatetimeIndex(_times.utc_datetime64(columns["tt_s"])).tz_localize("UTC"), index=index)
+    return pd.DataFrame(columns, index=index)
 
 
 def iteration_frame(iterations: Sequence[dict]):

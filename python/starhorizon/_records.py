@@ -205,7 +205,7 @@ class Solution(Record):
     @property
     def iterations(self) -> Iterations:
         """The a priori and each iteration (``iterations[]``), with ``to_pandas()``."""
-        return Iterations(self._data["iterations"])
+        return Iterations(self._data.get("iterations") or [])
 
     @property
     def residuals(self) -> ResidualTable:

@@ -310,7 +310,7 @@ def test_iso_epochs_simulate_as_the_scenarios_own_get_times(tmp_path):
         assert sim.deck_text == deck_path.read_text()
         assert sim.truth.to_dict() == truth
     converted = starhorizon.Scenario.from_dict(iso, "iso.json").to_dict()
-    assert converted["batches"][0]["plan"]["start"] == "004:00:00.000000"
+    assert converted["batches"][0]["plan"]["start"] == "004:00:00.000"
     assert converted["liftoff"] == "012:51:00.000"
 
 
@@ -370,8 +370,8 @@ def test_a_leap_second_is_counted_in_get():
             "batches": [{"plan": {"start": "1972-07-01T00:00:00Z"}},
                         {"plan": {"start": "1972-06-30T23:59:60.5Z"}}]}
     out = _times.scenario_times_as_clocks(data)
-    assert out["batches"][0]["plan"]["start"] == "000:01:01.000000"
-    assert out["batches"][1]["plan"]["start"] == "000:01:00.500000"
+    assert out["batches"][0]["plan"]["start"] == "000:01:01.000"
+    assert out["batches"][1]["plan"]["start"] == "000:01:00.500"
     assert data["batches"][0]["plan"]["start"] == "1972-07-01T00:00:00Z"  # not changed in place
 
 
