@@ -7,10 +7,13 @@
 
 #include <chrono>
 #include <cstdint>
+#include <ctime>
 #include <exception>
 #include <iostream>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -30,10 +33,12 @@
 #include "starhorizon/frontend/outputs.hpp"
 #include "starhorizon/output/analysis_output.hpp"
 #include "starhorizon/output/data_check_output.hpp"
+#include "starhorizon/output/ndm_output.hpp"
 #include "starhorizon/output/report.hpp"
 #include "starhorizon/output/simulation_output.hpp"
 #include "starhorizon/output/table_output.hpp"
 #include "starhorizon/processing/process.hpp"
+#include "starhorizon/processing/trajectory.hpp"
 #include "starhorizon/starhorizon.hpp"
 
 namespace sh = starhorizon;
@@ -93,9 +98,47 @@ sh::processing::ProcessOptions process_options(const sh::deck::Deck& deck, Progr
     return options;
 }
 
+// The CCSDS messages' options (docs/ndm.md): a frame name, checked by CLI11 against these.
+const std::vector<std::string> ndm_frames{"EME2000", "ICRF"};
+
+sh::output::NdmSettings ndm_settings(const std::string& frame) {
+    sh::output::NdmSettings settings;
+    settings.frame = frame == "ICRF" ? sh::output::NdmFrame::icrf : sh::output::NdmFrame::eme2000;
+    settings.creation_date = sh::output::ndm_creation_date(std::time(nullptr));
+    return settings;
+}
+
+// --oem-step: whole seconds, 1 s to a day.
+double oem_step_s(const std::string& step) {
+    return static_cast<double>(fe::parse_whole_number("--oem-step", step, 1, 86400));
+}
+
 struct ProcessArgs {
-    std::string deck, report, json, csv;
+    std::string deck, report, json, csv, opm, oem;
+    std::string opm_frame = "EME2000", opm_covariance = "REF_FRAME", oem_frame = "EME2000", oem_step = "60";
 };
+
+// The solutions of the vector that --opm and --oem write: the deck must have one (known before
+// it is processed), and standard output takes one OPM only.
+std::vector<sh::output::OpmFile> vector_solutions(const sh::deck::Deck& deck, const ProcessArgs& a) {
+    const std::vector<sh::output::OpmFile> files = sh::output::opm_files(deck, a.opm.empty() ? "-" : a.opm);
+    for (const auto& [option, path] : {std::pair{"--opm", a.opm}, std::pair{"--oem", a.oem}}) {
+        if (!path.empty() && files.empty()) {
+            throw fe::UsageError(
+                std::string(option) + " '" + path +
+                "': the deck solves for no CSM vector (no batch has SOLVE ... VECTOR), so there "
+                "is no solved vector to write" +
+                (std::string(option) == "--oem" ? " (ephem --oem writes the predicted trajectory)" : ""));
+        }
+    }
+    if (a.opm == "-" && files.size() > 1) {
+        throw fe::UsageError(
+            "--opm -: the deck has " + std::to_string(files.size()) +
+            " solutions of the CSM vector and an OPM holds one: give a file name (each solution's "
+            "OPM is then FILE with .BATCH.mN before its extension)");
+    }
+    return files;
+}
 
 int run_process(const ProcessArgs& a) {
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
@@ -107,13 +150,41 @@ int run_process(const ProcessArgs& a) {
                     [&](std::ostream& os) { sh::output::write_report(os, deck, result); });
     outputs.output("--json", a.json, [&](std::ostream& os) { sh::output::write_json(os, deck, result); });
     outputs.output("--csv", a.csv, [&](std::ostream& os) { os << sh::output::format_csv(deck, result); });
-    outputs.check();
+    // The CCSDS messages (docs/ndm.md), written only when every solution of the vector solved.
+    const bool ndm = !a.opm.empty() || !a.oem.empty();
+    const std::vector<sh::output::OpmFile> solutions =
+        ndm ? vector_solutions(deck, a) : std::vector<sh::output::OpmFile>{};
+    const double step_s = oem_step_s(a.oem_step);
+    sh::output::NdmSettings opm_settings = ndm_settings(a.opm_frame);
+    opm_settings.covariance =
+        a.opm_covariance == "RTN" ? sh::output::CovarianceAxes::rtn : sh::output::CovarianceAxes::ref_frame;
+    const sh::output::NdmSettings oem_settings = ndm_settings(a.oem_frame);
+    std::vector<sh::output::OpmMessage> opms(a.opm.empty() ? 0 : solutions.size());
+    sh::output::OemMessage oem;
+    Outputs with_ndm = outputs;
+    for (std::size_t k = 0; k < opms.size(); ++k) {
+        with_ndm.output("--opm", solutions[k].path,
+                        [&opms, k](std::ostream& os) { sh::output::write_opm(os, opms[k]); });
+    }
+    with_ndm.output("--oem", a.oem, [&](std::ostream& os) { sh::output::write_oem(os, oem); });
+    with_ndm.check();
     {
         ProgressLine line;
         result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck),
                                               process_options(deck, line));
     }
-    outputs.write_all();
+    const std::string unsolved = sh::output::unsolved_vector(deck, result, solutions);
+    if (ndm && unsolved.empty()) {
+        if (!a.opm.empty()) opms = sh::output::solution_opms(deck, result, solutions, opm_settings);
+        if (!a.oem.empty()) {
+            oem = sh::output::trajectory_oem(
+                deck, result, sh::processing::solution_trajectories(deck, result, step_s), oem_settings,
+                "the trajectory of each solution of the CSM vector over its batch's marks");
+        }
+    }
+    (ndm && unsolved.empty() ? with_ndm : outputs).write_all();
+    if (ndm && !unsolved.empty())
+        std::cerr << "starhorizon: --opm and --oem not written: " << unsolved << "\n";
     const ExitStatus verdict = fe::exit_status_for(result);
     if (const auto line = fe::verdict_line(verdict); !line.empty())
         std::cerr << "starhorizon: " << line << "\n";
@@ -121,10 +192,11 @@ int run_process(const ProcessArgs& a) {
 }
 
 struct EphemArgs {
-    std::string deck, report, json;
+    std::string deck, report, json, oem, oem_frame = "EME2000", oem_step = "60";
 };
 
-// The predicted CSM state at every mark, relative to the batch's horizon body, BRCS.
+// The predicted CSM state at every mark, relative to the batch's horizon body, BRCS; and the
+// predicted trajectory as a CCSDS OEM (written only when every batch was predicted).
 int run_ephem(const EphemArgs& a) {
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     const sh::deck::Deck deck = sh::deck::read_deck_file(a.deck, bundled);
@@ -135,10 +207,24 @@ int run_ephem(const EphemArgs& a) {
                     [&](std::ostream& os) { sh::output::write_mark_states(os, deck, result); });
     outputs.output("--json", a.json,
                    [&](std::ostream& os) { sh::output::write_mark_states_json(os, deck, result); });
-    outputs.check();
+    const double step_s = oem_step_s(a.oem_step);
+    const sh::output::NdmSettings settings = ndm_settings(a.oem_frame);
+    sh::output::OemMessage oem;
+    Outputs with_oem = outputs;
+    with_oem.output("--oem", a.oem, [&](std::ostream& os) { sh::output::write_oem(os, oem); });
+    with_oem.check();
     result = sh::processing::process_deck(deck, sh::deck::catalog_with_user_stars(bundled, deck));
-    outputs.write_all();
-    return status(fe::exit_status_for_prediction(result));
+    const ExitStatus predicted = fe::exit_status_for_prediction(result);
+    const bool write_oem = !a.oem.empty() && predicted == ExitStatus::done;
+    if (write_oem) {
+        oem = sh::output::trajectory_oem(
+            deck, result, sh::processing::predicted_trajectories(deck, result, step_s), settings,
+            "the predicted trajectory of each batch over its marks, from the vector they were sighted along");
+    }
+    (write_oem ? with_oem : outputs).write_all();
+    if (!a.oem.empty() && !write_oem)
+        std::cerr << "starhorizon: --oem not written: a batch was not predicted\n";
+    return status(predicted);
 }
 
 struct StarsArgs {
@@ -342,12 +428,37 @@ int main(int argc, char** argv) try {
     p->add_option("--json", process.json,
                   "also write everything in the report as JSON (docs/json-schema.md)");
     p->add_option("--csv", process.csv, "also write the final residual tables as CSV");
+    p->add_option(
+        "--opm", process.opm,
+        "also write each solution of the CSM vector as a CCSDS OPM (docs/ndm.md; several: FILE with "
+        ".BATCH.mN before its extension)");
+    p->add_option("--opm-frame", process.opm_frame, "the OPM's REF_FRAME: EME2000 (default) or ICRF")
+        ->check(CLI::IsMember(ndm_frames))
+        ->type_name("FRAME");
+    p->add_option("--opm-covariance", process.opm_covariance,
+                  "the OPM covariance's COV_REF_FRAME: REF_FRAME (default, the state's) or RTN")
+        ->check(CLI::IsMember({"REF_FRAME", "RTN"}))
+        ->type_name("AXES");
+    p->add_option(
+        "--oem", process.oem,
+        "also write the trajectory of each solution of the CSM vector as a CCSDS OEM (docs/ndm.md)");
+    p->add_option("--oem-frame", process.oem_frame, "the OEM's REF_FRAME: EME2000 (default) or ICRF")
+        ->check(CLI::IsMember(ndm_frames))
+        ->type_name("FRAME");
+    p->add_option("--oem-step", process.oem_step, "the OEM's step, 1 to 86400 s (default 60)")
+        ->type_name("SECONDS");
 
     EphemArgs ephem;
     CLI::App* e = app.add_subcommand("ephem", "print the predicted CSM state at every mark of a deck");
     e->add_option("deck", ephem.deck, "the deck")->required();
     e->add_option("--report", ephem.report, report_help);
     e->add_option("--json", ephem.json, "also write the states as JSON (docs/json-schema.md)");
+    e->add_option("--oem", ephem.oem, "also write the predicted trajectory as a CCSDS OEM (docs/ndm.md)");
+    e->add_option("--oem-frame", ephem.oem_frame, "the OEM's REF_FRAME: EME2000 (default) or ICRF")
+        ->check(CLI::IsMember(ndm_frames))
+        ->type_name("FRAME");
+    e->add_option("--oem-step", ephem.oem_step, "the OEM's step, 1 to 86400 s (default 60)")
+        ->type_name("SECONDS");
 
     StarsArgs stars;
     CLI::App* s = app.add_subcommand("stars", "list the star catalog with each star's BRCS unit vector");

@@ -116,6 +116,7 @@ starhorizon_layer(processing
   processing/batch_problem.cpp
   processing/process.cpp
   processing/quality.cpp
+  processing/trajectory.cpp
   # the onboard computer's own incorporation of the marks (Comanche055 P23), replayed
   processing/onboard.cpp)
 starhorizon_layer(analysis
@@ -125,6 +126,7 @@ starhorizon_layer(analysis
 starhorizon_layer(output
   output/report.cpp
   output/json_output.cpp
+  output/ndm_output.cpp
   output/csv_output.cpp
   output/analysis_output.cpp
   output/simulation_output.cpp

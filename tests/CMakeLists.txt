@@ -39,7 +39,8 @@ endif()
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
   processing/test_navigation.cpp processing/test_onboard.cpp processing/test_ownership.cpp
   deck/test_scenario_reader.cpp)
-starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp)
+starhorizon_add_test(test_outputs output/test_outputs.cpp output/test_regression.cpp output/test_ndm.cpp)
+target_link_libraries(test_outputs PRIVATE ERFA::erfa)
 starhorizon_add_test(test_analysis analysis/test_analysis.cpp)
 # The front ends' shared rules (starhorizon/frontend/): exit statuses, numbers, inputs, outputs.
 starhorizon_add_test(test_frontend frontend/test_frontend.cpp)
@@ -226,6 +227,15 @@ function(starhorizon_output_test name exit_status)
 endfunction()
 set(deck ${decks}/apollo8-translunar.deck)
 set(scenario ${scenarios}/apollo8-translunar.json)
+# A deck with one solution of the vector (the navigation deck's first batch alone), and the
+# navigation deck with every mark's weight 0 (no marks used: its vector is not solved).
+file(READ ${decks}/apollo8-navigation.deck navigation_text)
+string(REGEX REPLACE "BATCH TLCNAV2.*END" "END" one_batch "${navigation_text}")
+set(translunar_vector_deck ${CMAKE_CURRENT_BINARY_DIR}/one-vector-solution.deck)
+file(WRITE ${translunar_vector_deck} "${one_batch}")
+string(REGEX REPLACE "(OBS [^\n]*) 1\n" "\\1 0\n" unsolved "${one_batch}")
+set(unsolved_vector_deck ${CMAKE_CURRENT_BINARY_DIR}/unsolved-vector.deck)
+file(WRITE ${unsolved_vector_deck} "${unsolved}")
 foreach(option report json csv)
   starhorizon_output_test(process_${option}_over_the_deck 1 ARGS process x.deck --${option} x.deck
     COPY ${deck}>x.deck UNCHANGED x.deck STDERR "--${option} 'x.deck' is the deck 'x.deck', an input: refusing to overwrite it")
@@ -261,6 +271,32 @@ starhorizon_output_test(plan_json_over_the_scenario 1 ARGS plan s.json --json s.
   COPY ${scenario}>s.json UNCHANGED s.json STDERR "--json 's.json' is the scenario")
 starhorizon_output_test(plan_json_over_the_deck 1 ARGS plan x.deck --json x.deck
   COPY ${deck}>x.deck UNCHANGED x.deck STDERR "--json 'x.deck' is the deck")
+# The CCSDS messages (docs/ndm.md): one OPM a solution of the vector, named by batch and method,
+# and the OEM; a deck that solves no vector is a bad command line before any work; an OPM that
+# cannot be written leaves nothing behind; an unsolved vector writes no message but the report.
+set(navigation ${decks}/apollo8-navigation.deck)
+starhorizon_output_test(process_opm_and_oem 0 ARGS process x.deck --opm nav.opm --oem nav.oem --report out.txt
+  COPY ${navigation}>x.deck PRESENT nav.TLCNAV1.m1.opm nav.TLCNAV2.m1.opm nav.oem out.txt ABSENT nav.opm)
+starhorizon_output_test(process_opm_without_a_solved_vector 1 ARGS process x.deck --opm x.opm --report out.txt
+  COPY ${deck}>x.deck ABSENT x.opm out.txt STDERR "--opm 'x.opm': the deck solves for no CSM vector")
+starhorizon_output_test(process_oem_without_a_solved_vector 1 ARGS process x.deck --oem x.oem
+  COPY ${deck}>x.deck ABSENT x.oem STDERR "--oem 'x.oem': the deck solves for no CSM vector.*ephem --oem")
+starhorizon_output_test(process_opm_in_a_missing_folder 2 ARGS process x.deck --opm nowhere/nav.opm --report out.txt
+  COPY ${navigation}>x.deck ABSENT out.txt STDERR "cannot write --opm 'nowhere/nav.TLCNAV1.m1.opm': No such file")
+starhorizon_output_test(process_opm_over_the_deck 1 ARGS process x.deck --opm x.deck
+  COPY ${translunar_vector_deck}>x.deck UNCHANGED x.deck STDERR "--opm 'x.deck' is the deck 'x.deck', an input")
+starhorizon_output_test(process_two_opms_on_stdout 1 ARGS process x.deck --opm -
+  COPY ${navigation}>x.deck STDERR "--opm -: the deck has 2 solutions of the CSM vector and an OPM holds one")
+starhorizon_output_test(process_opm_of_an_unsolved_vector 3 ARGS process x.deck --opm nav.opm --report out.txt
+  COPY ${unsolved_vector_deck}>x.deck PRESENT out.txt ABSENT nav.opm
+  STDERR "--opm and --oem not written: batch TLCNAV1, method 1 did not solve for the vector")
+starhorizon_cli_test(process.opm_stdout 0 ARGS process ${translunar_vector_deck} --opm - --opm-covariance RTN
+  STDOUT "^CCSDS_OPM_VERS = 3.0\n.*ORIGINATOR = STARHORIZON\n.*REF_FRAME = EME2000\nTIME_SYSTEM = UTC\n.*COV_REF_FRAME = RTN\nCX_X = ")
+starhorizon_cli_test(process.opm_bad_frame 1 ARGS process ${navigation} --opm x.opm --opm-frame GCRF STDERR "GCRF")
+starhorizon_cli_test(process.oem_bad_step 1 ARGS process ${navigation} --oem x.oem --oem-step 0
+  STDERR "--oem-step '0' is not a whole number from 1 to 86400")
+starhorizon_cli_test(ephem.oem 0 ARGS ephem ${decks}/apollo10-lunar-approach.deck --oem - --oem-frame ICRF
+  STDOUT "^CCSDS_OEM_VERS = 3.0\n.*META_START\n.*CENTER_NAME = MOON\nREF_FRAME = ICRF\n.*INTERPOLATION = HERMITE\nINTERPOLATION_DEGREE = 7\nMETA_STOP\n")
 # Standard output that cannot be written is an error, for every subcommand.
 foreach(case "process;x.deck" "ephem;x.deck" "stars" "simulate;s.json" "montecarlo;s.json;--runs;2" "plan;s.json"
     "--help" "--version")

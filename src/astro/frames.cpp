@@ -46,6 +46,15 @@ Eigen::Matrix3d brcs_from_gcrs(double besselian_year) {
     return to_eigen(rbp);
 }
 
+Eigen::Matrix3d eme2000_from_gcrs() {
+    static const Eigen::Matrix3d frame_bias = [] {
+        double rb[3][3], rp[3][3], rbp[3][3];
+        eraBp06(j2000_jd, 0.0, rb, rp, rbp);  // rb does not depend on the date
+        return to_eigen(rb);
+    }();
+    return frame_bias;
+}
+
 Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s) {
     require_finite_time(tt_s);
     const JulianDate tt = tt_julian_date(tt_s);

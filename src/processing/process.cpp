@@ -120,6 +120,7 @@ BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCar
         auto geometry = std::make_shared<const BatchGeometry>(
             make_batch_geometry(deck, index, start.vector, catalog, env, predictor));
         run.geometry = geometry->marks;
+        run.start_vector = start.vector;
         ProblemOptions problem_options;
         if (options.progress) {
             problem_options.on_iteration = [&options, index, batches = deck.batches.size()](

@@ -167,6 +167,35 @@ TEST(Frames, MoonRotatesOnceASiderealMonth) {
                 269.9949 - 3.8787 * std::sin(125.045 * sh::constants::deg_to_rad), pole_ra_deg);
 }
 
+// EME2000 from GCRS is the frame bias B = R1(-eta0) R2(xi0) R3(dalpha0): against the IERS
+// Conventions (2010) angles (eq. 5.21: xi0 = -16.617 mas, eta0 = -6.8192 mas, dalpha0 = -14.6 mas)
+// built with ERFA's rotations, within their quoted digits (0.5 uas, 2.4e-12 rad, on each), and
+// against ERFA's IAU 2000 bias (eraBp00's rb, from eraBi00's angles), which the IAU 2006 one
+// matches to a few micro-arcseconds.
+TEST(Frames, Eme2000FromGcrsIsTheFrameBias) {
+    constexpr double mas = 1e-3 * arcsec;
+    double b[3][3];
+    eraIr(b);
+    eraRz(-14.6 * mas, b);
+    eraRy(-16.617 * mas, b);
+    eraRx(6.8192 * mas, b);
+    const Eigen::Matrix3d eme2000_from_gcrs = a::eme2000_from_gcrs();
+    expect_rotation(eme2000_from_gcrs);
+    double worst = 0.0;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) worst = std::fmax(worst, std::abs(eme2000_from_gcrs(i, j) - b[i][j]));
+    EXPECT_LE(worst, 0.05 * mas);  // dalpha0 is quoted to 0.1 mas
+    double rb[3][3], rp[3][3], rbp[3][3];
+    eraBp00(a::j2000_jd, 0.0, rb, rp, rbp);
+    worst = 0.0;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) worst = std::fmax(worst, std::abs(eme2000_from_gcrs(i, j) - rb[i][j]));
+    EXPECT_LE(worst, 0.01 * mas);
+    // The bias is 23 mas: the ICRF pole 18 mas from EME2000's, and not nothing.
+    const Eigen::Vector3d pole = eme2000_from_gcrs * Eigen::Vector3d::UnitZ();
+    EXPECT_NEAR(angle_between(pole, Eigen::Vector3d::UnitZ()), std::hypot(16.617, 6.8192) * mas, 0.01 * mas);
+}
+
 TEST(Frames, BadYear) {
     EXPECT_THROW((void)a::brcs_from_gcrs(std::nan("")), sh::Error);
     EXPECT_THROW((void)a::brcs_from_gcrs(3000.0), sh::Error);

@@ -23,6 +23,14 @@ const char* to_string(Body body);
 /// @param[in] besselian_year  e.g. 1970.0
 Eigen::Matrix3d brcs_from_gcrs(double besselian_year);
 
+/// EME2000 (the mean equator and dynamical equinox of J2000.0, the frame CCSDS messages, GMAT,
+/// Orekit and SPICE's "J2000" name) from GCRS: the IAU 2006 frame bias,
+///     v_eme2000 = eme2000_from_gcrs() * v_gcrs
+/// (ERFA eraBp06's rb: the Fukushima-Williams bias angles at J2000.0, eraPfw06, through eraFw2m).
+/// Notes: a constant rotation of 23 mas (1.1e-7 rad: 45 m at the Moon's distance), the same at
+///     every date; ICRF and GCRS share their axes (docs/conventions.md).
+Eigen::Matrix3d eme2000_from_gcrs();
+
 /// Earth-fixed axes from GCRS: v_ef = earth_fixed_from_gcrs * v_gcrs, with bias-precession-
 /// nutation to the true equator and equinox of date (IAU 2006/2000A, eraPnm06a) then Greenwich
 /// apparent sidereal time (eraGst06a's, from that same matrix by eraGst06). Polar motion is

@@ -47,6 +47,8 @@ struct BatchRun {
     geometry::Ellipsoid reference{1.0, 1.0, 1.0};  ///< a0, b0, c0 of the horizon body
     /// Each mark's geometry, in the batch's order (none when the batch failed before it was made).
     std::shared_ptr<const std::vector<MarkGeometry>> geometry;
+    /// The vector the marks' geometry was predicted along (StartVector::vector), with the geometry.
+    std::optional<astro::CsmVector> start_vector;
     std::vector<Solution> solutions;           ///< one a requested method, method 1 first
     std::vector<Verdict> verdicts;             ///< the verdict on each solution, same order
     std::optional<OnboardComparison> onboard;  ///< with an ONBOARD card
