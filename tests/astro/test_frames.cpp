@@ -169,7 +169,7 @@ TEST(Frames, MoonRotatesOnceASiderealMonth) {
 
 // EME2000 from GCRS is the frame bias B = R1(-eta0) R2(xi0) R3(dalpha0): against the IERS
 // Conventions (2010) angles (eq. 5.21: xi0 = -16.617 mas, eta0 = -6.8192 mas, dalpha0 = -14.6 mas)
-// built with ERFA's rotations, within their quoted digits (0.5 uas, 2.4e-12 rad, on each), and
+// built with ERFA's rotations, within 0.05 mas (the angles are quoted to 0.1 uas, 0.01 mas for dalpha0), and
 // against ERFA's IAU 2000 bias (eraBp00's rb, from eraBi00's angles), which the IAU 2006 one
 // matches to a few micro-arcseconds.
 TEST(Frames, Eme2000FromGcrsIsTheFrameBias) {
@@ -184,7 +184,7 @@ TEST(Frames, Eme2000FromGcrsIsTheFrameBias) {
     double worst = 0.0;
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) worst = std::fmax(worst, std::abs(eme2000_from_gcrs(i, j) - b[i][j]));
-    EXPECT_LE(worst, 0.05 * mas);  // dalpha0 is quoted to 0.1 mas
+    EXPECT_LE(worst, 0.05 * mas);  // 2.4e-10 rad
     double rb[3][3], rp[3][3], rbp[3][3];
     eraBp00(a::j2000_jd, 0.0, rb, rp, rbp);
     worst = 0.0;
