@@ -122,6 +122,7 @@ starhorizon_layer(processing
   processing/batch_problem.cpp
   processing/process.cpp
   processing/quality.cpp
+  processing/trajectory.cpp
   # the onboard computer's own incorporation of the marks (Comanche055 P23), replayed
   processing/onboard.cpp)
 starhorizon_layer(analysis
@@ -131,6 +132,7 @@ starhorizon_layer(analysis
 starhorizon_layer(output
   output/report.cpp
   output/json_output.cpp
+  output/ndm_output.cpp
   output/csv_output.cpp
   output/analysis_output.cpp
   output/simulation_output.cpp

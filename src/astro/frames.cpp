@@ -34,12 +34,6 @@ const char* to_string(Body body) {
     return body == Body::earth ? "EARTH" : "MOON";
 }
 
-Eigen::Matrix3d eme2000_from_gcrs() {
-    double rb[3][3], rp[3][3], rbp[3][3];
-    eraBp06(j2000_jd, 0.0, rb, rp, rbp);
-    return to_eigen(rb);
-}
-
 Eigen::Matrix3d brcs_from_gcrs(double besselian_year) {
     if (!(std::isfinite(besselian_year) && besselian_year > 1800.0 && besselian_year < 2200.0)) {
         throw Error(ErrorCode::invalid_argument,
@@ -50,6 +44,15 @@ Eigen::Matrix3d brcs_from_gcrs(double besselian_year) {
     double rbp[3][3];
     eraPmat06(djm0, djm, rbp);
     return to_eigen(rbp);
+}
+
+Eigen::Matrix3d eme2000_from_gcrs() {
+    static const Eigen::Matrix3d frame_bias = [] {
+        double rb[3][3], rp[3][3], rbp[3][3];
+        eraBp06(j2000_jd, 0.0, rb, rp, rbp);  // rb does not depend on the date
+        return to_eigen(rb);
+    }();
+    return frame_bias;
 }
 
 Eigen::Matrix3d earth_fixed_from_gcrs(double tt_s, double dut1_s) {
