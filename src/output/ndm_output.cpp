@@ -16,7 +16,7 @@
 #include "starhorizon/error.hpp"
 #include "starhorizon/processing/navigation.hpp"
 #include "starhorizon/processing/quality.hpp"
-#include "starhorizon/starhorizon.hpp"
+#include "starhorizon/version.hpp"
 
 namespace starhorizon::output {
 
@@ -148,10 +148,16 @@ astro::Matrix6 rtn_covariance(const astro::StateVector& state, const astro::Matr
     return rotated_covariance(processing::rsw_from_brcs(state), covariance);
 }
 
-std::string ndm_epoch(double tt_s) {
+std::string ndm_epoch(double tt_s, EpochRounding rounding) {
     require_finite(tt_s, "an epoch");
     const astro::UtcTime utc = astro::utc_from_tt(tt_s);  // to the microsecond (ERFA eraD2dtf)
-    const auto us = static_cast<long long>(std::llround(utc.seconds_of_day * 1e6));
+    const double in_us = utc.seconds_of_day * 1e6;
+    // Down (up): to a whole microsecond at least half a microsecond before (after) the instant, a
+    // margin far above the rounding of the time scales' conversions (a TT double near 1e9 s
+    // steps by 1.2e-7 s), so that a reader's conversion back does not cross the instant.
+    const auto us = static_cast<long long>(rounding == EpochRounding::down ? std::floor(in_us - 0.5)
+                                           : rounding == EpochRounding::up ? std::ceil(in_us + 0.5)
+                                                                           : std::round(in_us));
     const long long day_us = 86400LL * 1000000LL;
     // A leap second (seconds of day 86400 to 86401) is 23:59:60.
     const long long in_day = us < day_us ? us : day_us - 1000000LL + (us - day_us);
@@ -215,23 +221,29 @@ void write_oem(std::ostream& out, const OemMessage& m) {
                 throw Error(ErrorCode::invalid_argument, "NDM: " + which + ": sample times must increase");
             }
         }
-        const std::string start = ndm_epoch(s.samples.front().tt_s), stop = ndm_epoch(s.samples.back().tt_s);
+        const std::string start = ndm_epoch(s.samples.front().tt_s, EpochRounding::down),
+                          stop = ndm_epoch(s.samples.back().tt_s, EpochRounding::up);
         out << "\nMETA_START\n";
         write_object(out, s.object);
         out << "START_TIME = " << start << "\nUSEABLE_START_TIME = " << start
             << "\nUSEABLE_STOP_TIME = " << stop << "\nSTOP_TIME = " << stop << "\n";
-        // Hermite interpolation of degree d takes d + 1 samples: at most the segment's.
+        // Hermite interpolation of degree d = 2n - 1 takes n samples, each with its position and
+        // velocity (docs/trajectory-files.md): at most the segment's, and odd.
         const int degree =
-            std::min<long long>(s.interpolation_degree, static_cast<long long>(s.samples.size()) - 1);
-        if (degree >= 1) out << "INTERPOLATION = HERMITE\nINTERPOLATION_DEGREE = " << degree << "\n";
+            std::min<long long>(s.interpolation_degree, 2 * static_cast<long long>(s.samples.size()) - 1);
+        if (s.samples.size() > 1) out << "INTERPOLATION = HERMITE\nINTERPOLATION_DEGREE = " << degree << "\n";
         out << "META_STOP\n\n";
         write_comments(out, s.comments);
-        for (const OemSample& p : s.samples) {
+        for (std::size_t j = 0; j < s.samples.size(); ++j) {
+            const OemSample& p = s.samples[j];
             require_finite(p.r_km, "a sample's position");
             require_finite(p.v_km_s, "a sample's velocity");
-            out << ndm_epoch(p.tt_s) << " " << position(p.r_km.x()) << " " << position(p.r_km.y()) << " "
-                << position(p.r_km.z()) << " " << velocity(p.v_km_s.x()) << " " << velocity(p.v_km_s.y())
-                << " " << velocity(p.v_km_s.z()) << "\n";
+            out << (j == 0                      ? start
+                    : j + 1 == s.samples.size() ? stop
+                                                : ndm_epoch(p.tt_s))
+                << " " << position(p.r_km.x()) << " " << position(p.r_km.y()) << " " << position(p.r_km.z())
+                << " " << velocity(p.v_km_s.x()) << " " << velocity(p.v_km_s.y()) << " "
+                << velocity(p.v_km_s.z()) << "\n";
         }
     }
 }

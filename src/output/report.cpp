@@ -743,10 +743,12 @@ void write_report(std::ostream& out, const deck::Deck& deck, const processing::P
         }
         if (run.trajectory_drift) {
             const auto& d = *run.trajectory_drift;
-            p.line(fmt::format(
-                "  TRAJECTORY FILE AGAINST THE FORCE MODEL: PREDICTED FROM THE FILE'S STATE AT THE BATCH'S "
-                "EPOCH, THE CSM DRIFTS FROM THE FILE BY UP TO {:.3f} KM ({}) AND {:.3f} M/S OVER THE MARKS",
-                d.position_km, astro::format_utc(d.position_at_tt_s), d.velocity_km_s * 1e3));
+            print_wrapped(
+                p, "  TRAJECTORY ",
+                fmt::format(
+                    "THE FORCE MODEL PREDICTED FROM THE FILE'S STATE AT THE START VECTOR'S EPOCH DRIFTS "
+                    "FROM THE FILE BY UP TO {:.6f} KM ({}) AND {:.6f} M/S OVER THE MARKS",
+                    d.position_km, astro::format_utc(d.position_at_tt_s), d.velocity_km_s * 1e3));
         }
         p.line();
         print_marks(p, batch, run);

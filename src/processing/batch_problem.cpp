@@ -48,7 +48,9 @@ StartVector start_from(const astro::CsmVector& deck_vector, const std::optional<
     StartVector out{deck_vector, covariance, std::nullopt};
     if (!batch.apriori.from_previous) return out;
     if (const State* s = previous.find(batch.apriori.previous_method); s != nullptr && s->solves_vector()) {
-        out.vector.brcs = s->vector().brcs;
+        // The solved vector whole: its epoch too, which with a trajectory file and no VECTOR
+        // card is the previous batch's first mark, not this batch's.
+        out.vector = s->vector();
         out.covariance = s->vector_covariance();
         out.carried = *s;
     }

@@ -133,11 +133,12 @@ BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCar
         judge_solutions(run, batch);
         if (batch.onboard) run.onboard = onboard_comparison(batch, run, start.vector, env, predictor);
         if (env.trajectory && !batch.marks.empty()) {
-            // The force model's prediction from the file's state at the batch's epoch, against the file.
-            const astro::CsmVector at = deck_vector(deck, batch, env);
-            const deck::TimeSpan span = batch_arc_span(batch, at.epoch_tt_s);
-            const astro::FileReference reference(env.trajectory, at.epoch_tt_s, span.first_tt_s,
-                                                 span.last_tt_s, env, predictor);
+            // The force model's prediction from the file's state at the epoch of the vector the
+            // batch starts from (its own, or the previous batch's solved one), against the file.
+            const double epoch_tt_s = start.vector.epoch_tt_s;
+            const deck::TimeSpan span = batch_arc_span(batch, epoch_tt_s);
+            const astro::FileReference reference(env.trajectory, epoch_tt_s, span.first_tt_s, span.last_tt_s,
+                                                 env, predictor);
             std::vector<double> times;
             for (const deck::Mark& m : batch.marks) times.push_back(m.time.tt_s);
             run.trajectory_drift = reference.drift(times);

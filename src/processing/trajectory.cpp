@@ -70,10 +70,11 @@ std::vector<astro::StateVector> sampled_states(const astro::CsmVector& vector,
                                                const astro::PredictorSettings& settings) {
     if (times.empty()) return {};
     const auto [first, last] = std::minmax_element(times.begin(), times.end());
-    const astro::CsmEphemeris ephemeris(vector, *first, *last, env, settings);
+    // The predictor's, or with a trajectory file the file's (corrected for a solved vector).
+    const auto trajectory = trajectory_of(vector, *first, *last, env, settings);
     std::vector<astro::StateVector> states;
     states.reserve(times.size());
-    for (const double t : times) states.push_back(ephemeris.central_state_brcs(t));
+    for (const double t : times) states.push_back(trajectory->central_state_brcs(t));
     return states;
 }
 

@@ -177,7 +177,7 @@ TEST(Ndm, OemLayoutIsTheStandardsKvn) {
     const double t0 =
         sh::astro::tt_from_utc({{2000, 3, 1}, 16 * 3600.0});  // SI seconds are UTC ones since 1972
     out::OemSegment one;
-    one.comments = {"three samples: interpolation of degree 2 at most"};
+    one.comments = {"three samples: Hermite interpolation of degree 5 at most"};
     for (int k = 0; k < 3; ++k) {
         one.samples.push_back({t0 + 60.0 * k, {1000.0 + k, -2000.0, 3000.5}, {1.0, -0.25 * k, 0.125}});
     }

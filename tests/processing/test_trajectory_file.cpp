@@ -11,9 +11,11 @@
 
 #include "support.hpp"
 
+#include "starhorizon/analysis/simulator.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/astro/trajectory_file.hpp"
 #include "starhorizon/deck/deck.hpp"
+#include "starhorizon/deck/scenario.hpp"
 #include "starhorizon/error.hpp"
 #include "starhorizon/processing/process.hpp"
 
@@ -228,4 +230,72 @@ TEST(TrajectoryFile, InstantsOutsideTheFileAreNamed) {
     }
     std::filesystem::remove(gap);
     std::filesystem::remove(short_file);
+}
+
+// A scenario's "trajectory" (the bundled OEM of its own predicted trajectory, no vector): the
+// sightings are made along the file, so the simulated marks are those of the scenario with its
+// vector, with the same noise for the same seed, to the file's error: its epochs are written to
+// the microsecond, 2 mm along a 4 km/s track, 1e-10 rad seen from 20,000 km (the OBS cards keep
+// 1e-9 deg, 1.7e-11 rad).
+TEST(TrajectoryFile, ScenarioSightingsAreMadeAlongTheFile) {
+    const std::string source =
+        std::string(STARHORIZON_SOURCE_DIR) + "/data/scenarios/apollo8-translunar.json";
+    nlohmann::json j = nlohmann::json::parse(read_text(source));
+    const sh::deck::Scenario with_vector =
+        sh::deck::read_scenario(j.dump(), "vector.json", sh::test::bundled_catalog());
+    j.erase("vector");
+    j["trajectory"] = std::string(STARHORIZON_SOURCE_DIR) + "/data/trajectories/apollo8-translunar.oem";
+    const sh::deck::Scenario on_file =
+        sh::deck::read_scenario(j.dump(), "file.json", sh::test::bundled_catalog());
+    EXPECT_FALSE(on_file.deck.vector.given);
+    const auto a_sim = sh::analysis::simulate(with_vector, 1, sh::test::bundled_catalog());
+    const auto b_sim = sh::analysis::simulate(on_file, 1, sh::test::bundled_catalog());
+    ASSERT_EQ(a_sim.deck.batches.size(), b_sim.deck.batches.size());
+    for (std::size_t b = 0; b < a_sim.deck.batches.size(); ++b) {
+        const auto& x = a_sim.deck.batches[b].marks;
+        const auto& y = b_sim.deck.batches[b].marks;
+        ASSERT_EQ(x.size(), y.size());
+        for (std::size_t k = 0; k < x.size(); ++k) {
+            EXPECT_EQ(x[k].star, y[k].star);
+            EXPECT_NEAR(y[k].trunnion_rad, x[k].trunnion_rad, 2e-10) << b << " " << k;
+        }
+    }
+    // The deck it writes reads back with its TRAJECTORY card.
+    const std::string written = sh::deck::write_deck(b_sim.deck);
+    EXPECT_NE(written.find("TRAJECTORY "), std::string::npos);
+    EXPECT_EQ(written.find("POSITION"), std::string::npos);
+    EXPECT_NO_THROW((void)sh::deck::read_deck(written, "written.deck", sh::test::bundled_catalog()));
+}
+
+// The bundled decks on files (data/trajectories/: an OEM written by `ephem --oem`, an SPK type 13
+// written by SPICE from the same states, tools/make_trajectory_examples.py): the h and bT of the
+// translunar deck with its integrated VECTOR, to the interpolation's error (measured 1.4e-7 km
+// and 5e-10 mrad: Hermite of degree 7 on states 60 s apart).
+TEST(TrajectoryFile, BundledOemAndSpkDecksGiveTheIntegratedSolutions) {
+    const auto process_file = [](const std::string& name) {
+        Processed p;
+        p.deck = sh::deck::read_deck_file(deck_path(name), sh::test::bundled_catalog());
+        p.result =
+            sp::process_deck(p.deck, sh::deck::catalog_with_user_stars(sh::test::bundled_catalog(), p.deck));
+        return p;
+    };
+    const Processed integrated = process_file("apollo8-translunar.deck");
+    for (const char* name : {"apollo8-translunar-oem.deck", "apollo8-translunar-spk.deck"}) {
+        const Processed on_file = process_file(name);
+        ASSERT_TRUE(on_file.result.ok()) << name;
+        EXPECT_NE(
+            on_file.result.trajectory_description->find(std::string(name).find("oem") != std::string::npos
+                                                            ? "CCSDS OEM 3.0"
+                                                            : "SPK, target -908 relative to the Earth"),
+            std::string::npos)
+            << *on_file.result.trajectory_description;
+        for (std::size_t b = 0; b < integrated.result.batches.size(); ++b) {
+            for (std::size_t k = 0; k < integrated.result.batches[b].solutions.size(); ++k) {
+                const sp::State& x = integrated.result.batches[b].solutions[k].state();
+                const sp::State& y = on_file.result.batches[b].solutions[k].state();
+                EXPECT_NEAR(y.h_km(), x.h_km(), 1e-6) << name;
+                EXPECT_NEAR(y.bias_mrad(), x.bias_mrad(), 1e-6) << name;
+            }
+        }
+    }
 }

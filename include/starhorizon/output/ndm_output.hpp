@@ -57,9 +57,14 @@ astro::Matrix6 rotated_covariance(const Eigen::Matrix3d& to_from_from, const ast
 /// rotating RTN frame. @param[in] state  in the axes of `covariance` (km, km/s)
 astro::Matrix6 rtn_covariance(const astro::StateVector& state, const astro::Matrix6& covariance);
 
+/// How an epoch is rounded to the microsecond.
+enum class EpochRounding { nearest, down, up };
+
 /// "YYYY-MM-DDThh:mm:ss.ffffff" (UTC, to the microsecond; a leap second is second 60) of a TT
-/// instant: a message's EPOCH.
-std::string ndm_epoch(double tt_s);
+/// instant: a message's EPOCH. An OEM segment's first epoch is rounded down and its last up (to
+/// a whole microsecond at least half a microsecond away), so that the segment read back covers
+/// the instants it was sampled over (the marks at its ends).
+std::string ndm_epoch(double tt_s, EpochRounding rounding = EpochRounding::nearest);
 
 /// "YYYY-MM-DDThh:mm:ss" (UTC) of a system clock time: a message's CREATION_DATE.
 std::string ndm_creation_date(std::time_t when);

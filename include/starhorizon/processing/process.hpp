@@ -55,8 +55,9 @@ struct BatchRun {
     std::vector<Verdict> verdicts;             ///< the verdict on each solution, same order
     std::optional<OnboardComparison> onboard;  ///< with an ONBOARD card
     /// With a trajectory file (TRAJECTORY): how far the force model's prediction from the file's
-    /// state at the batch's vector epoch drifts from the file over the batch's marks (the file's
-    /// dynamics against ours; docs/model.md §6).
+    /// state at the epoch of the vector the batch starts from (its own, or for APRIORI PREVIOUS
+    /// the previous batch's solved one) drifts from the file over the batch's marks (the file's
+    /// dynamics against ours, across the span the state transition matrix maps; docs/model.md §6).
     std::optional<astro::FileReference::Drift> trajectory_drift;
     std::optional<std::string> error;  ///< the batch could not be processed
     [[nodiscard]] const std::vector<MarkGeometry>& marks() const;

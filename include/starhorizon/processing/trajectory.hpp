@@ -4,8 +4,9 @@
 /// ephemeris outputs (the CCSDS OEM of `ephem --oem` and `process --oem`, output/ndm_output.hpp):
 /// each batch's predicted trajectory from the vector its marks were sighted along, or the
 /// trajectory of each solution that solved for the vector. The states are the predictor's
-/// (astro::CsmEphemeris, docs/conventions.md "The predictor"), relative to the vector's central
-/// body, BRCS.
+/// (astro::CsmEphemeris, docs/conventions.md "The predictor"), or with a TRAJECTORY file the
+/// file's, corrected along Phi for a solved vector (trajectory_of, marks.hpp), relative to the
+/// vector's central body, BRCS.
 
 #include <cstddef>
 #include <optional>
@@ -40,9 +41,10 @@ struct SampledTrajectory {
 ///     finite or ends before it starts, or more than max_trajectory_samples samples.
 std::vector<double> sample_times(double start_tt_s, double end_tt_s, double step_s);
 
-/// The CSM trajectory of `vector` sampled at `times` (within one prediction, which covers them
-/// and the vector's epoch).
-/// @throws Error as astro::CsmEphemeris (a span outside the solar-system ephemeris, ...).
+/// The CSM trajectory of `vector` sampled at `times` (trajectory_of over their span and the
+/// vector's epoch).
+/// @throws Error as trajectory_of (a span outside the solar-system ephemeris or the trajectory
+///     file, ...).
 std::vector<astro::StateVector> sampled_states(const astro::CsmVector& vector,
                                                const std::vector<double>& times,
                                                const astro::PredictorEnvironment& env,
