@@ -99,7 +99,9 @@ sh::processing::ProcessOptions process_options(const sh::deck::Deck& deck, Progr
 }
 
 // The CCSDS messages' options (docs/ndm.md): a frame name, checked by CLI11 against these.
-const std::vector<std::string> ndm_frames{"EME2000", "ICRF"};
+std::vector<std::string> ndm_frames() {
+    return {"EME2000", "ICRF"};
+}
 
 sh::output::NdmSettings ndm_settings(const std::string& frame) {
     sh::output::NdmSettings settings;
@@ -433,7 +435,7 @@ int main(int argc, char** argv) try {
         "also write each solution of the CSM vector as a CCSDS OPM (docs/ndm.md; several: FILE with "
         ".BATCH.mN before its extension)");
     p->add_option("--opm-frame", process.opm_frame, "the OPM's REF_FRAME: EME2000 (default) or ICRF")
-        ->check(CLI::IsMember(ndm_frames))
+        ->check(CLI::IsMember(ndm_frames()))
         ->type_name("FRAME");
     p->add_option("--opm-covariance", process.opm_covariance,
                   "the OPM covariance's COV_REF_FRAME: REF_FRAME (default, the state's) or RTN")
@@ -443,7 +445,7 @@ int main(int argc, char** argv) try {
         "--oem", process.oem,
         "also write the trajectory of each solution of the CSM vector as a CCSDS OEM (docs/ndm.md)");
     p->add_option("--oem-frame", process.oem_frame, "the OEM's REF_FRAME: EME2000 (default) or ICRF")
-        ->check(CLI::IsMember(ndm_frames))
+        ->check(CLI::IsMember(ndm_frames()))
         ->type_name("FRAME");
     p->add_option("--oem-step", process.oem_step, "the OEM's step, 1 to 86400 s (default 60)")
         ->type_name("SECONDS");
@@ -455,7 +457,7 @@ int main(int argc, char** argv) try {
     e->add_option("--json", ephem.json, "also write the states as JSON (docs/json-schema.md)");
     e->add_option("--oem", ephem.oem, "also write the predicted trajectory as a CCSDS OEM (docs/ndm.md)");
     e->add_option("--oem-frame", ephem.oem_frame, "the OEM's REF_FRAME: EME2000 (default) or ICRF")
-        ->check(CLI::IsMember(ndm_frames))
+        ->check(CLI::IsMember(ndm_frames()))
         ->type_name("FRAME");
     e->add_option("--oem-step", ephem.oem_step, "the OEM's step, 1 to 86400 s (default 60)")
         ->type_name("SECONDS");

@@ -63,7 +63,8 @@ def test_a_mark_outside_the_file_is_bad_input(tmp_path):
     stop = [i for i, line in enumerate(lines) if line[:4].isdigit()][29]
     cut = lines[:stop + 1]
     end_epoch = cut[-1].split()[0]
-    cut = [f"STOP_TIME = {end_epoch}" if line.startswith("STOP_TIME") else line for line in cut]
+    cut = [f"{line.split()[0]} = {end_epoch}" if line.startswith(("STOP_TIME", "USEABLE_STOP_TIME")) else line
+           for line in cut]
     (tmp_path / "short.oem").write_text("\n".join(cut) + "\n")
     deck = (DECKS / "apollo8-translunar-oem.deck").read_text().replace(
         "TRAJECTORY ../trajectories/apollo8-translunar.oem", "TRAJECTORY short.oem")

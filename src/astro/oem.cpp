@@ -277,6 +277,7 @@ public:
 
     [[nodiscard]] std::vector<TrajectorySpan> coverage() const override {
         std::vector<TrajectorySpan> spans;
+        spans.reserve(segments_.size());
         for (const Segment& s : segments_) spans.push_back({s.first_s(), s.last_s()});
         std::sort(spans.begin(), spans.end(), [](const TrajectorySpan& a, const TrajectorySpan& b) {
             return a.start_tdb_s < b.start_tdb_s;

@@ -41,7 +41,7 @@ void require_finite(const Eigen::Vector3d& v, const char* what) {
 }
 
 // A KVN value: printable ASCII on one line, not empty (a keyword's value).
-const std::string& kvn_value(const std::string& value, const char* keyword) {
+std::string kvn_value(const std::string& value, const char* keyword) {
     bool printable = !value.empty();
     for (const char c : value) printable = printable && c >= ' ' && c <= '~';
     if (!printable) {
@@ -269,8 +269,10 @@ std::vector<OpmFile> opm_files(const deck::Deck& deck, const std::string& path) 
     const std::string stem = has_extension ? path.substr(0, dot) : path;
     const std::string extension = has_extension ? path.substr(dot) : "";
     for (OpmFile& f : files) {
-        f.path = stem + "." + file_safe(deck.batches[f.batch_index].name) + ".m" +
-                 std::to_string(static_cast<int>(f.method)) + extension;
+        f.path = stem;
+        f.path += "." + file_safe(deck.batches[f.batch_index].name);
+        f.path += ".m" + std::to_string(static_cast<int>(f.method));
+        f.path += extension;
     }
     return files;
 }

@@ -140,6 +140,7 @@ BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCar
             const astro::FileReference reference(env.trajectory, epoch_tt_s, span.first_tt_s, span.last_tt_s,
                                                  env, predictor);
             std::vector<double> times;
+            times.reserve(batch.marks.size());
             for (const deck::Mark& m : batch.marks) times.push_back(m.time.tt_s);
             run.trajectory_drift = reference.drift(times);
         }
