@@ -1,6 +1,7 @@
 #include "deck/card_fields.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <limits>
 
 #include "util/text.hpp"
@@ -236,6 +237,12 @@ void FieldReader::card_error(const std::string& what) {
 
 std::string format_for_message(double value, int digits) {
     return text::format_significant(value, digits);
+}
+
+std::string resolved_path(const std::string& folder, std::string_view path) {
+    const std::filesystem::path file{std::string(path)};
+    return (folder.empty() || file.is_absolute()) ? file.string()
+                                                  : (std::filesystem::path(folder) / file).string();
 }
 
 }  // namespace starhorizon::deck::detail

@@ -143,4 +143,8 @@ inline std::string byte_order_mark_problem() {
 /// A number for a message: up to `digits` significant digits, as %g writes it.
 std::string format_for_message(double value, int digits = 6);
 
+/// A file a deck or scenario names (EPHEMERIS, TRAJECTORY, "trajectory"): as given when it is
+/// absolute or there is no folder, else relative to the deck's or scenario's folder.
+std::string resolved_path(const std::string& folder, std::string_view path);
+
 }  // namespace starhorizon::deck::detail

@@ -3,7 +3,6 @@
 // as a whole (the vector itself is a check of meaning, deck_checks.hpp).
 
 #include <cmath>
-#include <filesystem>
 
 #include <Eigen/Eigenvalues>
 
@@ -81,10 +80,7 @@ void DeckReader::ephemeris(const CardFields& card, FieldReader& f) {
         f.card_error("no file name (EPHEMERIS path)");
         return;
     }
-    const std::filesystem::path path{std::string(card.rest)};
-    deck_.ephemeris_path = (folder_.empty() || path.is_absolute())
-                               ? path.string()
-                               : (std::filesystem::path(folder_) / path).string();
+    deck_.ephemeris_path = resolved_path(folder_, card.rest);
 }
 
 void DeckReader::trajectory(const CardFields& card, FieldReader& f) {
@@ -93,10 +89,7 @@ void DeckReader::trajectory(const CardFields& card, FieldReader& f) {
         f.card_error("no file name (TRAJECTORY path, a CCSDS OEM or an SPK)");
         return;
     }
-    const std::filesystem::path path{std::string(card.rest)};
-    deck_.trajectory_path = (folder_.empty() || path.is_absolute())
-                                ? path.string()
-                                : (std::filesystem::path(folder_) / path).string();
+    deck_.trajectory_path = resolved_path(folder_, card.rest);
 }
 
 void DeckReader::optics(const CardFields&, FieldReader& f) {

@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <map>
@@ -638,10 +637,7 @@ void ScenarioReader::read_vector(const json& root) {
         if (!t->is_string() || t->get<std::string>().empty()) {
             fail("trajectory", "must be the path of a trajectory file (a CCSDS OEM or an SPK), a string");
         } else {
-            const std::filesystem::path path{t->get<std::string>()};
-            d.trajectory_path = (folder_.empty() || path.is_absolute())
-                                    ? path.string()
-                                    : (std::filesystem::path(folder_) / path).string();
+            d.trajectory_path = detail::resolved_path(folder_, t->get<std::string>());
             d.vector.state_given = false;
         }
     }
