@@ -318,19 +318,10 @@ public:
         }
         throw Error(ErrorCode::bad_input, "OEM file '" + path_ + "' does not cover " +
                                               format_utc(tt_from_tdb(tdb_s)) + " (it covers " +
-                                              describe_coverage() + ")");
+                                              describe_coverage(*this) + ")");
     }
 
 private:
-    [[nodiscard]] std::string describe_coverage() const {
-        std::string out;
-        for (const TrajectorySpan& s : coverage()) {
-            if (!out.empty()) out += " and ";
-            out += format_utc(tt_from_tdb(s.start_tdb_s)) + " to " + format_utc(tt_from_tdb(s.end_tdb_s));
-        }
-        return out;
-    }
-
     std::string path_;
     std::vector<Segment> segments_;
     std::string version_;
@@ -598,6 +589,15 @@ bool covers(const TrajectoryFile& file, double tdb_s) {
     return std::any_of(spans.begin(), spans.end(), [&](const TrajectorySpan& s) {
         return tdb_s >= s.start_tdb_s && tdb_s <= s.end_tdb_s;
     });
+}
+
+std::string describe_coverage(const TrajectoryFile& file) {
+    std::string out;
+    for (const TrajectorySpan& s : file.coverage()) {
+        if (!out.empty()) out += " and ";
+        out += format_utc(tt_from_tdb(s.start_tdb_s)) + " to " + format_utc(tt_from_tdb(s.end_tdb_s));
+    }
+    return out;
 }
 
 std::shared_ptr<const TrajectoryFile> read_oem(const std::string& text, const std::string& source) {

@@ -154,17 +154,12 @@ std::shared_ptr<const astro::TrajectoryFile> deck_trajectory(const deck::Deck& d
     // Every instant the deck reads the file at, covered: nothing is extrapolated.
     const auto covered = [&](double tt_s, const std::string& what) {
         if (astro::covers(*file, astro::tdb_from_tt(tt_s))) return;
-        std::string spans;
-        for (const astro::TrajectorySpan& s : file->coverage()) {
-            spans += (spans.empty() ? "" : " and ") + astro::format_utc(astro::tt_from_tdb(s.start_tdb_s)) +
-                     " to " + astro::format_utc(astro::tt_from_tdb(s.end_tdb_s));
-        }
         throw Error(ErrorCode::bad_input,
                     deck.source + ": " + what + " at " + astro::format_utc(tt_s) +
                         " is outside the trajectory file '" + file->path() + "' (" +
                         (deck.trajectory_card > 0 ? "TRAJECTORY card " + std::to_string(deck.trajectory_card)
                                                   : "the scenario's trajectory") +
-                        "), which covers " + spans + ": nothing is extrapolated");
+                        "), which covers " + astro::describe_coverage(*file) + ": nothing is extrapolated");
     };
     if (deck.vector.given) {
         const std::string vector_card =

@@ -60,6 +60,9 @@ public:
 /// Whether a file's coverage holds tdb_s.
 bool covers(const TrajectoryFile& file, double tdb_s);
 
+/// A file's coverage for messages: "1968-12-21 15:40:20.789 UTC to ... and ... to ...".
+std::string describe_coverage(const TrajectoryFile& file);
+
 /// Reads a CCSDS OEM in KVN (CCSDS 502.0-B-3): its segments, metadata and states (oem.cpp).
 /// @throws Error(io) when the file cannot be read; Error(bad_input) naming the file and line
 ///     for anything it does not accept.
