@@ -291,8 +291,7 @@ int run_simulate(const SimulateArgs& a) {
         scenario.deck.source = slash == std::string::npos ? a.deck : a.deck.substr(slash + 1);
     }
     Outputs outputs;
-    outputs.input("the scenario", a.scenario);
-    fe::add_bundled_inputs(outputs);
+    fe::add_scenario_inputs(outputs, a.scenario, scenario.deck);
     std::string text;
     sh::analysis::Simulation sim;
     std::string truth_path = a.truth;
@@ -317,8 +316,7 @@ int run_montecarlo(const MonteCarloArgs& a) {
     const sh::astro::StarCatalog bundled = sh::astro::StarCatalog::bundled();
     const sh::deck::Scenario scenario = sh::deck::read_scenario_file(a.scenario, bundled);
     Outputs outputs;
-    outputs.input("the scenario", a.scenario);
-    fe::add_bundled_inputs(outputs);
+    fe::add_scenario_inputs(outputs, a.scenario, scenario.deck);
     sh::analysis::MonteCarloResult result;
     outputs.primary("--report", a.report,
                     [&](std::ostream& os) { os << sh::output::format_monte_carlo(result); });
@@ -352,18 +350,19 @@ int run_plan(const PlanArgs& a) {
     Outputs outputs;
     sh::analysis::PlanResult plan;
     std::optional<sh::deck::Deck> deck;
+    std::optional<sh::deck::Scenario> planned;
     if (!scenario) {
         deck = sh::deck::read_deck_file(a.input, bundled);
         fe::add_deck_inputs(outputs, a.input, *deck);
     } else {
-        outputs.input("the scenario", a.input);
-        fe::add_bundled_inputs(outputs);
+        planned = sh::deck::read_scenario_file(a.input, bundled);
+        fe::add_scenario_inputs(outputs, a.input, planned->deck);
     }
     outputs.primary("--report", a.report, [&](std::ostream& os) { sh::output::write_plan(os, plan); });
     outputs.output("--json", a.json, [&](std::ostream& os) { sh::output::write_plan_json(os, plan); });
     outputs.check();
-    plan = scenario ? sh::analysis::plan_scenario(sh::deck::read_scenario_file(a.input, bundled), bundled)
-                    : sh::analysis::plan_deck(*deck, bundled);
+    plan =
+        scenario ? sh::analysis::plan_scenario(*planned, bundled) : sh::analysis::plan_deck(*deck, bundled);
     outputs.write_all();
     return status(fe::exit_status_for(plan));
 }

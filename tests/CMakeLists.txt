@@ -290,6 +290,14 @@ foreach(option report json csv)
   starhorizon_output_test(process_${option}_over_the_deck 1 ARGS process x.deck --${option} x.deck
     COPY ${deck}>x.deck UNCHANGED x.deck STDERR "--${option} 'x.deck' is the deck 'x.deck', an input: refusing to overwrite it")
 endforeach()
+# The trajectory file a TRAJECTORY card (or a scenario's "trajectory") names is an input too.
+set(oem_deck ${PROJECT_SOURCE_DIR}/data/decks/apollo8-translunar-oem.deck)
+set(oem_file ${PROJECT_SOURCE_DIR}/data/trajectories/apollo8-translunar.oem)
+foreach(command process ephem)
+  starhorizon_output_test(${command}_json_over_the_trajectory_file 1 ARGS ${command} decks/x.deck --json trajectories/apollo8-translunar.oem
+    COPY ${oem_deck}>decks/x.deck ${oem_file}>trajectories/apollo8-translunar.oem UNCHANGED trajectories/apollo8-translunar.oem
+    STDERR "is the deck's TRAJECTORY file '[^']*apollo8-translunar.oem', an input: refusing to overwrite it")
+endforeach()
 starhorizon_output_test(process_json_through_a_symlink_to_the_deck 1 ARGS process x.deck --json link.json
   COPY ${deck}>x.deck LINK x.deck>link.json UNCHANGED x.deck STDERR "--json 'link.json' is the deck")
 starhorizon_output_test(process_report_and_json_one_file 1 ARGS process x.deck --report out.txt --json ./out.txt

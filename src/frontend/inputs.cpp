@@ -75,6 +75,14 @@ void add_bundled_inputs(Outputs& outputs) {
 void add_deck_inputs(Outputs& outputs, const std::string& path, const deck::Deck& deck) {
     outputs.input("the deck", path);
     if (deck.ephemeris_path) outputs.input("the deck's EPHEMERIS file", *deck.ephemeris_path);
+    if (deck.trajectory_path) outputs.input("the deck's TRAJECTORY file", *deck.trajectory_path);
+    add_bundled_inputs(outputs);
+}
+
+void add_scenario_inputs(Outputs& outputs, const std::string& path, const deck::Deck& scenario_deck) {
+    outputs.input("the scenario", path);
+    if (scenario_deck.trajectory_path)
+        outputs.input("the scenario's trajectory file", *scenario_deck.trajectory_path);
     add_bundled_inputs(outputs);
 }
 

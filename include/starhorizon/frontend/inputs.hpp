@@ -37,8 +37,12 @@ InputKind input_kind(const std::string& path);
 /// as inputs.
 void add_bundled_inputs(Outputs& outputs);
 
-/// A deck's inputs: its file, the SPK file its EPHEMERIS card names, and the bundled data.
+/// A deck's inputs: its file, the SPK file its EPHEMERIS card names, the trajectory file its
+/// TRAJECTORY card names, and the bundled data.
 void add_deck_inputs(Outputs& outputs, const std::string& path, const deck::Deck& deck);
+
+/// A scenario's inputs: its file, the trajectory file its "trajectory" names, and the bundled data.
+void add_scenario_inputs(Outputs& outputs, const std::string& path, const deck::Deck& scenario_deck);
 
 /// An SPK file and its provenance file (beside it, as astro::provenance_of finds it).
 void add_spk_inputs(Outputs& outputs, const std::string& what, const std::string& path);
