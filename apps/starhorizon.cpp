@@ -336,7 +336,15 @@ int run_montecarlo(const MonteCarloArgs& a) {
         result = sh::analysis::monte_carlo(scenario, settings, bundled);
     }
     outputs.write_all();
-    return status(ExitStatus::done);
+    const ExitStatus verdict = fe::exit_status_for(result);
+    if (verdict == ExitStatus::not_solved) {
+        std::cerr
+            << "starhorizon: a batch and method has fewer than 2 successful runs: no statistics (see the "
+               "report's FAILED runs)\n";
+    } else if (verdict == ExitStatus::suspect) {
+        std::cerr << "starhorizon: the estimates are NOT CONSISTENT with their covariance (see the report)\n";
+    }
+    return status(verdict);
 }
 
 struct PlanArgs {
@@ -364,7 +372,13 @@ int run_plan(const PlanArgs& a) {
     plan =
         scenario ? sh::analysis::plan_scenario(*planned, bundled) : sh::analysis::plan_deck(*deck, bundled);
     outputs.write_all();
-    return status(fe::exit_status_for(plan));
+    const ExitStatus verdict = fe::exit_status_for(plan);
+    if (verdict == ExitStatus::suspect) {
+        std::cerr
+            << "starhorizon: planned, but the marks would leave a solved parameter undetermined (suspect: "
+               "see the plan's UNDETERMINED lines)\n";
+    }
+    return status(verdict);
 }
 
 struct CheckEphemerisArgs {

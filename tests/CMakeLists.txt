@@ -196,6 +196,35 @@ starhorizon_cli_test(verdict.onboard_suspect 5 ARGS process ${verdict}/onboard-s
   STDERR "an ONBOARD replay is suspect")
 starhorizon_cli_test(verdict.small_batch_blunder_edited 0 ARGS process ${verdict}/small-batch-blunder-edited.deck
   STDOUT "PASS 2  LEAVE-ONE-OUT.*EDITED CARD: 20.*CARD   20 edited in pass 2 \\(leave-one-out\\).*  CONVERGED\n")
+# What the marks do not determine (docs/model.md §9, observability): UNDETERMINED, exit status 5,
+# and the words say which parameter and how to proceed.
+starhorizon_cli_test(verdict.near_horizon_only 5 ARGS process ${verdict}/near-horizon-only.deck
+  STDOUT "OBSERVABILITY .*FAIL.*SUSPECT: the marks do not determine bT: they give 0.9[0-9] % of its information.*add far-horizon marks \\(every mark here is near-horizon\\).*LUNAR1 +1 .*UNDETERMINED\n"
+  STDERR "suspect")
+starhorizon_cli_test(verdict.near_horizon_no_apriori 5 ARGS process ${verdict}/near-horizon-no-apriori.deck
+  STDOUT "SUSPECT: the marks do not separate h from bT: they are correlated at \\+0.999.*LUNAR1 +1 .*UNDETERMINED\n")
+starhorizon_cli_test(verdict.vecsigma_in_metres 5 ARGS process ${verdict}/vecsigma-in-metres.deck
+  STDOUT "SUSPECT: the marks do not separate x from vx: they are correlated at -0.999.*TLCNAV1 +1 .*UNDETERMINED\n")
+starhorizon_cli_test(plan.undetermined 5 ARGS plan ${verdict}/near-horizon-only.deck
+  STDOUT "OBSERVABILITY  FROM THE MARKS h 100.0% bias 0.9% .*UNDETERMINED\n  UNDETERMINED: the marks do not determine bT"
+  STDERR "suspect")
+# Checks that cannot be fooled: marks of no weight, sigmas overstated, a star outside the field.
+starhorizon_cli_test(verdict.weightless_marks 5 ARGS process ${verdict}/weightless-marks.deck
+  STDOUT "0/30 MARKS WEIGH.*SUSPECT: only 0 of the 30 marks used carry weight.*TLC1 +1 .*UNDETERMINED\n.*TLC1 +2 .*UNDETERMINED\n")
+starhorizon_cli_test(verdict.sigma_in_counts 5 ARGS process ${verdict}/sigma-in-counts.deck
+  STDOUT "SUSPECT: the residuals are far below the sextant.s sigma SC: S = 0.09[0-9]* for 30 degrees of freedom.*TLC1 +1 .*SUSPECT\n")
+starhorizon_cli_test(verdict.shaft_zeroed 5 ARGS process ${verdict}/shaft-zeroed.deck
+  STDOUT "FIELD OF VIEW .*FAIL.*SUSPECT: 27 marks of method 2 have the star outside the sextant's field.*TLC1 +1 .*CONVERGED\n.*TLC1 +2 .*SUSPECT\n")
+# A Monte Carlo with no successful run has no statistics: not consistent, exit status 3.
+starhorizon_cli_test(verdict.montecarlo_no_runs 3 ARGS montecarlo ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/verdict/one-mark.json
+  --runs 10 STDOUT "0 RUNS \\(10 FAILED\\)\n  NO STATISTICS: FEWER THAN 2 SUCCESSFUL RUNS, NOT CONSISTENT" STDERR "no statistics")
+# The uncertain-vector Monte Carlo with EDIT 4: editing judges each residual with the considered
+# vector's part of its scatter, so it edits almost no good mark and stays consistent.
+# (1000 runs; the sanitizers' build, 100 times slower, leaves it to the Release build.)
+if(NOT STARHORIZON_SANITIZE)
+  starhorizon_cli_test(montecarlo.vector_edited 0 ARGS montecarlo ${scenarios}/apollo8-uncertain-vector.json --runs 1000
+    STDOUT "EDITED MARKS A RUN  MEAN 0.00[0-9].*NEES MEAN 1.9[0-9]+ .* CONSISTENT\n.*EDITED MARKS A RUN  MEAN 0.00[0-9].* CONSISTENT\n")
+endif()
 # Truncated, corrupted and plainly wrong inputs (tests/decks/bad/, tests/decks/cli/).
 set(bad ${CMAKE_CURRENT_SOURCE_DIR}/decks/bad)
 set(cli_decks ${CMAKE_CURRENT_SOURCE_DIR}/decks/cli)

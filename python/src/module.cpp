@@ -272,7 +272,7 @@ nb::dict observations(const InMatrix& r_vehicle_km, const InMatrix& v_vehicle_km
 }
 
 // A Monte Carlo in parts (sh::analysis::MonteCarlo), its chunks as NumPy arrays: a slot's outcomes as
-// (ok (n,), error (n, d), covariance (n, d, d)), the doubles exactly as computed.
+// (ok (n,), error (n, d), covariance (n, d, d), marks edited (n,)), the doubles exactly as computed.
 class PyMonteCarlo {
 public:
     PyMonteCarlo(const PyScenario& scenario, int runs, std::uint64_t seed, int threads)
@@ -298,10 +298,12 @@ public:
             bool* ok = new bool[n]();
             double* e = new double[n * d]();
             double* c = new double[n * d * d]();
+            double* edited = new double[n]();
             for (std::size_t r = 0; r < n; ++r) {
                 const sh::analysis::MonteCarloOutcome& o = chunk.outcomes[r][slot];
                 ok[r] = o.ok;
                 if (!o.ok) continue;
+                edited[r] = o.edited;
                 for (std::size_t i = 0; i < d; ++i) {
                     e[r * d + i] = o.error(static_cast<Eigen::Index>(i));
                     for (std::size_t j = 0; j < d; ++j)
@@ -310,7 +312,7 @@ public:
                 }
             }
             slots.append(nb::make_tuple(Mask(ok, {n}, owner(ok)), Matrix(e, {n, d}, owner(e)),
-                                        Cube(c, {n, d, d}, owner(c))));
+                                        Cube(c, {n, d, d}, owner(c)), Vector(edited, {n}, owner(edited))));
         }
         return nb::make_tuple(chunk.begin, chunk.threads, slots);
     }
@@ -328,11 +330,13 @@ public:
             const auto e = nb::cast<InMatrix>(entry[1]);
             const auto c =
                 nb::cast<nb::ndarray<const double, nb::ndim<3>, nb::c_contig, nb::device::cpu>>(entry[2]);
+            const auto edited =
+                nb::cast<nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>>(entry[3]);
             const std::size_t n = ok.shape(0), d = parameters_[slot].size();
             if (slot == 0)
                 chunk.outcomes.assign(n, std::vector<sh::analysis::MonteCarloOutcome>(mc_.slots()));
             if (n != chunk.outcomes.size() || e.shape(0) != n || e.shape(1) != d || c.shape(0) != n ||
-                c.shape(1) != d || c.shape(2) != d) {
+                c.shape(1) != d || c.shape(2) != d || edited.shape(0) != n) {
                 throw sh::Error(sh::ErrorCode::invalid_argument,
                                 "a Monte Carlo chunk's arrays do not agree in shape");
             }
@@ -340,6 +344,7 @@ public:
                 sh::analysis::MonteCarloOutcome& o = chunk.outcomes[r][slot];
                 o.ok = ok(r);
                 if (!o.ok) continue;
+                o.edited = static_cast<int>(edited(r));
                 o.error.resize(static_cast<Eigen::Index>(d));
                 o.covariance.resize(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(d));
                 for (std::size_t i = 0; i < d; ++i) {

@@ -190,7 +190,7 @@ def monte_carlo(
     for begin, chunk_threads, slots in chunks:
         mc.add(begin, chunk_threads, slots)
         if keep_run_errors:
-            for k, (ok, errors, _covariances) in enumerate(slots):
+            for k, (ok, errors, _covariances, _edited) in enumerate(slots):
                 ok = np.asarray(ok)
                 ok_rows[k].append(np.asarray(errors)[ok])
                 failed[k].append(begin + np.flatnonzero(~ok))

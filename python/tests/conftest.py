@@ -110,20 +110,22 @@ def _variant(source, path, change):
     return path
 
 
-def _blunder(time):
-    """A change that adds 0.02 deg (0.35 mrad, 7 SC) to the trunnion angle of the mark at
-    ``time``."""
+def _blunder(time, deg=0.02):
+    """A change that adds ``deg`` (0.02 deg: 0.35 mrad, 7 SC) to the trunnion angle of the mark
+    at ``time``."""
     def change(fields):
         if fields[1] == time:
-            fields[4] = f"{float(fields[4]) + 0.02:.9f}"
+            fields[4] = f"{float(fields[4]) + deg:.9f}"
     return change
 
 
 @pytest.fixture(scope="session")
 def edited_deck(tmp_path_factory):
-    """apollo8-uncertain-vector (EDIT 4) with a 7-sigma blunder at GET 5:04 (card 28), which
-    the EDIT rule leaves out, and K = 0 on the mark at GET 7:12 (card 36)."""
-    blunder = _blunder("005:04:00")
+    """apollo8-uncertain-vector (EDIT 4) with a 35-SC blunder (0.1 deg) at GET 5:04 (card 28),
+    which the EDIT rule leaves out, and K = 0 on the mark at GET 7:12 (card 36). (The EDIT rule
+    judges a mark with the uncertain vector's scatter, 0.27 mrad at that mark: a 7-SC blunder is
+    within it, and the verdict's leave-one-out check flags it instead.)"""
+    blunder = _blunder("005:04:00", deg=0.1)
 
     def change(fields):
         blunder(fields)

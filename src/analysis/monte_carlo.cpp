@@ -13,6 +13,7 @@
 #include <system_error>
 #include <thread>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <boost/math/distributions/chi_squared.hpp>
@@ -67,9 +68,15 @@ struct StreamingStatistics {
     Eigen::MatrixXd formal_sum;
     double nees_sum = 0.0;
     std::array<int, 3> inside{};
+    bool editing = false;
+    long long edited_sum = 0;
+    int edited_max = 0, runs_with_edits = 0;
 
     void add(const MonteCarloOutcome& o) {
         if (!o.ok) return;
+        edited_sum += o.edited;
+        edited_max = std::max(edited_max, o.edited);
+        runs_with_edits += o.edited > 0 ? 1 : 0;
         if (n == 0) {
             const Eigen::Index d = o.error.size();
             mean = Eigen::VectorXd::Zero(d);
@@ -94,6 +101,10 @@ struct StreamingStatistics {
         s.consider_covariance = consider;
         s.runs = n;
         s.failed = runs - n;
+        s.editing = editing;
+        s.edited_max = edited_max;
+        s.runs_with_edits = runs_with_edits;
+        if (n > 0) s.edited_mean = static_cast<double>(edited_sum) / n;
         if (n < 2) return s;
         const double count = n;
         const auto dim = static_cast<double>(parameters.size());
@@ -102,8 +113,14 @@ struct StreamingStatistics {
         s.sample_covariance = 0.5 * (m2 + m2.transpose()) / (count - 1.0);
         s.standard_error = (s.sample_covariance.diagonal() / count).cwiseSqrt();
         s.nees_mean = nees_sum / count;
-        s.nees_lower = chi_square_quantile(dim * count, 0.025) / count;
-        s.nees_upper = chi_square_quantile(dim * count, 0.975) / count;
+        s.nees_lower = chi_square_quantile(dim * count, 0.25 * MonteCarloSolution::test_level) / count;
+        s.nees_upper = chi_square_quantile(dim * count, 1.0 - 0.25 * MonteCarloSolution::test_level) / count;
+        // The mean errors together (Hotelling's T^2, chi-square(d) for many runs).
+        const Eigen::LDLT<Eigen::MatrixXd> sample(s.sample_covariance);
+        if (sample.info() == Eigen::Success && (sample.vectorD().array() > 0.0).all()) {
+            s.bias_statistic = count * s.mean_error.dot(sample.solve(s.mean_error));
+            s.bias_p = boost::math::gamma_q(0.5 * dim, 0.5 * s.bias_statistic);
+        }
         s.inside = {inside[0] / count, inside[1] / count, inside[2] / count};
         // The chi-square(dim) CDF at k^2: 1 - exp(-k^2/2) for two parameters.
         const auto share = [&](double k) {
@@ -115,6 +132,19 @@ struct StreamingStatistics {
     }
 };
 
+// The marks an estimate's residual editing left out: the last mean-and-sigma (or robust) pass's,
+// and one a leave-one-out pass.
+int edited_marks(const std::vector<estimation::EditPass>& passes) {
+    int edited = 0;
+    for (const estimation::EditPass& p : passes) {
+        if (p.test == estimation::EditTest::leave_one_out)
+            edited += static_cast<int>(p.edited.size());
+        else
+            edited = static_cast<int>(p.edited.size());
+    }
+    return edited;
+}
+
 }  // namespace
 
 int MonteCarloSolution::index(const std::string& name) const {
@@ -125,11 +155,9 @@ int MonteCarloSolution::index(const std::string& name) const {
 }
 
 bool MonteCarloSolution::consistent() const {
-    bool unbiased = true;
-    for (Eigen::Index i = 0; i < mean_error.size(); ++i) {
-        unbiased = unbiased && std::fabs(mean_error(i)) < 3.0 * standard_error(i);
-    }
-    return nees_mean >= nees_lower && nees_mean <= nees_upper && unbiased;
+    // No statistics without two successful runs: nothing to be consistent with.
+    if (runs < 2) return false;
+    return nees_mean >= nees_lower && nees_mean <= nees_upper && bias_p >= 0.5 * test_level;
 }
 
 // The Monte Carlo's set-up (the nominal deck, its geometry, the square roots of the dispersions),
@@ -204,6 +232,7 @@ struct MonteCarlo::Impl {
                     names.push_back(parameter.name);
                 slot_parameters.push_back(names);
                 StreamingStatistics st;
+                st.editing = batch.edit_k.has_value();
                 if (nominal_run && k < nominal_run->solutions.size() && nominal_run->solutions[k].consider &&
                     (disp.vector || carried))
                     st.consider = nominal_run->solutions[k].consider->with_vector.solved_covariance();
@@ -306,6 +335,7 @@ struct MonteCarlo::Impl {
                     out.ok = true;
                     out.error = s.state().solved_values() - truth.solved_values();
                     out.covariance = s.state().solved_covariance();
+                    out.edited = edited_marks(s.editing);
                     solutions.push_back(std::move(s));
                 }
             }

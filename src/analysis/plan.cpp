@@ -62,6 +62,13 @@ PlanResult plan_deck(const deck::Deck& deck, const astro::StarCatalog& catalog,
                 ps.planned = info.planned;
                 ps.failure = info.failure;
                 ps.marks = planned_marks(problem.marks(), info);
+                if (info.planned) {
+                    ps.observability = processing::observability(*info.planned, info.information);
+                    std::vector<geometry::Horizon> horizons;
+                    for (const processing::MarkGeometry& m : problem.marks()) horizons.push_back(m.horizon);
+                    ps.undetermined =
+                        processing::observability_reasons(*ps.observability, *info.planned, horizons);
+                }
                 current.push_back(std::move(ps));
             }
         } catch (const Error& e) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <new>
 
+#include "starhorizon/analysis/monte_carlo.hpp"
 #include "starhorizon/analysis/plan.hpp"
 #include "starhorizon/processing/process.hpp"
 
@@ -49,7 +50,21 @@ ExitStatus exit_status_for(const analysis::PlanResult& plan) noexcept {
     const bool planned =
         std::none_of(plan.solutions.begin(), plan.solutions.end(),
                      [](const analysis::PlannedSolution& s) { return s.failure.has_value(); });
-    return planned ? ExitStatus::done : ExitStatus::not_solved;
+    if (!planned) return ExitStatus::not_solved;
+    // Marks that would not determine what is solved: the plan says so, as the verdict would.
+    const bool determined =
+        std::all_of(plan.solutions.begin(), plan.solutions.end(),
+                    [](const analysis::PlannedSolution& s) { return s.undetermined.empty(); });
+    return determined ? ExitStatus::done : ExitStatus::suspect;
+}
+
+ExitStatus exit_status_for(const analysis::MonteCarloResult& result) noexcept {
+    const auto& s = result.solutions;
+    if (s.empty() || std::any_of(s.begin(), s.end(), [](const auto& x) { return x.runs < 2; }))
+        return ExitStatus::not_solved;
+    return std::all_of(s.begin(), s.end(), [](const auto& x) { return x.consistent(); })
+               ? ExitStatus::done
+               : ExitStatus::suspect;
 }
 
 std::string_view verdict_line(ExitStatus status) noexcept {

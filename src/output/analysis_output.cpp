@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "json_parts.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/version.hpp"
 #include "util/json_stream.hpp"
@@ -122,7 +123,17 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
         out << "\n"
             << fmt::format("BATCH {}   METHOD {}   {} RUNS ({} FAILED)\n", s.batch,
                            static_cast<int>(s.method), s.runs, s.failed);
-        if (s.runs < 2) continue;
+        if (s.runs < 2) {
+            out << "  NO STATISTICS: FEWER THAN 2 SUCCESSFUL RUNS, NOT CONSISTENT\n";
+            continue;
+        }
+        if (s.editing) {
+            out << fmt::format(
+                "  EDITED MARKS A RUN  MEAN {:.3f}  LARGEST {}  RUNS WITH AN EDIT {:.1f} %  (THE SCENARIO "
+                "MAKES NO "
+                "BLUNDER: EVERY EDIT LEFT OUT A GOOD MARK)\n",
+                s.edited_mean, s.edited_max, 100.0 * s.runs_with_edits / s.runs);
+        }
         // The shares inside the 1-, 2-, 3-sigma ellipses (two parameters) or ellipsoids.
         const auto print_shares = [&](const char* shape) {
             out << fmt::format(
@@ -142,9 +153,10 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
                                    scale * std::sqrt(s.sample_covariance(i, i)),
                                    scale * std::sqrt(s.formal_covariance(i, i)), unit);
             }
-            out << fmt::format("  NEES MEAN {:.4f} ({} PARAMETERS)   95 % BOUNDS [{:.4f}, {:.4f}]   {}\n",
-                               s.nees_mean, s.parameters.size(), s.nees_lower, s.nees_upper,
-                               s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
+            out << fmt::format(
+                "  NEES MEAN {:.4f} ({} PARAMETERS)   BOUNDS [{:.4f}, {:.4f}]   BIAS P {:.3g}   {}\n",
+                s.nees_mean, s.parameters.size(), s.nees_lower, s.nees_upper, s.bias_p,
+                s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
             print_shares("ELLIPSOIDS");
             continue;
         }
@@ -159,8 +171,9 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
         sigmas("SAMPLE SIGMA", h.sample);
         sigmas("FORMAL SIGMA (MEAN P)", h.formal);
         if (h.consider) sigmas("CONSIDER SIGMA", *h.consider);
-        out << fmt::format("  NEES MEAN {:.4f}   95 % BOUNDS [{:.4f}, {:.4f}]   {}\n", s.nees_mean,
-                           s.nees_lower, s.nees_upper, s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
+        out << fmt::format("  NEES MEAN {:.4f}   BOUNDS [{:.4f}, {:.4f}]   BIAS P {:.3g}   {}\n", s.nees_mean,
+                           s.nees_lower, s.nees_upper, s.bias_p,
+                           s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
         print_shares("ELLIPSES");
     }
     return out.str();
@@ -182,8 +195,11 @@ std::string monte_carlo_json(const MonteCarloResult& r) {
              {"sample_covariance", matrix_json(h.sample)},
              {"formal_covariance", matrix_json(h.formal)},
              {"consider_covariance", h.consider ? matrix_json(*h.consider) : json(nullptr)},
-             {"nees_mean", s.nees_mean},
-             {"nees_bounds_95", {s.nees_lower, s.nees_upper}},
+             {"nees_mean", s.runs >= 2 ? json(s.nees_mean) : json(nullptr)},
+             {"nees_bounds", {s.nees_lower, s.nees_upper}},
+             {"bias_statistic", s.bias_statistic},
+             {"bias_p", s.bias_p},
+             {"test_level", MonteCarloSolution::test_level},
              {"inside_sigma_ellipses", {s.inside.one_sigma, s.inside.two_sigma, s.inside.three_sigma}},
              {"expected_inside", {s.expected.one_sigma, s.expected.two_sigma, s.expected.three_sigma}},
              {"parameters", s.parameters},
@@ -193,7 +209,12 @@ std::string monte_carlo_json(const MonteCarloResult& r) {
              {"formal_covariance_state", matrix_json(s.formal_covariance)},
              {"consider_covariance_state",
               s.consider_covariance ? matrix_json(*s.consider_covariance) : json(nullptr)},
-             {"consistent", s.consistent()}});
+             {"consistent", s.consistent()},
+             {"editing", s.editing ? json{{"edited_mean", s.edited_mean},
+                                          {"edited_max", s.edited_max},
+                                          {"runs_with_edits", s.runs_with_edits},
+                                          {"good_marks_edited_mean", s.edited_mean}}
+                                   : json(nullptr)}});
     }
     return json{{"version", version()},
                 {"scenario", r.scenario},
@@ -254,6 +275,21 @@ void write_plan(std::ostream& out, const PlanResult& plan) {
             }
             out << line << "\n";
         }
+        if (s.observability && s.observability->tested) {
+            const processing::ObservabilityCheck& ob = *s.observability;
+            std::string shares;
+            for (const processing::ObservabilityCheck::Share& share : ob.shares) {
+                shares +=
+                    fmt::format("{}{} {:.1f}%", shares.empty() ? "" : " ",
+                                processing::state_parameters()[static_cast<std::size_t>(share.index)].name,
+                                100.0 * std::fmax(share.share, 0.0));
+            }
+            out << fmt::format(
+                "\n  OBSERVABILITY  FROM THE MARKS {} (MIN {:g}%); |RHO| {:.4f} (MAX {:g}): {}\n", shares,
+                100.0 * ob.min_share, std::fabs(ob.correlation), ob.max_correlation,
+                ob.passed() ? "DETERMINED" : "UNDETERMINED");
+            for (const std::string& why : s.undetermined) out << "  UNDETERMINED: " << why << "\n";
+        }
     }
 }
 
@@ -291,7 +327,9 @@ void write_plan_json(std::ostream& out, const PlanResult& plan) {
             {"parameters", parameter_names(s)},
             {"apriori_sigmas", s.apriori_state ? vector_json(sigmas(*s.apriori_state)) : json::array()},
             {"planned_sigmas", s.planned ? vector_json(sigmas(*s.planned)) : json(nullptr)},
-            {"planned_covariance", s.planned ? matrix_json(s.planned->solved_covariance()) : json(nullptr)}};
+            {"planned_covariance", s.planned ? matrix_json(s.planned->solved_covariance()) : json(nullptr)},
+            {"observability", s.observability ? observability_json(*s.observability) : json(nullptr)},
+            {"undetermined_reasons", s.undetermined}};
         stream.write_object(
             small,
             {{"marks", [&](Stream& marks) {

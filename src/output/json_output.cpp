@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "json_parts.hpp"
 #include "starhorizon/astro/time.hpp"
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/cdu.hpp"
@@ -65,6 +66,33 @@ json iteration_json(const Iteration& it) {
     return j;
 }
 
+}  // namespace
+
+nlohmann::json observability_json(const processing::ObservabilityCheck& c) {
+    using nlohmann::json;
+    json shares = json::object();
+    for (const processing::ObservabilityCheck::Share& share : c.shares)
+        shares[processing::state_parameters()[static_cast<std::size_t>(share.index)].name] = share.share;
+    const auto name = [](int i) {
+        return i >= 0 ? json(processing::state_parameters()[static_cast<std::size_t>(i)].name)
+                      : json(nullptr);
+    };
+    return {{"tested", c.tested},
+            {"mark_shares", shares},
+            {"min_share", c.min_share},
+            {"weakest", name(c.weakest)},
+            {"largest_correlation",
+             {{"parameters", {name(c.correlated_a), name(c.correlated_b)}}, {"rho", c.correlation}}},
+            {"max_correlation", c.max_correlation},
+            {"min_leverage", c.min_leverage},
+            {"marks_with_weight", c.marks_with_weight},
+            {"marks_used", c.marks_used},
+            {"marks_information", c.marks_information},
+            {"passed", c.passed()}};
+}
+
+namespace {
+
 json checks_json(const BatchRun& run, const Verdict& v) {
     const auto card = [&](int mark) {
         return mark >= 0 ? json(run.marks().at(static_cast<std::size_t>(mark)).card) : json(nullptr);
@@ -72,8 +100,14 @@ json checks_json(const BatchRun& run, const Verdict& v) {
     const processing::ResidualScaleCheck& rs = v.residual_scale;
     const processing::LeaveOneOutCheck& lo = v.leave_one_out;
     const processing::BoundsCheck& b = v.bounds;
+    const processing::FieldOfViewCheck& fv = v.field_of_view;
     return {{"residual_scale",
-             {{"tested", rs.tested}, {"S", rs.cost}, {"dof", rs.dof}, {"p", rs.p}, {"passed", rs.passed}}},
+             {{"tested", rs.tested},
+              {"S", rs.cost},
+              {"dof", rs.dof},
+              {"p", rs.p},
+              {"p_lower", rs.p_lower},
+              {"passed", rs.passed}}},
             {"leave_one_out",
              {{"tested", lo.tested},
               {"card", card(lo.mark)},
@@ -88,7 +122,15 @@ json checks_json(const BatchRun& run, const Verdict& v) {
               {"max_range_km", b.max_range_km},
               {"farthest_card", card(b.farthest_mark)},
               {"farthest_km", b.farthest_km},
-              {"range_passed", b.range_passed}}}};
+              {"range_passed", b.range_passed}}},
+            {"observability", observability_json(v.observability)},
+            {"field_of_view",
+             {{"tested", fv.tested},
+              {"worst_card", card(fv.worst_mark)},
+              {"worst_abs_sfov_deg", fv.tested ? json(fv.worst_deg) : json(nullptr)},
+              {"outside", fv.outside},
+              {"max_abs_sfov_deg", fv.max_abs_sfov_deg},
+              {"passed", fv.passed}}}};
 }
 
 json card_time_json(const deck::CardTime& t) {

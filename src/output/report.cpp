@@ -15,6 +15,7 @@
 #include "starhorizon/processing/navigation.hpp"
 #include "starhorizon/processing/quality.hpp"
 #include "starhorizon/version.hpp"
+#include "util/text.hpp"
 
 namespace starhorizon::output {
 
@@ -360,8 +361,9 @@ void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, co
     const processing::ResidualScaleCheck& rs = v.residual_scale;
     check("RESIDUAL SCALE",
           rs.tested
-              ? fmt::format("S {:.4f} FOR {} DEGREES OF FREEDOM: CHI-SQUARE P {:.3g}, FAILS BELOW 0.001",
-                            rs.cost, rs.dof, rs.p)
+              ? fmt::format("S {:.4f} FOR {} DEGREES OF FREEDOM: CHI-SQUARE P {:.3g} ABOVE, {:.3g} BELOW, "
+                            "FAILS UNDER 0.001",
+                            rs.cost, rs.dof, rs.p, rs.p_lower)
               : std::string("NOT TESTED: NO DEGREES OF FREEDOM"),
           rs.tested ? std::optional<bool>(rs.passed) : std::nullopt);
     const processing::LeaveOneOutCheck& lo = v.leave_one_out;
@@ -384,6 +386,38 @@ void print_verdict(Printer& p, const deck::Batch& batch, const BatchRun& run, co
           fmt::format("FARTHEST {:.0f} KM FROM THE BODY ({}), AT MOST {:.0f} KM", b.farthest_km,
                       card(b.farthest_mark), b.max_range_km),
           b.range_passed);
+    const processing::ObservabilityCheck& ob = v.observability;
+    if (ob.tested) {
+        // "H 99.8%, BT 97.1%, R 12.0%, V 40.2%": the vector's least component's share.
+        std::string shares;
+        for (const processing::ObservabilityCheck::Share& share : ob.shares) {
+            if (share.index > index_vector && share.index != index_vector + 3) continue;
+            const bool vector = share.index >= index_vector;
+            double least = share.share;
+            for (const processing::ObservabilityCheck::Share& other : ob.shares) {
+                if (vector && other.index >= share.index && other.index < share.index + 3)
+                    least = std::min(least, other.share);
+            }
+            const std::string name =
+                vector ? (share.index == index_vector ? "R" : "V")
+                       : text::upper(
+                             processing::state_parameters()[static_cast<std::size_t>(share.index)].symbol);
+            shares +=
+                fmt::format("{}{} {:.1f}%", shares.empty() ? "" : " ", name, 100.0 * std::fmax(least, 0.0));
+        }
+        check("OBSERVABILITY",
+              fmt::format("FROM MARKS {} (MIN {:g}%); |RHO| {:.4f} (MAX {:g}); {}/{} MARKS WEIGH", shares,
+                          100.0 * ob.min_share, std::fabs(ob.correlation), ob.max_correlation,
+                          ob.marks_with_weight, ob.marks_used),
+              ob.passed());
+    }
+    const processing::FieldOfViewCheck& fv = v.field_of_view;
+    if (fv.tested) {
+        check("FIELD OF VIEW",
+              fmt::format("LARGEST |SFOV| {:.4f} DEG ({}), AT MOST {:g} DEG", fv.worst_deg,
+                          card(fv.worst_mark), fv.max_abs_sfov_deg),
+              fv.passed);
+    }
     for (const std::string& reason : v.reasons) print_wrapped(p, "  SUSPECT: ", reason);
 }
 
@@ -689,15 +723,28 @@ void print_legend(Printer& p, const ReportOptions& options) {
     p.line("  TIMES     UTC FROM THE CARDS' GMT OR GET (GET COUNTS SI SECONDS FROM LIFTOFF)");
     const char* checks[] = {
         "  CHECKS    RESIDUAL SCALE: S AGAINST CHI-SQUARE, N + N0 - D DOF (N0 A PRIORI SIGMAS, D PARAMETERS "
-        "SOLVED), FAILS AT P < 0.001;",
+        "SOLVED), EITHER TAIL",
+        "            FAILS AT P < 0.001;",
         "            LEAVE-ONE-OUT: EACH MARK AGAINST THE FIT OF THE OTHERS, |T| = |DM| SQRT(W) / SQRT(1 - "
         "LEVERAGE), FAILS ABOVE",
         "            Z(1 - 0.001 / 2N) SIGMA; BOUNDS OF H (EARTH 0-100 KM, MOON -20-20 KM), |BT| (1 MRAD) "
-        "AND THE CSM RANGE (1.5E6 KM)",
+        "AND THE CSM RANGE (1.5E6 KM);",
+        "            OBSERVABILITY: EACH SOLVED PARAMETER'S SHARE OF ITS INFORMATION FROM THE MARKS (THESE "
+        "AND "
+        "EARLIER BATCHES'),",
+        "            1 - P/P0, AT LEAST 10% (R, V: THE LEAST COMPONENT'S), NO |RHO| ABOVE 0.99 BETWEEN "
+        "SOLVED "
+        "PARAMETERS, AS MANY",
+        "            MARKS WITH A LEVERAGE OF 1E-9 OR MORE AS PARAMETERS; FIELD OF VIEW (METHOD 2): |SFOV| "
+        "AT "
+        "MOST 0.9 DEG,",
+        "            HALF THE SEXTANT'S 1.8 DEG FIELD",
         "  STATUS    CONVERGED: SOLVED, EVERY CHECK PASSED.  SUSPECT: SOLVED, A CHECK FAILED (EXIT STATUS "
         "5).  NOT CONVERGED: THE LAST",
-        "            CORRECTION EXCEEDS THE TOLERANCE (SUSPECT).  NO MARKS USED, TOO FEW MARKS (FEWER THAN "
-        "THE PARAMETERS SOLVED), STOPPED",
+        "            CORRECTION EXCEEDS THE TOLERANCE (SUSPECT).  UNDETERMINED: ONLY THE OBSERVABILITY CHECK "
+        "FAILED, THE ANSWER IS",
+        "            THE A PRIORI'S (SUSPECT).  NO MARKS USED, TOO FEW MARKS (FEWER THAN THE PARAMETERS "
+        "SOLVED), STOPPED",
         "            (SINGULAR NORMAL MATRIX, A NON-FINITE VALUE): NO SOLUTION (EXIT STATUS 3)",
     };
     for (const char* l : checks) p.line(l);

@@ -60,9 +60,20 @@ StartVector start_from(const astro::CsmVector& deck_vector, const std::optional<
 // The a priori over the full state: x0 = (h0, bT0, the start vector); B0 the carried joint
 // covariance when the vector comes from an earlier solution, else block-diagonal (the APRIORI
 // card's and VECSIGMA/VECCOV's).
-State full_apriori(const Apriori& horizon, const StartVector& start, const deck::SolveSet& solve) {
+// The covariance before any mark goes along: an APRIORI PREVIOUS batch takes the previous
+// state's (its (h, bT) block, or whole with the carried vector).
+State full_apriori(const Apriori& horizon, const StartVector& start, const deck::Batch& batch,
+                   const BatchCarry& previous) {
     State s = apriori_state(horizon, start.vector, start.covariance.value_or(astro::Matrix6::Zero()));
-    if (start.carried) s.covariance = start.carried->covariance;
+    if (start.carried) {
+        s.covariance = start.carried->covariance;
+        s.covariance_without_marks = start.carried->covariance_without_marks;
+    } else if (batch.apriori.from_previous) {
+        if (const State* p = previous.find(batch.apriori.previous_method))
+            s.covariance_without_marks.topLeftCorner<2, 2>() =
+                p->covariance_without_marks.topLeftCorner<2, 2>();
+    }
+    const deck::SolveSet& solve = batch.solve;
     s.solved.fill(false);
     for (const int i : solved_indices(solve)) s.solved[static_cast<std::size_t>(i)] = true;
     return s;
@@ -79,6 +90,29 @@ NavigationArc arc_of(const BatchGeometry& g, const StartVector& start) {
             g.predictor);
     }
     return arc;
+}
+
+// Each mark's c_j = dm_j/dX0 at the a priori along the start vector (the navigation model's
+// partials through the state transition matrix): with P_X, what residual editing judges a residual
+// against besides the noise (EditingRule::considered_partials). 0 for a mark the model cannot
+// evaluate.
+std::vector<Eigen::RowVectorXd> considered_partials(const BatchGeometry& g, const StartVector& start,
+                                                    Method method, const geometry::Ellipsoid& reference,
+                                                    const State& apriori,
+                                                    const geometry::NewtonSettings& newton) {
+    const NavigationModel model(reference, g.batch->body, *g.marks, method, apriori,
+                                arc_of(g, StartVector{start.vector, std::nullopt, std::nullopt}), true,
+                                newton);
+    const Eigen::VectorXd x = apriori.solved_values();
+    std::vector<Eigen::RowVectorXd> out(g.marks->size(), Eigen::RowVectorXd::Zero(6));
+    for (std::size_t j = 0; j < out.size(); ++j) {
+        try {
+            out[j] = model.dm_dx0(x, j);
+        } catch (const Error&) {
+            // not evaluated here: the mark is not in the sums either
+        }
+    }
+    return out;
 }
 
 }  // namespace
@@ -315,7 +349,7 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
         MethodProblem p;
         p.method_ = methods[k];
         p.horizon_apriori_ = horizon;
-        p.apriori_ = full_apriori(horizon, start_, batch.solve);
+        p.apriori_ = full_apriori(horizon, start_, batch, previous);
         p.settings_ =
             estimator_settings(batch.iterations, batch.trunnion_sigma_mrad, solved_indices(batch.solve),
                                estimation::EditingRule{batch.edit_k.has_value(), batch.edit_k.value_or(4.0)});
@@ -329,6 +363,17 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
         if (start_.covariance && !batch.solve.vector && options.consider_covariance)
             p.considered_ = ConsideredVector{*start_.covariance};
         const bool shared = options.shared && !start_.carried;
+        if (start_.covariance && !batch.solve.vector && batch.edit_k) {
+            // Editing judges each residual with the considered vector's part of its scatter.
+            p.settings_.editing.considered_covariance = *start_.covariance;
+            if (shared && k < options.shared->considered_partials.size() &&
+                !options.shared->considered_partials[k].empty()) {
+                p.settings_.editing.considered_partials = options.shared->considered_partials[k];
+            } else {
+                p.settings_.editing.considered_partials =
+                    considered_partials(g, start_, p.method_, reference, p.apriori_, options.newton);
+            }
+        }
         if (default_solve) {
             auto estimator = std::make_shared<StarHorizonEstimator>(reference, inputs, p.method_, p.settings_,
                                                                     options.newton);
@@ -357,6 +402,7 @@ std::shared_ptr<const SharedComputations> BatchProblem::share() const {
     for (const MethodProblem& p : methods_) {
         shared->prefit.emplace_back();
         shared->arcs.emplace_back();
+        shared->considered_partials.push_back(p.settings_.editing.considered_partials);
         if (p.fixed_ && p.method_ == Method::trunnion) {
             shared->prefit.back() = std::make_shared<const estimation::ObservationsAtAltitude>(
                 p.fixed_->model().observations_at(p.apriori_.h_km()));

@@ -56,6 +56,7 @@ State apriori_state(const Apriori& apriori, const astro::CsmVector& vector,
     s.x.segment<6>(index_vector) = astro::stacked(vector.brcs);
     s.covariance.topLeftCorner<2, 2>() = apriori_covariance(apriori);
     s.covariance.bottomRightCorner<6, 6>() = vector_covariance;
+    s.covariance_without_marks = s.covariance;
     s.solved[index_h] = s.solved[index_bias] = true;
     s.epoch_tt_s = vector.epoch_tt_s;
     s.central_body = vector.central_body;
@@ -101,9 +102,11 @@ Solution StarHorizonEstimator::run(const State& apriori) const {
     // report's and the JSON's Rs), before the table is handed over.
     const std::vector<estimation::Residual<2>>& last = e.iterations.back().residuals;
     std::vector<std::optional<double>> leave_one_out;
+    std::vector<double> leverages;
     std::vector<Eigen::Vector3d> points;
     if (!last.empty()) {
         leave_one_out = estimation::leave_one_out_residuals(last, prior);
+        leverages = estimation::leverages(last, prior);
         points.assign(last.size(), Eigen::Vector3d::Zero());
         const Eigen::Vector2d x = e.iterations.back().x;
         for (std::size_t j = 0; j < last.size(); ++j) {
@@ -114,6 +117,7 @@ Solution StarHorizonEstimator::run(const State& apriori) const {
         model_.method(), apriori, std::move(e), tolerances,
         [](const Eigen::Vector2d&, std::size_t, const estimation::Residual<2>& r) { return r.partials(0); });
     s.leave_one_out = std::move(leave_one_out);
+    s.leverages = std::move(leverages);
     s.horizon_points_km = std::move(points);
     return s;
 }

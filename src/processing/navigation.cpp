@@ -304,9 +304,11 @@ Solution estimate_navigation(const NavigationModel& model, const estimation::Est
     const std::vector<estimation::Residual<Eigen::Dynamic>>& last = e.iterations.back().residuals;
     const Eigen::VectorXd x = e.iterations.back().x;
     std::vector<std::optional<double>> leave_one_out;
+    std::vector<double> leverages;
     std::vector<Eigen::Vector3d> points;
     if (!last.empty()) {
         leave_one_out = estimation::leave_one_out_residuals(last, prior);
+        leverages = estimation::leverages(last, prior);
         points.assign(last.size(), Eigen::Vector3d::Zero());
         for (std::size_t j = 0; j < last.size(); ++j) {
             if (last[j].evaluated()) points[j] = model.observation(x, j).r_horizon_km;
@@ -320,6 +322,7 @@ Solution estimate_navigation(const NavigationModel& model, const estimation::Est
                             : model.observation(at, j).dm_dh_rad_per_km / constants::mrad_to_rad;
         });
     s.leave_one_out = std::move(leave_one_out);
+    s.leverages = std::move(leverages);
     s.horizon_points_km = std::move(points);
     if (considered && !apriori.solves_vector() && s.ok() && !s.final_iteration().residuals.empty()) {
         // The vector considered: dm/dX0 through the state transition matrix.

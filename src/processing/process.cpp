@@ -19,6 +19,8 @@ void judge_solutions(BatchRun& run, const deck::Batch& batch) {
     for (const MarkGeometry& m : run.marks()) {
         context.cards.push_back(m.card);
         context.ranges_km.push_back(m.csm_brcs.r_km.norm());
+        context.sfov_deg.push_back(m.sfov_deg);
+        context.horizons.push_back(m.horizon);
     }
     for (const Solution& s : run.solutions) run.verdicts.push_back(assess(s, context));
 }

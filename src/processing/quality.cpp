@@ -2,6 +2,7 @@
 
 #include "starhorizon/processing/quality.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -31,17 +32,49 @@ int solved_count(const Solution& s) {
     return static_cast<int>(s.parameters.size());
 }
 
-ResidualScaleCheck residual_scale(const Solution& s, const QualityLimits& limits) {
+// N counts the marks that carry weight (ObservabilityCheck::marks_with_weight): a mark of
+// K = 1e-300 adds no term to S.
+ResidualScaleCheck residual_scale(const Solution& s, int marks, const QualityLimits& limits) {
     ResidualScaleCheck c;
     const Iteration& last = s.final_iteration();
     c.cost = last.statistics.cost;
-    c.dof = last.statistics.used + s.prior_informed - solved_count(s);
+    c.dof = marks + s.prior_informed - solved_count(s);
     if (c.dof < 1) return c;
     c.tested = true;
-    // The upper tail Q(dof/2, S/2) of the chi-square distribution; 0 for an S far in the tail.
-    c.p = boost::math::gamma_q(0.5 * c.dof, 0.5 * std::fmax(c.cost, 0.0));
-    c.passed = c.p >= limits.p_min;
+    // The tails Q(dof/2, S/2) and P(dof/2, S/2) of the chi-square distribution.
+    const double half_cost = 0.5 * std::fmax(c.cost, 0.0);
+    c.p = boost::math::gamma_q(0.5 * c.dof, half_cost);
+    c.p_lower = boost::math::gamma_p(0.5 * c.dof, half_cost);
+    c.passed = c.p >= limits.p_min && c.p_lower >= limits.p_min;
     return c;
+}
+
+FieldOfViewCheck field_of_view(const Solution& s, const QualityContext& context,
+                               const QualityLimits& limits) {
+    FieldOfViewCheck c;
+    c.max_abs_sfov_deg = limits.max_abs_sfov_deg;
+    if (s.method != Method::line_of_sight) return c;
+    const std::vector<MarkResidual>& table = s.final_iteration().residuals;
+    for (std::size_t j = 0; j < context.sfov_deg.size(); ++j) {
+        if (!context.sfov_deg[j] || (j < table.size() && !table[j].used)) continue;
+        c.tested = true;
+        const double off = std::fabs(*context.sfov_deg[j]);
+        if (!(off <= c.max_abs_sfov_deg)) ++c.outside;
+        if (c.worst_mark < 0 || !(off <= c.worst_deg)) {
+            c.worst_mark = static_cast<int>(j);
+            c.worst_deg = off;
+        }
+    }
+    c.passed = c.outside == 0;
+    return c;
+}
+
+const char* symbol_of(int index) {
+    return state_parameters()[static_cast<std::size_t>(index)].symbol.c_str();
+}
+
+bool is_vector(int index) {
+    return index >= index_vector;
 }
 
 LeaveOneOutCheck leave_one_out(const Solution& estimate, const QualityLimits& limits) {
@@ -125,6 +158,104 @@ std::string correction_text(const Solution& s) {
 
 }  // namespace
 
+ObservabilityCheck observability(const State& state, const std::vector<double>& leverages,
+                                 const QualityLimits& limits) {
+    ObservabilityCheck c;
+    c.min_share = limits.min_mark_share;
+    c.max_correlation = limits.max_correlation;
+    c.min_leverage = limits.min_mark_leverage;
+    const std::vector<int> idx = state.solved_indices();
+    if (idx.empty() || !state.covariance.allFinite()) return c;
+    c.tested = true;
+    double weakest = 0.0;
+    for (const int i : idx) {
+        const double p0 = state.covariance_without_marks(i, i);
+        // No a priori information: all the information there is comes from the marks.
+        const double share = p0 > 0.0 ? 1.0 - state.covariance(i, i) / p0 : 1.0;
+        c.shares.push_back({i, share});
+        if (c.weakest < 0 || share < weakest) {
+            c.weakest = i;
+            weakest = share;
+        }
+    }
+    for (std::size_t a = 0; a < idx.size(); ++a) {
+        for (std::size_t b = a + 1; b < idx.size(); ++b) {
+            const double rho = state.correlation_at(idx[a], idx[b]);
+            if (c.correlated_a < 0 || std::fabs(rho) > std::fabs(c.correlation)) {
+                c.correlated_a = idx[a];
+                c.correlated_b = idx[b];
+                c.correlation = rho;
+            }
+        }
+    }
+    for (const double g : leverages) {
+        if (g > 0.0) ++c.marks_used;
+        if (g >= limits.min_mark_leverage) ++c.marks_with_weight;
+        c.marks_information += g;
+    }
+    for (const ObservabilityCheck::Share& share : c.shares)
+        c.share_passed = c.share_passed && share.share >= c.min_share;
+    c.correlation_passed = !(std::fabs(c.correlation) > c.max_correlation);
+    c.marks_passed = leverages.empty() || c.marks_with_weight >= static_cast<int>(idx.size());
+    return c;
+}
+
+std::vector<std::string> observability_reasons(const ObservabilityCheck& c, const State& state,
+                                               const std::vector<geometry::Horizon>& horizons) {
+    std::vector<std::string> out;
+    if (!c.tested || c.passed()) return out;
+    if (!c.marks_passed) {
+        out.push_back(fmt::format(
+            "only {} of the {} marks used carry weight (a leverage w A P A' of {} or more; together they "
+            "give {:.3g} of the information of one parameter): a mark of K near 0 is no mark, so the marks "
+            "do not determine the {} parameters solved for; give the marks their K (1 for a standard mark)",
+            c.marks_with_weight, c.marks_used, short_number(c.min_leverage), c.marks_information,
+            c.shares.size()));
+    }
+    bool near = false, far = false;
+    for (const geometry::Horizon h : horizons) (h == geometry::Horizon::near ? near : far) = true;
+    const std::string other_horizon = near && !far   ? "far-horizon marks (every mark here is near-horizon)"
+                                      : far && !near ? "near-horizon marks (every mark here is far-horizon)"
+                                                     : "marks at other ranges or on the other horizon";
+    for (const ObservabilityCheck::Share& share : c.shares) {
+        if (share.share >= c.min_share) continue;
+        const int i = share.index;
+        const double sigma = state.sigma_at(i);
+        const double sigma0 = std::sqrt(std::fmax(state.covariance_without_marks(i, i), 0.0));
+        const std::string unit = state_parameters()[static_cast<std::size_t>(i)].unit;
+        std::string how;
+        if (is_vector(i)) {
+            how =
+                "solve without the vector (SOLVE H BIAS, the vector considered), add marks that see it, or "
+                "give VECSIGMA/VECCOV the sigmas the vector really has";
+        } else {
+            how = fmt::format(
+                "solve without {} (a SOLVE card without {}, holding it at its a priori), add {}, "
+                "or tighten its a priori",
+                symbol_of(i), i == index_h ? "H" : "BIAS", other_horizon);
+        }
+        out.push_back(fmt::format(
+            "the marks do not determine {}: they give {:.2g} % of its information, under the {:g} % bar (its "
+            "sigma {:.6g} {} against {:.6g} {} before the marks), so {} is the a priori's, not the marks'; "
+            "{}",
+            symbol_of(i), 100.0 * std::fmax(share.share, 0.0), 100.0 * c.min_share, sigma, unit, sigma0, unit,
+            symbol_of(i), how));
+    }
+    if (!c.correlation_passed) {
+        const int a = c.correlated_a, b = c.correlated_b;
+        const bool horizon_pair = !is_vector(a) && !is_vector(b);
+        out.push_back(fmt::format(
+            "the marks do not separate {} from {}: they are correlated at {:+.5f}, beyond {:g}, so the marks "
+            "determine only a combination of the two; {}",
+            symbol_of(a), symbol_of(b), c.correlation, c.max_correlation,
+            horizon_pair
+                ? "add " + other_horizon + ", solve without one of them, or give it an a priori sigma"
+                : std::string("add marks of other stars and ranges, or give the vector VECSIGMA/VECCOV "
+                              "sigmas")));
+    }
+    return out;
+}
+
 std::string short_number(double v) {
     std::string text = fmt::format("{:g}", v);
     // 1e-06 -> 1e-6
@@ -157,14 +288,28 @@ Verdict assess(const Solution& solution, const QualityContext& context, const Qu
             "more ITERATIONS",
             correction_text(solution), tolerance_text(solution)));
     }
-    v.residual_scale = residual_scale(solution, limits);
+    v.observability = observability(solution.state(), solution.leverages, limits);
+    const int marks_with_weight = solution.leverages.empty() ? solution.final_iteration().statistics.used
+                                                             : v.observability.marks_with_weight;
+    v.residual_scale = residual_scale(solution, marks_with_weight, limits);
     if (!v.residual_scale.passed) {
         const ResidualScaleCheck& c = v.residual_scale;
-        v.reasons.push_back(
-            fmt::format("the residuals are far above the sextant's sigma SC: S = {:.6g} for {} degrees of "
-                        "freedom, chi-square "
-                        "p = {:.2g} < {:.2g} (the residuals are about {:.3g} times SC / sqrt(K))",
-                        c.cost, c.dof, c.p, limits.p_min, std::sqrt(c.cost / c.dof)));
+        if (c.too_large()) {
+            v.reasons.push_back(fmt::format(
+                "the residuals are far above the sextant's sigma SC: S = {:.6g} for {} degrees of "
+                "freedom, chi-square "
+                "p = {:.2g} < {:.2g} (the residuals are about {:.3g} times SC / sqrt(K))",
+                c.cost, c.dof, c.p, limits.p_min, std::sqrt(c.cost / c.dof)));
+        } else {
+            v.reasons.push_back(fmt::format(
+                "the residuals are far below the sextant's sigma SC: S = {:.6g} for {} degrees of freedom, "
+                "chi-square P(S or less) = {:.2g} < {:.2g} (the residuals are about {:.3g} times SC / "
+                "sqrt(K)): "
+                "SC or the a priori sigmas are overstated (SC in CDU counts, not mrad?), and the a priori "
+                "then "
+                "outweighs the marks",
+                c.cost, c.dof, c.p_lower, limits.p_min, std::sqrt(std::fmax(c.cost, 0.0) / c.dof)));
+        }
     }
     v.leave_one_out = leave_one_out(solution, limits);
     if (!v.leave_one_out.passed) {
@@ -191,6 +336,20 @@ Verdict assess(const Solution& solution, const QualityContext& context, const Qu
                             ", outside cislunar space (" + grouped(v.bounds.max_range_km) +
                             " km): are the POSITION and VELOCITY cards in e.r. and e.r./hour?");
     }
+    v.field_of_view = field_of_view(solution, context, limits);
+    if (!v.field_of_view.passed) {
+        const FieldOfViewCheck& c = v.field_of_view;
+        v.reasons.push_back(fmt::format(
+            "{} mark{} of method 2 {} the star outside the sextant's field: {} is {:.3g} deg out of the "
+            "measurement plane (SFOV), more than the {:g} deg half of the 1.8 deg field, so the star marked "
+            "was not that one: are the shaft angle and the IMU gimbal angles that mark's?",
+            c.outside, c.outside == 1 ? "" : "s", c.outside == 1 ? "has" : "have",
+            mark_name(context, c.worst_mark), c.worst_deg, c.max_abs_sfov_deg));
+    }
+    v.other_failure = !v.reasons.empty();
+    for (std::string& reason : observability_reasons(v.observability, solution.state(), context.horizons))
+        v.reasons.push_back(std::move(reason));
+    v.undetermined = v.observability.tested && !v.observability.passed();
     v.suspect = !v.reasons.empty();
     return v;
 }
@@ -209,6 +368,8 @@ SolutionStatus solution_status(const Solution& solution, const Verdict& verdict)
     }
     if (solution.failure) return SolutionStatus::stopped;
     if (!solution.converged) return SolutionStatus::not_converged;
+    // A wrong input (residuals far off, h out of bounds) first: it also spoils the information.
+    if (verdict.undetermined && !verdict.other_failure) return SolutionStatus::undetermined;
     return verdict.suspect ? SolutionStatus::suspect : SolutionStatus::converged;
 }
 
@@ -218,6 +379,8 @@ const char* to_string(SolutionStatus status) {
             return "CONVERGED";
         case SolutionStatus::not_converged:
             return "NOT CONVERGED";
+        case SolutionStatus::undetermined:
+            return "UNDETERMINED";
         case SolutionStatus::suspect:
             return "SUSPECT";
         case SolutionStatus::no_marks_used:

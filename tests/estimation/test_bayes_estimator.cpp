@@ -278,3 +278,59 @@ TEST(BayesEstimator, PriorChecksItsCovariance) {
     EXPECT_DOUBLE_EQ(p.information(1, 1), 0.0);
     EXPECT_EQ(p.informed(), 1);
 }
+
+TEST(BayesEstimator, EditingJudgesResidualsWithTheConsideredScatter) {
+    // Points of y = 2 + 0.5 t + c t^2 + noise, fitted with a line: c (sigma 0.002, drawn at 2
+    // sigma) is considered, not estimated. Its curvature leaves residuals far beyond the 3 cm of
+    // noise, which editing against the noise alone takes for blunders; against the residuals'
+    // predicted scatter, G_j P_c G_j' + sigma^2 / K with G = C - A S, it edits none.
+    Points p = line_points(30, 8);
+    const double c_true = 0.004;
+    std::vector<Eigen::RowVectorXd> c_partials;
+    for (std::size_t j = 0; j < p.t.size(); ++j) {
+        p.y[j] += c_true * p.t[j] * p.t[j];
+        c_partials.push_back(Eigen::RowVectorXd::Constant(1, p.t[j] * p.t[j]));
+    }
+    const Eigen::MatrixXd c_covariance = Eigen::MatrixXd::Constant(1, 1, 0.002 * 0.002);
+    const Line model(p.t, p.y);
+    auto edit = settings();
+    edit.editing.enabled = true;
+    const est::Estimate<2> noise_only = est::BayesEstimator<2>(edit).run(model, no_prior());
+    ASSERT_TRUE(noise_only.ok());
+    int edited = 0;
+    for (const auto& r : noise_only.final_iteration().residuals) edited += r.edited() ? 1 : 0;
+    EXPECT_GT(edited, 0);  // the test can fail: without the considered part, good points go
+
+    edit.editing.considered_partials = c_partials;
+    edit.editing.considered_covariance = c_covariance;
+    const est::Estimate<2> considered = est::BayesEstimator<2>(edit).run(model, no_prior());
+    ASSERT_TRUE(considered.ok());
+    for (const auto& r : considered.final_iteration().residuals) EXPECT_FALSE(r.edited()) << r.edit;
+
+    // V_j against the closed form of a linear fit: residuals r = (I - H) (C dc + v) with the hat
+    // matrix H = A (A' W A)^-1 A' W, so V = diag((I - H) C P_c C' (I - H)').
+    const auto& residuals = considered.final_iteration().residuals;
+    const std::vector<double> v =
+        est::considered_residual_variances(residuals, considered.prior, c_partials, c_covariance);
+    const auto n = static_cast<Eigen::Index>(p.t.size());
+    Eigen::MatrixXd a(n, 2), c(n, 1);
+    for (Eigen::Index j = 0; j < n; ++j) {
+        a.row(j) << 1.0, p.t[static_cast<std::size_t>(j)];
+        c(j, 0) = c_partials[static_cast<std::size_t>(j)](0);
+    }
+    const Eigen::MatrixXd hat = a * (a.transpose() * a).inverse() * a.transpose();  // W = I / sigma^2 cancels
+    const Eigen::MatrixXd g = (Eigen::MatrixXd::Identity(n, n) - hat) * c;
+    const Eigen::MatrixXd expected = g * c_covariance * g.transpose();
+    ASSERT_EQ(v.size(), p.t.size());
+    for (Eigen::Index j = 0; j < n; ++j)
+        EXPECT_NEAR(v[static_cast<std::size_t>(j)], expected(j, j), tol::closed_form * expected.maxCoeff())
+            << j;
+
+    // A 1 m blunder among them is still edited.
+    Points q = p;
+    q.y[11] += 1.0;
+    const est::Estimate<2> blunder = est::BayesEstimator<2>(edit).run(Line(q.t, q.y), no_prior());
+    ASSERT_TRUE(blunder.ok());
+    for (std::size_t j = 0; j < q.t.size(); ++j)
+        EXPECT_EQ(blunder.final_iteration().residuals[j].edited(), j == 11) << j;
+}

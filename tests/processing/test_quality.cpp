@@ -182,3 +182,103 @@ TEST(Quality, LeaveOneOutFlagsAnAbsorbedBlunder) {
     for (const auto& r : v.reasons) named = named || r.find("card 22 is ") == 0;
     EXPECT_TRUE(named);
 }
+
+TEST(Quality, ResidualsFarBelowScAreSuspect) {
+    // The same marks weighted with SC = 1.04 mrad (the noise is 0.05; SC keyed in CDU counts): S
+    // is far below its degrees of freedom, the lower tail P(dof/2, S/2) = 1 - Q under 1e-3.
+    const sh::processing::Solution r = estimate(1.04);
+    ASSERT_TRUE(r.ok());
+    const sh::processing::Verdict v = sh::processing::assess(r, earth(30));
+    EXPECT_TRUE(v.suspect);
+    EXPECT_FALSE(v.residual_scale.passed);
+    EXPECT_FALSE(v.residual_scale.too_large());
+    EXPECT_LT(v.residual_scale.p_lower, sh::processing::QualityLimits{}.p_min);
+    EXPECT_NEAR(v.residual_scale.p_lower, 1.0 - chi_square_tail_even_dof(30, v.residual_scale.cost),
+                tol::closed_form);
+    ASSERT_FALSE(v.reasons.empty());
+    EXPECT_NE(v.reasons[0].find("far below the sextant's sigma SC"), std::string::npos) << v.reasons[0];
+    EXPECT_EQ(sh::processing::solution_status(r, v), sh::processing::SolutionStatus::suspect);
+}
+
+TEST(Quality, ObservabilityIsTheMarksShareOfTheInformation) {
+    // A state whose covariance before the marks is diag(100 km^2, 0.01 mrad^2): the marks' share
+    // of each parameter's information is 1 - P_ii / P0_ii, exactly.
+    sh::processing::State s;
+    s.solved[sh::processing::index_h] = s.solved[sh::processing::index_bias] = true;
+    s.covariance_without_marks(0, 0) = 100.0;
+    s.covariance_without_marks(1, 1) = 0.01;
+    s.covariance(0, 0) = 25.0;
+    s.covariance(1, 1) = 0.0099;
+    s.covariance(0, 1) = s.covariance(1, 0) = 0.5 * std::sqrt(25.0 * 0.0099);
+    const std::vector<double> leverages{0.6, 0.7, 0.0};
+    const sh::processing::ObservabilityCheck c = sh::processing::observability(s, leverages);
+    ASSERT_TRUE(c.tested);
+    ASSERT_EQ(c.shares.size(), 2U);
+    EXPECT_NEAR(c.shares[0].share, 0.75, tol::closed_form);
+    EXPECT_NEAR(c.shares[1].share, 0.01, tol::closed_form);
+    EXPECT_EQ(c.weakest, sh::processing::index_bias);
+    EXPECT_FALSE(c.share_passed);  // 1 % < 10 %
+    EXPECT_NEAR(c.correlation, 0.5, tol::closed_form);
+    EXPECT_TRUE(c.correlation_passed);
+    EXPECT_EQ(c.marks_used, 2);
+    EXPECT_EQ(c.marks_with_weight, 2);
+    EXPECT_NEAR(c.marks_information, 1.3, tol::closed_form);
+    const std::vector<std::string> why = sh::processing::observability_reasons(c, s, {g::Horizon::near});
+    ASSERT_EQ(why.size(), 1U);
+    EXPECT_NE(why[0].find("the marks do not determine bT: they give 1 % of its information"),
+              std::string::npos)
+        << why[0];
+    EXPECT_NE(why[0].find("add far-horizon marks"), std::string::npos) << why[0];
+
+    // No a priori on h: all of its information is the marks'; bT's share 60 %; but rho 0.995.
+    s.covariance_without_marks(0, 0) = 0.0;
+    s.covariance(1, 1) = 0.004;
+    s.covariance(0, 1) = s.covariance(1, 0) = 0.995 * std::sqrt(25.0 * 0.004);
+    const sh::processing::ObservabilityCheck d = sh::processing::observability(s, {1e-300, 0.9});
+    EXPECT_NEAR(d.shares[0].share, 1.0, 0.0);
+    EXPECT_NEAR(d.shares[1].share, 0.6, tol::closed_form);
+    EXPECT_TRUE(d.share_passed);
+    EXPECT_FALSE(d.correlation_passed);
+    // One mark of the two carries weight (a leverage of 1e-300 is no mark): fewer than 2 parameters.
+    EXPECT_EQ(d.marks_with_weight, 1);
+    EXPECT_FALSE(d.marks_passed);
+    EXPECT_EQ(sh::processing::observability_reasons(d, s).size(), 2U);
+}
+
+TEST(Quality, MarksOfNoWeightLeaveTheAnswerUndetermined) {
+    // Every mark with K = 1e-300: the answer is the a priori's. UNDETERMINED, not CONVERGED; and
+    // with no mark of weight there are no degrees of freedom for the residual scale.
+    std::vector<sh::estimation::MarkInput> marks = batch(30, 21);
+    for (auto& m : marks) m.weight_k = 1e-300;
+    const sh::processing::Solution r = estimate(marks, 0.05);
+    ASSERT_TRUE(r.ok());
+    const sh::processing::Verdict v = sh::processing::assess(r, earth(30));
+    EXPECT_TRUE(v.undetermined);
+    EXPECT_FALSE(v.other_failure);
+    EXPECT_EQ(v.observability.marks_with_weight, 0);
+    EXPECT_EQ(v.observability.marks_used, 30);
+    EXPECT_FALSE(v.residual_scale.tested);
+    EXPECT_EQ(sh::processing::solution_status(r, v), sh::processing::SolutionStatus::undetermined);
+    EXPECT_STREQ(sh::processing::to_string(sh::processing::solution_status(r, v)), "UNDETERMINED");
+}
+
+TEST(Quality, AStarOutsideTheSextantFieldIsSuspect) {
+    // Method 2 with one mark's star 1.2 deg out of the measurement plane (half the 1.8 deg field
+    // is 0.9): suspect, naming its card; method 1 does not test it.
+    sh::processing::Solution r = estimate(0.05);
+    ASSERT_TRUE(r.ok());
+    sh::processing::QualityContext c = earth(30);
+    c.sfov_deg.assign(30, 0.01);
+    c.sfov_deg[4] = -1.2;
+    EXPECT_FALSE(sh::processing::assess(r, c).field_of_view.tested);
+    r.method = sh::estimation::Method::line_of_sight;
+    const sh::processing::Verdict v = sh::processing::assess(r, c);
+    ASSERT_TRUE(v.field_of_view.tested);
+    EXPECT_FALSE(v.field_of_view.passed);
+    EXPECT_EQ(v.field_of_view.worst_mark, 4);
+    EXPECT_EQ(v.field_of_view.outside, 1);
+    EXPECT_EQ(sh::processing::solution_status(r, v), sh::processing::SolutionStatus::suspect);
+    ASSERT_FALSE(v.reasons.empty());
+    EXPECT_NE(v.reasons.back().find("card 24 is 1.2 deg out of the measurement plane"), std::string::npos)
+        << v.reasons.back();
+}

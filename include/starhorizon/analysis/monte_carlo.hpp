@@ -62,7 +62,14 @@ struct MonteCarloSolution {
     Eigen::MatrixXd sample_covariance, formal_covariance;
     std::optional<Eigen::MatrixXd> consider_covariance;
     double nees_mean = 0.0;
-    double nees_lower = 0.0, nees_upper = 0.0;  ///< 95 % bounds of the NEES mean
+    /// The NEES mean's bounds: chi-square(d N)/N quantiles at test_level / 4 and 1 - test_level / 4.
+    double nees_lower = 0.0, nees_upper = 0.0;
+    /// The mean errors' joint test: N m' C^-1 m (C the sample covariance), chi-square(d) for an
+    /// unbiased estimator, and its p-value.
+    double bias_statistic = 0.0, bias_p = 1.0;
+    /// The level of the consistency test: a consistent, unbiased estimator fails it in this share
+    /// of Monte Carlos (half from the NEES bounds, half from the bias test), the verdict's 1e-3.
+    static constexpr double test_level = 1e-3;
     /// Shares of the runs inside the 1-, 2- and 3-sigma ellipsoids of P (NEES <= 1, 4, 9).
     struct EllipseShares {
         double one_sigma = 0.0;
@@ -73,9 +80,17 @@ struct MonteCarloSolution {
     /// The chi-square(d) CDF at k^2 (two parameters: 1 - exp(-k^2/2), 0.393, 0.865, 0.989): what a
     /// consistent estimator gives.
     EllipseShares expected;
+    /// Residual editing (a batch with EDIT): the marks edited a run, their mean and largest over
+    /// the successful runs, and the runs with an edit. A scenario makes no blunder, so every mark
+    /// edited is a good mark (`edited_mean` is also the good marks edited a run).
+    bool editing = false;
+    double edited_mean = 0.0;
+    int edited_max = 0;
+    int runs_with_edits = 0;
     /// Where a parameter sits in `parameters`, or -1 when it is not solved for.
     [[nodiscard]] int index(const std::string& name) const;
-    /// NEES mean inside its bounds and every mean error under 3 standard errors.
+    /// At least 2 runs, the NEES mean inside its bounds, and the mean errors' bias test passed
+    /// (bias_p >= test_level / 2).
     [[nodiscard]] bool consistent() const;
 };
 
@@ -98,6 +113,7 @@ struct MonteCarloOutcome {
     bool ok = false;
     Eigen::VectorXd error;
     Eigen::MatrixXd covariance;
+    int edited = 0;  ///< the marks residual editing (EDIT) left out of the estimate
 };
 
 /// Runs [begin, begin + outcomes.size()) of a Monte Carlo: outcomes[r - begin][slot].

@@ -12,6 +12,7 @@
 #include "starhorizon/deck/deck.hpp"
 #include "starhorizon/deck/scenario.hpp"
 #include "starhorizon/processing/batch_problem.hpp"
+#include "starhorizon/processing/quality.hpp"
 #include "starhorizon/processing/solution.hpp"
 
 namespace starhorizon::analysis {
@@ -42,6 +43,11 @@ struct PlannedSolution {
     /// x0 with the a posteriori covariance P; none with a failure.
     std::optional<processing::State> planned;
     std::optional<std::string> failure;  ///< e.g. a singular normal matrix
+    /// Whether the planned marks would determine what is solved (processing::observability, on
+    /// the planned covariance and the marks' information); none with a failure.
+    std::optional<processing::ObservabilityCheck> observability;
+    /// When they would not: which parameter and how to proceed (the verdict's words).
+    std::vector<std::string> undetermined;
     std::vector<PlannedMark> marks;
 };
 

@@ -108,6 +108,14 @@ struct Prior {
 /// whose leave-one-out residual (leave_one_out_residuals) exceeds k sigma the most, and
 /// estimates again, until none does, fewer than the parameters + 1 would be left, or a tenth of
 /// the measurements (at least one) has been edited this way.
+///
+/// With considered parameters c (an uncertain CSM vector not solved for), a residual's predicted
+/// scatter is more than the noise. The residual of measurement j at the fit moves with c as
+/// G_j = C_j - A_j S (C_j = dm_j/dc, S = P sum A' w C the solution's sensitivity), so its
+/// considered variance is V_j = G_j P_c G_j'. Each test then judges K dm_j against
+/// sqrt(scale^2 + K_j^2 V_j), and the leave-one-out residual dm_j / (1 - g_j) against
+/// sqrt(sigma^2 / (K_j (1 - g_j)) + V_j / (1 - g_j)^2) (docs/model.md §9): a dispersed vector
+/// does not edit good marks.
 struct EditingRule {
     bool enabled = false;
     double k = 4.0;       ///< threshold in scales, > 0
@@ -115,6 +123,9 @@ struct EditingRule {
     /// Leave-one-out edits at most: this fraction of the measurements used, at least one; 0: no
     /// leave-one-out passes.
     double max_leave_one_out_fraction = 0.1;
+    /// C_j = dm_j/dc, one row a measurement (empty: nothing considered), and P_c.
+    std::vector<Eigen::RowVectorXd> considered_partials;
+    Eigen::MatrixXd considered_covariance;
 };
 
 /// The test a pass of residual editing makes.
@@ -283,6 +294,24 @@ Matrix<N> information_at(const std::vector<Residual<N>>& residuals, const Prior<
     return normal_equations(residuals, prior, prior.x0).normal;
 }
 
+/// The leverage of every measurement of an iterate, g_j = w_j A_j P A_j' with
+/// P = information_at(residuals)^-1: the share of the solution's information that measurement j
+/// brings (the g_j sum to the information the measurements give, at most the parameters' count).
+/// 0 for a measurement not used; empty when P is not finite.
+template <int N>
+std::vector<double> leverages(const std::vector<Residual<N>>& residuals, const Prior<N>& prior) {
+    const Matrix<N> p = information_at(residuals, prior).inverse();
+    if (!p.allFinite()) return {};
+    std::vector<double> g(residuals.size(), 0.0);
+    for (std::size_t j = 0; j < g.size(); ++j) {
+        const Residual<N>& r = residuals[j];
+        if (!r.used || !(r.weight > 0.0)) continue;
+        const Vector<N> a = r.partials.transpose();
+        g[j] = r.weight * a.dot(p * a);
+    }
+    return g;
+}
+
 /// Leave-one-out residuals of an iterate's residuals in units of their own sigma, for every measurement it
 /// used (none for the others, and for a measurement of leverage 1, which no other checks):
 ///     t_j = dm_j sqrt(w_j) / sqrt(1 - g_j),   g_j = w_j A_j P A_j' (its leverage),
@@ -294,17 +323,44 @@ template <int N>
 std::vector<std::optional<double>> leave_one_out_residuals(const std::vector<Residual<N>>& residuals,
                                                            const Prior<N>& prior) {
     std::vector<std::optional<double>> t(residuals.size());
-    const Matrix<N> p = information_at(residuals, prior).inverse();
-    if (!p.allFinite()) return t;
+    const std::vector<double> g = leverages(residuals, prior);
+    if (g.empty()) return t;
     for (std::size_t j = 0; j < t.size(); ++j) {
         const Residual<N>& r = residuals[j];
         if (!r.used || !(r.weight > 0.0)) continue;
-        const Vector<N> a = r.partials.transpose();
-        const double leverage = r.weight * a.dot(p * a);
-        if (!(leverage < 1.0 - 1e-9)) continue;
-        t[j] = r.residual * std::sqrt(r.weight) / std::sqrt(1.0 - leverage);
+        if (!(g[j] < 1.0 - 1e-9)) continue;
+        t[j] = r.residual * std::sqrt(r.weight) / std::sqrt(1.0 - g[j]);
     }
     return t;
+}
+
+template <int N>
+struct Consider;
+template <int N>
+Consider<N> consider_covariance(const std::vector<Residual<N>>& residuals, const Prior<N>& prior,
+                                const std::vector<Eigen::RowVectorXd>& considered_partials,
+                                const Eigen::MatrixXd& considered_covariance,
+                                const Eigen::MatrixXd& prior_cross = Eigen::MatrixXd());
+
+/// The considered parameters' part of each residual's variance at an iterate,
+/// V_j = G_j P_c G_j' with G_j = C_j - A_j S (EditingRule; 0 for a measurement not evaluated).
+/// Empty when nothing is considered, or the information is not invertible.
+template <int N>
+std::vector<double> considered_residual_variances(const std::vector<Residual<N>>& residuals,
+                                                  const Prior<N>& prior,
+                                                  const std::vector<Eigen::RowVectorXd>& considered_partials,
+                                                  const Eigen::MatrixXd& considered_covariance) {
+    if (considered_partials.size() != residuals.size() || considered_covariance.size() == 0) return {};
+    const Consider<N> c =
+        consider_covariance<N>(residuals, prior, considered_partials, considered_covariance);
+    if (!c.sensitivity.allFinite()) return {};
+    std::vector<double> v(residuals.size(), 0.0);
+    for (std::size_t j = 0; j < v.size(); ++j) {
+        if (!residuals[j].evaluated()) continue;
+        const Eigen::RowVectorXd g = considered_partials[j] - residuals[j].partials * c.sensitivity;
+        v[j] = g.dot(considered_covariance * g.transpose());
+    }
+    return v;
 }
 
 /// The consider covariance of an estimate (docs/model.md §6): with C_j = dm_j/dc, the partials
@@ -327,7 +383,7 @@ template <int N>
 Consider<N> consider_covariance(const std::vector<Residual<N>>& residuals, const Prior<N>& prior,
                                 const std::vector<Eigen::RowVectorXd>& considered_partials,
                                 const Eigen::MatrixXd& considered_covariance,
-                                const Eigen::MatrixXd& prior_cross = Eigen::MatrixXd()) {
+                                const Eigen::MatrixXd& prior_cross) {
     if (considered_partials.size() != residuals.size()) {
         throw Error(ErrorCode::invalid_argument,
                     "consider covariance: one row of partials a measurement is needed");
@@ -632,18 +688,25 @@ private:
                 }
                 // A scatter under 1 % of sigma is no noise to edit against (e.g. a noise-free batch).
                 if (!(p.scale > 0.01 * settings_.sigma)) break;
+                const std::vector<double> considered_v = considered_residual_variances(
+                    last.residuals, prior, rule.considered_partials, rule.considered_covariance);
                 std::vector<std::string> next(model_.size());
                 for (std::size_t j = 0; j < model_.size(); ++j) {
                     const Residual<N>& r = last.residuals[j];
                     const double k = model_.weight_scale(j);
                     if (!r.evaluated() || !(k > 0.0)) continue;
                     const double deviation = std::fabs(k * r.residual - p.centre);
-                    if (deviation > rule.k * p.scale) {
+                    // K dm's scatter: the noise's, and the considered parameters' part of it.
+                    const double considered = j < considered_v.size() ? k * k * considered_v[j] : 0.0;
+                    const double scale = std::sqrt(p.scale * p.scale + considered);
+                    if (deviation > rule.k * scale) {
                         std::ostringstream os;
                         os.precision(4);
                         os << "edited in pass " << pass << ": |K dm - " << (p.robust ? "median" : "mu")
                            << "| = " << deviation << unit << " > " << rule.k << " x "
-                           << (p.robust ? "1.4826 MAD" : "sigma") << " = " << rule.k * p.scale << unit;
+                           << (p.robust ? "1.4826 MAD" : "sigma")
+                           << (considered > 0.0 ? " with the considered vector's scatter" : "") << " = "
+                           << rule.k * scale << unit;
                         next[j] = os.str();
                         p.edited.push_back(static_cast<int>(j));
                     }
@@ -679,7 +742,17 @@ private:
                 const Iteration<N>& last = result.final_iteration();
                 if (last.statistics.used - 1 < static_cast<int>(parameters_.size()) + 1)
                     break;  // too few left
-                const std::vector<std::optional<double>> t = leave_one_out_residuals(last.residuals, prior);
+                std::vector<std::optional<double>> t = leave_one_out_residuals(last.residuals, prior);
+                const std::vector<double> v = considered_residual_variances(
+                    last.residuals, prior, rule.considered_partials, rule.considered_covariance);
+                if (!v.empty()) {
+                    // Against the leave-one-out residual's scatter with the considered part:
+                    // t' = t / sqrt(1 + V_j w_j / (1 - g_j)).
+                    const std::vector<double> g = leverages(last.residuals, prior);
+                    for (std::size_t j = 0; j < t.size() && j < g.size(); ++j) {
+                        if (t[j]) *t[j] /= std::sqrt(1.0 + v[j] * last.residuals[j].weight / (1.0 - g[j]));
+                    }
+                }
                 int worst = -1;
                 for (std::size_t j = 0; j < t.size(); ++j) {
                     if (t[j] &&

@@ -15,6 +15,7 @@ struct ProcessResult;
 }  // namespace starhorizon::processing
 namespace starhorizon::analysis {
 struct PlanResult;
+struct MonteCarloResult;
 }  // namespace starhorizon::analysis
 
 namespace starhorizon::frontend {
@@ -51,8 +52,13 @@ ExitStatus exit_status_for(const processing::ProcessResult& result) noexcept;
 /// The states of a deck's marks (`ephem`): 3 when a batch could not be predicted, else 0.
 ExitStatus exit_status_for_prediction(const processing::ProcessResult& result) noexcept;
 
-/// A plan: 3 when a batch could not be planned, else 0.
+/// A plan: 3 when a batch could not be planned, else 5 when its marks would not determine what
+/// a batch solves (PlannedSolution::undetermined), else 0.
 ExitStatus exit_status_for(const analysis::PlanResult& plan) noexcept;
+
+/// A Monte Carlo: 3 when a batch and method has fewer than 2 successful runs (no statistics),
+/// else 5 when one is not consistent, else 0.
+ExitStatus exit_status_for(const analysis::MonteCarloResult& result) noexcept;
 
 /// The line a front end prints on standard error for a result that is not done (3 or 5; "" for
 /// the other statuses), without the program's name.

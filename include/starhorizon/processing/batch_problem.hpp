@@ -148,6 +148,9 @@ BatchGeometry make_batch_geometry(const deck::Deck& deck, std::size_t index, con
 struct SharedComputations {
     std::vector<std::shared_ptr<const estimation::ObservationsAtAltitude>> prefit;
     std::vector<std::shared_ptr<const PredictedArc>> arcs;
+    /// With residual editing and a considered vector: each mark's dm/dX0 at the a priori
+    /// (EditingRule::considered_partials, mrad/km, mrad/(km/s)); empty where none.
+    std::vector<std::vector<Eigen::RowVectorXd>> considered_partials;
 };
 
 /// How the estimates of a problem run, beyond the batch's cards.

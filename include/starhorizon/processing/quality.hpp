@@ -13,6 +13,12 @@
 /// - **Bounds**: h within the body's range of sighted horizons, |bT| within what a working
 ///   sextant can have, and every mark's CSM range within cislunar space.
 /// - **Convergence**: the last correction below the estimator's tolerance.
+/// - **Observability**: the marks determine every solved parameter. Each one's share of its
+///   information from marks, 1 - P_ii / P0_ii (P0 the covariance without marks, which APRIORI
+///   PREVIOUS carries, so the earlier batches' marks count), must be at least 10 %; no two solved
+///   parameters may be correlated beyond 0.99; and at least as many marks as parameters must
+///   carry weight (leverage w_j A_j P A_j' of 1e-9 or more: a mark of K = 1e-300 is no mark). A
+///   solution that fails it is UNDETERMINED: the answer is the a priori, not the marks'.
 ///
 /// A solution that fails a check is *suspect*: it is printed, with the reasons, and the CLI exits
 /// with status 5. An estimate that stopped (no marks used, too few marks, a singular normal
@@ -24,6 +30,7 @@
 #include <vector>
 
 #include "starhorizon/astro/frames.hpp"
+#include "starhorizon/geometry/horizon.hpp"
 #include "starhorizon/processing/solution.hpp"
 
 namespace starhorizon::processing {
@@ -44,14 +51,65 @@ struct QualityLimits {
     /// Cislunar space: the Earth's Hill sphere, 1.5 million km; a CSM farther from the horizon
     /// body is a keying error (a POSITION in km read as e.r. is 6378 times too far).
     double max_range_km = 1.5e6;
+    /// Observability: the least share of a solved parameter's information the marks must give
+    /// (under it the answer is the a priori's: 10 % leaves a sigma within 5 % of the a priori's).
+    double min_mark_share = 0.1;
+    /// Observability: two solved parameters correlated beyond this are not separated by the marks
+    /// (rho 0.99 leaves a combination of the two with a sigma 7 times smaller than either's).
+    double max_correlation = 0.99;
+    /// Observability: a mark carries weight when its leverage w A P A' is at least this (a mark
+    /// that brings a billionth of the information is no mark; a batch of a million marks still
+    /// brings 2e-6 a mark).
+    double min_mark_leverage = 1e-9;
+    /// Method 2: the sextant's star line sees 1.8 deg across (the Apollo SXT's field of view, 28
+    /// power); a star more than half of it out of the measurement plane (|SFOV| > 0.9 deg) was
+    /// not in the field, so not the star marked.
+    double max_abs_sfov_deg = 0.9;
 };
 
-/// The residual-scale (chi-square) check.
+/// The residual-scale (chi-square) check, both tails: an S far above its degrees of freedom is
+/// residuals far above SC / sqrt(K); far below, sigmas overstated (SC keyed in CDU counts).
 struct ResidualScaleCheck {
-    bool tested = false;  ///< false with no degrees of freedom
-    double cost = 0.0;    ///< S at the solution
-    int dof = 0;          ///< N + n0 - 2
-    double p = 1.0;       ///< P(chi-square_dof > S)
+    bool tested = false;   ///< false with no degrees of freedom
+    double cost = 0.0;     ///< S at the solution
+    int dof = 0;           ///< N + n0 - n (N the marks that carry weight, n the parameters solved)
+    double p = 1.0;        ///< P(chi-square_dof > S), the upper tail
+    double p_lower = 1.0;  ///< P(chi-square_dof < S), the lower tail
+    bool passed = true;
+    [[nodiscard]] bool too_large() const { return tested && p < p_lower; }
+};
+
+/// The observability check: the marks determine what is solved (docs/model.md §9).
+struct ObservabilityCheck {
+    /// A solved parameter's share of its information from marks, 1 - P_ii / P0_ii (1 when the a
+    /// priori gives it none).
+    struct Share {
+        int index = 0;  ///< in the full state (solution.hpp)
+        double share = 0.0;
+    };
+    bool tested = false;        ///< false for no solution, or no covariance before marks
+    std::vector<Share> shares;  ///< one a solved parameter, state order
+    double min_share = 0.0;     ///< the limit
+    int weakest = -1;           ///< the solved parameter (state index) with the smallest share
+    /// The pair of solved parameters with the largest |correlation| (state indices), and it.
+    int correlated_a = -1, correlated_b = -1;
+    double correlation = 0.0;
+    double max_correlation = 0.0;  ///< the limit
+    double min_leverage = 0.0;     ///< the limit of a mark that carries weight
+    int marks_with_weight = 0;     ///< marks used whose leverage is at least the limit
+    int marks_used = 0;
+    double marks_information = 0.0;  ///< the sum of the marks' leverages
+    bool share_passed = true, correlation_passed = true, marks_passed = true;
+    [[nodiscard]] bool passed() const { return share_passed && correlation_passed && marks_passed; }
+};
+
+/// Method 2's field-of-view check: every mark's star within the sextant's field.
+struct FieldOfViewCheck {
+    bool tested = false;     ///< method 2 with SFOV known for a mark
+    int worst_mark = -1;     ///< the mark (index) with the largest |SFOV|
+    double worst_deg = 0.0;  ///< its |SFOV|
+    int outside = 0;         ///< marks used with |SFOV| above the limit
+    double max_abs_sfov_deg = 0.0;
     bool passed = true;
 };
 
@@ -82,9 +140,16 @@ struct Verdict {
     bool suspect = false;
     /// One sentence a failed check (also the JSON's suspect_reasons).
     std::vector<std::string> reasons;
+    /// The observability check failed: the marks do not determine a solved parameter (suspect
+    /// too; the status UNDETERMINED when no other check failed).
+    bool undetermined = false;
+    /// A check other than observability failed (the status SUSPECT).
+    bool other_failure = false;
     ResidualScaleCheck residual_scale;
     LeaveOneOutCheck leave_one_out;
     BoundsCheck bounds;
+    ObservabilityCheck observability;
+    FieldOfViewCheck field_of_view;
 };
 
 /// What the checks need to know about the batch besides the estimate.
@@ -92,7 +157,22 @@ struct QualityContext {
     astro::Body body = astro::Body::earth;  ///< the horizon body
     std::vector<int> cards;                 ///< each mark's card, for the reasons (0: "mark j")
     std::vector<double> ranges_km;          ///< each mark's CSM distance from the body's centre
+    /// Each mark's SFOV (deg; none where the mark has no sextant lines of sight): method 2's
+    /// field-of-view check.
+    std::vector<std::optional<double>> sfov_deg;
+    /// Each mark's horizon, for the words of an observability failure (empty: unknown).
+    std::vector<geometry::Horizon> horizons;
 };
+
+/// The observability of a state over its solved parameters (ObservabilityCheck): P its
+/// covariance, P0 its covariance without marks, and the marks' leverages (empty: not counted).
+ObservabilityCheck observability(const State& state, const std::vector<double>& leverages,
+                                 const QualityLimits& limits = {});
+
+/// The words of a failed observability check: which parameter the marks do not determine, and how
+/// to proceed (solve without it, add far or near marks, tighten its a priori). Empty when it passed.
+std::vector<std::string> observability_reasons(const ObservabilityCheck& check, const State& state,
+                                               const std::vector<geometry::Horizon>& horizons = {});
 
 /// The verdict on an estimate. An estimate that failed (Solution::failure) gets an empty
 /// verdict: it is no solution, and its status says why.
@@ -107,6 +187,7 @@ std::string short_number(double v);
 enum class SolutionStatus {
     converged,      ///< solved, converged, every check passed
     not_converged,  ///< solved, but the last correction is above tolerance (suspect)
+    undetermined,   ///< solved and converged, but the marks do not determine a parameter (suspect)
     suspect,        ///< solved and converged, but a check failed
     no_marks_used,  ///< no solution: no mark in the sums
     too_few_marks,  ///< no solution: fewer marks than parameters
@@ -115,7 +196,7 @@ enum class SolutionStatus {
 
 SolutionStatus solution_status(const Solution& solution, const Verdict& verdict);
 
-/// "CONVERGED", "NOT CONVERGED", "SUSPECT", "NO MARKS USED", "TOO FEW MARKS", "STOPPED".
+/// "CONVERGED", "NOT CONVERGED", "UNDETERMINED", "SUSPECT", "NO MARKS USED", "TOO FEW MARKS", "STOPPED".
 const char* to_string(SolutionStatus status);
 
 }  // namespace starhorizon::processing

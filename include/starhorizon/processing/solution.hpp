@@ -63,6 +63,10 @@ struct State {
     std::array<bool, state_size> solved{};          ///< the parameters the estimate solves for
     double epoch_tt_s = 0.0;                        ///< the vector's epoch (TT s since J2000.0)
     astro::Body central_body = astro::Body::earth;  ///< the vector's central body
+    /// The covariance before any mark: the cards' a priori (APRIORI, VECSIGMA/VECCOV), carried
+    /// unchanged through APRIORI PREVIOUS while `covariance` takes in each batch's marks. What
+    /// the marks' share of a parameter's information is measured against (docs/model.md §9).
+    StateMatrix covariance_without_marks = StateMatrix::Zero();
 
     /// A parameter by name (state_parameters()): its value, its sigma (sqrt of its variance, 0
     /// when that is not positive), whether it is solved for.
@@ -163,6 +167,9 @@ struct Solution {
     /// The final iterate's leave-one-out residuals (estimation::leave_one_out_residuals), when the
     /// final residuals were evaluated.
     std::vector<std::optional<double>> leave_one_out;
+    /// The final iterate's leverages w_j A_j P A_j' (estimation::leverages; 0 for a mark not
+    /// used), when the final residuals were evaluated: each mark's share of the information.
+    std::vector<double> leverages;
     /// Rs at the final iterate, a mark (body-fixed, km; zero for a mark not evaluated), when the
     /// final residuals were evaluated.
     std::vector<Eigen::Vector3d> horizon_points_km;
