@@ -204,7 +204,7 @@ starhorizon_cli_test(verdict.near_horizon_only 5 ARGS process ${verdict}/near-ho
 starhorizon_cli_test(verdict.near_horizon_no_apriori 5 ARGS process ${verdict}/near-horizon-no-apriori.deck
   STDOUT "SUSPECT: the marks do not separate h from bT: they are correlated at \\+0.999.*LUNAR1 +1 .*UNDETERMINED\n")
 starhorizon_cli_test(verdict.vecsigma_in_metres 5 ARGS process ${verdict}/vecsigma-in-metres.deck
-  STDOUT "SUSPECT: the marks do not separate x from vx: they are correlated at -0.999.*TLCNAV1 +1 .*UNDETERMINED\n")
+  STDOUT "INPUT HINT: card 15 \\(VECSIGMA\\) gives the CSM vector a position sigma of 3000 km.*SUSPECT: .*velocity sigma of 3 km/s.*SUSPECT: the marks do not separate x from vx: they are correlated at -0.999.*TLCNAV1 +1 .*UNDETERMINED\n")
 starhorizon_cli_test(plan.undetermined 5 ARGS plan ${verdict}/near-horizon-only.deck
   STDOUT "OBSERVABILITY  FROM THE MARKS h 100.0% bias 0.9% .*UNDETERMINED\n  UNDETERMINED: the marks do not determine bT"
   STDERR "suspect")
@@ -215,6 +215,14 @@ starhorizon_cli_test(verdict.sigma_in_counts 5 ARGS process ${verdict}/sigma-in-
   STDOUT "SUSPECT: the residuals are far below the sextant.s sigma SC: S = 0.09[0-9]* for 30 degrees of freedom.*TLC1 +1 .*SUSPECT\n")
 starhorizon_cli_test(verdict.shaft_zeroed 5 ARGS process ${verdict}/shaft-zeroed.deck
   STDOUT "FIELD OF VIEW .*FAIL.*SUSPECT: 27 marks of method 2 have the star outside the sextant's field.*TLC1 +1 .*CONVERGED\n.*TLC1 +2 .*SUSPECT\n")
+# Units that cannot be mistaken: VECSIGMA echoed with its units, and a hint where a sigma or the
+# VELOCITY looks keyed in the wrong unit.
+starhorizon_cli_test(verdict.vecsigma_velocity_in_m_s 5 ARGS process ${verdict}/vecsigma-velocity-in-m-s.deck
+  STDOUT "VECTOR SIGMAS AS READ \\(CARD 15 \\(VECSIGMA\\)\\).*VX VY VZ  3 3 3 KM/S = 3000 3000 3000 M/S.*SUSPECT: card 15 \\(VECSIGMA\\) gives the CSM vector a velocity sigma of 3 km/s = 3000 m/s.*TLCVU +1 .*SUSPECT\n")
+starhorizon_cli_test(verdict.lunar_velocity_in_km_s 3 ARGS process ${verdict}/lunar-velocity-in-km-s.deck
+  STDOUT "INPUT HINT: the VECTOR's velocity, 2.053 km/s at 28584 km from the Moon, would leave the Moon at 1.97 km/s.*LUNAR1 +1 .*NO MARKS USED")
+starhorizon_cli_test(verdict.velocity_in_km_s 5 ARGS process ${verdict}/velocity-in-km-s.deck
+  STDOUT "SUSPECT: the VECTOR's velocity, 19.17 km/s at 6700 km from the Earth, would leave the Earth at 15.8 km/s.*keyed in km/s it is")
 # A Monte Carlo with no successful run has no statistics: not consistent, exit status 3.
 starhorizon_cli_test(verdict.montecarlo_no_runs 3 ARGS montecarlo ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/verdict/one-mark.json
   --runs 10 STDOUT "0 RUNS \\(10 FAILED\\)\n  NO STATISTICS: FEWER THAN 2 SUCCESSFUL RUNS, NOT CONSISTENT" STDERR "no statistics")

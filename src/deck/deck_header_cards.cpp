@@ -195,7 +195,10 @@ void DeckReader::vecsigma(const CardFields& card, FieldReader& f) {
             ok = false;
         }
     }
-    if (ok) deck_.vector_covariance = cov;
+    if (ok) {
+        deck_.vector_covariance = cov;
+        deck_.vector_covariance_source = "card " + std::to_string(card.number) + " (VECSIGMA)";
+    }
 }
 
 void DeckReader::veccov(const CardFields& card, FieldReader& f) {
@@ -251,6 +254,7 @@ void DeckReader::finish_vector_covariance() {
         return;
     }
     deck_.vector_covariance = m;
+    deck_.vector_covariance_source = "cards " + list_cards(veccov_cards_) + " (VECCOV)";
 }
 
 bool DeckReader::user_star_name(FieldReader& f, const std::string& name, int card) {

@@ -765,7 +765,11 @@ void ScenarioReader::read_vector_uncertainty(const json& root) {
                     x * x;
             }
         }
-        if (ok) d.vector_covariance = cov;
+        if (ok) {
+            d.vector_covariance = cov;
+            d.vector_covariance_source = "the scenario's vector_covariance";
+            d.vector_covariance_source = "the scenario's vector_sigma";
+        }
     }
     if (const json* m = member(root, "", "vector_covariance", false)) {
         if (!m->is_array() || m->size() != 6) {

@@ -407,6 +407,7 @@ void write_json(std::ostream& os, const deck::Deck& deck, const processing::Proc
                     return names;
                 }()},
                {"onboard", run.onboard ? onboard_json(*run.onboard) : json(nullptr)},
+               {"input_hints", run.input_hints},
                {"error", run.error ? json(*run.error) : json(nullptr)}};
         if (run.trajectory_drift) {
             b["trajectory_drift"] = {

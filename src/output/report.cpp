@@ -176,6 +176,16 @@ void print_deck_summary(Printer& p, const deck::Deck& deck, const processing::Pr
                            v.v_er_per_hr.x(), v.v_er_per_hr.y(), v.v_er_per_hr.z(),
                            v.v_er_per_hr.norm() * deck.earth_radius_unit_km / 3600.0));
     }
+    if (deck.vector_covariance) {
+        // As read, with its units: VECSIGMA's velocity is km/s, which a sigma in m/s would mistake.
+        const Eigen::Matrix<double, 6, 1> sigma =
+            deck.vector_covariance->diagonal().cwiseMax(0.0).cwiseSqrt();
+        p.line("  VECTOR SIGMAS AS READ (" + text::upper(deck.vector_covariance_source) + "), BRCS:");
+        p.line(fmt::format(
+            "             X Y Z  {:g} {:g} {:g} KM   VX VY VZ  {:g} {:g} {:g} KM/S = {:g} {:g} {:g} M/S",
+            sigma(0), sigma(1), sigma(2), sigma(3), sigma(4), sigma(5), 1000.0 * sigma(3), 1000.0 * sigma(4),
+            1000.0 * sigma(5)));
+    }
     if (deck.refsmmat) {
         for (int i = 0; i < 3; ++i) {
             p.line(fmt::format("  {:<10} ROW {} {:>16.12f} {:>16.12f} {:>16.12f}", i == 0 ? "REFSMMAT" : "",
@@ -797,6 +807,7 @@ void write_report(std::ostream& out, const deck::Deck& deck, const processing::P
                     "FROM THE FILE BY UP TO {:.6f} KM ({}) AND {:.6f} M/S OVER THE MARKS",
                     d.position_km, astro::format_utc(d.position_at_tt_s), d.velocity_km_s * 1e3));
         }
+        for (const std::string& hint : run.input_hints) print_wrapped(p, "  INPUT HINT: ", hint);
         p.line();
         print_marks(p, batch, run);
         if (run.error) {

@@ -12,10 +12,18 @@ namespace starhorizon::processing {
 
 namespace {
 
-// The verdict on every solution.
-void judge_solutions(BatchRun& run, const deck::Batch& batch) {
+// The verdict on every solution; the vector's hints when the batch starts from the deck's own
+// (not a carried solution, not a trajectory file's).
+void judge_solutions(BatchRun& run, const deck::Deck& deck, const deck::Batch& batch,
+                     const StartVector& start, bool trajectory_file) {
     QualityContext context;
     context.body = batch.body;
+    if (!start.carried) {
+        run.input_hints = vector_hints(
+            start.vector, deck.vector.state_given && !trajectory_file, deck.vector_covariance,
+            deck.vector_covariance_source.empty() ? "the vector covariance" : deck.vector_covariance_source);
+    }
+    context.input_hints = run.input_hints;
     for (const MarkGeometry& m : run.marks()) {
         context.cards.push_back(m.card);
         context.ranges_km.push_back(m.csm_brcs.r_km.norm());
@@ -132,7 +140,7 @@ BatchRun process_batch(const deck::Deck& deck, std::size_t index, const BatchCar
         }
         const BatchProblem problem(std::move(geometry), previous, problem_options);
         for (const MethodProblem& method : problem.methods()) run.solutions.push_back(method.solve());
-        judge_solutions(run, batch);
+        judge_solutions(run, deck, batch, start, env.trajectory != nullptr);
         if (batch.onboard) run.onboard = onboard_comparison(batch, run, start.vector, env, predictor);
         if (env.trajectory && !batch.marks.empty()) {
             // The force model's prediction from the file's state at the epoch of the vector the

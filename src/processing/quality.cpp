@@ -9,6 +9,8 @@
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/math/special_functions/gamma.hpp>
 
+#include "starhorizon/constants.hpp"
+
 namespace starhorizon::processing {
 
 namespace {
@@ -256,6 +258,62 @@ std::vector<std::string> observability_reasons(const ObservabilityCheck& c, cons
     return out;
 }
 
+// The largest hyperbolic excess speed of a CSM: leaving the Earth (translunar injection leaves
+// an Apollo CSM bound, or under 1 km/s of excess for a fast transfer) and reaching the Moon (an
+// approach from the Earth at about 1 km/s).
+constexpr double max_excess_earth_km_s = 4.0, max_excess_moon_km_s = 1.8;
+
+std::vector<std::string> vector_hints(const astro::CsmVector& vector, bool velocity_keyed,
+                                      const std::optional<astro::Matrix6>& covariance,
+                                      const std::string& covariance_source) {
+    std::vector<std::string> out;
+    if (covariance) {
+        const Eigen::Matrix<double, 6, 1> sigma = covariance->diagonal().cwiseMax(0.0).cwiseSqrt();
+        const double position = sigma.head<3>().maxCoeff(), velocity = sigma.tail<3>().maxCoeff();
+        if (position > 1000.0) {
+            out.push_back(
+                fmt::format("{} gives the CSM vector a position sigma of {:g} km: its positions are in km "
+                            "(0.5 = 500 m), and "
+                            "no CSM vector is known that poorly; was it keyed in metres?",
+                            covariance_source, position));
+        }
+        if (velocity > 1.0) {
+            out.push_back(fmt::format(
+                "{} gives the CSM vector a velocity sigma of {:g} km/s = {:g} m/s: its velocities are in "
+                "km/s "
+                "(0.0005 km/s = 0.5 m/s), and no CSM vector is known that poorly; was it keyed in m/s?",
+                covariance_source, velocity, 1000.0 * velocity));
+        }
+    }
+    if (velocity_keyed) {
+        const double gm =
+            vector.central_body == astro::Body::moon ? constants::gm_moon_km3_s2 : constants::gm_earth_km3_s2;
+        const double r = vector.brcs.r_km.norm(), v = vector.brcs.v_km_s.norm();
+        const double escape = std::sqrt(2.0 * gm / r), circular = std::sqrt(gm / r);
+        const bool moon = vector.central_body == astro::Body::moon;
+        const char* body = moon ? "Moon" : "Earth";
+        // The hyperbolic excess speed: what the CSM would keep far from the body.
+        const double excess = std::sqrt(std::fmax(v * v - escape * escape, 0.0));
+        const double max_excess = moon ? max_excess_moon_km_s : max_excess_earth_km_s;
+        if (r > 0.0 && excess > max_excess) {
+            out.push_back(fmt::format(
+                "the VECTOR's velocity, {:.4g} km/s at {:.0f} km from the {}, would leave the {} at {:.3g} "
+                "km/s "
+                "(its hyperbolic excess speed; an Apollo CSM's is under {:g} km/s): is VELOCITY in e.r./hour "
+                "(keyed in km/s it is 1.77 times too fast)?",
+                v, r, body, body, excess, max_excess));
+        } else if (r > 0.0 && v < 0.05 * circular) {
+            out.push_back(fmt::format(
+                "the VECTOR's velocity, {:.4g} km/s at {:.0f} km from the {}, is {:.2g} of the circular "
+                "speed "
+                "there ({:.4g} km/s): a CSM nearly at rest; is VELOCITY in e.r./hour (keyed in e.r./s it is "
+                "3600 times too slow)?",
+                v, r, body, v / circular, circular));
+        }
+    }
+    return out;
+}
+
 std::string short_number(double v) {
     std::string text = fmt::format("{:g}", v);
     // 1e-06 -> 1e-6
@@ -347,6 +405,9 @@ Verdict assess(const Solution& solution, const QualityContext& context, const Qu
             mark_name(context, c.worst_mark), c.worst_deg, c.max_abs_sfov_deg));
     }
     v.other_failure = !v.reasons.empty();
+    // A hint on the input makes the solution suspect, but is no failed check of the answer: an
+    // answer the marks do not determine stays UNDETERMINED.
+    for (const std::string& hint : context.input_hints) v.reasons.push_back(hint);
     for (std::string& reason : observability_reasons(v.observability, solution.state(), context.horizons))
         v.reasons.push_back(std::move(reason));
     v.undetermined = v.observability.tested && !v.observability.passed();

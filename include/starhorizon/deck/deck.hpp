@@ -186,6 +186,9 @@ struct Deck {
     /// VECSIGMA or VECCOV: covariance of the CSM vector at its epoch, BRCS, position then
     /// velocity (km^2, km^2/s, km^2/s^2), for the consider covariance of h and bT.
     std::optional<Eigen::Matrix<double, 6, 6>> vector_covariance;
+    /// Where it came from, for messages: "card 15 (VECSIGMA)", "cards 15-20 (VECCOV)", or a
+    /// scenario's "the scenario's vector_sigma" ("" with none).
+    std::string vector_covariance_source;
     std::vector<StarCard> stars;
     std::vector<Batch> batches;
     std::vector<Note> notes;

@@ -59,6 +59,9 @@ struct BatchRun {
     /// the previous batch's solved one) drifts from the file over the batch's marks (the file's
     /// dynamics against ours, across the span the state transition matrix maps; docs/model.md §6).
     std::optional<astro::FileReference::Drift> trajectory_drift;
+    /// Inputs of the batch that look keyed in the wrong unit (vector_hints, quality.hpp): the
+    /// report prints them with the batch, and each is a reason of every solution's verdict.
+    std::vector<std::string> input_hints;
     std::optional<std::string> error;  ///< the batch could not be processed
     [[nodiscard]] const std::vector<MarkGeometry>& marks() const;
     /// Processed, and every estimate solved (suspect or not).

@@ -143,7 +143,8 @@ struct Verdict {
     /// The observability check failed: the marks do not determine a solved parameter (suspect
     /// too; the status UNDETERMINED when no other check failed).
     bool undetermined = false;
-    /// A check other than observability failed (the status SUSPECT).
+    /// A check other than observability failed (the status SUSPECT; an input hint alone is no
+    /// failed check, so it leaves an UNDETERMINED solution UNDETERMINED).
     bool other_failure = false;
     ResidualScaleCheck residual_scale;
     LeaveOneOutCheck leave_one_out;
@@ -162,7 +163,20 @@ struct QualityContext {
     std::vector<std::optional<double>> sfov_deg;
     /// Each mark's horizon, for the words of an observability failure (empty: unknown).
     std::vector<geometry::Horizon> horizons;
+    /// Inputs that look mistaken (input_hints): each is a reason of every solution, a failed
+    /// check of the input (a VECSIGMA velocity of 3 km/s meant as m/s).
+    std::vector<std::string> input_hints;
 };
+
+/// The hints a deck's vector gives when its numbers look keyed in the wrong unit: a position
+/// sigma above 1,000 km or a velocity sigma above 1 km/s (VECSIGMA/VECCOV are km and km/s; no
+/// CSM vector is that uncertain), and the deck's own VELOCITY with a hyperbolic excess speed
+/// above 4 km/s from the Earth or 1.8 km/s from the Moon, or under 5 % of the circular speed
+/// where it is (e.r./hour keyed as km/s is 1.77 times too fast, as e.r./s 3600 times too slow).
+/// `covariance_source` names the card.
+std::vector<std::string> vector_hints(const astro::CsmVector& vector, bool velocity_keyed,
+                                      const std::optional<astro::Matrix6>& covariance,
+                                      const std::string& covariance_source);
 
 /// The observability of a state over its solved parameters (ObservabilityCheck): P its
 /// covariance, P0 its covariance without marks, and the marks' leverages (empty: not counted).
