@@ -196,6 +196,24 @@ starhorizon_cli_test(verdict.onboard_suspect 5 ARGS process ${verdict}/onboard-s
   STDERR "an ONBOARD replay is suspect")
 starhorizon_cli_test(verdict.small_batch_blunder_edited 0 ARGS process ${verdict}/small-batch-blunder-edited.deck
   STDOUT "PASS 2  LEAVE-ONE-OUT.*EDITED CARD: 20.*CARD   20 edited in pass 2 \\(leave-one-out\\).*  CONVERGED\n")
+# The documents' report excerpts are the reports' (tests/docs/excerpt.cmake: each line found, in
+# order, in the output of the command that made it).
+function(starhorizon_doc_excerpt_test name doc after)
+  cmake_parse_arguments(T "" "" "ARGS" ${ARGN})
+  string(REPLACE ";" "@@" args "${T_ARGS}")
+  add_test(NAME docs.${name} COMMAND ${CMAKE_COMMAND} "-DCLI=$<TARGET_FILE:starhorizon_cli>"
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DDOC=${doc} "-DAFTER=${after}" "-DARGS=${args}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/excerpt.cmake)
+endfunction()
+starhorizon_doc_excerpt_test(readme_make_run README.md "An excerpt (132 columns"
+  ARGS process data/decks/apollo8-translunar.deck)
+starhorizon_doc_excerpt_test(readme_vector_cards README.md "(from `data/decks/apollo8-navigation.deck`"
+  ARGS process data/decks/apollo8-navigation.deck)
+starhorizon_doc_excerpt_test(readme_onboard README.md "(from `data/decks/apollo8-onboard.deck`)"
+  ARGS process data/decks/apollo8-onboard.deck)
+# The complete example deck of docs/deck-format.md processes as written, every solution CONVERGED.
+starhorizon_cli_test(docs.deck_format_example 0 ARGS process ${CMAKE_CURRENT_SOURCE_DIR}/decks/good/two-batches-both-methods.deck
+  STDOUT "  TLC1 +1 [^\n]* CONVERGED\n  TLC1 +2 [^\n]* CONVERGED\n  TLC2 +1 [^\n]* CONVERGED\n")
 # What the marks do not determine (docs/model.md §9, observability): UNDETERMINED, exit status 5,
 # and the words say which parameter and how to proceed.
 starhorizon_cli_test(verdict.near_horizon_only 5 ARGS process ${verdict}/near-horizon-only.deck

@@ -244,7 +244,8 @@ def _checks(solution):
     rows = [
         [_text_cell("Residual scale"),
          _text_cell(f"S {_num(rs['S'], 4)} for {rs['dof']} degrees of freedom: chi-square p "
-                    f"{_num(rs['p'], 3)}, fails below 0.001"), _pass_fail(rs)],
+                    f"{_num(rs['p'], 3)} above, {_num(rs['p_lower'], 3)} below, fails under 0.001"),
+         _pass_fail(rs)],
         [_text_cell("Leave-one-out"),
          _text_cell(f"largest |t| {_num(loo['largest_t'], 2)} sigma (card {loo['card']}), "
                     f"limit {_num(loo['limit'], 2)} sigma"), _pass_fail(loo)],
@@ -259,6 +260,19 @@ def _checks(solution):
                     f"{bd['farthest_card']}), at most {bd['max_range_km']:.0f} km"),
          _pass_fail({"passed": bd["range_passed"]})],
     ]
+    ob, fv = c["observability"], c["field_of_view"]
+    if ob["tested"]:
+        shares = ", ".join(f"{name} {100 * max(share, 0):.1f} %" for name, share in ob["mark_shares"].items())
+        rows.append([_text_cell("Observability"),
+                     _text_cell(f"from the marks: {shares} (at least {100 * ob['min_share']:g} %); "
+                                f"|rho| {_num(abs(ob['largest_correlation']['rho']), 4)} (at most "
+                                f"{ob['max_correlation']:g}); {ob['marks_with_weight']} of "
+                                f"{ob['marks_used']} marks carry weight"), _pass_fail(ob)])
+    if fv["tested"]:
+        rows.append([_text_cell("Field of view"),
+                     _text_cell(f"largest |SFOV| {_num(fv['worst_abs_sfov_deg'], 4)} deg (card "
+                                f"{fv['worst_card']}), at most {fv['max_abs_sfov_deg']:g} deg"),
+                     _pass_fail(fv)])
     return _table(["Check", "Value", ""], rows, cls="data checks",
                   caption="Quality checks (docs/model.md §9): a solution that fails one is suspect")
 
@@ -305,9 +319,17 @@ def _vector(solution):
         d = 3 if i < 3 else 6
         rows.append([_text_cell(name), _cell(values0[i], d), _cell(sig0[i], d),
                      _cell(values[i], d), _cell(sig[i], d), _cell(values[i] - values0[i], d)])
+    rsw0, rsw = v["apriori"]["rsw"], v["rsw"]
+    for i, name in enumerate(("radial (km)", "along-track (km)", "cross-track (km)")):
+        rows.append([_text_cell(name), "<td></td>", _cell(rsw0["sigma_position_km"][i], 3), "<td></td>",
+                     _cell(rsw["sigma_position_km"][i], 3), "<td></td>"])
+    for i, name in enumerate(("v radial (km/s)", "v along-track (km/s)", "v cross-track (km/s)")):
+        rows.append([_text_cell(name), "<td></td>", _cell(rsw0["sigma_velocity_km_s"][i], 6), "<td></td>",
+                     _cell(rsw["sigma_velocity_km_s"][i], 6), "<td></td>"])
     return _table(["Component", "A priori", "&sigma; a priori", "Solved", "&sigma; solved",
                    "Correction"], rows, cls="data vector",
-                  caption=f"The CSM vector at its epoch, relative to {v['central_body']}, BRCS")
+                  caption=f"The CSM vector at its epoch, relative to {v['central_body']}: BRCS, then "
+                          "the sigmas radial, along-track, cross-track (each vector's own axes)")
 
 
 def _residual_table(solution):

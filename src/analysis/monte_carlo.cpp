@@ -492,6 +492,12 @@ MonteCarloResult MonteCarlo::result() const {
             MonteCarloSolution s = m.statistics[slot].solution(m.settings.runs, m.slot_parameters[slot]);
             s.batch = model.geometry->batch->name;
             s.method = method;
+            if (const int x = s.index("x"); x >= 0 && s.runs >= 2) {
+                s.sample_vector_rsw =
+                    processing::rsw_covariance(m.vector.brcs, s.sample_covariance.block<6, 6>(x, x));
+                s.formal_vector_rsw =
+                    processing::rsw_covariance(m.vector.brcs, s.formal_covariance.block<6, 6>(x, x));
+            }
             result.solutions.push_back(s);
             ++slot;
         }

@@ -11,6 +11,7 @@
 
 #include "json_parts.hpp"
 #include "starhorizon/astro/time.hpp"
+#include "starhorizon/processing/navigation.hpp"
 #include "starhorizon/version.hpp"
 #include "util/json_stream.hpp"
 
@@ -158,6 +159,21 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
                 s.nees_mean, s.parameters.size(), s.nees_lower, s.nees_upper, s.bias_p,
                 s.consistent() ? "CONSISTENT" : "NOT CONSISTENT");
             print_shares("ELLIPSOIDS");
+            if (s.sample_vector_rsw && s.formal_vector_rsw) {
+                out << "  THE VECTOR IN THE NAVIGATION FRAME (AT THE NOMINAL VECTOR)   SAMPLE SIGMA   FORMAL "
+                       "SIGMA\n";
+                const char* axes[3] = {"RADIAL", "ALONG-TRACK", "CROSS-TRACK"};
+                for (int k = 0; k < 3; ++k) {
+                    out << fmt::format("    R {:<12} {:>44.6f}  {:>13.6f}   KM\n", axes[k],
+                                       s.sample_vector_rsw->sigma_position_km(k),
+                                       s.formal_vector_rsw->sigma_position_km(k));
+                }
+                for (int k = 0; k < 3; ++k) {
+                    out << fmt::format("    V {:<12} {:>44.6f}  {:>13.6f}   M/S\n", axes[k],
+                                       1000.0 * s.sample_vector_rsw->sigma_velocity_km_s(k),
+                                       1000.0 * s.formal_vector_rsw->sigma_velocity_km_s(k));
+                }
+            }
             continue;
         }
         const Horizon h = horizon(s);
@@ -210,6 +226,19 @@ std::string monte_carlo_json(const MonteCarloResult& r) {
              {"consider_covariance_state",
               s.consider_covariance ? matrix_json(*s.consider_covariance) : json(nullptr)},
              {"consistent", s.consistent()},
+             {"vector_rsw",
+              s.sample_vector_rsw && s.formal_vector_rsw
+                  ? json{{"sample_sigma_position_km", vector_json(s.sample_vector_rsw->sigma_position_km)},
+                         {"sample_sigma_velocity_km_s",
+                          vector_json(s.sample_vector_rsw->sigma_velocity_km_s)},
+                         {"formal_sigma_position_km", vector_json(s.formal_vector_rsw->sigma_position_km)},
+                         {"formal_sigma_velocity_km_s",
+                          vector_json(s.formal_vector_rsw->sigma_velocity_km_s)},
+                         {"sample_correlation",
+                          matrix_json(Eigen::MatrixXd(s.sample_vector_rsw->correlation))},
+                         {"formal_correlation",
+                          matrix_json(Eigen::MatrixXd(s.formal_vector_rsw->correlation))}}
+                  : json(nullptr)},
              {"editing", s.editing ? json{{"edited_mean", s.edited_mean},
                                           {"edited_max", s.edited_max},
                                           {"runs_with_edits", s.runs_with_edits},
@@ -256,6 +285,25 @@ void write_plan(std::ostream& out, const PlanResult& plan) {
                     "  {:<16} {:>16} {:>15.6f}   {}\n", names[a],
                     before(i) > 0.0 ? fmt::format("{:.6f}", scale * before(i)) : std::string("NONE"),
                     scale * after(i), unit);
+            }
+            if (s.planned->solves_vector()) {
+                // The navigation frame at the a priori vector: radial, along-track, cross-track.
+                const astro::StateVector at = s.apriori_state->vector().brcs;
+                const processing::RswCovariance b =
+                    processing::rsw_covariance(at, s.apriori_state->vector_covariance());
+                const processing::RswCovariance a =
+                    processing::rsw_covariance(at, s.planned->vector_covariance());
+                const char* axes[3] = {"radial", "along-track", "cross-track"};
+                out << "  IN THE NAVIGATION FRAME (RADIAL, ALONG-TRACK, CROSS-TRACK AT THE A PRIORI "
+                       "VECTOR)\n";
+                for (int k = 0; k < 3; ++k) {
+                    out << fmt::format("  {:<16} {:>16.6f} {:>15.6f}   km\n", fmt::format("r {}", axes[k]),
+                                       b.sigma_position_km(k), a.sigma_position_km(k));
+                }
+                for (int k = 0; k < 3; ++k) {
+                    out << fmt::format("  {:<16} {:>16.6f} {:>15.6f}   m/s\n", fmt::format("v {}", axes[k]),
+                                       1000.0 * b.sigma_velocity_km_s(k), 1000.0 * a.sigma_velocity_km_s(k));
+                }
             }
         }
         out << "\n  CARD  TIME (UTC)                   STAR               N/F  RANGE (KM)  DM/DH (MRAD/KM)  "
@@ -329,6 +377,16 @@ void write_plan_json(std::ostream& out, const PlanResult& plan) {
             {"planned_sigmas", s.planned ? vector_json(sigmas(*s.planned)) : json(nullptr)},
             {"planned_covariance", s.planned ? matrix_json(s.planned->solved_covariance()) : json(nullptr)},
             {"observability", s.observability ? observability_json(*s.observability) : json(nullptr)},
+            {"planned_vector_rsw",
+             s.planned && s.planned->solves_vector()
+                 ? [&] {
+                       const processing::RswCovariance c = processing::rsw_covariance(
+                           s.apriori_state->vector().brcs, s.planned->vector_covariance());
+                       return json{{"sigma_position_km", vector_json(c.sigma_position_km)},
+                                   {"sigma_velocity_km_s", vector_json(c.sigma_velocity_km_s)},
+                                   {"correlation", matrix_json(Eigen::MatrixXd(c.correlation))}};
+                   }()
+                 : json(nullptr)},
             {"undetermined_reasons", s.undetermined}};
         stream.write_object(
             small,

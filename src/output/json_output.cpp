@@ -249,15 +249,25 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
             }
             return rows;
         };
+        // The navigation frame: radial, along-track, cross-track at the vector (its own axes).
+        const auto rsw = [&](const astro::StateVector& at, const Eigen::Matrix<double, 6, 6>& covariance) {
+            const processing::RswCovariance c = processing::rsw_covariance(at, covariance);
+            return json{{"sigma_position_km", vector3(c.sigma_position_km)},
+                        {"sigma_velocity_km_s", vector3(c.sigma_velocity_km_s)},
+                        {"correlation", matrix6(c.correlation)},
+                        {"covariance", matrix6(c.covariance)}};
+        };
         s["vector"] = {{"tt_s", solved.epoch_tt_s},
                        {"central_body", astro::to_string(solved.central_body)},
                        {"r_brcs_km", vector3(solved.brcs.r_km)},
                        {"v_brcs_km_s", vector3(solved.brcs.v_km_s)},
                        {"covariance", matrix6(est.state().vector_covariance())},
+                       {"rsw", rsw(solved.brcs, est.state().vector_covariance())},
                        {"apriori",
                         {{"r_brcs_km", vector3(apriori.brcs.r_km)},
                          {"v_brcs_km_s", vector3(apriori.brcs.v_km_s)},
-                         {"covariance", matrix6(est.apriori().vector_covariance())}}}};
+                         {"covariance", matrix6(est.apriori().vector_covariance())},
+                         {"rsw", rsw(apriori.brcs, est.apriori().vector_covariance())}}}};
     } else {
         s["vector"] = nullptr;
     }

@@ -635,7 +635,7 @@ void print_summary(Printer& p, const deck::Deck& deck, const processing::Process
     const auto suspect_onboard =
         std::count_if(result.batches.begin(), result.batches.end(),
                       [](const BatchRun& r) { return r.onboard && r.onboard->suspect(); });
-    p.keep(4 + static_cast<int>(result.batches.size()) * 2 + 3 * static_cast<int>(suspect_onboard));
+    p.keep(5 + static_cast<int>(result.batches.size()) * 4 + 3 * static_cast<int>(suspect_onboard));
     p.rule('=');
     p.line("SUMMARY OF SOLUTIONS");
     p.line(std::string("  BATCH        METHOD     H (KM)  SIG H (KM)") + (consider ? "  CONSIDER" : "") +
@@ -680,10 +680,32 @@ void print_summary(Printer& p, const deck::Deck& deck, const processing::Process
     for (const BatchRun& run : result.batches) {
         for (const Solution& est : run.solutions) solves_vector = solves_vector || est.solves_vector();
     }
-    if (solves_vector)
+    if (solves_vector) {
         p.line(
             "  SOLVED: THE SOLUTION SOLVES FOR THE CSM VECTOR, AND ITS SIGMAS INCLUDE THE VECTOR'S "
             "UNCERTAINTY");
+        // Each solved vector: how far it moved, and its sigmas in the navigation frame.
+        p.line(
+            "  SOLVED VECTORS AT THEIR EPOCH: THE MOVE FROM THE A PRIORI, AND THE SIGMAS RADIAL, "
+            "ALONG-TRACK, "
+            "CROSS-TRACK");
+        for (const BatchRun& run : result.batches) {
+            for (const Solution& est : run.solutions) {
+                if (!est.solves_vector() || est.failure) continue;
+                const astro::CsmVector v = est.state().vector(), v0 = est.apriori().vector();
+                const processing::RswCovariance c =
+                    processing::rsw_covariance(v.brcs, est.state().vector_covariance());
+                p.line(fmt::format(
+                    "  {:<12}  {:6}  |DR| {:9.4f} KM  |DV| {:8.4f} M/S   SIG R {:8.4f} {:8.4f} {:8.4f} KM   "
+                    "SIG V {:7.4f} {:7.4f} {:7.4f} M/S",
+                    deck.batches.at(run.batch_index).name, static_cast<int>(est.method),
+                    (v.brcs.r_km - v0.brcs.r_km).norm(), 1000.0 * (v.brcs.v_km_s - v0.brcs.v_km_s).norm(),
+                    c.sigma_position_km(0), c.sigma_position_km(1), c.sigma_position_km(2),
+                    1000.0 * c.sigma_velocity_km_s(0), 1000.0 * c.sigma_velocity_km_s(1),
+                    1000.0 * c.sigma_velocity_km_s(2)));
+            }
+        }
+    }
     // An ONBOARD replay the batch's verdict takes in (exit status 5), said where the verdicts are.
     for (const BatchRun& run : result.batches) {
         if (!run.onboard) continue;

@@ -350,9 +350,9 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
         p.method_ = methods[k];
         p.horizon_apriori_ = horizon;
         p.apriori_ = full_apriori(horizon, start_, batch, previous);
-        p.settings_ =
-            estimator_settings(batch.iterations, batch.trunnion_sigma_mrad, solved_indices(batch.solve),
-                               estimation::EditingRule{batch.edit_k.has_value(), batch.edit_k.value_or(4.0)});
+        p.settings_ = estimator_settings(
+            batch.iterations, batch.trunnion_sigma_mrad, solved_indices(batch.solve),
+            estimation::EditingRule::with(batch.edit_k.has_value(), batch.edit_k.value_or(4.0)));
         p.settings_.evaluate_final_residuals = options.final_residuals;
         // km and km/s: the condition of the information, not of the units.
         p.settings_.scale_normal = !default_solve;

@@ -21,6 +21,23 @@ Eigen::Matrix3d rsw_from_brcs(const astro::StateVector& s) {
     return rsw;
 }
 
+RswCovariance rsw_covariance(const astro::StateVector& state, const Matrix6& covariance_brcs) {
+    Matrix6 t = Matrix6::Zero();
+    t.topLeftCorner<3, 3>() = t.bottomRightCorner<3, 3>() = rsw_from_brcs(state);
+    RswCovariance out;
+    out.covariance = t * covariance_brcs * t.transpose();
+    out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();
+    const Eigen::Matrix<double, 6, 1> sigma = out.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    out.sigma_position_km = sigma.head<3>();
+    out.sigma_velocity_km_s = sigma.tail<3>();
+    for (int i = 0; i < 6; ++i) {
+        for (int k = 0; k < 6; ++k)
+            out.correlation(i, k) =
+                sigma(i) > 0.0 && sigma(k) > 0.0 ? out.covariance(i, k) / (sigma(i) * sigma(k)) : 0.0;
+    }
+    return out;
+}
+
 NavigationModel::NavigationModel(const geometry::Ellipsoid& reference, astro::Body body,
                                  const std::vector<MarkGeometry>& marks, Method method, const State& held,
                                  NavigationArc arc, bool vector_partials,

@@ -220,7 +220,7 @@ TEST(Navigation, ConsiderFromTheStateTransitionMatrix) {
                           b.vector, *b.deck.vector_covariance);
     sh::estimation::EstimatorSettings settings = sp::estimator_settings(
         batch.iterations, batch.trunnion_sigma_mrad, {sp::index_h, sp::index_bias},
-        sh::estimation::EditingRule{batch.edit_k.has_value(), batch.edit_k.value_or(4.0)});
+        sh::estimation::EditingRule::with(batch.edit_k.has_value(), batch.edit_k.value_or(4.0)));
     settings.scale_normal = true;
     const sp::Solution est =
         sp::estimate_navigation(model, settings, apriori, sp::ConsideredVector{*b.deck.vector_covariance});
@@ -313,4 +313,32 @@ TEST(Navigation, PlanIsTheFirstIterationsCovariance) {
     ASSERT_FALSE(second.failure);
     for (int i = 2; i < 8; ++i)
         EXPECT_LT(second.apriori_state->sigma_at(i), planned.apriori_state->sigma_at(i));
+}
+
+TEST(Navigation, TheNavigationFrameIsARotationOfTheCovariance) {
+    // A CSM on the +y axis moving along -x: R = y, W = unit(r x v) = z, S = W x R = -x, so
+    // C_rsw = T C T' with T's rows (0 1 0), (-1 0 0), (0 0 1) for position and velocity alike.
+    sh::astro::StateVector at;
+    at.r_km = Eigen::Vector3d(0.0, 7000.0, 0.0);
+    at.v_km_s = Eigen::Vector3d(-7.5, 0.0, 0.0);
+    sh::test::Random rng(3);
+    Eigen::Matrix<double, 6, 6> a;
+    for (int i = 0; i < 6; ++i) {
+        for (int k = 0; k < 6; ++k) a(i, k) = rng.normal();
+    }
+    const sp::Matrix6 c = a * a.transpose();
+    const sp::RswCovariance rsw = sp::rsw_covariance(at, c);
+    for (const int o : {0, 3}) {
+        EXPECT_NEAR(rsw.covariance(o + 0, o + 0), c(o + 1, o + 1), 1e-12);  // radial: y
+        EXPECT_NEAR(rsw.covariance(o + 1, o + 1), c(o + 0, o + 0), 1e-12);  // along-track: -x
+        EXPECT_NEAR(rsw.covariance(o + 2, o + 2), c(o + 2, o + 2), 1e-12);  // cross-track: z
+        EXPECT_NEAR(rsw.covariance(o + 0, o + 1), -c(o + 1, o + 0), 1e-12);
+    }
+    const double trace_rsw = rsw.covariance.block(0, 0, 3, 3).trace();
+    const double trace_brcs = c.block(0, 0, 3, 3).trace();
+    EXPECT_NEAR(trace_rsw, trace_brcs, 1e-12);
+    EXPECT_NEAR(rsw.sigma_position_km(0), std::sqrt(c(1, 1)), 1e-12);
+    EXPECT_NEAR(rsw.sigma_velocity_km_s(1), std::sqrt(c(3, 3)), 1e-12);
+    EXPECT_NEAR(rsw.correlation(0, 1), -c(1, 0) / std::sqrt(c(0, 0) * c(1, 1)), 1e-12);
+    EXPECT_DOUBLE_EQ(rsw.correlation(4, 4), 1.0);
 }

@@ -87,6 +87,9 @@ struct MonteCarloSolution {
     double edited_mean = 0.0;
     int edited_max = 0;
     int runs_with_edits = 0;
+    /// A batch that solves for the vector: the vector's sample and formal covariance in the
+    /// navigation frame (radial, along-track, cross-track at the nominal vector).
+    std::optional<processing::RswCovariance> sample_vector_rsw, formal_vector_rsw;
     /// Where a parameter sits in `parameters`, or -1 when it is not solved for.
     [[nodiscard]] int index(const std::string& name) const;
     /// At least 2 runs, the NEES mean inside its bounds, and the mean errors' bias test passed

@@ -126,6 +126,13 @@ struct EditingRule {
     /// C_j = dm_j/dc, one row a measurement (empty: nothing considered), and P_c.
     std::vector<Eigen::RowVectorXd> considered_partials;
     Eigen::MatrixXd considered_covariance;
+    /// On or off, at k scales; the rest as the defaults above.
+    static EditingRule with(bool enabled, double k) {
+        EditingRule rule;
+        rule.enabled = enabled;
+        rule.k = k;
+        return rule;
+    }
 };
 
 /// The test a pass of residual editing makes.

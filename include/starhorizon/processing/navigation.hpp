@@ -192,4 +192,14 @@ Consider consider_vector(const Solution& solution, const State& apriori, const e
 /// R = unit(r), W = unit(r x v), S = W x R.
 Eigen::Matrix3d rsw_from_brcs(const astro::StateVector& state);
 
+/// A vector's covariance in the navigation frame (radial, along-track, cross-track at `state`):
+/// C_rsw = T C_brcs T', T = diag(rsw, rsw); its sigmas (km, km/s) and correlations.
+struct RswCovariance {
+    Matrix6 covariance = Matrix6::Zero();  ///< km^2, km^2/s, km^2/s^2
+    Eigen::Vector3d sigma_position_km = Eigen::Vector3d::Zero();
+    Eigen::Vector3d sigma_velocity_km_s = Eigen::Vector3d::Zero();
+    Matrix6 correlation = Matrix6::Zero();  ///< 0 where a sigma is 0
+};
+RswCovariance rsw_covariance(const astro::StateVector& state, const Matrix6& covariance_brcs);
+
 }  // namespace starhorizon::processing
