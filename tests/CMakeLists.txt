@@ -84,6 +84,17 @@ add_test(NAME readme.process_file COMMAND ${CMAKE_COMMAND}
   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme
   -P ${CMAKE_CURRENT_SOURCE_DIR}/examples/compare_process_deck.cmake
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# README's computed observation with the geometry core alone: its includes and alias at file scope,
+# its statements as the body of a main that prints what it computed (m in rad, dm/dh in rad/km).
+if(NOT readme MATCHES "\n```cpp\n(#include <starhorizon/geometry.hpp>\n[^\n]*\n)([^`]*computed_observation_method1[^`]*)```")
+  message(FATAL_ERROR "README.md, \"Using the library from C++\": no ```cpp block of the geometry core")
+endif()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/readme/readme_geometry.cpp
+  CONTENT "#include <cstdio>\n${CMAKE_MATCH_1}int main() {\n${CMAKE_MATCH_2}std::printf(\"m_rad %.12f dm_dh_rad_per_km %.9g\\n\", obs.m_rad, obs.dm_dh_rad_per_km);\n}\n" @ONLY)
+add_executable(readme_geometry ${CMAKE_CURRENT_BINARY_DIR}/readme/readme_geometry.cpp)
+target_link_libraries(readme_geometry PRIVATE starhorizon::starhorizon starhorizon_warnings)
+add_test(NAME readme.geometry COMMAND readme_geometry)
+set_tests_properties(readme.geometry PROPERTIES PASS_REGULAR_EXPRESSION "^m_rad [0-9]\\.[0-9]+ dm_dh_rad_per_km -")
 starhorizon_add_test(test_pipeline processing/test_pipeline.cpp processing/test_mark_fixture.cpp
   processing/test_navigation.cpp processing/test_onboard.cpp processing/test_ownership.cpp processing/test_trajectory_file.cpp
   deck/test_scenario_reader.cpp)
@@ -211,9 +222,23 @@ starhorizon_doc_excerpt_test(readme_vector_cards README.md "(from `data/decks/ap
   ARGS process data/decks/apollo8-navigation.deck)
 starhorizon_doc_excerpt_test(readme_onboard README.md "(from `data/decks/apollo8-onboard.deck`)"
   ARGS process data/decks/apollo8-onboard.deck)
+# Every `starhorizon ...` command of README.md and docs/*.md runs as written (tests/docs/commands.cmake).
+if(STARHORIZON_SANITIZE)
+  set(docs_heavy OFF)
+else()
+  set(docs_heavy ON)
+endif()
+add_test(NAME docs.commands COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:starhorizon_cli>
+  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/docs-commands -DHEAVY=${docs_heavy}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/commands.cmake)
 # The complete example deck of docs/deck-format.md processes as written, every solution CONVERGED.
 starhorizon_cli_test(docs.deck_format_example 0 ARGS process ${CMAKE_CURRENT_SOURCE_DIR}/decks/good/two-batches-both-methods.deck
   STDOUT "  TLC1 +1 [^\n]* CONVERGED\n  TLC1 +2 [^\n]* CONVERGED\n  TLC2 +1 [^\n]* CONVERGED\n")
+# The solved vector at another epoch (docs/model.md §6): SOLVE ... VECTOR AT on the first batch,
+# the last mark by default for the second (it carries the first's vector), in the report and the
+# summary.
+starhorizon_cli_test(process.vector_at 0 ARGS process ${CMAKE_CURRENT_SOURCE_DIR}/decks/good/solve-vector-at.deck
+  STDOUT "THE SOLVED VECTOR PREDICTED TO 012:00:00.000 \\(SOLVE CARD 23: VECTOR AT\\)[^\n]*\n    VECTOR 012:00:00.000 EARTH\n    POSITION .*THE SOLVED VECTOR PREDICTED TO 018:45:00.000 \\(THE LAST MARK, CARD 81: THE BATCH CARRIES A SOLVED VECTOR\\).*\n  TLCNAV1 [^\n]*\n +AT 012:00:00.000 +SIG R +15.3[0-9]+ +2.5[0-9]+ +2.2[0-9]+ KM.*\n  TLCNAV2 [^\n]*\n +AT 018:45:00.000 +SIG R +17.6[0-9]+ ")
 # What the marks do not determine (docs/model.md §9, observability): UNDETERMINED, exit status 5,
 # and the words say which parameter and how to proceed.
 starhorizon_cli_test(verdict.near_horizon_only 5 ARGS process ${verdict}/near-horizon-only.deck

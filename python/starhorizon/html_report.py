@@ -332,6 +332,30 @@ def _vector(solution):
                           "the sigmas radial, along-track, cross-track (each vector's own axes)")
 
 
+def _vector_at(solution):
+    v = solution["vector"]
+    at = v.get("at") if v is not None else None
+    if at is None:
+        return ""
+    sig = np.sqrt(np.clip(np.diag(np.asarray(at["covariance"], float)), 0, None))
+    values = list(at["r_brcs_km"]) + list(at["v_brcs_km_s"])
+    rows = []
+    for i, name in enumerate(("x (km)", "y (km)", "z (km)", "vx (km/s)", "vy (km/s)",
+                              "vz (km/s)")):
+        d = 3 if i < 3 else 6
+        rows.append([_text_cell(name), _cell(values[i], d), _cell(sig[i], d)])
+    rsw = at["rsw"]
+    for i, name in enumerate(("radial (km)", "along-track (km)", "cross-track (km)")):
+        rows.append([_text_cell(name), "<td></td>", _cell(rsw["sigma_position_km"][i], 3)])
+    for i, name in enumerate(("v radial (km/s)", "v along-track (km/s)", "v cross-track (km/s)")):
+        rows.append([_text_cell(name), "<td></td>", _cell(rsw["sigma_velocity_km_s"][i], 6)])
+    why = ("the SOLVE card's VECTOR AT" if at["source"] == "solve_card"
+           else "the batch's last mark: the batch carries a solved vector")
+    return _table(["Component", "Predicted", "&sigma;"], rows, cls="data vector-at",
+                  caption=f"The solved vector predicted to {at['time']} ({at['time_utc']}; {why}), "
+                          "with its covariance \u03a6 P \u03a6'")
+
+
 def _residual_table(solution):
     last = solution["iterations"][-1]
     if solution["failure"] is None:
@@ -373,7 +397,7 @@ def _solution_section(figures, data, b_index, batch, solution):
     out = [f'<section class="solution" id="batch-{b_index}-method-{m}">',
            f"<h3>Method {m}: {_e(_METHOD_NAME.get(m, ''))}</h3>",
            _verdict(solution), _iterations(solution), _checks(solution), _editing(solution),
-           _consider(solution), _vector(solution)]
+           _consider(solution), _vector(solution), _vector_at(solution)]
     if any(it["iteration"] > 0 for it in solution["iterations"]):
         out.append(figures.figure(plot.covariance_ellipses(data, b_index, m),
                                   f"{batch['name']}, method {m}: 1-sigma covariance ellipses of "

@@ -123,6 +123,31 @@ def test_the_onboard_replay_is_on_the_page(pages):
     assert float(vectors[0][7]) > 10 * float(vectors[1][7])
 
 
+def test_the_vector_at_the_last_mark_is_on_the_page(pages):
+    """The navigation deck's second batch carries the first one's solved vector: its vector is
+    also given at its last mark, and the page shows that state and its sigmas; the radial,
+    along-track, cross-track sigmas are those of the BRCS covariance rotated here."""
+    result, page = pages("apollo8-navigation")
+    first, second = (b["solutions"][0] for b in result["batches"])
+    assert first["vector"]["at"] is None
+    at = second["vector"]["at"]
+    assert at["source"] == "last_mark" and at["time"] == "GET 018:45:00.000"
+    (rows,) = tables(page, "data vector-at")
+    values = at["r_brcs_km"] + at["v_brcs_km_s"]
+    for i in range(6):
+        assert float(rows[i][1]) == pytest.approx(values[i], abs=5e-4 if i < 3 else 5e-7)
+    r, v = np.array(at["r_brcs_km"]), np.array(at["v_brcs_km_s"])
+    radial = r / np.linalg.norm(r)
+    cross = np.cross(r, v) / np.linalg.norm(np.cross(r, v))
+    axes = np.array([radial, np.cross(cross, radial), cross])
+    cov = np.asarray(at["covariance"])
+    sigma = np.sqrt(np.diag(axes @ cov[:3, :3] @ axes.T))
+    assert at["rsw"]["sigma_position_km"] == pytest.approx(sigma, rel=1e-9)
+    for i in range(3):
+        assert float(rows[6 + i][2]) == pytest.approx(sigma[i], abs=5e-4)
+    assert "The solved vector predicted to GET 018:45:00.000" in page
+
+
 def test_a_suspect_onboard_replay_is_the_pages_verdict(pages):
     import copy
 

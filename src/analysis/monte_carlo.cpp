@@ -197,6 +197,7 @@ struct MonteCarlo::Impl {
         vector = deck.batches.empty() ? processing::deck_vector(deck)
                                       : processing::deck_vector(deck, deck.batches.front(), env);
         problem_options.final_residuals = false;  // a Monte Carlo needs only x and P
+        problem_options.vector_at = false;
         problem_options.freeze_partials = true;
         problem_options.consider_covariance = false;  // the nominal one, below
         problem_options.estimator_reference = settings.estimator_reference;

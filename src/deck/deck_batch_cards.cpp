@@ -164,11 +164,23 @@ void DeckReader::edit(const CardFields&, FieldReader& f) {
 }
 
 void DeckReader::solve(const CardFields& card, FieldReader& f) {
-    if (!f.expect_count({1, 2, 3}, "SOLVE p [p [p]], p one of H, BIAS, VECTOR")) return;
+    static constexpr std::string_view usage = "SOLVE p [p [p]] [AT time], p one of H, BIAS, VECTOR";
+    // The parameters, then optionally AT and a time.
+    std::size_t named = f.count();
+    for (std::size_t k = 0; k < f.count(); ++k) {
+        if (text::upper(f.raw(static_cast<int>(k + 1))) == "AT") named = k;
+    }
+    const bool at = named < f.count();
+    if (!at && !f.expect_count({1, 2, 3}, usage)) return;
+    if (at && !f.require(
+                  named >= 1 && named <= 3 && f.count() == named + 2, static_cast<int>(named) + 1, "AT",
+                  "must follow 1 to 3 parameters and be followed by one time (" + std::string(usage) + ")")) {
+        return;
+    }
     Batch& b = deck_.batches.back();
     SolveSet set{false, false, false};
     bool ok = true;
-    for (int k = 1; k <= static_cast<int>(f.count()); ++k) {
+    for (int k = 1; k <= static_cast<int>(named); ++k) {
         const auto p = f.word(k, "solved parameter", {"H", "BIAS", "VECTOR"});
         if (!p) {
             ok = false;
@@ -180,6 +192,21 @@ void DeckReader::solve(const CardFields& card, FieldReader& f) {
             ok = false;
         }
         flag = true;
+    }
+    if (at) {
+        const int k = static_cast<int>(named) + 2;
+        ok = f.require(set.vector, k - 1, "AT",
+                       "reports a solved vector at another epoch, but the card does not solve for VECTOR") &&
+             ok;
+        if (const auto clock = f.time(k, "report epoch")) {
+            if (const auto t = card_time(f, k, "report epoch", *clock)) {
+                b.vector_at = *t;
+            } else {
+                ok = false;
+            }
+        } else {
+            ok = false;
+        }
     }
     if (!ok) return;
     // Whether the vector's covariance allows SOLVE ... VECTOR is a check of meaning (deck_checks).

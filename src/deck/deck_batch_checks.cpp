@@ -117,6 +117,9 @@ public:
             case Item::solve:
                 problems.field(b.solve_card, vector_field(b.solve_card), "solved parameter", what);
                 return;
+            case Item::solve_at:
+                problems.field(b.solve_card, word_field(b.solve_card, "AT") + 1, "report epoch", what);
+                return;
             case Item::mark:
                 problems.card(b.marks.at(site.mark).card, state.marks.at(site.mark).machine ? "MARK" : "OBS",
                               what);
@@ -132,11 +135,13 @@ public:
 
 private:
     // The field of a SOLVE card that names VECTOR.
-    [[nodiscard]] int vector_field(int card) const {
+    [[nodiscard]] int vector_field(int card) const { return word_field(card, "VECTOR"); }
+    // The field of a card that holds `word` (1 when none does).
+    [[nodiscard]] int word_field(int card, const char* word) const {
         const CardFields fields =
             split_card(card, reader_.deck_.cards.at(static_cast<std::size_t>(card - 1)).text);
         for (std::size_t k = 0; k < fields.fields.size(); ++k) {
-            if (text::upper(fields.fields[k]) == "VECTOR") return static_cast<int>(k + 1);
+            if (text::upper(fields.fields[k]) == word) return static_cast<int>(k + 1);
         }
         return 1;
     }

@@ -193,6 +193,20 @@ private:
                        format_clock(b.marks[*last].time.clock_s) + "), more than the limit of " +
                        format_for_message(b.max_span_hours) + " h" + raise);
         }
+        // SOLVE ... VECTOR AT: the epoch within the batch's span limit of its marks (what bounds
+        // the prediction there).
+        if (b.vector_at) {
+            const double at = all_tt ? b.vector_at->tt_s : b.vector_at->clock_s;
+            const double away_h = std::max({0.0, t(*first) - at, at - t(*last)}) / 3600.0;
+            if (away_h > b.max_span_hours) {
+                report(Item::solve_at, i,
+                       format_clock(b.vector_at->clock_s) + " is " + format_for_message(away_h) +
+                           " h from the marks of " + label(i) + " (" +
+                           format_clock(b.marks[*first].time.clock_s) + " to " +
+                           format_clock(b.marks[*last].time.clock_s) + "), more than the limit of " +
+                           format_for_message(b.max_span_hours) + " h the batch's span has" + raise);
+            }
+        }
     }
 
     const Deck& deck_;

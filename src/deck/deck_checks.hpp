@@ -32,6 +32,7 @@ enum class Item {
     previous_method,  ///< APRIORI PREVIOUS field 2; batches[i].apriori.previous
     method,           ///< METHOD field 1; batches[i].method
     solve,            ///< SOLVE, the field naming VECTOR; batches[i].solve
+    solve_at,         ///< SOLVE, the time after AT; batches[i].solve
     mark,             ///< one mark (its OBS or MARK card; batches[i].sightings[k])
     mark_time,        ///< a mark's time (field 1; batches[i].sightings[k].time)
 };

@@ -512,6 +512,7 @@ void write_batch(const Batch& b, std::string& out, LineCount& lines, std::vector
         if (b.solve.h) solve.token("H");
         if (b.solve.bias) solve.token("BIAS");
         if (b.solve.vector) solve.token("VECTOR");
+        if (b.vector_at) solve.token("AT").time(*b.vector_at, "report epoch");
         solve.write(out);
     }
     if (b.onboard) {

@@ -478,6 +478,7 @@ public:
             case Item::method:
                 return key_path(batch, "method");
             case Item::solve:
+            case Item::solve_at:
                 return key_path(batch, "solve");
             case Item::mark:
                 return site.mark < br.listed ? index_path(sightings, site.mark) : plan;

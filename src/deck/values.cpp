@@ -344,6 +344,7 @@ TimeSpan deck_span(const Deck& deck) {
     for (const auto& batch : deck.batches) {
         const TimeSpan b = batch_span(batch);
         if (!b.empty()) span.add(b.first_tt_s), span.add(b.last_tt_s);
+        if (batch.vector_at) span.add(batch.vector_at->tt_s);
     }
     return span;
 }

@@ -113,7 +113,8 @@ std::string format_monte_carlo(const MonteCarloResult& r) {
                                            [](const MonteCarloSolution& s) { return s.index("x") >= 0; });
     out << "STARHORIZON " << version() << "   MONTE CARLO   " << r.scenario << "\n"
         << fmt::format(
-               "  {} RUNS, SEED {}, {} THREADS; {}{}\n", r.runs, r.seed, r.threads, r.truth_dispersion,
+               "  {} RUNS, SEED {}, {} THREAD{}; {}{}\n", r.runs, r.seed, r.threads,
+               r.threads == 1 ? "" : "S", r.truth_dispersion,
                r.vector_dispersed
                    ? (solves_vector
                           ? "; CSM VECTOR DISPERSED WITH ITS COVARIANCE (NEES ON THE CONSIDER "

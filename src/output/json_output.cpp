@@ -268,6 +268,20 @@ json solution_summary_json(const deck::Batch& batch, const BatchRun& run, const 
                          {"v_brcs_km_s", vector3(apriori.brcs.v_km_s)},
                          {"covariance", matrix6(est.apriori().vector_covariance())},
                          {"rsw", rsw(apriori.brcs, est.apriori().vector_covariance())}}}};
+        // The solved vector at its report epoch (SOLVE ... VECTOR AT, or the last mark).
+        s["vector"]["at"] = nullptr;
+        if (est.vector_at) {
+            const processing::VectorAtEpoch& at = *est.vector_at;
+            const bool card = at.source == processing::VectorEpochSource::solve_card;
+            json epoch = card_time_json(card ? *batch.vector_at : batch.marks.back().time);
+            epoch["source"] = card ? "solve_card" : "last_mark";
+            epoch["r_brcs_km"] = vector3(at.brcs.r_km);
+            epoch["v_brcs_km_s"] = vector3(at.brcs.v_km_s);
+            epoch["covariance"] = matrix6(at.covariance);
+            epoch["rsw"] = rsw(at.brcs, at.covariance);
+            epoch["state_transition"] = matrix6(at.phi);
+            s["vector"]["at"] = epoch;
+        }
     } else {
         s["vector"] = nullptr;
     }

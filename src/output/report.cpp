@@ -226,47 +226,77 @@ void print_solution_block(Printer& p, const char* label, const State& s) {
                        s.sigma_h_km(), s.rho()));
 }
 
+// The 6x6 rotation BRCS -> radial / along-track / cross-track at a state: x_rsw = T x_brcs.
+Eigen::Matrix<double, 6, 6> rsw6_from_brcs(const astro::StateVector& at) {
+    Eigen::Matrix<double, 6, 6> t = Eigen::Matrix<double, 6, 6>::Zero();
+    t.topLeftCorner<3, 3>() = t.bottomRightCorner<3, 3>() = processing::rsw_from_brcs(at);
+    return t;
+}
+
+// One line of a vector's six components (km, and km/s printed as m/s).
+void print_vector_line(Printer& p, const char* label, const char* axes,
+                       const Eigen::Matrix<double, 6, 1>& x) {
+    p.line(fmt::format(
+        "    {:<18} {:<3} {:>11.4f} {:>11.4f} {:>11.4f} KM   {:>10.4f} {:>10.4f} {:>10.4f} M/S", label, axes,
+        unsigned_zero(x(0), 4), unsigned_zero(x(1), 4), unsigned_zero(x(2), 4),
+        unsigned_zero(1000.0 * x(3), 4), unsigned_zero(1000.0 * x(4), 4), unsigned_zero(1000.0 * x(5), 4)));
+}
+
+// A vector's sigmas, BRCS and radial / along-track / cross-track at `at`.
+void print_vector_sigmas(Printer& p, const char* label, const astro::StateVector& at,
+                         const Eigen::Matrix<double, 6, 6>& cov) {
+    const Eigen::Matrix<double, 6, 6> to_rsw = rsw6_from_brcs(at);
+    print_vector_line(p, label, "XYZ", cov.diagonal().cwiseMax(0.0).cwiseSqrt());
+    print_vector_line(p, "", "RSW", (to_rsw * cov * to_rsw.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt());
+}
+
 // The vector's correction and sigmas at an iterate (the a priori's sigmas for iteration 0), BRCS
 // and radial / along-track / cross-track at the epoch (axes of the iterate's vector).
 void print_vector_block(Printer& p, const Iteration& it) {
     const astro::StateVector at = it.state.vector().brcs;
-    const Eigen::Matrix3d rsw = processing::rsw_from_brcs(at);
-    Eigen::Matrix<double, 6, 6> to_rsw = Eigen::Matrix<double, 6, 6>::Zero();
-    to_rsw.topLeftCorner<3, 3>() = rsw;
-    to_rsw.bottomRightCorner<3, 3>() = rsw;
-    const Eigen::Matrix<double, 6, 6> cov = it.state.vector_covariance();
-    const Eigen::Matrix<double, 6, 1> sigma = cov.diagonal().cwiseMax(0.0).cwiseSqrt();
-    const Eigen::Matrix<double, 6, 1> sigma_rsw =
-        (to_rsw * cov * to_rsw.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
-    const auto line = [&](const char* label, const char* axes, const Eigen::Matrix<double, 6, 1>& x) {
-        p.line(fmt::format(
-            "    {:<18} {:<3} {:>11.4f} {:>11.4f} {:>11.4f} KM   {:>10.4f} {:>10.4f} {:>10.4f} M/S", label,
-            axes, unsigned_zero(x(0), 4), unsigned_zero(x(1), 4), unsigned_zero(x(2), 4),
-            unsigned_zero(1000.0 * x(3), 4), unsigned_zero(1000.0 * x(4), 4),
-            unsigned_zero(1000.0 * x(5), 4)));
-    };
     if (it.iteration > 0) {
         const Eigen::Matrix<double, 6, 1> dx = it.correction.segment<6>(index_vector);
-        line("VECTOR CORRECTION", "XYZ", dx);
-        line("", "RSW", to_rsw * dx);
+        print_vector_line(p, "VECTOR CORRECTION", "XYZ", dx);
+        print_vector_line(p, "", "RSW", rsw6_from_brcs(at) * dx);
     }
-    line(it.iteration > 0 ? "VECTOR SIGMA" : "A PRIORI SIGMA", "XYZ", sigma);
-    line("", "RSW", sigma_rsw);
+    print_vector_sigmas(p, it.iteration > 0 ? "VECTOR SIGMA" : "A PRIORI SIGMA", at,
+                        it.state.vector_covariance());
+}
+
+// A vector as VECTOR, POSITION and VELOCITY cards (e.r. and e.r./hr, BRCS).
+void print_vector_cards(Printer& p, const deck::Deck& deck, double clock_s, astro::Body body,
+                        const astro::StateVector& x) {
+    const double er = deck.earth_radius_unit_km;
+    p.line(fmt::format("    VECTOR {} {}", deck::format_clock(clock_s), astro::to_string(body)));
+    const Eigen::Vector3d r_er = x.r_km / er;
+    const Eigen::Vector3d v_er = x.v_km_s * 3600.0 / er;
+    p.line(fmt::format("    POSITION {:.12f} {:.12f} {:.12f}", r_er(0), r_er(1), r_er(2)));
+    p.line(fmt::format("    VELOCITY {:.12f} {:.12f} {:.12f}", v_er(0), v_er(1), v_er(2)));
+}
+
+// The solved vector at its report epoch (SOLVE ... VECTOR AT, or the batch's last mark), as cards,
+// with its sigmas.
+void print_vector_at(Printer& p, const deck::Deck& deck, const deck::Batch& batch, const Solution& est) {
+    const processing::VectorAtEpoch& at = *est.vector_at;
+    const bool card = at.source == processing::VectorEpochSource::solve_card;
+    const deck::CardTime& time = card ? *batch.vector_at : batch.marks.back().time;
+    p.keep(7);
+    p.line(fmt::format("  THE SOLVED VECTOR PREDICTED TO {} ({}), WITH ITS COVARIANCE PHI P PHI':",
+                       deck::format_clock(time.clock_s),
+                       card ? fmt::format("SOLVE CARD {}: VECTOR AT", batch.solve_card)
+                            : fmt::format("THE LAST MARK, CARD {}: THE BATCH CARRIES A SOLVED VECTOR",
+                                          batch.marks.back().card)));
+    print_vector_cards(p, deck, time.clock_s, est.state().central_body, at.brcs);
+    print_vector_sigmas(p, "SIGMA THERE", at.brcs, at.covariance);
 }
 
 // The final vector as cards for a new deck, and the correlation matrix of the solved parameters.
 void print_vector_result(Printer& p, const deck::Deck& deck, const Solution& est) {
     const astro::CsmVector solved = est.state().vector(), apriori = est.apriori().vector();
-    const double er = deck.earth_radius_unit_km;
     p.keep(6);
     p.line(
         "  THE UPDATED CSM VECTOR, AS CARDS FOR A NEW DECK (E.R. AND E.R./HR, BRCS, AT THE VECTOR EPOCH):");
-    p.line(fmt::format("    VECTOR {} {}", deck::format_clock(deck.vector.epoch.clock_s),
-                       astro::to_string(solved.central_body)));
-    const Eigen::Vector3d r_er = solved.brcs.r_km / er;
-    const Eigen::Vector3d v_er = solved.brcs.v_km_s * 3600.0 / er;
-    p.line(fmt::format("    POSITION {:.12f} {:.12f} {:.12f}", r_er(0), r_er(1), r_er(2)));
-    p.line(fmt::format("    VELOCITY {:.12f} {:.12f} {:.12f}", v_er(0), v_er(1), v_er(2)));
+    print_vector_cards(p, deck, deck.vector.epoch.clock_s, solved.central_body, solved.brcs);
     const Eigen::Vector3d dr = solved.brcs.r_km - apriori.brcs.r_km,
                           dv = solved.brcs.v_km_s - apriori.brcs.v_km_s;
     p.line(fmt::format("    (MOVED {:.4f} KM AND {:.4f} M/S FROM THE A PRIORI VECTOR)", dr.norm(),
@@ -509,6 +539,7 @@ void print_estimate(Printer& p, const deck::Deck& deck, const deck::Batch& batch
                                                                    : "BT (ITS SIGMA IS THE A PRIORI'S)"));
     }
     if (est.solves_vector() && !est.failure) print_vector_result(p, deck, est);
+    if (est.vector_at) print_vector_at(p, deck, batch, est);
     if (est.consider) {
         const processing::Consider& c = *est.consider;
         p.keep(7);
@@ -703,6 +734,21 @@ void print_summary(Printer& p, const deck::Deck& deck, const processing::Process
                     c.sigma_position_km(0), c.sigma_position_km(1), c.sigma_position_km(2),
                     1000.0 * c.sigma_velocity_km_s(0), 1000.0 * c.sigma_velocity_km_s(1),
                     1000.0 * c.sigma_velocity_km_s(2)));
+                if (!est.vector_at) continue;
+                // ... and at its report epoch (SOLVE ... VECTOR AT, or the batch's last mark).
+                const deck::Batch& batch = deck.batches.at(run.batch_index);
+                const processing::VectorAtEpoch& at = *est.vector_at;
+                const processing::RswCovariance ca = processing::rsw_covariance(at.brcs, at.covariance);
+                p.line(fmt::format(
+                    "  {:<12}  {:6}  AT {:<15}                     SIG R {:8.4f} {:8.4f} {:8.4f} KM   "
+                    "SIG V {:7.4f} {:7.4f} {:7.4f} M/S",
+                    "", "",
+                    deck::format_clock(at.source == processing::VectorEpochSource::solve_card
+                                           ? batch.vector_at->clock_s
+                                           : batch.marks.back().time.clock_s),
+                    ca.sigma_position_km(0), ca.sigma_position_km(1), ca.sigma_position_km(2),
+                    1000.0 * ca.sigma_velocity_km_s(0), 1000.0 * ca.sigma_velocity_km_s(1),
+                    1000.0 * ca.sigma_velocity_km_s(2)));
             }
         }
     }

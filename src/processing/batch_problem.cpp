@@ -210,6 +210,10 @@ std::shared_ptr<const astro::TrajectoryFile> deck_trajectory(const deck::Deck& d
     for (const deck::Batch& batch : deck.batches) {
         for (const deck::Mark& mark : batch.marks)
             covered(mark.time.tt_s, "card " + std::to_string(mark.card) + ": the mark");
+        if (batch.vector_at) {
+            covered(batch.vector_at->tt_s,
+                    "card " + std::to_string(batch.solve_card) + " (SOLVE): the report epoch after AT");
+        }
     }
     return file;
 }
@@ -389,6 +393,13 @@ BatchProblem::BatchProblem(std::shared_ptr<const BatchGeometry> geometry, const 
                 reference, batch.body, readings.empty() ? marks : measured, p.method_, p.apriori_, arc,
                 start_.covariance.has_value(), options.newton);
             model->freeze_partials(options.freeze_partials);
+            if (batch.solve.vector && options.vector_at) {
+                if (batch.vector_at) {
+                    p.report_epoch_.emplace(VectorEpochSource::solve_card, batch.vector_at->tt_s);
+                } else if (start_.carried && !batch.marks.empty()) {
+                    p.report_epoch_.emplace(VectorEpochSource::last_mark, batch.marks.back().time.tt_s);
+                }
+            }
             if (shared && k < options.shared->arcs.size() && options.shared->arcs[k])
                 model->share_arc(options.shared->arcs[k]);
             p.navigation_ = std::move(model);
@@ -444,6 +455,17 @@ Solution MethodProblem::solve() const {
         const auto prior = estimation::Prior<2>::from_covariance(
             Eigen::Vector2d(apriori_.h_km(), apriori_.bias_mrad()), apriori_.horizon_covariance());
         s.consider = consider_vector<2>(s, apriori_, prior, rows, considered_->covariance);
+    }
+    if (navigation_ && report_epoch_ && s.ok() && report_epoch_->second != s.state().epoch_tt_s) {
+        try {
+            s.vector_at =
+                vector_at_epoch(s.state(), navigation_->arc(), report_epoch_->second, report_epoch_->first);
+        } catch (const Error& e) {
+            throw Error(e.code(), std::string(report_epoch_->first == VectorEpochSource::solve_card
+                                                  ? "the SOLVE card's report epoch (VECTOR AT)"
+                                                  : "the solved vector at the batch's last mark") +
+                                      ": " + e.what());
+        }
     }
     // A consider covariance that is not finite is no result.
     if (s.ok() && s.consider &&

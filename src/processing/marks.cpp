@@ -122,6 +122,7 @@ std::unique_ptr<const astro::CsmTrajectory> trajectory_of(const astro::CsmVector
 deck::TimeSpan batch_arc_span(const deck::Batch& batch, double epoch_tt_s) {
     deck::TimeSpan span = deck::batch_span(batch);
     if (span.empty()) span.add(epoch_tt_s);
+    if (batch.vector_at) span.add(batch.vector_at->tt_s);
     return span;
 }
 

@@ -4,7 +4,9 @@
 
 #include "starhorizon/processing/navigation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "starhorizon/constants.hpp"
 #include "starhorizon/geometry/aberration.hpp"
@@ -35,6 +37,28 @@ RswCovariance rsw_covariance(const astro::StateVector& state, const Matrix6& cov
             out.correlation(i, k) =
                 sigma(i) > 0.0 && sigma(k) > 0.0 ? out.covariance(i, k) / (sigma(i) * sigma(k)) : 0.0;
     }
+    return out;
+}
+
+VectorAtEpoch vector_at_epoch(const State& solved, const NavigationArc& arc, double tt_s,
+                              VectorEpochSource source) {
+    const astro::CsmVector vector = solved.vector();
+    astro::PredictorSettings settings = arc.predictor;
+    settings.state_transition = true;
+    std::unique_ptr<const astro::CsmTrajectory> csm;
+    if (arc.reference) {
+        csm = std::make_unique<const astro::CorrectedTrajectory>(arc.reference, vector);
+    } else {
+        csm = std::make_unique<const astro::CsmEphemeris>(
+            vector, std::min(arc.first_tt_s, tt_s), std::max(arc.last_tt_s, tt_s), arc.environment, settings);
+    }
+    VectorAtEpoch out;
+    out.source = source;
+    out.tt_s = tt_s;
+    out.brcs = csm->central_state_brcs(tt_s);
+    out.phi = csm->state_transition(tt_s);
+    out.covariance = out.phi * solved.vector_covariance() * out.phi.transpose();
+    out.covariance = 0.5 * (out.covariance + out.covariance.transpose()).eval();
     return out;
 }
 

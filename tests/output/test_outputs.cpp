@@ -1,8 +1,10 @@
 // The report, JSON and CSV of the bundled deck: a golden report (regenerated only on purpose:
 // `make golden`), the JSON keys and types of docs/json-schema.md, the CSV's shape, and the line
-// printer's 132 columns and paging.
+// printer's 132 columns and paging; docs/json-schema.md's example is that JSON.
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <sstream>
 
@@ -224,4 +226,53 @@ TEST(Outputs, StreamedJsonIsWhatOneTreeWouldDump) {
         const std::string text = sh::output::format_json(deck, result);
         EXPECT_EQ(json::parse(text).dump(1) + "\n", text) << name;
     }
+}
+
+namespace {
+
+// Every key, string and number of `shown` (a document's abridged example) in `actual` at the same
+// place: objects by key, arrays by position; a number to the precision it is shown with (its
+// shortest form's decimals), an integer exactly.
+void expect_shown_in(const json& shown, const json& actual, const std::string& path) {
+    if (shown.is_object()) {
+        ASSERT_TRUE(actual.is_object()) << path;
+        for (const auto& [key, value] : shown.items()) {
+            ASSERT_TRUE(actual.contains(key)) << path << "." << key;
+            expect_shown_in(value, actual.at(key), path + "." + key);
+        }
+    } else if (shown.is_array()) {
+        ASSERT_TRUE(actual.is_array()) << path;
+        ASSERT_LE(shown.size(), actual.size()) << path;
+        for (std::size_t i = 0; i < shown.size(); ++i)
+            expect_shown_in(shown[i], actual[i], path + "[" + std::to_string(i) + "]");
+    } else if (shown.is_number_float()) {
+        ASSERT_TRUE(actual.is_number()) << path;
+        const std::string text = shown.dump();
+        const std::size_t point = text.find('.');
+        const int decimals = point == std::string::npos ? 0 : static_cast<int>(text.size() - point - 1);
+        EXPECT_NEAR(actual.get<double>(), shown.get<double>(), 0.5 * std::pow(10.0, -decimals) + 1e-12)
+            << path << " is shown as " << text;
+    } else {
+        EXPECT_EQ(actual, shown) << path;
+    }
+}
+
+}  // namespace
+
+// docs/json-schema.md's example is the start of the bundled deck's JSON (process --json), as
+// shown: its "..." elisions removed, it parses, and each value it shows is the output's.
+TEST(Outputs, TheSchemasExampleIsTheBundledDecksJson) {
+    std::ifstream in(std::string(STARHORIZON_SOURCE_DIR) + "/docs/json-schema.md");
+    const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t heading = doc.find("## Example (abridged)");
+    ASSERT_NE(heading, std::string::npos);
+    const std::size_t open = doc.find("```json\n", heading);
+    ASSERT_NE(open, std::string::npos);
+    const std::size_t close = doc.find("```", open + 8);
+    std::string example = doc.substr(open + 8, close - open - 8);
+    example = std::regex_replace(example, std::regex(R"(,\s*\.\.\.)"), "");
+    const json shown = json::parse(example);
+    ASSERT_GE(shown.at("batches")[0].at("solutions")[0].at("observations")[0].size(), 11U);
+    const json actual = json::parse(sh::output::format_json(bundled_deck().deck, bundled_deck().result));
+    expect_shown_in(shown, actual, "");
 }

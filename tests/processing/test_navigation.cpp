@@ -342,3 +342,59 @@ TEST(Navigation, TheNavigationFrameIsARotationOfTheCovariance) {
     EXPECT_NEAR(rsw.correlation(0, 1), -c(1, 0) / std::sqrt(c(0, 0) * c(1, 1)), 1e-12);
     EXPECT_DOUBLE_EQ(rsw.correlation(4, 4), 1.0);
 }
+
+// A solved vector at another epoch (vector_at_epoch, SOLVE ... VECTOR AT): 6 h after the batch's
+// last mark, its state is that of a trajectory predicted without the variational equations, its
+// Phi(t, t0) agrees with central differences of re-predicted trajectories (10 m, 1 cm/s), and the
+// round trip holds: predicting the state at t back to t0 gives X0 again, and Phi(t0, t) carries
+// P_X(t) back to P_X0.
+TEST(Navigation, TheVectorAtAnotherEpochCarriesItsCovarianceAlongPhi) {
+    const Batch b = load("apollo8-uncertain-vector.deck");
+    const sh::astro::PredictorEnvironment& env = b.arc.environment;
+    sp::Matrix6 p0 = sp::Matrix6::Zero();
+    p0.diagonal() << 4.0, 4.0, 4.0, 4e-6, 4e-6, 4e-6;  // 2 km, 2 m/s
+    p0(0, 3) = p0(3, 0) = 0.5 * 2.0 * 2e-3;            // rho 0.5 between x and vx
+    sp::State solved = sp::apriori_state({24.0, 0.0, 10.0, 0.1, 0.0}, b.vector, p0);
+    const double t0 = b.vector.epoch_tt_s, t = b.arc.last_tt_s + 6.0 * 3600.0;
+    const sp::VectorAtEpoch at = sp::vector_at_epoch(solved, b.arc, t, sp::VectorEpochSource::solve_card);
+    EXPECT_EQ(at.tt_s, t);
+
+    const sh::astro::CsmEphemeris plain(b.vector, t0, t, env);
+    const sh::astro::StateVector x = plain.central_state_brcs(t);
+    EXPECT_LT((at.brcs.r_km - x.r_km).norm(), 1e-4);
+    EXPECT_LT((at.brcs.v_km_s - x.v_km_s).norm(), 1e-9);
+
+    for (int i = 0; i < 6; ++i) {
+        const double step = i < 3 ? 1e-2 : 1e-5;
+        sh::astro::StateVector moved[2];
+        for (int k = 0; k < 2; ++k) {
+            sh::astro::CsmVector v = b.vector;
+            (i < 3 ? v.brcs.r_km(i) : v.brcs.v_km_s(i - 3)) += k == 0 ? step : -step;
+            moved[k] = sh::astro::CsmEphemeris(v, t0, t, env).central_state_brcs(t);
+        }
+        Eigen::Matrix<double, 6, 1> column;
+        column << (moved[0].r_km - moved[1].r_km) / (2.0 * step),
+            (moved[0].v_km_s - moved[1].v_km_s) / (2.0 * step);
+        const Eigen::Matrix<double, 6, 1> phi = at.phi.col(i);
+        EXPECT_LT((phi.head<3>() - column.head<3>()).norm(), 1e-5 * column.head<3>().norm()) << i;
+        EXPECT_LT((phi.tail<3>() - column.tail<3>()).norm(), 1e-5 * column.tail<3>().norm()) << i;
+    }
+
+    sh::astro::CsmVector there = b.vector;
+    there.epoch_tt_s = t;
+    there.brcs = at.brcs;
+    sh::astro::PredictorSettings settings;
+    settings.state_transition = true;
+    const sh::astro::CsmEphemeris back(there, t0, t, env, settings);
+    const sh::astro::StateVector x0 = back.central_state_brcs(t0);
+    EXPECT_LT((x0.r_km - b.vector.brcs.r_km).norm(), 1e-4);
+    EXPECT_LT((x0.v_km_s - b.vector.brcs.v_km_s).norm(), 1e-9);
+    const sp::Matrix6 phi_back = back.state_transition(t0);
+    const sp::Matrix6 p_back = phi_back * at.covariance * phi_back.transpose();
+    for (int i = 0; i < 6; ++i) {
+        for (int k = 0; k < 6; ++k)
+            EXPECT_NEAR(p_back(i, k), p0(i, k), 1e-5 * std::sqrt(p0(i, i) * p0(k, k))) << i << "," << k;
+    }
+    // The position's uncertainty grows along the arc (a free-flight prediction).
+    EXPECT_GT(at.covariance.block(0, 0, 3, 3).trace(), p0.block(0, 0, 3, 3).trace());
+}

@@ -150,8 +150,12 @@ struct Batch {
     double max_span_hours = default_max_span_hours;
     /// EDIT k: residual editing at k scales (EditingRule); none: no editing (the default).
     std::optional<double> edit_k;
-    SolveSet solve;                      ///< SOLVE: what the estimate solves for (default h and bT)
-    int solve_card = 0;                  ///< the SOLVE card (0: none)
+    SolveSet solve;      ///< SOLVE: what the estimate solves for (default h and bT)
+    int solve_card = 0;  ///< the SOLVE card (0: none)
+    /// SOLVE ... VECTOR AT time: report the solved vector at this epoch too, predicted with its
+    /// covariance (none: at the deck's VECTOR epoch only, or for an APRIORI PREVIOUS chain also at
+    /// the batch's last mark; docs/deck-format.md).
+    std::optional<CardTime> vector_at;
     std::optional<OnboardCard> onboard;  ///< ONBOARD: replay the onboard update after the solutions
     std::vector<Mark> marks;             ///< sorted by time
 };
@@ -247,7 +251,8 @@ struct TimeSpan {
 /// The span of a batch's marks (empty without marks).
 TimeSpan batch_span(const Batch& batch);
 
-/// The span of a deck's marks and its VECTOR epoch: every instant a run of the deck evaluates.
+/// The span of a deck's marks, its VECTOR epoch and its batches' SOLVE ... VECTOR AT epochs:
+/// every instant a run of the deck evaluates.
 TimeSpan deck_span(const Deck& deck);
 
 /// "hhh:mm:ss.sss" of a clock reading in seconds, to the millisecond (a leading '-' when

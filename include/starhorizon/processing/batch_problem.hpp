@@ -16,6 +16,8 @@
 ///   any other SOLVE set estimates over the navigation model, which re-predicts the trajectory
 ///   for each vector (NavigationModel). A vector covariance and the vector not solved for: the
 ///   vector is considered (consider covariance).
+/// - A solved vector is also given at the SOLVE card's AT epoch, else, for a batch that carries a
+///   solved vector, at its last mark (Solution::vector_at).
 /// - Marks seen from a vector other than the geometry's (a Monte Carlo run that carries a solved
 ///   vector) are re-sighted along its trajectory (sighting_along); the processor makes the
 ///   geometry along the start vector itself.
@@ -170,6 +172,8 @@ struct ProblemOptions {
     std::shared_ptr<const SharedComputations> shared;
     /// Called after each iteration of a method's estimate (EstimatorSettings::on_iteration).
     std::function<void(Method, const estimation::IterationProgress&)> on_iteration;
+    /// A solved vector also at its report epoch (Solution::vector_at; a Monte Carlo turns it off).
+    bool vector_at = true;
 };
 
 /// A mark's reading in a run of a Monte Carlo: the measured trunnion angle, and for method 2 the
@@ -221,6 +225,9 @@ private:
     // One of the two models: (h, bT) on the fixed geometry, or the navigation model.
     std::shared_ptr<const StarHorizonEstimator> fixed_;
     std::shared_ptr<const NavigationModel> navigation_;
+    // A solved vector's report epoch besides its own (SOLVE ... VECTOR AT, or the last mark of a
+    // batch that carries a solved vector), TT s.
+    std::optional<std::pair<VectorEpochSource, double>> report_epoch_;
     // With the fixed model and a considered vector: the model dm/dX0 is taken from.
     std::shared_ptr<const BatchGeometry> geometry_;
     astro::CsmVector vector_;

@@ -112,7 +112,8 @@ std::vector<MarkGeometry> batch_geometry(const deck::Deck& deck, const deck::Bat
                                          const astro::PredictorSettings& predictor,
                                          const astro::StarCatalog& catalog);
 
-/// The span a batch's trajectory covers: its marks and the vector's epoch.
+/// The span a batch's trajectory covers: its marks (the vector's epoch when it has none) and its
+/// SOLVE ... VECTOR AT epoch.
 deck::TimeSpan batch_arc_span(const deck::Batch& batch, double epoch_tt_s);
 
 /// A mark's sighting seen from another CSM trajectory: the same star, horizon and theta(t),

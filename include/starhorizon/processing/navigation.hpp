@@ -115,6 +115,7 @@ public:
     void freeze_partials(bool on) { freeze_ = on; }
 
     [[nodiscard]] const State& held() const { return held_; }
+    [[nodiscard]] const NavigationArc& arc() const { return arc_; }
     [[nodiscard]] bool solves_vector() const { return held_.solves_vector(); }
     [[nodiscard]] Method method() const { return method_; }
 
@@ -187,6 +188,14 @@ Solution estimate_navigation(const NavigationModel& model, const estimation::Est
 template <int N>
 Consider consider_vector(const Solution& solution, const State& apriori, const estimation::Prior<N>& prior,
                          const std::vector<Eigen::RowVectorXd>& dm_dx0, const Matrix6& vector_covariance);
+
+/// A solved vector at epoch `tt_s` (VectorAtEpoch): predicted from `solved`'s vector along the
+/// arc's trajectory (the arc's span must hold tt_s; with a trajectory file, the file corrected
+/// along Phi), its covariance Phi P_X Phi'.
+/// @throws Error as the predictor (a time outside the ephemeris or the file, a vector inside its
+///     body).
+VectorAtEpoch vector_at_epoch(const State& solved, const NavigationArc& arc, double tt_s,
+                              VectorEpochSource source);
 
 /// The radial, along-track, cross-track axes of a state (rows of the matrix: v_rsw = rsw * v_brcs):
 /// R = unit(r), W = unit(r x v), S = W x R.

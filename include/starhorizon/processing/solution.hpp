@@ -147,6 +147,25 @@ struct Consider {
     astro::Matrix6 vector_covariance = astro::Matrix6::Zero();  ///< P_X
 };
 
+/// Why a solved vector is also given at an epoch other than its own.
+enum class VectorEpochSource {
+    solve_card,  ///< SOLVE ... VECTOR AT time
+    last_mark,   ///< the batch's last mark, for a batch that carries a solved vector (APRIORI PREVIOUS)
+};
+
+/// A solved vector at another epoch t than its own t0 (docs/model.md §6, "The vector at another
+/// epoch"): the state predicted from the solution's vector along its own trajectory, and its
+/// covariance carried along the state transition matrix,
+///     X(t) = X(t; X0),   P_X(t) = Phi(t, t0) P_X0 Phi(t, t0)'.
+/// The central body and frame are the vector's (BRCS).
+struct VectorAtEpoch {
+    VectorEpochSource source = VectorEpochSource::solve_card;
+    double tt_s = 0.0;                                   ///< t (TT s since J2000.0)
+    astro::StateVector brcs;                             ///< X(t): km, km/s, relative to the central body
+    astro::Matrix6 covariance = astro::Matrix6::Zero();  ///< P_X(t): km^2, km^2/s, km^2/s^2
+    astro::Matrix6 phi = astro::Matrix6::Identity();     ///< Phi(t, t0)
+};
+
 /// One method's estimate of a batch.
 struct Solution {
     Method method = Method::trunnion;
@@ -175,6 +194,9 @@ struct Solution {
     std::vector<Eigen::Vector3d> horizon_points_km;
     /// With a CSM vector covariance and the vector not solved for: the consider covariance.
     std::optional<Consider> consider;
+    /// A solved vector at another epoch (SOLVE ... VECTOR AT, or the last mark of a batch that
+    /// carries a solved vector); none for a failed estimate.
+    std::optional<VectorAtEpoch> vector_at;
 
     [[nodiscard]] const Iteration& final_iteration() const { return iterations.back(); }
     [[nodiscard]] const State& apriori() const { return iterations.front().state; }
