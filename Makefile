@@ -76,6 +76,8 @@ bench: build
 # (`make fuzz`): its code is also instrumented for the fuzzers' coverage, which the tests ignore.
 # clang and -O1, not GCC and -O0: GCC compiles the sanitized library three times slower (a file of
 # 176 s and 2.6 GB with GCC takes 53 s with clang), and at -O1 the tests run in two minutes, not 25.
+# The tests' own code (but the geometry tests', which run the header-only core) compiles at -O0
+# (tests/CMakeLists.txt): their files compile in 40 % less time, and they still run in minutes.
 ASAN_CONFIGURE = CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -gline-tables-only" \
 	-DSTARHORIZON_SANITIZE=ON -DSTARHORIZON_FUZZ=ON -DSTARHORIZON_BUILD_BENCH=OFF >/dev/null
 sanitize: deps

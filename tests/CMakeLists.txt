@@ -12,6 +12,13 @@ function(starhorizon_add_test name)
   target_compile_definitions(${name} PRIVATE
     STARHORIZON_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     STARHORIZON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(STARHORIZON_SANITIZE AND NOT name STREQUAL "test_geometry")
+    # The sanitizers' build compiles the tests' own code at -O0 (the library stays at -O1): it
+    # nearly halves their compile time, the larger part of that build, and what they run is the
+    # library's. Not the geometry tests: they run the header-only core in their own code, 10
+    # times slower at -O0.
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -118,12 +125,16 @@ starhorizon_add_test(test_deck_corpus deck/test_deck_corpus.cpp)
 
 # The layers enforced (src/CMakeLists.txt): from each layer's include folder, every lower layer's
 # headers are found and no higher layer's.
-get_target_property(eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
-list(GET eigen_include 0 eigen_include)
-add_test(NAME layers.upward_includes_do_not_build COMMAND ${CMAKE_COMMAND}
-  -DLAYERS_DIR=${PROJECT_BINARY_DIR}/src/layers -DSOURCE_ROOT=${PROJECT_SOURCE_DIR}
-  -DCOMPILER=${CMAKE_CXX_COMPILER} -DEIGEN_INCLUDE=${eigen_include}
-  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/layers -P ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.cmake)
+# A check of the headers' dependencies, not of running code: the Release build's run has it, the
+# sanitizers' does not.
+if(NOT STARHORIZON_SANITIZE)
+  get_target_property(eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  list(GET eigen_include 0 eigen_include)
+  add_test(NAME layers.upward_includes_do_not_build COMMAND ${CMAKE_COMMAND}
+    -DLAYERS_DIR=${PROJECT_BINARY_DIR}/src/layers -DSOURCE_ROOT=${PROJECT_SOURCE_DIR}
+    -DCOMPILER=${CMAKE_CXX_COMPILER} -DEIGEN_INCLUDE=${eigen_include}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/layers -P ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.cmake)
+endif()
 foreach(t test_deck test_deck_corpus)
   target_compile_definitions(${t} PRIVATE STARHORIZON_TEST_DECKS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/decks")
 endforeach()
@@ -223,14 +234,13 @@ starhorizon_doc_excerpt_test(readme_vector_cards README.md "(from `data/decks/ap
 starhorizon_doc_excerpt_test(readme_onboard README.md "(from `data/decks/apollo8-onboard.deck`)"
   ARGS process data/decks/apollo8-onboard.deck)
 # Every `starhorizon ...` command of README.md and docs/*.md runs as written (tests/docs/commands.cmake).
-if(STARHORIZON_SANITIZE)
-  set(docs_heavy OFF)
-else()
-  set(docs_heavy ON)
+# In the Release build's run only: under the sanitizers its Monte Carlos take minutes, and the
+# cli tests run the same code.
+if(NOT STARHORIZON_SANITIZE)
+  add_test(NAME docs.commands COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:starhorizon_cli>
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/docs-commands
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/commands.cmake)
 endif()
-add_test(NAME docs.commands COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:starhorizon_cli>
-  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/docs-commands -DHEAVY=${docs_heavy}
-  -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/commands.cmake)
 # The complete example deck of docs/deck-format.md processes as written, every solution CONVERGED.
 starhorizon_cli_test(docs.deck_format_example 0 ARGS process ${CMAKE_CURRENT_SOURCE_DIR}/decks/good/two-batches-both-methods.deck
   STDOUT "  TLC1 +1 [^\n]* CONVERGED\n  TLC1 +2 [^\n]* CONVERGED\n  TLC2 +1 [^\n]* CONVERGED\n")

@@ -6,8 +6,7 @@
 # a subcommand. A command in the documents that this script does not know fails the test: add it
 # below. (`make ...` targets are the developers' commands: CI runs `make test`, `lint`,
 # `sanitize` and `fuzz` themselves, .ci/run.)
-#   cmake -DCLI=... -DSOURCE_DIR=... -DWORK_DIR=... [-DHEAVY=OFF] -P commands.cmake
-# HEAVY=OFF (the sanitizer build) leaves out the 100,000-mark simulation, which takes minutes there.
+#   cmake -DCLI=... -DSOURCE_DIR=... -DWORK_DIR=... -P commands.cmake
 
 cmake_minimum_required(VERSION 3.20)
 file(REMOVE_RECURSE "${WORK_DIR}")
@@ -100,14 +99,12 @@ foreach(document IN LISTS documents)
       # README: the vector's sigmas before and after the marks (radial, along-track, cross-track).
       run(EXIT 0 EXPECT "TLCNAV1.*TLCNAV2" ARGS plan data/scenarios/apollo8-navigation.json)
     elseif(command STREQUAL "starhorizon simulate bench/scenarios/hundred-thousand-marks.json --deck big.deck")
-      if(HEAVY)
-        run(EXIT 0 ARGS simulate bench/scenarios/hundred-thousand-marks.json --deck big.deck)
-        file(SIZE "${WORK_DIR}/big.deck" size)
-        if(size LESS 4000000)
-          message(SEND_ERROR "${where}: big.deck has ${size} bytes, not 100,000 marks")
-        endif()
-        file(REMOVE "${WORK_DIR}/big.deck")
+      run(EXIT 0 ARGS simulate bench/scenarios/hundred-thousand-marks.json --deck big.deck)
+      file(SIZE "${WORK_DIR}/big.deck" size)
+      if(size LESS 4000000)
+        message(SEND_ERROR "${where}: big.deck has ${size} bytes, not 100,000 marks")
       endif()
+      file(REMOVE "${WORK_DIR}/big.deck")
     elseif(command STREQUAL "starhorizon process data/decks/apollo8-translunar.deck --json out.json")
       # docs/json-schema.md's example (test_outputs checks its values against the same output).
       run(EXIT 0 JSON out.json ARGS process ${translunar_deck} --json out.json)
