@@ -17,4 +17,7 @@ foreach(example line_fit process_deck)
   if(TARGET starhorizon_warnings)  # the project's own warnings, in its build
     target_link_libraries(${example} PRIVATE starhorizon_warnings)
   endif()
+  if(STARHORIZON_SANITIZE)  # the sanitizers' build: as the tests' own code, -O0 (tests/CMakeLists.txt)
+    target_compile_options(${example} PRIVATE -O0)
+  endif()
 endforeach()

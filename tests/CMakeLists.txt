@@ -626,18 +626,17 @@ starhorizon_cli_test(stars.date_3000 2 ARGS stars --date 3000-01-01 STDERR "--da
 # find_package(starhorizon) works from an installed tree, moved: install this build into a
 # scratch prefix, move it, then check it and run the CLI and two consumer projects against it
 # (tests/consumer/run_consumer_test.cmake).
-if(STARHORIZON_SANITIZE)
-  set(consumer_flags "-fsanitize=address,undefined")
+# A check of the install and the package, not of the code's memory: the Release build's run has
+# it, the sanitizers' does not (the examples it builds run under them in-tree, example.*).
+if(NOT STARHORIZON_SANITIZE)
+  add_test(NAME install.find_package_consumer
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${CMAKE_BINARY_DIR}
+      -DSOURCE_ROOT=${PROJECT_SOURCE_DIR}
+      -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+      -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+      -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+  set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 300)
 endif()
-add_test(NAME install.find_package_consumer
-  COMMAND ${CMAKE_COMMAND}
-    -DBUILD_DIR=${CMAKE_BINARY_DIR}
-    -DSOURCE_ROOT=${PROJECT_SOURCE_DIR}
-    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
-    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
-    -DEXTRA_FLAGS=${consumer_flags}
-    -DSANITIZED=${STARHORIZON_SANITIZE}
-    -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-set_tests_properties(install.find_package_consumer PROPERTIES TIMEOUT 300)

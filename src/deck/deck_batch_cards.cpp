@@ -193,23 +193,19 @@ void DeckReader::solve(const CardFields& card, FieldReader& f) {
         }
         flag = true;
     }
+    std::optional<CardTime> report_epoch;
     if (at) {
         const int k = static_cast<int>(named) + 2;
         ok = f.require(set.vector, k - 1, "AT",
                        "reports a solved vector at another epoch, but the card does not solve for VECTOR") &&
              ok;
-        if (const auto clock = f.time(k, "report epoch")) {
-            if (const auto t = card_time(f, k, "report epoch", *clock)) {
-                b.vector_at = *t;
-            } else {
-                ok = false;
-            }
-        } else {
-            ok = false;
-        }
+        if (const auto clock = f.time(k, "report epoch")) report_epoch = card_time(f, k, "report epoch", *clock);
+        ok = ok && report_epoch.has_value();
     }
+    // A card with an error sets nothing (its checks of meaning would name a card not read).
     if (!ok) return;
     // Whether the vector's covariance allows SOLVE ... VECTOR is a check of meaning (deck_checks).
+    b.vector_at = report_epoch;
     b.solve = set;
     b.solve_card = card.number;
     batch_states_.back().solve_given = true;
