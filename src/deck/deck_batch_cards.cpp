@@ -199,7 +199,8 @@ void DeckReader::solve(const CardFields& card, FieldReader& f) {
         ok = f.require(set.vector, k - 1, "AT",
                        "reports a solved vector at another epoch, but the card does not solve for VECTOR") &&
              ok;
-        if (const auto clock = f.time(k, "report epoch")) report_epoch = card_time(f, k, "report epoch", *clock);
+        if (const auto clock = f.time(k, "report epoch"))
+            report_epoch = card_time(f, k, "report epoch", *clock);
         ok = ok && report_epoch.has_value();
     }
     // A card with an error sets nothing (its checks of meaning would name a card not read).
