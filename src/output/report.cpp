@@ -242,12 +242,14 @@ void print_vector_line(Printer& p, const char* label, const char* axes,
         unsigned_zero(1000.0 * x(3), 4), unsigned_zero(1000.0 * x(4), 4), unsigned_zero(1000.0 * x(5), 4)));
 }
 
-// A vector's sigmas, BRCS and radial / along-track / cross-track at `at`.
+// A vector's sigmas, BRCS and radial / along-track / cross-track at `at` (processing::rsw_covariance).
 void print_vector_sigmas(Printer& p, const char* label, const astro::StateVector& at,
                          const Eigen::Matrix<double, 6, 6>& cov) {
-    const Eigen::Matrix<double, 6, 6> to_rsw = rsw6_from_brcs(at);
+    const processing::RswCovariance rsw = processing::rsw_covariance(at, cov);
+    Eigen::Matrix<double, 6, 1> sigma_rsw;
+    sigma_rsw << rsw.sigma_position_km, rsw.sigma_velocity_km_s;
     print_vector_line(p, label, "XYZ", cov.diagonal().cwiseMax(0.0).cwiseSqrt());
-    print_vector_line(p, "", "RSW", (to_rsw * cov * to_rsw.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt());
+    print_vector_line(p, "", "RSW", sigma_rsw);
 }
 
 // The vector's correction and sigmas at an iterate (the a priori's sigmas for iteration 0), BRCS
